@@ -1,0 +1,36 @@
+cmake_minimum_required(VERSION 3.25)
+project(PedNav VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+set(PEDNAV_SHARED_DATA "${CMAKE_SOURCE_DIR}/../shared/data" CACHE PATH
+    "Folder of the shared real recordings (tests labelled 'data' skip when absent)")
+option(PEDNAV_BUILD_GUI "Build the Qt widgets and the pednav GUI" ON)
+option(PEDNAV_BUILD_TESTS "Build the QTest suites and benchmarks" ON)
+
+list(APPEND CMAKE_MODULE_PATH "${CMAKE_SOURCE_DIR}/cmake")
+include(PedNavWarnings)
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(nlohmann_json 3.10 REQUIRED)
+
+add_subdirectory(core)
+add_subdirectory(calibration)
+if(PEDNAV_BUILD_GUI OR PEDNAV_BUILD_TESTS)
+  find_package(Qt5 5.15 REQUIRED COMPONENTS Core Gui Widgets Test SerialPort Svg PrintSupport Concurrent)
+  find_package(Qwt REQUIRED)
+endif()
+if(PEDNAV_BUILD_GUI)
+  add_subdirectory(widgets)
+endif()
+add_subdirectory(app)
+if(PEDNAV_BUILD_TESTS)
+  enable_testing()
+  include(PedNavTesting)
+  add_subdirectory(tests)
+endif()

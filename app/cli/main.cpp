@@ -1,0 +1,56 @@
+// pednav-cli: the headless PedNav tool (docs/cli.md).
+#include <cstring>
+#include <exception>
+#include <iostream>
+#include <new>
+
+#include "cli_common.hpp"
+
+namespace {
+
+const char* kUsage =
+    "usage: pednav-cli COMMAND [ARGS]\n"
+    "commands:\n"
+    "  info FILE|FOLDER [--format F] [--mapping FILE] [--max-gap S]\n"
+    "      print one JSON object describing the recording\n"
+    "  convert IN OUT [--format F] [--mapping FILE]\n"
+    "      write any importable input as a native PedNav recording\n"
+    "  simulate SCENARIO --seed N --out DIR [--rate HZ]\n"
+    "      generate a walk with exact ground truth; scenarios: parking-loop,\n"
+    "      calibration-circle, lateral, backward, mixed, stand-still\n"
+    "formats: auto pednav oxford-folder oxford-validation xsens getsensordata generic-csv\n"
+    "exit status: 0 success, 1 usage error, 2 bad input (message on stderr)\n";
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    using namespace pednav::cli;
+    if (argc < 2 || std::strcmp(argv[1], "--help") == 0 || std::strcmp(argv[1], "-h") == 0 ||
+        std::strcmp(argv[1], "help") == 0) {
+        std::cout << kUsage;
+        return argc < 2 ? kUsage : kOk;
+    }
+    const std::string cmd = argv[1];
+    try {
+        if (cmd == "info") return cmdInfo(argc, argv);
+        if (cmd == "convert") return cmdConvert(argc, argv);
+        if (cmd == "simulate") return cmdSimulate(argc, argv);
+        std::cerr << "pednav-cli: unknown command '" << cmd << "'\n" << kUsage;
+        return kUsage;
+    } catch (const UsageError& e) {
+        std::cerr << "pednav-cli " << cmd << ": " << e.what() << "\n";
+        return kUsage;
+    } catch (const pednav::InputError& e) {
+        std::cerr << "pednav-cli " << cmd << ": " << e.what() << "\n";
+        return kBadInput;
+    } catch (const std::bad_alloc&) {
+        std::cerr << "pednav-cli " << cmd << ": out of memory (input too large for this machine)\n";
+        return kBadInput;
+    } catch (const std::exception& e) {
+        std::cerr << "pednav-cli " << cmd << ": " << e.what() << "\n";
+        return kBadInput;
+    } catch (...) {
+        std::cerr << "pednav-cli " << cmd << ": unexpected error\n";
+        return kBadInput;
+    }
+}

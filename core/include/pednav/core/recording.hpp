@@ -1,0 +1,138 @@
+// The in-memory recording model (issue 2). Pure C++17, no Qt.
+//
+// A recording is a time vector in seconds on the source's own clock (no offset
+// removed) and named channels with units, stored columnar: one contiguous
+// std::vector<double> per axis of each channel, all of the same length as the
+// time vector. Acceleration is required; the other channels are optional.
+#pragma once
+
+#include <cstddef>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace pednav {
+
+/// What a channel measures. Units are fixed per kind once imported, except the
+/// magnetic field, which keeps the source's unit when it is not convertible to µT.
+enum class ChannelKind {
+    Acceleration,  ///< m/s², specific force including gravity, 3 axes
+    AngularRate,   ///< rad/s, 1 axis (vertical gyro) or 3 axes
+    MagneticField, ///< µT, or the source's normalised unit (e.g. "xsens_norm", "gauss"->µT)
+    Pressure,      ///< hPa, 1 axis
+};
+
+const char* channelKindName(ChannelKind kind);       ///< "acc", "gyro", "mag", "pressure"
+std::optional<ChannelKind> channelKindFromName(const std::string& name);
+const char* canonicalUnit(ChannelKind kind);         ///< "m/s^2", "rad/s", "uT", "hPa"
+
+/// One named channel: `axes.size()` components, each a contiguous column.
+struct Channel {
+    ChannelKind kind = ChannelKind::Acceleration;
+    std::string name;                    ///< e.g. "acc", "gyro", "mag", "pressure"
+    std::string unit;                    ///< e.g. "m/s^2", "rad/s", "uT", "hPa"
+    std::vector<std::string> axisNames;  ///< e.g. {"x","y","z"}; {"z"} for a vertical gyro
+    std::vector<std::vector<double>> axes;
+
+    std::size_t axisCount() const { return axes.size(); }
+    std::size_t size() const { return axes.empty() ? 0 : axes.front().size(); }
+    /// Index of the axis named `axis` ("x", "y", "z"), or -1.
+    int axisIndex(const std::string& axis) const;
+};
+
+/// Which signed sensor axis points forward (walking-frame x), or automatic.
+enum class Mounting { Auto, PlusX, MinusX, PlusY, MinusY, PlusZ, MinusZ };
+const char* mountingName(Mounting m);  ///< "auto", "+x", "-x", ...
+std::optional<Mounting> mountingFromName(const std::string& name);
+
+struct Metadata {
+    std::string sourceFormat;         ///< "pednav", "oxford-folder", "oxford-validation", "xsens", "getsensordata", "generic-csv", "simulator"
+    std::string sourcePath;           ///< file or folder it came from
+    std::string device;               ///< free text, e.g. "BMI160 accelerometer"
+    double nominalRate_hz = 0.0;      ///< 0 when the source does not state one
+    Mounting mounting = Mounting::Auto;
+    std::optional<double> subjectHeight_m;
+    std::vector<std::pair<std::string, std::string>> extra;  ///< other key: value pairs, kept in order
+};
+
+enum class StepType { Forward, Backward, Left, Right, Unknown };
+const char* stepTypeName(StepType t);  ///< "forward", "backward", "left", "right", "unknown"
+std::optional<StepType> stepTypeFromName(const std::string& name);
+
+struct TruthStep {
+    double time_s = 0.0;
+    StepType type = StepType::Unknown;
+};
+
+/// A ground-truth position: local east/north in metres, or WGS84 latitude/longitude.
+struct TruthPosition {
+    double time_s = 0.0;
+    bool geodetic = false;  ///< true: lat/lon valid; false: east/north valid
+    double east_m = 0.0, north_m = 0.0;
+    double latitude_deg = 0.0, longitude_deg = 0.0;
+    std::string label;  ///< landmark id, floor, ... (may be empty)
+};
+
+struct TruthAzimuth {
+    double time_s = 0.0;
+    double azimuth_deg = 0.0;  ///< clockwise from north
+};
+
+struct TimeInterval {
+    double start_s = 0.0;
+    double end_s = 0.0;
+    std::string label;  ///< e.g. "trial", "u-turn", "disturbance"
+};
+
+/// Another algorithm's step count stored in the source (e.g. the Oxford
+/// algorithm or the phone's hardware counter in the Oxford validation files).
+struct ReferenceSteps {
+    std::string name;  ///< e.g. "oxford_algo", "phone_hw"
+    std::vector<double> times_s;
+};
+
+struct GroundTruth {
+    std::vector<TruthStep> steps;
+    std::vector<TruthPosition> positions;
+    std::vector<TruthAzimuth> azimuths;
+    std::vector<TimeInterval> trials;        ///< trial boundaries
+    std::vector<TimeInterval> turns;         ///< e.g. IPOL U-turn boundaries
+    std::vector<TimeInterval> disturbances;  ///< known magnetic disturbances (simulator)
+    std::vector<ReferenceSteps> references;
+
+    bool empty() const {
+        return steps.empty() && positions.empty() && azimuths.empty() && trials.empty() &&
+               turns.empty() && disturbances.empty() && references.empty();
+    }
+};
+
+class Recording {
+public:
+    std::vector<double> time_s;  ///< strictly increasing after import
+    std::vector<Channel> channels;
+    Metadata meta;
+    GroundTruth truth;
+    std::vector<std::string> warnings;  ///< counted, non-fatal import problems ("FILE:LINE: ...")
+
+    std::size_t size() const { return time_s.size(); }
+    double duration_s() const { return time_s.size() < 2 ? 0.0 : time_s.back() - time_s.front(); }
+    /// Mean rate over the whole recording (samples-1)/duration, 0 when undefined.
+    double meanRate_hz() const;
+
+    const Channel* find(ChannelKind kind) const;
+    Channel* find(ChannelKind kind);
+    bool has(ChannelKind kind) const { return find(kind) != nullptr; }
+    /// Adds (or replaces) a channel of `kind` with `axisNames`, all columns sized like time_s.
+    Channel& addChannel(ChannelKind kind, const std::string& unit,
+                        const std::vector<std::string>& axisNames);
+
+    /// Throws std::runtime_error when the recording is inconsistent: no
+    /// acceleration, columns of the wrong length, non-increasing time.
+    void validate() const;
+};
+
+/// Removes the samples whose timestamp is not strictly greater than the last
+/// kept one (all channels together). Returns how many were dropped.
+std::size_t dropNonIncreasing(Recording& rec);
+
+}  // namespace pednav

@@ -1,0 +1,43 @@
+// Resampling irregular, gappy input to a uniform processing rate (issue 2).
+//
+// Phones deliver 100-405 Hz irregularly and XSens drops packets. The resampler
+// puts every channel on the grid t_k = t_0 + k / rate_hz by linear
+// interpolation between the two neighbouring source samples. Where the source
+// has a gap longer than `maxGap_s`, the output samples inside it are not
+// invented silently: each is marked in `inGap`, the gap is listed in `gaps`,
+// and its values are held from the last sample before the gap (a flat, visibly
+// artificial segment) so that causal filters downstream stay finite.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "pednav/core/recording.hpp"
+
+namespace pednav {
+
+struct ResampleSettings {
+    double rate_hz = 100.0;  ///< output rate [Hz] (default 100 Hz)
+    double maxGap_s = 0.1;   ///< source intervals longer than this are gaps [s] (default 0.1 s)
+};
+
+struct Gap {
+    double start_s = 0.0;  ///< time of the last source sample before the gap
+    double end_s = 0.0;    ///< time of the first source sample after it
+};
+
+struct ResampleResult {
+    Recording recording;            ///< uniform; meta.nominalRate_hz = rate_hz; truth copied
+    std::vector<Gap> gaps;          ///< source gaps longer than maxGap_s
+    std::vector<std::uint8_t> inGap;  ///< per output sample: 1 inside a gap
+    std::size_t droppedNonIncreasing = 0;  ///< source samples dropped before resampling
+};
+
+/// Lists the intervals of `time_s` longer than `maxGap_s`.
+std::vector<Gap> findGaps(const std::vector<double>& time_s, double maxGap_s);
+
+/// Resamples `source` (throws std::invalid_argument for rate_hz <= 0 or fewer
+/// than two samples).
+ResampleResult resample(const Recording& source, const ResampleSettings& settings = {});
+
+}  // namespace pednav

@@ -1,0 +1,84 @@
+#include "pednav/core/resample.hpp"
+
+#include <cmath>
+#include <stdexcept>
+
+namespace pednav {
+
+std::vector<Gap> findGaps(const std::vector<double>& time_s, double maxGap_s) {
+    std::vector<Gap> gaps;
+    for (std::size_t i = 1; i < time_s.size(); ++i)
+        if (time_s[i] - time_s[i - 1] > maxGap_s) gaps.push_back({time_s[i - 1], time_s[i]});
+    return gaps;
+}
+
+ResampleResult resample(const Recording& sourceIn, const ResampleSettings& settings) {
+    if (!(settings.rate_hz > 0)) throw std::invalid_argument("resample: rate_hz must be positive");
+    if (!(settings.maxGap_s > 0)) throw std::invalid_argument("resample: maxGap_s must be positive");
+    ResampleResult result;
+    const Recording* src = &sourceIn;
+    Recording cleaned;
+    for (std::size_t i = 1; i < sourceIn.time_s.size(); ++i) {
+        if (!(sourceIn.time_s[i] > sourceIn.time_s[i - 1])) {
+            cleaned = sourceIn;
+            result.droppedNonIncreasing = dropNonIncreasing(cleaned);
+            src = &cleaned;
+            break;
+        }
+    }
+    const Recording& source = *src;
+    if (source.size() < 2) throw std::invalid_argument("resample: need at least two samples");
+
+    const double dt = 1.0 / settings.rate_hz;
+    const double t0 = source.time_s.front();
+    const double t1 = source.time_s.back();
+    const std::size_t n = static_cast<std::size_t>(std::floor((t1 - t0) * settings.rate_hz + 1e-9)) + 1;
+
+    Recording& out = result.recording;
+    out.meta = source.meta;
+    out.meta.nominalRate_hz = settings.rate_hz;
+    out.truth = source.truth;
+    out.warnings = source.warnings;
+    out.time_s.resize(n);
+    for (std::size_t k = 0; k < n; ++k) out.time_s[k] = t0 + static_cast<double>(k) * dt;
+    for (const auto& ch : source.channels) {
+        Channel c;
+        c.kind = ch.kind;
+        c.name = ch.name;
+        c.unit = ch.unit;
+        c.axisNames = ch.axisNames;
+        c.axes.assign(ch.axes.size(), std::vector<double>(n));
+        out.channels.push_back(std::move(c));
+    }
+    result.gaps = findGaps(source.time_s, settings.maxGap_s);
+    result.inGap.assign(n, 0);
+
+    // One forward sweep: j is the source interval [j, j+1] containing t_k.
+    const auto& ts = source.time_s;
+    std::size_t j = 0;
+    for (std::size_t k = 0; k < n; ++k) {
+        const double t = out.time_s[k];
+        while (j + 2 < ts.size() && ts[j + 1] <= t) ++j;
+        const double ta = ts[j], tb = ts[j + 1];
+        const bool gap = (tb - ta) > settings.maxGap_s;
+        double w = (t - ta) / (tb - ta);
+        if (w < 0) w = 0;
+        if (w > 1) w = 1;
+        if (gap) {
+            // Hold the last value before the gap; the sample at tb itself is real.
+            if (t < tb) {
+                w = 0;
+                result.inGap[k] = (t > ta) ? 1 : 0;
+            }
+        }
+        for (std::size_t c = 0; c < source.channels.size(); ++c) {
+            const auto& sa = source.channels[c].axes;
+            auto& oa = out.channels[c].axes;
+            for (std::size_t a = 0; a < sa.size(); ++a)
+                oa[a][k] = sa[a][j] + w * (sa[a][j + 1] - sa[a][j]);
+        }
+    }
+    return result;
+}
+
+}  // namespace pednav

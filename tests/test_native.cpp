@@ -1,0 +1,168 @@
+// The native PedNav format: round trip, units, metadata, ground truth, bad input.
+#include <QTemporaryDir>
+#include <QtTest>
+
+#include <cmath>
+#include <fstream>
+
+#include "pednav/core/import.hpp"
+
+using namespace pednav;
+
+namespace {
+std::string writeText(const QTemporaryDir& dir, const char* name, const std::string& text) {
+    std::string path = dir.filePath(name).toStdString();
+    std::ofstream(path, std::ios::binary) << text;
+    return path;
+}
+
+Recording sampleRecording() {
+    Recording r;
+    const std::size_t n = 250;
+    for (std::size_t i = 0; i < n; ++i) r.time_s.push_back(1016752.819830886 + 0.01 * double(i));
+    auto& acc = r.addChannel(ChannelKind::Acceleration, "m/s^2", {"x", "y", "z"});
+    auto& gyr = r.addChannel(ChannelKind::AngularRate, "rad/s", {"z"});
+    auto& mag = r.addChannel(ChannelKind::MagneticField, "uT", {"x", "y", "z"});
+    auto& pre = r.addChannel(ChannelKind::Pressure, "hPa", {"p"});
+    for (std::size_t i = 0; i < n; ++i) {
+        double t = 0.01 * double(i);
+        acc.axes[0][i] = std::sin(2 * M_PI * 1.8 * t);
+        acc.axes[1][i] = 0.3 * std::cos(2 * M_PI * 0.9 * t);
+        acc.axes[2][i] = 9.81 + 2 * std::sin(2 * M_PI * 1.8 * t + 0.5);
+        gyr.axes[0][i] = 0.01 * t;
+        mag.axes[0][i] = 21.3;
+        mag.axes[1][i] = -3.5 + t;
+        mag.axes[2][i] = -42.0;
+        pre.axes[0][i] = 963.25;
+    }
+    r.meta.sourceFormat = "simulator";
+    r.meta.device = "unit 7";
+    r.meta.nominalRate_hz = 100;
+    r.meta.mounting = Mounting::MinusY;
+    r.meta.subjectHeight_m = 1.82;
+    r.truth.steps = {{r.time_s[40], StepType::Forward}, {r.time_s[95], StepType::Left}, {r.time_s[150], StepType::Backward}};
+    TruthPosition p;
+    p.time_s = r.time_s[100];
+    p.east_m = 3.5;
+    p.north_m = -1.25;
+    r.truth.positions.push_back(p);
+    r.truth.azimuths.push_back({r.time_s[10], 123.5});
+    r.truth.trials.push_back({r.time_s[5], r.time_s[200], "trial"});
+    r.truth.disturbances.push_back({r.time_s[60], r.time_s[80], ""});
+    r.truth.references.push_back({"oxford_algo", {r.time_s[41], r.time_s[96]}});
+    return r;
+}
+}  // namespace
+
+class TestNative : public QObject {
+    Q_OBJECT
+private slots:
+    void roundTrip() {
+        QTemporaryDir dir;
+        Recording a = sampleRecording();
+        std::string path = dir.filePath("walk.csv").toStdString();
+        writeNative(a, path);
+        QCOMPARE(detectFormat(path), std::string("pednav"));
+        Recording b = importRecording(path);
+        QCOMPARE(b.size(), a.size());
+        for (std::size_t i = 0; i < a.size(); ++i) QCOMPARE(b.time_s[i], a.time_s[i]);  // exact
+        QCOMPARE(b.channels.size(), a.channels.size());
+        for (std::size_t c = 0; c < a.channels.size(); ++c) {
+            QCOMPARE(b.channels[c].name, a.channels[c].name);
+            QCOMPARE(b.channels[c].unit, a.channels[c].unit);
+            QCOMPARE(b.channels[c].axisNames, a.channels[c].axisNames);
+            for (std::size_t ax = 0; ax < a.channels[c].axes.size(); ++ax)
+                for (std::size_t i = 0; i < a.size(); ++i)
+                    QVERIFY(std::abs(b.channels[c].axes[ax][i] - a.channels[c].axes[ax][i]) <=
+                            1e-6 * std::max(1.0, std::abs(a.channels[c].axes[ax][i])));
+        }
+        QCOMPARE(b.meta.device, a.meta.device);
+        QCOMPARE(b.meta.nominalRate_hz, 100.0);
+        QVERIFY(b.meta.mounting == Mounting::MinusY);
+        QCOMPARE(*b.meta.subjectHeight_m, 1.82);
+        QCOMPARE(b.truth.steps.size(), std::size_t(3));
+        QVERIFY(b.truth.steps[1].type == StepType::Left);
+        QCOMPARE(b.truth.steps[2].time_s, a.truth.steps[2].time_s);
+        QCOMPARE(b.truth.positions.size(), std::size_t(1));
+        QCOMPARE(b.truth.positions[0].north_m, -1.25);
+        QCOMPARE(b.truth.azimuths.size(), std::size_t(1));
+        QCOMPARE(b.truth.trials.size(), std::size_t(1));
+        QCOMPARE(b.truth.disturbances.size(), std::size_t(1));
+        QCOMPARE(b.truth.references.size(), std::size_t(1));
+        QCOMPARE(b.truth.references[0].times_s.size(), std::size_t(2));
+        QVERIFY(b.warnings.empty());
+    }
+    void unitsAreConverted() {
+        QTemporaryDir dir;
+        auto p = writeText(dir, "u.csv",
+                           "# pednav-recording: 1\n"
+                           "time_s,acc_x[g],acc_y[g],acc_z[g],gyro_z[deg/s],mag_x[gauss],mag_y[gauss],mag_z[gauss],pressure[Pa]\n"
+                           "0,0,0,1,180,0.2,0,-0.4,96325\n"
+                           "0.01,0,0,1,180,0.2,0,-0.4,96325\n");
+        Recording r = importRecording(p);
+        QCOMPARE(r.find(ChannelKind::Acceleration)->axes[2][0], 9.80665);
+        QVERIFY(std::abs(r.find(ChannelKind::AngularRate)->axes[0][0] - M_PI) < 1e-12);
+        QCOMPARE(r.find(ChannelKind::MagneticField)->unit, std::string("uT"));
+        QVERIFY(std::abs(r.find(ChannelKind::MagneticField)->axes[0][0] - 20.0) < 1e-9);
+        QVERIFY(std::abs(r.find(ChannelKind::Pressure)->axes[0][0] - 963.25) < 1e-9);
+    }
+    void wrongUnitNamesTheLine() {
+        QTemporaryDir dir;
+        auto p = writeText(dir, "bad_unit.csv", "# pednav-recording: 1\n# device: x\ntime_s,acc_x[km],acc_y[g],acc_z[g]\n0,0,0,1\n");
+        try {
+            importRecording(p);
+            QFAIL("no error for a wrong unit");
+        } catch (const InputError& e) {
+            QCOMPARE(e.line(), std::size_t(3));
+            QVERIFY(QString(e.what()).contains("bad_unit.csv:3:"));
+            QVERIFY(QString(e.what()).contains("km"));
+        }
+    }
+    void badLinesAreCountedNotFatal() {
+        QTemporaryDir dir;
+        std::string text = "\xEF\xBB\xBF# pednav-recording: 1\r\ntime_s,acc_x[m/s^2],acc_y[m/s^2],acc_z[m/s^2]\r\n";
+        for (int i = 0; i < 20; ++i) text += std::to_string(i * 0.01) + ",0,0,9.81\r\n";
+        text += "0.2,abc,0,9.81\r\n";   // text in a number field, line 23
+        text += "0.21,nan,0,9.81\r\n";  // NaN
+        text += "0.22,0,9.81\r\n";      // wrong column count
+        text += "0.15,0,0,9.81\r\n";    // non-increasing time
+        text += "0.23,0,0,9.81\r\n";
+        text += "0.24,0,0";             // truncated last line
+        Recording r = importRecording(writeText(dir, "bad_lines.csv", text));
+        QCOMPARE(r.size(), std::size_t(21));
+        QVERIFY(r.warnings.size() >= 4);
+        QString all;
+        for (auto& w : r.warnings) all += QString::fromStdString(w) + "\n";
+        QVERIFY2(all.contains("bad_lines.csv:23:"), qPrintable(all));
+        QVERIFY2(all.contains("truncated"), qPrintable(all));
+        QVERIFY2(all.contains("non-increasing"), qPrintable(all));
+    }
+    void fatalInput() {
+        QTemporaryDir dir;
+        auto expectError = [&](const char* name, const std::string& text, const char* needle) {
+            try {
+                importNative(writeText(dir, name, text));
+                QFAIL(name);
+            } catch (const InputError& e) {
+                QVERIFY2(QString(e.what()).contains(name) && QString(e.what()).contains(needle), e.what());
+            }
+        };
+        expectError("empty.csv", "", "empty");
+        expectError("noacc.csv", "# pednav-recording: 1\ntime_s,gyro_z[rad/s]\n0,1\n", "acceleration");
+        expectError("notime.csv", "# pednav-recording: 1\nacc_x[g],acc_y[g],acc_z[g]\n0,0,1\n", "time_s");
+        expectError("version.csv", "# pednav-recording: 9\ntime_s,acc_x[g],acc_y[g],acc_z[g]\n", "version");
+        std::string garbage = "# pednav-recording: 1\ntime_s,acc_x[g],acc_y[g],acc_z[g]\n";
+        for (int i = 0; i < 10; ++i) garbage += "x,y,z,w\n";
+        expectError("garbage.csv", garbage, "unusable");
+        // unknown format
+        try {
+            importRecording(writeText(dir, "what.txt", "hello world\nthis is not data\n"));
+            QFAIL("unknown format accepted");
+        } catch (const InputError& e) {
+            QVERIFY(QString(e.what()).contains("what.txt: unrecognised format"));
+        }
+    }
+};
+
+QTEST_APPLESS_MAIN(TestNative)
+#include "test_native.moc"

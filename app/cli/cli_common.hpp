@@ -46,5 +46,6 @@ void printWarnings(const Recording& rec);
 int cmdInfo(int argc, char** argv);
 int cmdConvert(int argc, char** argv);
 int cmdSimulate(int argc, char** argv);
+int cmdProcess(int argc, char** argv);  ///< steps.csv + summary.json (issue 3)
 
 }  // namespace pednav::cli

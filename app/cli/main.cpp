@@ -8,7 +8,7 @@
 
 namespace {
 
-const char* kUsage =
+const char* kUsageText =
     "usage: pednav-cli COMMAND [ARGS]\n"
     "commands:\n"
     "  info FILE|FOLDER [--format F] [--mapping FILE] [--max-gap S]\n"
@@ -18,6 +18,9 @@ const char* kUsage =
     "  simulate SCENARIO --seed N --out DIR [--rate HZ]\n"
     "      generate a walk with exact ground truth; scenarios: parking-loop,\n"
     "      calibration-circle, lateral, backward, mixed, stand-still\n"
+    "  process INPUT --out DIR [--format F] [--mapping FILE] [--config FILE]\n"
+    "          [--mounting auto|+x|-x|+y|-y|+z|-z]\n"
+    "      detect and classify steps: DIR/steps.csv, DIR/summary.json\n"
     "formats: auto pednav oxford-folder oxford-validation xsens getsensordata generic-csv\n"
     "exit status: 0 success, 1 usage error, 2 bad input (message on stderr)\n";
 
@@ -27,7 +30,7 @@ int main(int argc, char** argv) {
     using namespace pednav::cli;
     if (argc < 2 || std::strcmp(argv[1], "--help") == 0 || std::strcmp(argv[1], "-h") == 0 ||
         std::strcmp(argv[1], "help") == 0) {
-        std::cout << kUsage;
+        std::cout << kUsageText;
         return argc < 2 ? kUsage : kOk;
     }
     const std::string cmd = argv[1];
@@ -35,7 +38,8 @@ int main(int argc, char** argv) {
         if (cmd == "info") return cmdInfo(argc, argv);
         if (cmd == "convert") return cmdConvert(argc, argv);
         if (cmd == "simulate") return cmdSimulate(argc, argv);
-        std::cerr << "pednav-cli: unknown command '" << cmd << "'\n" << kUsage;
+        if (cmd == "process") return cmdProcess(argc, argv);
+        std::cerr << "pednav-cli: unknown command '" << cmd << "'\n" << kUsageText;
         return kUsage;
     } catch (const UsageError& e) {
         std::cerr << "pednav-cli " << cmd << ": " << e.what() << "\n";

@@ -444,9 +444,9 @@ Recording importNative(const std::string& file, const ProgressFn& progress) {
         if (haz) rec.truth.azimuths.push_back({t, az});
     }
     if (!haveHeader) throw InputError(file, reader.lineNumber(), reader.lineNumber() == 0 ? "the file is empty" : "no header row (time_s,acc_x[m/s^2],...)");
-    if (rec.time_s.empty()) throw InputError(file, reader.lineNumber(), "no data rows");
-    if (badLines * 2 > dataLines)
+    if (badLines > 0 && badLines * 2 > dataLines)
         throw InputError(file, 0, std::to_string(badLines) + " of " + std::to_string(dataLines) + " data lines are unusable; first: " + warn.summary().front());
+    if (rec.time_s.empty()) throw InputError(file, reader.lineNumber(), "no data rows");
     rec.warnings = warn.summary();
     std::size_t dropped = dropNonIncreasing(rec);
     if (dropped > 0)

@@ -1,0 +1,148 @@
+// pednav-cli process: the step pipeline over a recording (issue 3, pns-method.md §2-9).
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "cli_common.hpp"
+#include "pednav/core/evaluation.hpp"
+#include "pednav/core/steps.hpp"
+
+namespace pednav::cli {
+
+using nlohmann::ordered_json;
+
+namespace {
+
+std::string readWhole(const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    if (!in) throw InputError(path, 0, "cannot open the settings file");
+    std::stringstream ss;
+    ss << in.rdbuf();
+    return ss.str();
+}
+
+void writeAtomically(const std::filesystem::path& file, const std::string& text) {
+    const auto tmp = file.string() + ".tmp";
+    {
+        std::ofstream o(tmp, std::ios::binary | std::ios::trunc);
+        if (!o) throw InputError(file.string(), 0, "cannot write");
+        o << text;
+        if (!o) throw InputError(file.string(), 0, "write failed");
+    }
+    std::filesystem::rename(tmp, file);
+}
+
+}  // namespace
+
+int cmdProcess(int argc, char** argv) {
+    Args a = parseArgs(argc, argv, 2, {"--out", "--format", "--mapping", "--config", "--mounting"});
+    const char* usage =
+        "usage: pednav-cli process INPUT --out DIR [--format F] [--mapping FILE] [--config FILE] "
+        "[--mounting auto|+x|-x|+y|-y|+z|-z]";
+    if (a.positional.size() != 1 || !a.has("--out") || a.get("--out").empty())
+        throw UsageError(usage);
+    std::optional<Mounting> mounting;
+    if (a.has("--mounting")) {
+        mounting = mountingFromName(a.get("--mounting"));
+        if (!mounting) throw UsageError("--mounting must be auto|+x|-x|+y|-y|+z|-z");
+    }
+    Recording rec = loadInput(a.positional[0], a);
+    printWarnings(rec);
+
+    // Settings: defaults, then what the recording states, then --config, then --mounting.
+    StepSettings s;
+    s.mounting = rec.meta.mounting;  // Auto when the source does not state it
+    if (rec.meta.subjectHeight_m && *rec.meta.subjectHeight_m > 0)
+        s.walkerHeight_m = *rec.meta.subjectHeight_m;
+    if (a.has("--config")) {
+        const std::string path = a.get("--config");
+        try {
+            s = stepSettingsFromJson(readWhole(path), s);
+        } catch (const std::invalid_argument& e) {
+            throw InputError(path, 0, e.what());
+        }
+    }
+    if (mounting) s.mounting = *mounting;
+
+    StepDetectionResult res;
+    try {
+        res = detectSteps(rec, s);
+    } catch (const std::invalid_argument& e) {
+        throw InputError(a.positional[0], 0, e.what());
+    }
+
+    namespace fs = std::filesystem;
+    const fs::path dir = a.get("--out");
+    std::error_code ec;
+    fs::create_directories(dir, ec);
+    if (!fs::is_directory(dir))
+        throw InputError(dir.string(), 0, "cannot create the output folder");
+
+    std::ostringstream csv;
+    csv << "time_s,end_s,type,length_m,direction_offset_deg,axis,area_density_ms2,area_threshold_"
+           "ms2,"
+           "frontal_lead_s,rise_slope_ms3,fall_slope_ms3,max_position,correction\n";
+    std::size_t counts[5] = {0, 0, 0, 0, 0};
+    double distance = 0.0;
+    char buf[512];
+    for (const Step& st : res.steps) {
+        const auto& e = st.evidence;
+        std::snprintf(
+            buf, sizeof buf, "%.4f,%.4f,%s,%.3f,%.0f,%s,%.4f,%.4f,%.4f,%.3f,%.3f,%.3f,%s\n",
+            st.start_s, st.end_s, stepTypeName(st.type), st.length_m, st.directionOffset_deg,
+            stepAxisName(e.axis), e.areaDensity_ms2, e.areaThreshold_ms2, e.frontalLead_s,
+            e.riseSlope_ms3, e.fallSlope_ms3, e.maxPosition, stepCorrectionName(e.correction));
+        csv << buf;
+        counts[static_cast<int>(st.type)]++;
+        distance += st.length_m;
+    }
+    writeAtomically(dir / "steps.csv", csv.str());
+
+    ordered_json j;
+    j["input"] = rec.meta.sourcePath;
+    j["format"] = rec.meta.sourceFormat;
+    j["samples"] = rec.size();
+    j["duration_s"] = rec.duration_s();
+    j["rate_hz"] = res.rate_hz;
+    j["resampled"] = res.resampled;
+    j["mounting"] = mountingName(s.mounting);
+    j["frontal_sensor"] = {res.frontal_sensor.x(), res.frontal_sensor.y(), res.frontal_sensor.z()};
+    j["steps"] = {{"total", res.steps.size()},
+                  {"forward", counts[static_cast<int>(StepType::Forward)]},
+                  {"backward", counts[static_cast<int>(StepType::Backward)]},
+                  {"left", counts[static_cast<int>(StepType::Left)]},
+                  {"right", counts[static_cast<int>(StepType::Right)]}};
+    j["distance_m"] = distance;
+    if (!rec.truth.steps.empty()) {
+        const StepEvaluation ev = evaluateSteps(res.steps, rec.truth);
+        ordered_json ej = {{"n_true", ev.nTrue},
+                           {"n_pred", ev.nPred},
+                           {"count_err_pct", ev.countError_pct},
+                           {"precision", ev.precision},
+                           {"recall", ev.recall},
+                           {"f1", ev.f1},
+                           {"type_accuracy", ev.typeAccuracy},
+                           {"matched", ev.matched},
+                           {"offset_s", ev.offset_s},
+                           {"tolerance_s", EvaluationSettings{}.tolerance_s},
+                           {"trials_only", !rec.truth.trials.empty()}};
+        ordered_json refs = ordered_json::object();
+        for (const auto& r : rec.truth.references) {
+            const std::vector<StepType> types(r.times_s.size(), StepType::Forward);
+            const StepEvaluation er = evaluateSteps(r.times_s, types, rec.truth);
+            refs[r.name] = {
+                {"n_pred", er.nPred}, {"count_err_pct", er.countError_pct}, {"f1", er.f1}};
+        }
+        if (!refs.empty()) ej["references"] = refs;
+        j["evaluation"] = ej;
+    }
+    writeAtomically(dir / "summary.json", j.dump(2) + "\n");
+    std::cout << j.dump(2) << "\n";
+    return kOk;
+}
+
+}  // namespace pednav::cli

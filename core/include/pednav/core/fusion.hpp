@@ -1,0 +1,171 @@
+// Gyro / compass azimuth fusion (pns-method.md §11-13).
+//
+// Both filters integrate the vertical gyro rate minus the current bias
+// estimate (§11) and correct the gyro azimuth and bias with the compass
+// azimuth when no disturbance is flagged:
+//   - ExponentialFusion (§12, the retained method): the bias is updated from
+//     the mean drift since the last update and filtered exponentially (α);
+//     updates happen only when the propagated gyro azimuth std exceeds a
+//     tolerance; the decision table of §12 picks one of four cells at every
+//     epoch (docs/heading.md);
+//   - KalmanFusion (§13): error-state Kalman filter on the increments of
+//     [azimuth, bias], bias a Gauss–Markov process, compass observation with
+//     innovation gating.
+// Angles are radians and rates rad/s inside; azimuth clockwise from north.
+// The rate passed in is the measured azimuth rate (clockwise positive), bias
+// included: azimuth rate = measured − bias.
+#pragma once
+
+#include <memory>
+#include <string>
+
+#include "pednav/core/disturbance.hpp"
+
+namespace pednav {
+
+/// Wraps an angle to (−π, π].
+double wrapPi(double a_rad);
+/// Wraps an angle to [0, 2π).
+double wrapTwoPi(double a_rad);
+/// Degrees in [0, 360) of an angle in radians.
+double azimuthDeg(double a_rad);
+
+enum class FusionMethod { Exponential, Kalman };
+const char* fusionMethodName(FusionMethod m);  ///< "exponential", "kalman"
+bool fusionMethodFromName(const std::string& name, FusionMethod& m);
+
+/// Stochastic model of the gyro azimuth (§11-12): propagated std
+/// σ²(τ) = σ0² + (σ_b·τ)² + (σ_ḃ·τ²/2)² + N²·τ, τ = time since the last update.
+struct GyroErrorModel {
+    double biasSigma_dps = 0.02;             ///< σ_b: std of the bias estimate [°/s]
+    double biasDrift_dps2 = 0.001;           ///< σ_ḃ: bias drift [°/s²]
+    double rateNoise_dps_per_sqrt_hz = 0.01; ///< N: rate white noise density [°/s/√Hz]
+    double initialSigma_deg = 1.0;           ///< σ0 at the start of the walk [°]
+};
+
+/// §12 settings.
+struct ExponentialFusionSettings {
+    double alpha = 0.3;                  ///< exponential correlation α in [0, 1] (1: ignore the compass)
+    double gyroErrorTolerance_deg = 0.3; ///< update when the propagated gyro std exceeds this [°]
+    double compassSigma_deg = 1.0;       ///< std of the smoothed compass azimuth [°] (weights)
+    double compassSmoothing_s = 1.0;     ///< time constant of the compass − gyro smoothing [s]
+    double minClean_s = 0.5;             ///< all flags clear for this long before an update [s]
+    double resyncClean_s = 4.0;          ///< cell D: field clear this long before combination 3 [s]
+    GyroErrorModel gyro;
+};
+
+/// §13 settings.
+struct KalmanFusionSettings {
+    double biasCorrelation_s = 600.0;     ///< Gauss–Markov correlation time of the bias [s]
+    double biasProcessSigma_dps = 0.02;   ///< steady-state std of the Gauss–Markov bias [°/s]
+    double observationInterval_s = 0.5;   ///< one compass observation every this [s]
+    double compassSigma_deg = 2.0;        ///< observation std (smoothed compass) [°]
+    double compassSmoothing_s = 1.0;      ///< time constant of the compass − gyro smoothing [s]
+    double minClean_s = 1.5;              ///< all flags clear for this long before an observation [s]
+    double gateSigma = 3.0;               ///< reject an innovation beyond gate·√S
+    double resyncClean_s = 4.0;           ///< field clear and gated this long: inflate P and accept [s]
+    GyroErrorModel gyro;
+};
+
+/// The cell of the §12 decision table that produced the azimuth (or why none).
+enum class FusionCell {
+    Initialising,   ///< before the reference period ended
+    GyroOnly,       ///< no compass (or no reference): gyro azimuth
+    CompassOnly,    ///< no gyro: compass azimuth
+    Combination1,   ///< A: σ_gyro ≤ tol, Δ ≤ tol: variance-weighted mean (output only)
+    GyroDisturbed,  ///< B: Δ above tolerance, or a flag raised: gyro, no update
+    Update,         ///< C: σ_gyro > tol, Δ ≤ tol, no flag: bias update, combination 2
+    Combination3,   ///< D, field clear: variance-weighted reset of the azimuth, no bias update
+    GyroWarning,    ///< D, a field test raised: gyro with a warning
+};
+const char* fusionCellName(FusionCell c);
+
+struct FusionOutput {
+    double fused_rad = 0.0;      ///< output azimuth
+    double gyro_rad = 0.0;       ///< the filter's (corrected) gyro azimuth
+    double sigma_rad = 0.0;      ///< propagated std of the gyro azimuth
+    double bias_rps = 0.0;       ///< current bias estimate [rad/s]
+    double sinceUpdate_s = 0.0;  ///< time since the last update
+    FusionCell cell = FusionCell::Initialising;
+    bool updated = false;        ///< an update (bias and/or azimuth) happened at this sample
+    bool warning = false;        ///< cell D with a field test raised
+};
+
+/// Common interface of the two filters (one sample: predict, then the
+/// disturbance tests, then correct).
+class AzimuthFilter {
+public:
+    virtual ~AzimuthFilter() = default;
+    virtual FusionMethod method() const = 0;
+    /// Starts at `azimuth_rad` with bias `bias_rps` (from the still seconds or calibration).
+    virtual void initialise(double azimuth_rad, double bias_rps) = 0;
+    /// Integrates one measured azimuth rate sample (bias included) over dt.
+    virtual void predict(double dt_s, double rate_rps) = 0;
+    /// Test 4 quantity: change of (compass − gyro) since the last update [rad].
+    double azimuthDiff(double compass_rad) const {
+        return wrapPi(compass_rad - out_.gyro_rad - residual_);
+    }
+    double sigma() const { return out_.sigma_rad; }
+    double bias() const { return out_.bias_rps; }
+    /// Decides this epoch. `hasCompass` false: gyro only.
+    virtual const FusionOutput& correct(double dt_s, bool hasCompass, double compass_rad,
+                                        const DisturbanceFlags& flags) = 0;
+    const FusionOutput& output() const { return out_; }
+
+protected:
+    FusionOutput out_;
+    double residual_ = 0.0;  ///< compass − gyro just after the last update [rad]
+};
+
+class ExponentialFusion final : public AzimuthFilter {
+public:
+    explicit ExponentialFusion(const ExponentialFusionSettings& s = {});
+    FusionMethod method() const override { return FusionMethod::Exponential; }
+    void initialise(double azimuth_rad, double bias_rps) override;
+    void predict(double dt_s, double rate_rps) override;
+    const FusionOutput& correct(double dt_s, bool hasCompass, double compass_rad,
+                                const DisturbanceFlags& flags) override;
+    const ExponentialFusionSettings& settings() const { return s_; }
+    double smoothedDiff_rad() const { return smooth_; }
+
+private:
+    double propagatedSigma2(double tau_s) const;
+    ExponentialFusionSettings s_;
+    double sigma0sq_ = 0.0;   ///< σ0² after the last update [rad²]
+    double smooth_ = 0.0;     ///< smoothed compass − gyro [rad]
+    bool smoothValid_ = false;
+    double clean_s_ = 0.0;    ///< time all flags have been clear
+    double fieldClean_s_ = 0.0;
+};
+
+class KalmanFusion final : public AzimuthFilter {
+public:
+    explicit KalmanFusion(const KalmanFusionSettings& s = {});
+    FusionMethod method() const override { return FusionMethod::Kalman; }
+    void initialise(double azimuth_rad, double bias_rps) override;
+    void predict(double dt_s, double rate_rps) override;
+    const FusionOutput& correct(double dt_s, bool hasCompass, double compass_rad,
+                                const DisturbanceFlags& flags) override;
+    const KalmanFusionSettings& settings() const { return s_; }
+    /// Covariance of [azimuth, bias] [rad², rad²/s², rad²/s].
+    double P00() const { return P_[0]; }
+    double P11() const { return P_[2]; }
+    double lastInnovation_rad() const { return innovation_; }
+    int rejectedObservations() const { return rejected_; }
+
+private:
+    KalmanFusionSettings s_;
+    double P_[3] = {0.0, 0.0, 0.0};  ///< symmetric 2×2: P00, P01, P11
+    double biasMean_rps_ = 0.0;      ///< bias at the start: the Gauss–Markov part is relative to it
+    double smooth_ = 0.0;
+    bool smoothValid_ = false;
+    double clean_s_ = 0.0, fieldClean_s_ = 0.0, sinceObs_s_ = 0.0, gated_s_ = 0.0;
+    double innovation_ = 0.0;
+    int rejected_ = 0;
+};
+
+std::unique_ptr<AzimuthFilter> makeAzimuthFilter(FusionMethod m,
+                                                 const ExponentialFusionSettings& e,
+                                                 const KalmanFusionSettings& k);
+
+}  // namespace pednav

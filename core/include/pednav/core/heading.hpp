@@ -1,0 +1,173 @@
+// Heading: compass, gyro and fused azimuths, disturbance flags and the
+// dead-reckoned trajectories (pns-method.md §9-13). Pure C++17 + Eigen.
+//
+// Frames (§2): sensor frame as recorded; the levelled frame has z up (the up
+// vector up_sensor is the gravity direction, tracked by the 3-axis gyro when
+// there is one, else the 0.1 Hz low-pass of the acceleration); the walking
+// frame's x axis is the frontal axis projected on the horizontal, y = z × x
+// (left). The azimuth of the body is the azimuth of the frontal axis,
+// clockwise from north: ψ = atan2(B·y, B·x) + declination for the compass,
+// ψ̇ = −ω·up for the gyro. Degrees at the interfaces, radians inside.
+//
+// HeadingEstimator is the streaming pipeline (one sample at a time, bounded
+// memory); computeHeading() runs it over a recording with its steps (batch).
+#pragma once
+
+#include <cmath>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Dense>
+
+#include "pednav/core/disturbance.hpp"
+#include "pednav/core/fusion.hpp"
+#include "pednav/core/recording.hpp"
+#include "pednav/core/steps.hpp"
+#include "pednav/core/trajectory.hpp"
+
+namespace pednav {
+
+/// All heading settings (docs/heading.md). Defaults are PedNav choices.
+struct HeadingSettings {
+    FusionMethod fusion = FusionMethod::Exponential;  ///< §12 (default) or §13
+    double declination_deg = 0.0;   ///< true = magnetic + declination [°]
+    /// Frontal axis in the sensor frame (mounting, §2); the CLI passes the
+    /// step detector's (possibly learnt) axis.
+    Eigen::Vector3d frontal_sensor = Eigen::Vector3d::UnitX();
+
+    // §14 compass calibration: calibrated = magMatrix · (raw − magOffset), sensor frame.
+    Eigen::Vector3d magOffset = Eigen::Vector3d::Zero();
+    Eigen::Matrix3d magMatrix = Eigen::Matrix3d::Identity();
+
+    // §10 references: from calibration when given, else from the first still seconds.
+    double referenceNorm = 0.0;                      ///< field unit; ≤ 0: from the still seconds
+    double referenceDip_deg = std::nan("");          ///< NaN: from the still seconds
+    std::optional<double> gyroBias_dps;              ///< vertical bias at the start; none: still seconds
+    double referenceWindow_s = 3.0;       ///< length of the reference (still) period at the start [s]
+    double minReference_s = 0.5;          ///< the reference period lasts at least this [s]
+    double stillAccTolerance_ms2 = 0.8;   ///< motion ends the reference period: ||a| − g| above this [m/s²]
+
+    // levelling (§2)
+    double gravityCutoff_hz = 0.1;   ///< low-pass giving the up vector without a 3-axis gyro [Hz]
+    bool gyroLevelling = true;       ///< 3-axis gyro: track the up vector with the gyro
+    double tiltCorrection_s = 5.0;   ///< time constant pulling the gyro up vector to gravity [s]
+
+    DisturbanceSettings disturbance;
+    ExponentialFusionSettings exponential;
+    KalmanFusionSettings kalman;
+
+    // batch
+    double processingRate_hz = 100.0;  ///< non-uniform input is resampled to this rate [Hz]
+    double maxGap_s = 0.1;             ///< resampling: longer source intervals are gaps [s]
+    double trackRate_hz = 10.0;        ///< rows of the track per second
+    double stepHistory_s = 30.0;       ///< azimuth history kept for late steps [s]
+};
+
+/// One sample in.
+struct HeadingInput {
+    double time_s = 0.0;
+    Eigen::Vector3d acc_sensor = Eigen::Vector3d::Zero();  ///< specific force [m/s²]
+    int gyroAxes = 0;  ///< 0: none, 1: vertical gyro about sensor z (gyro_sensor.z()), 3: 3-axis
+    Eigen::Vector3d gyro_sensor = Eigen::Vector3d::Zero();  ///< [rad/s]
+    bool hasMag = false;
+    Eigen::Vector3d mag_sensor = Eigen::Vector3d::Zero();   ///< raw field (any unit)
+};
+
+/// One sample out: the three azimuths, the flags and the internal states.
+struct HeadingSample {
+    double time_s = 0.0;
+    bool initialised = false;      ///< the reference period has ended
+    double compass_rad = NAN;      ///< tilt-compensated compass azimuth (NaN: no magnetometer)
+    double gyro_rad = NAN;         ///< gyro-only azimuth: integrated from the start, initial bias only
+    double fused_rad = NAN;        ///< fused azimuth (compass alone without gyro, gyro alone without mag)
+    DisturbanceFlags flags;
+    bool disturbed = false;        ///< any flag
+    FusionOutput fusion;
+    DisturbanceState disturbance;
+    Eigen::Vector3d up_sensor = Eigen::Vector3d::UnitZ();
+};
+
+/// The streaming heading pipeline.
+class HeadingEstimator {
+public:
+    explicit HeadingEstimator(const HeadingSettings& settings = {});
+    ~HeadingEstimator();
+    HeadingEstimator(HeadingEstimator&&) noexcept;
+    HeadingEstimator& operator=(HeadingEstimator&&) noexcept;
+    void reset();
+    /// One sample (any rate; dt from the time stamps).
+    const HeadingSample& update(const HeadingInput& in);
+    const HeadingSample& sample() const;
+    const HeadingSettings& settings() const;
+    const AzimuthFilter* filter() const;
+    double referenceNorm() const;
+    double referenceDip_deg() const;
+
+private:
+    struct Impl;
+    std::unique_ptr<Impl> d_;
+};
+
+/// A row of the track (one per 1/trackRate_hz).
+struct TrackPoint {
+    double time_s = 0.0;
+    double azimuth_deg[kAzimuthSources] = {NAN, NAN, NAN};  ///< fused, compass, gyro, [0, 360)
+    double east_m[kAzimuthSources] = {NAN, NAN, NAN};
+    double north_m[kAzimuthSources] = {NAN, NAN, NAN};
+    double sigma_deg = NAN;
+    DisturbanceFlags flags;
+    bool disturbed = false;
+    FusionCell cell = FusionCell::Initialising;
+    bool warning = false;
+};
+
+/// Scores against ground truth (simulator: truth positions and disturbances).
+struct HeadingEvaluation {
+    bool hasPositions = false;
+    double distance_m = 0.0;                         ///< truth path length
+    double endError_m[kAzimuthSources] = {NAN, NAN, NAN};
+    double meanError_m[kAzimuthSources] = {NAN, NAN, NAN};  ///< at step ends
+    bool hasDisturbances = false;
+    double detected_pct = NAN;    ///< disturbed truth time flagged
+    double falseAlarm_pct = NAN;  ///< undisturbed truth time flagged
+    double azimuthRms_deg[kAzimuthSources] = {NAN, NAN, NAN};  ///< vs truth azimuths
+};
+
+struct HeadingResult {
+    FusionMethod fusion = FusionMethod::Exponential;
+    bool hasCompass = false, hasGyro = false;
+    double rate_hz = 0.0;
+    bool resampled = false;
+    std::vector<TrackPoint> track;
+    std::vector<StepPose> steps;       ///< same order as the input steps
+    double end_east_m[kAzimuthSources] = {0, 0, 0};
+    double end_north_m[kAzimuthSources] = {0, 0, 0};
+    double distance_m = 0.0;           ///< sum of step lengths
+    double disturbedFraction = 0.0;    ///< samples flagged after the reference period
+    std::size_t updates = 0, warnings = 0;
+    std::size_t cellCount[8] = {0, 0, 0, 0, 0, 0, 0, 0};  ///< samples per FusionCell
+    double referenceNorm = 0.0, referenceDip_deg = NAN;
+    HeadingEvaluation evaluation;
+};
+
+/// Batch: resamples when the time base is not uniform, runs HeadingEstimator
+/// sample by sample and builds the three trajectories from `steps` (each step
+/// enters once the estimator has passed its end, as it would live).
+HeadingResult computeHeading(const Recording& rec, const std::vector<Step>& steps,
+                             const HeadingSettings& settings = {});
+
+/// The track CSV (docs/heading.md): header then one row per track point;
+/// empty cells where a quantity cannot be computed.
+std::string formatTrackCsv(const HeadingResult& r);
+
+/// The summary.json members of the heading (without the outer braces):
+/// "heading_fusion", "end_fused", "end_compass", "end_gyro", "disturbed_fraction", ...
+/// and, with ground truth, "heading_errors".
+std::string headingSummaryJsonMembers(const HeadingResult& r, const std::string& indent = "  ");
+
+/// Settings from a recording's metadata where known (simulator: declination).
+void applyRecordingHints(const Recording& rec, HeadingSettings& s);
+
+}  // namespace pednav

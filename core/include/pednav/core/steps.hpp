@@ -1,0 +1,187 @@
+// Step detection and classification, the PNS way (pns-method.md §2-9).
+//
+// A streaming detector: push acceleration samples one at a time at a fixed
+// rate (update()), collect each step once it is final (takeSteps()). A step is
+// final after at most its two successors are known plus a short merge wait,
+// so it is never more than 4 steps late (§8). detectSteps() runs the same
+// detector over a whole recording (resampled to a uniform rate when needed),
+// so batch and streaming give identical steps.
+//
+// Every threshold is a field of StepSettings, in seconds, hertz or m/s²,
+// documented in docs/settings.md; nothing depends on the sample count.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <deque>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <Eigen/Dense>
+
+#include "pednav/core/filters.hpp"
+#include "pednav/core/recording.hpp"
+#include "pednav/core/walking_frame.hpp"
+
+namespace pednav {
+
+/// All settings of the step pipeline. Defaults follow pns-method.md; those
+/// marked (default) there are PedNav choices, tunable.
+struct StepSettings {
+    // §3 pre-processing
+    double lowPassCutoff_hz = 4.0;  ///< Butterworth cut-off (published: 4 Hz)
+    int lowPassOrder = 3;           ///< Butterworth order (published: 3)
+    double gravityCutoff_hz = 0.1;  ///< slow low-pass giving gravity and the vertical (§2 default)
+
+    // §2 frames
+    Mounting mounting = Mounting::PlusX;  ///< frontal sensor axis; Auto: learnt (§2 default +x)
+    double autoMountingLearn_s =
+        20.0;  ///< Auto: walking time over which the axis is learnt, then frozen
+    double nominalStepFrequency_hz = 1.8;  ///< Auto: weight of the quadrature covariance
+    double autoMountingUpdate_s =
+        0.25;  ///< Auto: how often the learnt axis is refreshed while learning
+
+    // §5 detection
+    double verticalHysteresisFraction =
+        0.3;  ///< mean-crossing hysteresis, fraction of the recent mean |vertical|
+    double verticalHysteresisMin_ms2 =
+        0.3;  ///< floor of that hysteresis [m/s²]: below it, no step (standing)
+    double amplitudeMemory_s = 2.0;  ///< time constant of the recent-amplitude trackers [s]
+    double lateralWindow_s =
+        0.9;  ///< centred sliding-minimum window (typical lateral step duration)
+    double minStepDuration_s = 0.25;  ///< shorter steps are degenerate (§8) [s]
+    double maxStepDuration_s = 2.0;   ///< longer "steps" are pauses, discarded [s]
+
+    // §7 double detections
+    double areaDensityFactor =
+        0.25;  ///< frontal: keep when density >= factor × recent mean density
+    double areaDensityMin_ms2 = 0.05;    ///< frontal: absolute floor of the area density [m/s²]
+    double areaDensityMemory_steps = 8;  ///< frontal: steps averaged into the recent density
+    double lateralMinRange_ms2 = 0.6;    ///< lateral: minimum lateral range of a step [m/s²]
+    double lateralMaxFrontalRatio =
+        0.8;  ///< lateral: drop when frontal range > ratio × lateral range
+    double lateralMaxVerticalRatio =
+        2.5;  ///< lateral: drop when vertical range > ratio × lateral range
+    double lateralCentralHalfWidth =
+        0.15;  ///< lateral: drop when the maximum lies within 0.5 ± this (three lobes)
+    double overlapFraction =
+        0.5;  ///< merge: two steps overlap when they share this fraction of the shorter
+    double mergeWait_s = 0.7;  ///< merge: how long after its end a step may still be challenged [s]
+
+    // §8 corrections
+    double degenerateDurationFraction =
+        0.5;  ///< degenerate: shorter than this × neighbours' median
+    double degenerateAmplitudeFraction =
+        0.25;                    ///< degenerate: own-axis range below this × neighbours' mean
+    bool typeCorrection = true;  ///< re-check a step whose type differs from its 4 neighbours
+    bool edgeTypeCorrection =
+        true;  ///< (addition) same check from the 2 next neighbours after a pause
+
+    // §9 length
+    double walkerHeight_m = 1.75;      ///< used when lengthK is 0
+    double lengthHeightFactor = 0.27;  ///< K = factor × height when lengthK is 0 [m/(m/s²)^¼ per m]
+    double lengthK = 0.0;  ///< calibrated K of L = K·(a_max − a_min)^¼; 0: from the height
+    double backwardLengthFactor = 0.7;  ///< backward steps: L × factor
+    double lateralLengthFactor = 0.6;   ///< lateral steps: L × factor
+
+    // batch
+    double processingRate_hz = 100.0;  ///< non-uniform input is resampled to this rate [Hz]
+    double maxGap_s = 0.1;             ///< resampling: longer source intervals are gaps [s]
+};
+
+enum class StepAxis { Frontal, Lateral };
+const char* stepAxisName(StepAxis a);  ///< "frontal", "lateral"
+
+enum class StepCorrection { None, MergedDegenerate, Reclassified };
+const char* stepCorrectionName(StepCorrection c);  ///< "none", "merged", "reclassified"
+
+/// What decided a step (§5-8).
+struct StepEvidence {
+    StepAxis axis = StepAxis::Frontal;  ///< the axis that segmented it
+    double areaDensity_ms2 = 0.0;       ///< triangle area / base duration on its axis (§7)
+    double areaThreshold_ms2 = 0.0;     ///< the adaptive threshold it was compared with (frontal)
+    double frontalLead_s = 0.0;  ///< vertical-max time − frontal-max time, wrapped to ±T/2 (§6)
+    double riseSlope_ms3 = 0.0;  ///< mean slope start→max on its axis (§6)
+    double fallSlope_ms3 = 0.0;  ///< mean slope max→end on its axis, as a positive number
+    double maxPosition = 0.0;    ///< position of the axis maximum in the step, 0..1 (§7)
+    double frontalRange_ms2 = 0.0, lateralRange_ms2 = 0.0, verticalRange_ms2 = 0.0;
+    double strength = 0.0;  ///< own-axis range / other horizontal range (merge, §7)
+    StepType slopeType = StepType::Unknown;  ///< what the slope method says (§6, §8)
+    StepCorrection correction = StepCorrection::None;
+};
+
+struct Step {
+    double start_s = 0.0;  ///< delay-corrected, on the input clock
+    double end_s = 0.0;
+    StepType type = StepType::Unknown;
+    StepEvidence evidence;
+    double length_m = 0.0;
+    double directionOffset_deg = 0.0;  ///< 0 forward, 180 backward, −90 left, +90 right (§9)
+};
+
+/// Internal state the GUI can plot (the last sample's values and flags).
+struct StepDetectorState {
+    double time_s = 0.0;
+    double frontal_ms2 = 0.0, lateral_ms2 = 0.0, vertical_ms2 = 0.0;  ///< filtered, walking frame
+    Eigen::Vector3d gravity_sensor = Eigen::Vector3d::Zero();
+    Eigen::Matrix3d R_walk_sensor = Eigen::Matrix3d::Identity();
+    double hysteresis_ms2 = 0.0;     ///< current vertical mean-crossing hysteresis
+    double areaThreshold_ms2 = 0.0;  ///< current frontal area-density threshold
+    bool verticalAboveMean = false;  ///< inside an upward vertical lobe
+    bool frontalStart = false;       ///< a frontal step start was found at this update
+    bool lateralStart = false;       ///< a lateral step start was found at this update
+    bool mountingLearning = false;   ///< auto mounting still learning
+    std::size_t pendingSteps = 0;    ///< steps waiting for their final decision
+    std::size_t frontalCandidates = 0, lateralCandidates = 0;
+    std::size_t frontalRejected = 0, lateralRejected = 0, mergeDropped = 0;
+};
+
+/// The streaming step detector (§2-9).
+class StepDetector {
+  public:
+    /// `rate_hz`: the fixed rate of the samples that will be pushed (25-400 Hz).
+    explicit StepDetector(double rate_hz, const StepSettings& settings = {});
+    ~StepDetector();
+    StepDetector(StepDetector&&) noexcept;
+    StepDetector& operator=(StepDetector&&) noexcept;
+
+    void reset();
+    /// One sample: time on the input clock and specific force in the sensor frame [m/s²].
+    void update(double time_s, const Eigen::Vector3d& acc_sensor);
+    /// End of input: decides every pending step.
+    void flush();
+    /// The steps that became final since the last call, in time order.
+    std::vector<Step> takeSteps();
+
+    const StepDetectorState& state() const;
+    const StepSettings& settings() const;
+    double rate_hz() const;
+    /// Low-frequency group delay of the low-pass, subtracted from event times [s].
+    double filterDelay_s() const;
+    /// The frontal unit vector in the sensor frame currently in use.
+    Eigen::Vector3d frontal_sensor() const;
+
+  private:
+    struct Impl;
+    std::unique_ptr<Impl> d_;
+};
+
+struct StepDetectionResult {
+    std::vector<Step> steps;
+    double rate_hz = 0.0;  ///< processing rate
+    bool resampled = false;
+    std::size_t samples = 0;  ///< processed samples
+    Eigen::Vector3d frontal_sensor = Eigen::Vector3d::UnitX();
+};
+
+/// Batch entry point over a whole recording: resamples when its time base is
+/// not uniform or its rate is outside 25-400 Hz, then runs StepDetector.
+StepDetectionResult detectSteps(const Recording& rec, const StepSettings& settings = {});
+
+/// Reads settings from a JSON object text (keys as in docs/settings.md, e.g.
+/// {"lateralWindow_s": 1.0, "mounting": "auto"}). Throws std::invalid_argument
+/// on unknown keys or wrong types.
+StepSettings stepSettingsFromJson(const std::string& jsonText, const StepSettings& base = {});
+
+}  // namespace pednav

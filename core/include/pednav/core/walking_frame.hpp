@@ -1,0 +1,59 @@
+// The walking frame: levelling from the accelerometer and the frontal axis
+// (pns-method.md §2).
+//
+// Walking frame: x frontal (forward), y lateral (positive to the left), z
+// vertical (up). The vertical is the direction of the slowly low-passed
+// specific force (gravity); the frontal axis is either a signed sensor axis
+// (the mounting setting) or found automatically, projected on the horizontal.
+#pragma once
+
+#include <Eigen/Dense>
+
+#include "pednav/core/recording.hpp"
+
+namespace pednav {
+
+/// The unit vector of a signed sensor axis (+x → (1,0,0)); Auto gives +x.
+Eigen::Vector3d mountingAxis_sensor(Mounting m);
+
+/// Rotation from the sensor frame to the walking frame: rows are the frontal,
+/// lateral (left) and up unit vectors expressed in the sensor frame.
+/// `gravity_sensor` is the mean specific force (points up); `frontalHint_sensor`
+/// is projected on the horizontal plane. When the hint is (nearly) vertical,
+/// the most horizontal sensor axis is used instead.
+Eigen::Matrix3d walkingFrameFromGravity(const Eigen::Vector3d& gravity_sensor,
+                                        const Eigen::Vector3d& frontalHint_sensor);
+
+/// Automatic mounting (§2): the frontal direction is the horizontal direction
+/// whose acceleration co-varies with the vertical acceleration at the step
+/// frequency (in phase and in quadrature). The lateral sway of forward walking
+/// oscillates once per stride, i.e. at half that frequency, so it does not
+/// contribute. The axis is learnt over the first walking seconds (the
+/// calibration walk) and then frozen; the sign is chosen by the caller so that
+/// steps come out forward.
+class FrontalAxisEstimator {
+  public:
+    /// `stepFrequency_hz`: nominal step frequency weighting the quadrature term.
+    explicit FrontalAxisEstimator(double stepFrequency_hz = 1.8);
+    void reset();
+    /// One sample: filtered specific force (sensor frame), up unit vector,
+    /// vertical dynamic acceleration and its time derivative.
+    void update(const Eigen::Vector3d& acc_sensor, const Eigen::Vector3d& up_sensor,
+                double vertical_ms2, double verticalRate_ms3) {
+        const Eigen::Vector3d h = acc_sensor - acc_sensor.dot(up_sensor) * up_sensor;
+        c0_ += h * vertical_ms2;
+        c1_ += h * (verticalRate_ms3 * invOmega_);
+        ++n_;
+    }
+    /// The axis (unit, sensor frame), sign such that the quadrature term is
+    /// positive (frontal leads vertical); false when there is no evidence yet.
+    bool axis(Eigen::Vector3d& axis_sensor) const;
+
+  private:
+    double invOmega_;
+    Eigen::Vector3d c0_ = Eigen::Vector3d::Zero();
+    Eigen::Vector3d c1_ = Eigen::Vector3d::Zero();
+    long long n_ = 0;
+};
+
+}  // namespace pednav

@@ -1,0 +1,147 @@
+// Magnetic disturbance tests (pns-method.md §10).
+#include "pednav/core/disturbance.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "pednav/core/fusion.hpp"
+
+namespace pednav {
+
+namespace {
+constexpr double kRadToDeg = 180.0 / 3.14159265358979323846;
+
+std::size_t samplesOf(double seconds, double rate_hz) {
+    return static_cast<std::size_t>(std::max(1.0, std::round(seconds * rate_hz)));
+}
+}  // namespace
+
+void DisturbanceDetector::MovingStd::reset() {
+    std::fill(buf_.begin(), buf_.end(), 0.0);
+    head_ = count_ = 0;
+    sum_ = sumSq_ = 0.0;
+}
+
+void DisturbanceDetector::MovingStd::push(double x) {
+    if (count_ >= buf_.size()) {
+        const double old = buf_[head_];
+        sum_ -= old;
+        sumSq_ -= old * old;
+    } else {
+        ++count_;
+    }
+    buf_[head_] = x;
+    sum_ += x;
+    sumSq_ += x * x;
+    head_ = (head_ + 1) % buf_.size();
+    if (head_ == 0) {  // re-sum once per window: no drift of the running sums
+        sum_ = sumSq_ = 0.0;
+        for (std::size_t i = 0; i < count_; ++i) {
+            sum_ += buf_[i];
+            sumSq_ += buf_[i] * buf_[i];
+        }
+    }
+}
+
+double DisturbanceDetector::MovingStd::stddev() const {
+    if (count_ < 2) return 0.0;
+    const double n = static_cast<double>(count_);
+    const double mean = sum_ / n;
+    return std::sqrt(std::max(0.0, sumSq_ / n - mean * mean));
+}
+
+DisturbanceDetector::DisturbanceDetector(double rate_hz, const DisturbanceSettings& settings)
+    : settings_(settings),
+      rate_hz_(rate_hz),
+      normStd_(samplesOf(settings.stdWindow_s, rate_hz)),
+      hnormStd_(samplesOf(settings.stdWindow_s, rate_hz)),
+      compassHist_(samplesOf(settings.rateWindow_s, rate_hz) + 1, 0.0),
+      gyroHist_(compassHist_.size(), 0.0) {}
+
+void DisturbanceDetector::reset() {
+    normStd_.reset();
+    hnormStd_.reset();
+    std::fill(compassHist_.begin(), compassHist_.end(), 0.0);
+    std::fill(gyroHist_.begin(), gyroHist_.end(), 0.0);
+    rateHead_ = rateCount_ = 0;
+    compassUnwrapped_ = gyroIntegrated_ = lastCompass_ = 0.0;
+    haveCompass_ = false;
+    flags_ = {};
+    const DisturbanceState keep = state_;
+    state_ = {};
+    state_.referenceNorm = keep.referenceNorm;
+    state_.referenceDip_deg = keep.referenceDip_deg;
+    state_.hasReference = keep.hasReference;
+}
+
+void DisturbanceDetector::setReference(double norm, double dip_deg) {
+    state_.referenceNorm = norm;
+    state_.referenceDip_deg = dip_deg;
+    state_.hasReference = norm > 0.0 && std::isfinite(norm);
+}
+
+void DisturbanceDetector::fieldTests(const Eigen::Vector3d& b) {
+    const double hn = std::hypot(b.x(), b.y());
+    const double n = b.norm();
+    state_.norm = n;
+    state_.hnorm = hn;
+    state_.dip_deg = std::atan2(-b.z(), hn) * kRadToDeg;
+    normStd_.push(n);
+    hnormStd_.push(hn);
+    state_.normStd = normStd_.stddev();
+    state_.hnormStd = hnormStd_.stddev();
+    flags_ = {};
+    if (!state_.hasReference) return;
+    const double ref = state_.referenceNorm;
+    const double refDip = state_.referenceDip_deg;
+    // Horizontal reference: from the reference dip when known, else the norm itself.
+    const double refH = std::isfinite(refDip) ? ref * std::cos(refDip / kRadToDeg) : ref;
+    flags_.norm = std::abs(n - ref) > settings_.normTolerance_pct * 0.01 * ref;
+    flags_.normStd = state_.normStd > settings_.normStdThreshold_pct * 0.01 * ref;
+    flags_.hnormStd = state_.hnormStd > settings_.hnormStdThreshold_pct * 0.01 * std::max(refH, 0.05 * ref);
+    flags_.dip = std::isfinite(refDip) && std::abs(state_.dip_deg - refDip) > settings_.dipTolerance_deg;
+}
+
+const DisturbanceFlags& DisturbanceDetector::updateFieldOnly(const Eigen::Vector3d& field_level) {
+    fieldTests(field_level);
+    return flags_;
+}
+
+const DisturbanceFlags& DisturbanceDetector::update(const Eigen::Vector3d& field_level,
+                                                    double compass_rad, double gyroIncrement_rad,
+                                                    double azimuthDiff_rad, double gyroSigma_rad) {
+    fieldTests(field_level);
+    // Test 4: the threshold follows the propagated gyro azimuth error.
+    const double thr = settings_.azimuthBase_deg / kRadToDeg + settings_.azimuthSigmaFactor * gyroSigma_rad;
+    state_.azimuthDiff_deg = azimuthDiff_rad * kRadToDeg;
+    state_.azimuthThreshold_deg = thr * kRadToDeg;
+    // Test 5: mean rates over rateWindow_s from unwrapped histories.
+    if (!haveCompass_) {
+        compassUnwrapped_ = compass_rad;
+        haveCompass_ = true;
+    } else {
+        compassUnwrapped_ += wrapPi(compass_rad - lastCompass_);
+    }
+    lastCompass_ = compass_rad;
+    gyroIntegrated_ += gyroIncrement_rad;
+    const std::size_t n = compassHist_.size();
+    compassHist_[rateHead_] = compassUnwrapped_;
+    gyroHist_[rateHead_] = gyroIntegrated_;
+    rateHead_ = (rateHead_ + 1) % n;
+    if (rateCount_ < n) ++rateCount_;
+    double rateDiff = 0.0;
+    if (rateCount_ == n) {
+        const std::size_t oldest = rateHead_;  // the slot written n-1 samples ago
+        const double window_s = static_cast<double>(n - 1) / rate_hz_;
+        rateDiff = ((compassUnwrapped_ - compassHist_[oldest]) - (gyroIntegrated_ - gyroHist_[oldest])) /
+                   window_s;
+    }
+    state_.rateDiff_dps = rateDiff * kRadToDeg;
+    if (state_.hasReference) {
+        flags_.azimuth = std::abs(azimuthDiff_rad) > thr;
+        flags_.rate = rateCount_ == n && std::abs(state_.rateDiff_dps) > settings_.rateThreshold_dps;
+    }
+    return flags_;
+}
+
+}  // namespace pednav

@@ -1,0 +1,306 @@
+// Gyro / compass fusion: exponentially correlated filter (pns-method.md §12)
+// and Kalman filter (§13). See docs/heading.md for the decision table.
+#include "pednav/core/fusion.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace pednav {
+
+namespace {
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kDeg = kPi / 180.0;
+}  // namespace
+
+double wrapPi(double a) {
+    if (!std::isfinite(a)) return a;
+    a = std::fmod(a + kPi, 2.0 * kPi);
+    if (a <= 0.0) a += 2.0 * kPi;
+    return a - kPi;
+}
+
+double wrapTwoPi(double a) {
+    if (!std::isfinite(a)) return a;
+    a = std::fmod(a, 2.0 * kPi);
+    if (a < 0.0) a += 2.0 * kPi;
+    if (a >= 2.0 * kPi) a = 0.0;
+    return a;
+}
+
+double azimuthDeg(double a_rad) {
+    double d = wrapTwoPi(a_rad) / kDeg;
+    if (d >= 360.0) d -= 360.0;
+    return d;
+}
+
+const char* fusionMethodName(FusionMethod m) {
+    return m == FusionMethod::Kalman ? "kalman" : "exponential";
+}
+
+bool fusionMethodFromName(const std::string& name, FusionMethod& m) {
+    if (name == "exponential") {
+        m = FusionMethod::Exponential;
+        return true;
+    }
+    if (name == "kalman") {
+        m = FusionMethod::Kalman;
+        return true;
+    }
+    return false;
+}
+
+const char* fusionCellName(FusionCell c) {
+    switch (c) {
+        case FusionCell::Initialising: return "initialising";
+        case FusionCell::GyroOnly: return "gyro-only";
+        case FusionCell::CompassOnly: return "compass-only";
+        case FusionCell::Combination1: return "combination1";
+        case FusionCell::GyroDisturbed: return "gyro-disturbed";
+        case FusionCell::Update: return "update";
+        case FusionCell::Combination3: return "combination3";
+        case FusionCell::GyroWarning: return "gyro-warning";
+    }
+    return "?";
+}
+
+namespace {
+
+/// Gyro-only part of the propagated azimuth variance after τ seconds [rad²] (§12).
+double gyroVariance(const GyroErrorModel& g, double tau) {
+    const double sb = g.biasSigma_dps * kDeg, sd = g.biasDrift_dps2 * kDeg,
+                 n = g.rateNoise_dps_per_sqrt_hz * kDeg;
+    const double a = sb * tau, b = 0.5 * sd * tau * tau;
+    return a * a + b * b + n * n * tau;
+}
+
+/// The smoothed compass − gyro difference: an exponential mean over the clean
+/// samples, restarted when a clean stretch begins (no stale pre-disturbance data).
+void smoothDiff(double& smooth, bool& valid, bool cleanNow, bool cleanBefore, double d, double dt,
+                double tau) {
+    if (!cleanNow) return;
+    if (!valid || !cleanBefore) {
+        smooth = d;
+        valid = true;
+        return;
+    }
+    const double k = std::min(1.0, dt / std::max(tau, 1e-9));
+    smooth += k * wrapPi(d - smooth);
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------------------
+// §12 exponentially correlated filter
+
+ExponentialFusion::ExponentialFusion(const ExponentialFusionSettings& s) : s_(s) {
+    s_.alpha = std::clamp(s_.alpha, 0.0, 1.0);
+    initialise(0.0, 0.0);
+}
+
+double ExponentialFusion::propagatedSigma2(double tau) const { return sigma0sq_ + gyroVariance(s_.gyro, tau); }
+
+void ExponentialFusion::initialise(double azimuth_rad, double bias_rps) {
+    out_ = {};
+    out_.gyro_rad = out_.fused_rad = wrapTwoPi(azimuth_rad);
+    out_.bias_rps = bias_rps;
+    sigma0sq_ = std::pow(s_.gyro.initialSigma_deg * kDeg, 2);
+    out_.sigma_rad = std::sqrt(sigma0sq_);
+    residual_ = 0.0;
+    smooth_ = 0.0;
+    smoothValid_ = false;
+    clean_s_ = fieldClean_s_ = 0.0;
+}
+
+void ExponentialFusion::predict(double dt, double rate) {
+    out_.gyro_rad = wrapTwoPi(out_.gyro_rad + (rate - out_.bias_rps) * dt);
+    out_.sinceUpdate_s += dt;
+    out_.sigma_rad = std::sqrt(propagatedSigma2(out_.sinceUpdate_s));
+}
+
+const FusionOutput& ExponentialFusion::correct(double dt, bool hasCompass, double compass,
+                                               const DisturbanceFlags& f) {
+    out_.updated = false;
+    out_.warning = false;
+    if (!hasCompass || !std::isfinite(compass)) {
+        out_.cell = FusionCell::GyroOnly;
+        out_.fused_rad = out_.gyro_rad;
+        return out_;
+    }
+    const bool smoothClean = !f.field() && !f.rate;
+    const bool smoothCleanBefore = fieldClean_s_ > 0.0;
+    fieldClean_s_ = smoothClean ? fieldClean_s_ + dt : 0.0;
+    clean_s_ = f.any() ? 0.0 : clean_s_ + dt;
+    smoothDiff(smooth_, smoothValid_, smoothClean, smoothCleanBefore, wrapPi(compass - out_.gyro_rad), dt,
+               s_.compassSmoothing_s);
+
+    const double sc2 = std::pow(s_.compassSigma_deg * kDeg, 2);
+    const double sg2 = out_.sigma_rad * out_.sigma_rad;
+    const double w = sg2 / (sg2 + sc2);  // variance weight of the compass
+    // Row of the table: the error the gyro accumulated since the last update.
+    const double accumulated = std::sqrt(gyroVariance(s_.gyro, out_.sinceUpdate_s));
+    const bool gyroAbove = accumulated > s_.gyroErrorTolerance_deg * kDeg;
+
+    if (!gyroAbove) {
+        if (!f.any() && smoothValid_) {
+            // A: combination 1 = variance-weighted mean of the smoothed compass
+            // and the gyro; output only, the gyro state is kept.
+            out_.cell = FusionCell::Combination1;
+            out_.fused_rad = wrapTwoPi(out_.gyro_rad + w * smooth_);
+        } else {
+            out_.cell = FusionCell::GyroDisturbed;  // B
+            out_.fused_rad = out_.gyro_rad;
+        }
+        return out_;
+    }
+    if (!f.azimuth) {
+        if (!f.any() && clean_s_ >= s_.minClean_s && smoothValid_) {
+            // C: bias update from the mean drift since the last update, exponential
+            // correlation, azimuth moved (1 − α) of the way: combination 2.
+            const double dT = std::max(out_.sinceUpdate_s, 1e-6);
+            const double delta = smooth_ - residual_;  // change of compass − change of gyro
+            const double dbMean = -delta / dT;          // Δb̄ = (Δψ_gyro − Δψ_compass) / ΔT
+            const double bNew = out_.bias_rps + dbMean;
+            out_.bias_rps = (1.0 - s_.alpha) * bNew + s_.alpha * out_.bias_rps;
+            const double corr = (1.0 - s_.alpha) * smooth_;
+            out_.gyro_rad = wrapTwoPi(out_.gyro_rad + corr);
+            smooth_ -= corr;
+            residual_ = smooth_;
+            sigma0sq_ = s_.alpha * s_.alpha * sg2 + (1.0 - s_.alpha) * (1.0 - s_.alpha) * sc2;
+            out_.sinceUpdate_s = 0.0;
+            out_.sigma_rad = std::sqrt(sigma0sq_);
+            out_.cell = FusionCell::Update;
+            out_.updated = true;
+        } else {
+            out_.cell = FusionCell::GyroDisturbed;
+        }
+        out_.fused_rad = out_.gyro_rad;
+        return out_;
+    }
+    // D: Δ above its tolerance while the gyro is uncertain too.
+    if (smoothClean && fieldClean_s_ >= s_.resyncClean_s && smoothValid_) {
+        // Every field test clear for a while: the gyro drifted. Combination 3 =
+        // variance-weighted mean, applied to the gyro azimuth; no bias update
+        // (the interval is inconsistent).
+        const double corr = w * smooth_;
+        out_.gyro_rad = wrapTwoPi(out_.gyro_rad + corr);
+        smooth_ -= corr;
+        residual_ = smooth_;
+        sigma0sq_ = sg2 * sc2 / (sg2 + sc2);
+        out_.sinceUpdate_s = 0.0;
+        out_.sigma_rad = std::sqrt(sigma0sq_);
+        out_.cell = FusionCell::Combination3;
+        out_.updated = true;
+    } else {
+        out_.cell = FusionCell::GyroWarning;
+        out_.warning = true;
+    }
+    out_.fused_rad = out_.gyro_rad;
+    return out_;
+}
+
+// ---------------------------------------------------------------------------
+// §13 Kalman filter on the increments [δψ, δb]
+
+KalmanFusion::KalmanFusion(const KalmanFusionSettings& s) : s_(s) { initialise(0.0, 0.0); }
+
+void KalmanFusion::initialise(double azimuth_rad, double bias_rps) {
+    out_ = {};
+    out_.gyro_rad = out_.fused_rad = wrapTwoPi(azimuth_rad);
+    out_.bias_rps = biasMean_rps_ = bias_rps;
+    P_[0] = std::pow(s_.gyro.initialSigma_deg * kDeg, 2);
+    P_[1] = 0.0;
+    P_[2] = std::pow(s_.gyro.biasSigma_dps * kDeg, 2);
+    out_.sigma_rad = std::sqrt(P_[0]);
+    residual_ = 0.0;
+    smooth_ = 0.0;
+    smoothValid_ = false;
+    clean_s_ = fieldClean_s_ = sinceObs_s_ = gated_s_ = 0.0;
+    innovation_ = 0.0;
+    rejected_ = 0;
+}
+
+void KalmanFusion::predict(double dt, double rate) {
+    // Motion model: ψ̇ = rate − b; b = b0 + β, β Gauss–Markov (τ_b, σ_gm).
+    out_.gyro_rad = wrapTwoPi(out_.gyro_rad + (rate - out_.bias_rps) * dt);
+    const double phi = std::exp(-dt / std::max(s_.biasCorrelation_s, 1e-6));
+    out_.bias_rps = biasMean_rps_ + phi * (out_.bias_rps - biasMean_rps_);
+    // P = F P Fᵀ + Q with F = [[1, −dt], [0, φ]] on the error state δb = b_true − b_est.
+    const double p00 = P_[0], p01 = P_[1], p11 = P_[2];
+    const double n = s_.gyro.rateNoise_dps_per_sqrt_hz * kDeg;
+    const double sgm = s_.biasProcessSigma_dps * kDeg;
+    P_[0] = p00 - 2.0 * dt * p01 + dt * dt * p11 + n * n * dt;
+    P_[1] = phi * (p01 - dt * p11);
+    P_[2] = phi * phi * p11 + sgm * sgm * (1.0 - phi * phi);
+    out_.sinceUpdate_s += dt;
+    out_.sigma_rad = std::sqrt(std::max(P_[0], 0.0));
+}
+
+const FusionOutput& KalmanFusion::correct(double dt, bool hasCompass, double compass,
+                                          const DisturbanceFlags& f) {
+    out_.updated = false;
+    out_.warning = false;
+    out_.fused_rad = out_.gyro_rad;
+    if (!hasCompass || !std::isfinite(compass)) {
+        out_.cell = FusionCell::GyroOnly;
+        return out_;
+    }
+    const bool smoothClean = !f.field() && !f.rate;
+    const bool smoothCleanBefore = fieldClean_s_ > 0.0;
+    fieldClean_s_ = smoothClean ? fieldClean_s_ + dt : 0.0;
+    clean_s_ = f.any() ? 0.0 : clean_s_ + dt;
+    smoothDiff(smooth_, smoothValid_, smoothClean, smoothCleanBefore, wrapPi(compass - out_.gyro_rad), dt,
+               s_.compassSmoothing_s);
+    sinceObs_s_ += dt;
+    out_.cell = f.any() ? FusionCell::GyroDisturbed : FusionCell::Combination1;
+    if (sinceObs_s_ < s_.observationInterval_s || !smoothValid_) return out_;
+
+    // The azimuth flag is the gate's business here: only the field and rate tests block.
+    if (!smoothClean || fieldClean_s_ < s_.minClean_s) {
+        gated_s_ = 0.0;
+        return out_;
+    }
+    sinceObs_s_ = 0.0;
+    const double R = std::pow(s_.compassSigma_deg * kDeg, 2);
+    const double nu = smooth_;  // observation (smoothed compass) − predicted azimuth
+    double S = P_[0] + R;
+    innovation_ = nu;
+    if (nu * nu > s_.gateSigma * s_.gateSigma * S) {
+        ++rejected_;
+        gated_s_ += s_.observationInterval_s;
+        if (fieldClean_s_ >= s_.resyncClean_s && gated_s_ >= s_.resyncClean_s) {
+            // Persistent disagreement under a clean field: the prediction is wrong.
+            P_[0] += nu * nu;
+            S = P_[0] + R;
+            gated_s_ = 0.0;
+        } else {
+            out_.cell = FusionCell::GyroDisturbed;  // gated out
+            return out_;
+        }
+    }
+    gated_s_ = 0.0;
+    const double k0 = P_[0] / S, k1 = P_[1] / S;
+    const double dpsi = k0 * nu, db = k1 * nu;
+    out_.gyro_rad = wrapTwoPi(out_.gyro_rad + dpsi);
+    // δb = b_true − b_est: the estimate moves by the estimated increment.
+    out_.bias_rps += db;
+    const double p00 = P_[0], p01 = P_[1], p11 = P_[2];
+    P_[0] = p00 - k0 * p00;
+    P_[1] = p01 - k0 * p01;
+    P_[2] = p11 - k1 * p01;
+    smooth_ -= dpsi;
+    residual_ = smooth_;
+    out_.sinceUpdate_s = 0.0;
+    out_.sigma_rad = std::sqrt(std::max(P_[0], 0.0));
+    out_.fused_rad = out_.gyro_rad;
+    out_.cell = FusionCell::Update;
+    out_.updated = true;
+    return out_;
+}
+
+std::unique_ptr<AzimuthFilter> makeAzimuthFilter(FusionMethod m, const ExponentialFusionSettings& e,
+                                                 const KalmanFusionSettings& k) {
+    if (m == FusionMethod::Kalman) return std::make_unique<KalmanFusion>(k);
+    return std::make_unique<ExponentialFusion>(e);
+}
+
+}  // namespace pednav

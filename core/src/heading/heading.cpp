@@ -1,0 +1,241 @@
+// The streaming heading pipeline (pns-method.md §2, §10-13).
+#include "pednav/core/heading.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <optional>
+
+namespace pednav {
+
+namespace {
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kDeg = kPi / 180.0;
+}  // namespace
+
+struct HeadingEstimator::Impl {
+    explicit Impl(const HeadingSettings& st) : s(st) { reset(); }
+
+    HeadingSettings s;
+    std::unique_ptr<AzimuthFilter> filter;
+    std::optional<DisturbanceDetector> det;
+    HeadingSample out;
+
+    bool started = false, init = false;
+    double t0 = 0.0, lastT = 0.0;
+    // reference (still) period accumulators
+    double n = 0.0, normSum = 0.0, accNormMean = 0.0;
+    Eigen::Vector3d accSum{Eigen::Vector3d::Zero()}, gyroSum{Eigen::Vector3d::Zero()},
+        magSum{Eigen::Vector3d::Zero()};
+    // levelling
+    Eigen::Vector3d lp{Eigen::Vector3d::Zero()};  ///< low-pass specific force (sensor frame)
+    double lpTime_s = 0.0;
+    Eigen::Vector3d up_sensor{Eigen::Vector3d::UnitZ()};
+    Eigen::Vector3d gyroBias_sensor{Eigen::Vector3d::Zero()};  ///< 3-axis bias from the still period
+    double gyroOnly = 0.0, gyroOnlyBias = 0.0;
+    double refNorm = 0.0, refDip = NAN;
+    double lastFlag_s = -1e300;
+
+    void reset() {
+        filter = makeAzimuthFilter(s.fusion, s.exponential, s.kalman);
+        det.reset();
+        out = {};
+        started = init = false;
+        t0 = lastT = 0.0;
+        n = normSum = accNormMean = 0.0;
+        accSum.setZero();
+        gyroSum.setZero();
+        magSum.setZero();
+        lp.setZero();
+        lpTime_s = 0.0;
+        up_sensor = Eigen::Vector3d::UnitZ();
+        gyroBias_sensor.setZero();
+        gyroOnly = gyroOnlyBias = 0.0;
+        refNorm = 0.0;
+        refDip = NAN;
+        lastFlag_s = -1e300;
+    }
+
+    /// Frontal (x) and left (y) horizontal unit vectors of the walking frame, sensor frame.
+    void walkingAxes(const Eigen::Vector3d& up, Eigen::Vector3d& x, Eigen::Vector3d& y) const {
+        x = s.frontal_sensor - s.frontal_sensor.dot(up) * up;
+        if (x.norm() < 0.2) {  // hint (nearly) vertical: the most horizontal sensor axis
+            int k = 0;
+            up.cwiseAbs().minCoeff(&k);
+            const Eigen::Vector3d e = Eigen::Vector3d::Unit(k);
+            x = e - e.dot(up) * up;
+        }
+        x.normalize();
+        y = up.cross(x);
+    }
+
+    /// Calibrated field in the levelled walking frame (x frontal, y left, z up).
+    Eigen::Vector3d levelField(const Eigen::Vector3d& raw, const Eigen::Vector3d& up) const {
+        const Eigen::Vector3d b = s.magMatrix * (raw - s.magOffset);
+        Eigen::Vector3d x, y;
+        walkingAxes(up, x, y);
+        return {b.dot(x), b.dot(y), b.dot(up)};
+    }
+
+    double compassOf(const Eigen::Vector3d& bl) const {
+        return wrapTwoPi(std::atan2(bl.y(), bl.x()) + s.declination_deg * kDeg);
+    }
+
+    /// Measured azimuth rate (clockwise positive, bias included) [rad/s].
+    double azimuthRate(const HeadingInput& in, const Eigen::Vector3d& up) const {
+        if (in.gyroAxes >= 3) return -in.gyro_sensor.dot(up);
+        // Single gyro about sensor z: scale 1 once the tilt is known (§11).
+        const double uz = std::abs(up.z()) > 0.3 ? up.z() : (up.z() < 0 ? -0.3 : 0.3);
+        return -in.gyro_sensor.z() / uz;
+    }
+
+    void lowPass(const Eigen::Vector3d& acc, double dt) {
+        // First time constant: running mean; then exponential (as SlowLowPass, any dt).
+        const double tau = 1.0 / (2.0 * kPi * std::max(s.gravityCutoff_hz, 1e-6));
+        if (lpTime_s <= 0.0) {
+            lp = acc;
+            lpTime_s = 1e-9;
+            return;
+        }
+        lpTime_s += dt;
+        const double k = std::max(dt / (tau + dt), dt / std::max(lpTime_s, dt));
+        lp += std::min(1.0, k) * (acc - lp);
+    }
+
+    void finishReference(const HeadingInput& in) {
+        const double elapsed = std::max(in.time_s - t0, 1e-3);
+        up_sensor = (accSum / n).normalized();
+        lp = accSum / n;
+        if (in.gyroAxes >= 3) gyroBias_sensor = gyroSum / n;
+        double bias = 0.0;  // azimuth-rate bias [rad/s]
+        HeadingInput mean = in;
+        mean.gyro_sensor = gyroSum / n;
+        if (in.gyroAxes > 0) bias = azimuthRate(mean, up_sensor);
+        if (s.gyroBias_dps) bias = -*s.gyroBias_dps * kDeg;  // bias about up → azimuth-rate bias
+        double az = 0.0;
+        if (in.hasMag && n > 0) {
+            const Eigen::Vector3d bm = magSum / n;  // calibrated already
+            Eigen::Vector3d x, y;
+            walkingAxes(up_sensor, x, y);
+            const Eigen::Vector3d blev(bm.dot(x), bm.dot(y), bm.dot(up_sensor));
+            az = compassOf(blev);
+            refNorm = s.referenceNorm > 0.0 ? s.referenceNorm : normSum / n;
+            refDip = std::isfinite(s.referenceDip_deg)
+                         ? s.referenceDip_deg
+                         : std::atan2(-blev.z(), std::hypot(blev.x(), blev.y())) / kDeg;
+        }
+        const double rate_hz = n > 1.0 ? (n - 1.0) / elapsed : 100.0;
+        det.emplace(std::clamp(rate_hz, 1.0, 2000.0), s.disturbance);
+        det->setReference(refNorm, refDip);
+        filter->initialise(az, bias);
+        gyroOnly = az;
+        gyroOnlyBias = bias;
+        init = true;
+    }
+
+    const HeadingSample& update(const HeadingInput& in) {
+        double dt = started ? in.time_s - lastT : 0.0;
+        if (!(dt > 0.0)) dt = 0.0;
+        if (!started) {
+            t0 = in.time_s;
+            started = true;
+        }
+        lastT = in.time_s;
+        lowPass(in.acc_sensor, dt);
+        out.time_s = in.time_s;
+        const bool hasGyro = in.gyroAxes > 0;
+
+        if (!init) {
+            const Eigen::Vector3d bcal = s.magMatrix * (in.mag_sensor - s.magOffset);
+            const double an = in.acc_sensor.norm();
+            const bool moving = n > 0.0 && std::abs(an - accNormMean) > s.stillAccTolerance_ms2;
+            const double elapsed = in.time_s - t0;
+            if ((elapsed >= s.referenceWindow_s || (moving && elapsed >= s.minReference_s)) && n > 0.0) {
+                finishReference(in);
+            } else {
+                n += 1.0;
+                accSum += in.acc_sensor;
+                gyroSum += in.gyro_sensor;
+                if (in.hasMag) {
+                    magSum += bcal;
+                    normSum += bcal.norm();
+                }
+                accNormMean += (an - accNormMean) / n;
+                up_sensor = (accSum / n).normalized();
+                out.initialised = false;
+                out.up_sensor = up_sensor;
+                out.compass_rad = in.hasMag ? compassOf(levelField(in.mag_sensor, up_sensor)) : NAN;
+                out.gyro_rad = hasGyro ? (in.hasMag ? out.compass_rad : 0.0) : NAN;
+                out.fused_rad = in.hasMag ? out.compass_rad : out.gyro_rad;
+                out.flags = {};
+                out.disturbed = false;
+                out.fusion = {};
+                out.fusion.cell = FusionCell::Initialising;
+                return out;
+            }
+        }
+
+        // Levelling (§2): gyro-tracked up vector pulled slowly to gravity, or the low-pass.
+        if (in.gyroAxes >= 3 && s.gyroLevelling) {
+            const Eigen::Vector3d w = in.gyro_sensor - gyroBias_sensor;
+            up_sensor -= dt * w.cross(up_sensor);  // a world-fixed vector seen from the rotating unit
+            const double an = in.acc_sensor.norm();
+            if (an > 1e-6) {
+                const double k = std::min(1.0, dt / std::max(s.tiltCorrection_s, 1e-6));
+                up_sensor += k * (in.acc_sensor / an - up_sensor);
+            }
+            up_sensor.normalize();
+        } else if (lp.norm() > 1e-9) {
+            up_sensor = lp.normalized();
+        }
+        out.initialised = true;
+        out.up_sensor = up_sensor;
+
+        Eigen::Vector3d bl = Eigen::Vector3d::Zero();
+        double compass = NAN;
+        if (in.hasMag) {
+            bl = levelField(in.mag_sensor, up_sensor);
+            compass = compassOf(bl);
+        }
+        out.compass_rad = compass;
+
+        if (hasGyro) {
+            const double rate = azimuthRate(in, up_sensor);
+            filter->predict(dt, rate);
+            gyroOnly = wrapTwoPi(gyroOnly + (rate - gyroOnlyBias) * dt);
+            out.gyro_rad = gyroOnly;
+            if (in.hasMag) {
+                out.flags = det->update(bl, compass, (rate - filter->bias()) * dt,
+                                        filter->azimuthDiff(compass), filter->sigma());
+            } else {
+                out.flags = {};
+            }
+            out.fusion = filter->correct(dt, in.hasMag, compass, out.flags);
+            out.fused_rad = out.fusion.fused_rad;
+        } else {
+            out.gyro_rad = NAN;
+            out.flags = in.hasMag ? det->updateFieldOnly(bl) : DisturbanceFlags{};
+            out.fusion = {};
+            out.fusion.cell = FusionCell::CompassOnly;
+            out.fused_rad = compass;
+        }
+        if (out.flags.any()) lastFlag_s = in.time_s;
+        out.disturbed = out.flags.any() || in.time_s - lastFlag_s < s.disturbance.holdAfter_s;
+        out.disturbance = det->state();
+        return out;
+    }
+};
+
+HeadingEstimator::HeadingEstimator(const HeadingSettings& settings)
+    : d_(std::make_unique<Impl>(settings)) {}
+HeadingEstimator::~HeadingEstimator() = default;
+HeadingEstimator::HeadingEstimator(HeadingEstimator&&) noexcept = default;
+HeadingEstimator& HeadingEstimator::operator=(HeadingEstimator&&) noexcept = default;
+void HeadingEstimator::reset() { d_->reset(); }
+const HeadingSample& HeadingEstimator::update(const HeadingInput& in) { return d_->update(in); }
+const HeadingSample& HeadingEstimator::sample() const { return d_->out; }
+const HeadingSettings& HeadingEstimator::settings() const { return d_->s; }
+const AzimuthFilter* HeadingEstimator::filter() const { return d_->filter.get(); }
+double HeadingEstimator::referenceNorm() const { return d_->refNorm; }
+double HeadingEstimator::referenceDip_deg() const { return d_->refDip; }
+
+}  // namespace pednav

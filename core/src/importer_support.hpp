@@ -1,0 +1,86 @@
+// Shared helpers of the text importers (import_*.cpp; docs/formats.md §Bad input).
+// Private to pednav_core. Pure C++17, no Qt.
+#pragma once
+
+#include <cstddef>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "pednav/core/text_io.hpp"
+
+namespace pednav::detail {
+
+/// Why `field` is not a usable number: "NaN or Inf in a number field", "empty number field"
+/// or "text in a number field".
+const char* badFieldKind(std::string_view field);
+
+/// Counts the data lines of one file and its unusable ones (docs/formats.md §Bad input): a bad
+/// line is skipped and counted in a WarningCounter; check() throws InputError when the file has
+/// no usable line or more than half of its data lines are bad.
+class LineStats {
+  public:
+    LineStats(std::string file, WarningCounter& warnings)
+        : file_(std::move(file)), warnings_(warnings) {}
+
+    void good() { ++good_; }
+    /// A data line that is skipped. `kind` becomes "truncated last line" when `reader` says the
+    /// line had no terminator (the file was cut short).
+    void bad(const LineReader& reader, const std::string& kind);
+    /// A counted warning that does not make the line unusable (e.g. a dropped duplicate time).
+    void note(const std::string& kind, std::size_t line) { warnings_.add(kind, file_, line); }
+
+    std::size_t goodLines() const { return good_; }
+    std::size_t badLines() const { return bad_; }
+    const std::string& file() const { return file_; }
+
+    /// Throws InputError when nothing usable was read or bad lines are more than half.
+    /// `lastLine` is the reader's last line number (0: the file was empty).
+    void check(std::size_t lastLine) const;
+
+  private:
+    std::string file_;
+    WarningCounter& warnings_;
+    std::size_t good_ = 0, bad_ = 0, firstBad_ = 0;
+    std::string firstKind_;
+};
+
+/// Progress callback for one part [from, to] of a multi-file import.
+ProgressFn subProgress(const ProgressFn& progress, double from, double to);
+
+/// Reads a small text file (a JSON sidecar or mapping) through LineReader, joining lines
+/// with '\n'. Throws InputError when it exceeds `maxBytes`.
+std::string readSmallFile(const std::string& path, std::size_t maxBytes = 16u << 20);
+
+/// Parses JSON, accepting the non-standard literals NaN, Infinity and -Infinity (written by
+/// Python's json module) as null. Throws InputError(file, line, ...) on a syntax error.
+nlohmann::json parseJsonLenient(const std::string& text, const std::string& file);
+
+/// One sensor stream on its own time base, to be put onto another one.
+struct Series {
+    std::string name;  ///< for messages, e.g. "GYRO" or "gyro"
+    std::string file;  ///< for messages
+    std::vector<double> t;
+    std::vector<std::vector<double>> axes;
+};
+
+/// Linearly interpolates (t, v) (t strictly increasing, at least one sample) at the sorted
+/// times `dst`. Times outside [t.front(), t.back()] take the nearest value. Returns how many
+/// `dst` times were outside.
+std::size_t interpolateOnto(const std::vector<double>& t, const std::vector<double>& v,
+                            const std::vector<double>& dst, std::vector<double>& out);
+
+/// Interpolates every axis of `s` onto `dst` (docs/formats.md §Interpolation). Times of `dst`
+/// outside the span of `s` take its nearest value; one warning is appended to `warnings` when
+/// some lie more than `maxGap_s` outside, and one when `s` has gaps longer than `maxGap_s`
+/// within the span of `dst` (interpolated linearly across anyway).
+std::vector<std::vector<double>> resampleSeries(const Series& s, const std::vector<double>& dst,
+                                                double maxGap_s,
+                                                std::vector<std::string>& warnings);
+
+/// Shortest "%.6g"-style text of a number, for messages.
+std::string formatNumber(double v);
+
+}  // namespace pednav::detail

@@ -1,0 +1,95 @@
+// StepSettings from JSON (docs/settings.md): keys are the field names.
+#include <stdexcept>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "pednav/core/steps.hpp"
+
+namespace pednav {
+
+StepSettings stepSettingsFromJson(const std::string& text, const StepSettings& base) {
+    StepSettings s = base;
+    nlohmann::json j;
+    try {
+        j = nlohmann::json::parse(text);
+    } catch (const std::exception& e) {
+        throw std::invalid_argument(std::string("settings: not valid JSON: ") + e.what());
+    }
+    if (!j.is_object())
+        throw std::invalid_argument("settings: the top level must be a JSON object");
+    // Accept either the flat object or {"steps": {...}}.
+    if (j.contains("steps") && j["steps"].is_object()) j = j["steps"];
+    for (auto it = j.begin(); it != j.end(); ++it) {
+        const std::string& k = it.key();
+        const auto& v = it.value();
+        auto num = [&](double& field) {
+            if (!v.is_number()) throw std::invalid_argument("settings: " + k + " must be a number");
+            field = v.get<double>();
+        };
+#define PEDNAV_NUM(name) \
+    if (k == #name) {    \
+        num(s.name);     \
+        continue;        \
+    }
+        PEDNAV_NUM(lowPassCutoff_hz)
+        PEDNAV_NUM(gravityCutoff_hz)
+        PEDNAV_NUM(autoMountingLearn_s)
+        PEDNAV_NUM(nominalStepFrequency_hz)
+        PEDNAV_NUM(autoMountingUpdate_s)
+        PEDNAV_NUM(verticalHysteresisFraction)
+        PEDNAV_NUM(verticalHysteresisMin_ms2)
+        PEDNAV_NUM(amplitudeMemory_s)
+        PEDNAV_NUM(lateralWindow_s)
+        PEDNAV_NUM(minStepDuration_s)
+        PEDNAV_NUM(maxStepDuration_s)
+        PEDNAV_NUM(areaDensityFactor)
+        PEDNAV_NUM(areaDensityMin_ms2)
+        PEDNAV_NUM(areaDensityMemory_steps)
+        PEDNAV_NUM(lateralMinRange_ms2)
+        PEDNAV_NUM(lateralMaxFrontalRatio)
+        PEDNAV_NUM(lateralMaxVerticalRatio)
+        PEDNAV_NUM(lateralCentralHalfWidth)
+        PEDNAV_NUM(overlapFraction)
+        PEDNAV_NUM(mergeWait_s)
+        PEDNAV_NUM(degenerateDurationFraction)
+        PEDNAV_NUM(degenerateAmplitudeFraction)
+        PEDNAV_NUM(walkerHeight_m)
+        PEDNAV_NUM(lengthHeightFactor)
+        PEDNAV_NUM(lengthK)
+        PEDNAV_NUM(backwardLengthFactor)
+        PEDNAV_NUM(lateralLengthFactor)
+        PEDNAV_NUM(processingRate_hz)
+        PEDNAV_NUM(maxGap_s)
+#undef PEDNAV_NUM
+        if (k == "lowPassOrder") {
+            if (!v.is_number_integer())
+                throw std::invalid_argument("settings: lowPassOrder must be an integer");
+            s.lowPassOrder = v.get<int>();
+            continue;
+        }
+        if (k == "edgeTypeCorrection") {
+            if (!v.is_boolean())
+                throw std::invalid_argument("settings: edgeTypeCorrection must be true/false");
+            s.edgeTypeCorrection = v.get<bool>();
+            continue;
+        }
+        if (k == "typeCorrection") {
+            if (!v.is_boolean())
+                throw std::invalid_argument("settings: typeCorrection must be true/false");
+            s.typeCorrection = v.get<bool>();
+            continue;
+        }
+        if (k == "mounting") {
+            auto m = v.is_string() ? mountingFromName(v.get<std::string>()) : std::nullopt;
+            if (!m)
+                throw std::invalid_argument("settings: mounting must be auto|+x|-x|+y|-y|+z|-z");
+            s.mounting = *m;
+            continue;
+        }
+        throw std::invalid_argument("settings: unknown key '" + k + "' (see docs/settings.md)");
+    }
+    return s;
+}
+
+}  // namespace pednav

@@ -1,0 +1,587 @@
+// The PNS step pipeline (pns-method.md §2-9), streaming.
+#include "pednav/core/steps.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <utility>
+
+#include "pednav/core/resample.hpp"
+
+namespace pednav {
+
+const char* stepAxisName(StepAxis a) {
+    return a == StepAxis::Frontal ? "frontal" : "lateral";
+}
+
+const char* stepCorrectionName(StepCorrection c) {
+    switch (c) {
+        case StepCorrection::MergedDegenerate:
+            return "merged";
+        case StepCorrection::Reclassified:
+            return "reclassified";
+        default:
+            return "none";
+    }
+}
+
+namespace {
+
+struct Sample {
+    double t, f, l, v;
+};
+
+/// A step candidate in sample indices, with its evidence.
+struct Candidate {
+    Step step;
+    std::int64_t s = 0, e = 0;  ///< sample indices of start and end
+    double ownRange = 0.0;      ///< range on its own axis
+};
+
+}  // namespace
+
+struct StepDetector::Impl {
+    StepSettings cfg;
+    double rate = 100.0, dt = 0.01, delay_s = 0.0;
+    IirCoefficients coeffs;
+    IirFilter lp[3];
+    SlowLowPass gravityLp;
+    FrontalAxisEstimator axisEstimator;
+    Eigen::Vector3d frontalDir = Eigen::Vector3d::UnitX();  // sensor frame, before projection
+    double frontalSign = 1.0;
+    bool autoMounting = false, learning = false;
+    double learnedWalk_s = 0.0, nextAxisUpdate_s = 0.0;
+    double voteForward = 0.0, voteBackward = 0.0;
+
+    // ring buffer of processed samples
+    std::vector<Sample> ring;
+    std::int64_t mask = 0, n = 0;
+    StepDetectorState st;
+
+    // amplitude trackers
+    double meanAbsV = 0.0, ampAlpha = 0.0;
+    double vPrev = 0.0;
+
+    // §5 frontal: vertical mean-crossing state machine
+    bool high = false;
+    std::int64_t lastUpZero = -1, lastDownZero = -1, windowStart = -1;
+    std::int64_t lastFrontalStart = -1;
+    double recentDensity = 0.0;
+    bool haveDensity = false;
+
+    // §5 lateral: monotonic deque for the sliding minimum over [k-2H, k]
+    std::int64_t halfWin = 1;
+    std::vector<std::int64_t> dq;  // ring of indices
+    std::size_t dqHead = 0, dqSize = 0;
+    std::int64_t lastLateralStart = -1;
+
+    // §7-8 merge and corrections
+    std::deque<Candidate> pending;  // chronological, not yet final
+    std::deque<Step> emitted;       // last two final steps (corrections look back)
+    double lastEmittedEnd = -1e300;
+    std::vector<Step> out;
+    double kLength = 0.47;
+
+    explicit Impl(double rate_hz, const StepSettings& s) : cfg(s), rate(rate_hz) {
+        if (!(rate_hz > 0)) throw std::invalid_argument("StepDetector: rate must be positive");
+        dt = 1.0 / rate;
+        coeffs = designButterworthLowPass(cfg.lowPassOrder, cfg.lowPassCutoff_hz, rate);
+        delay_s = coeffs.dcGroupDelay_samples() * dt;
+        const double history_s =
+            2.0 * cfg.maxStepDuration_s + cfg.lateralWindow_s + cfg.mergeWait_s + 2.0;
+        std::int64_t cap = 1;
+        while (cap < static_cast<std::int64_t>(history_s * rate) + 4) cap <<= 1;
+        ring.assign(static_cast<std::size_t>(cap), Sample{0, 0, 0, 0});
+        mask = cap - 1;
+        halfWin = std::max<std::int64_t>(1, std::llround(0.5 * cfg.lateralWindow_s * rate));
+        dq.assign(static_cast<std::size_t>(2 * halfWin + 2), 0);
+        ampAlpha = dt / (cfg.amplitudeMemory_s + dt);
+        kLength = cfg.lengthK > 0 ? cfg.lengthK : cfg.lengthHeightFactor * cfg.walkerHeight_m;
+        axisEstimator = FrontalAxisEstimator(cfg.nominalStepFrequency_hz);
+        resetState();
+    }
+
+    void resetState() {
+        for (auto& f : lp) f = IirFilter(coeffs);
+        gravityLp = SlowLowPass(cfg.gravityCutoff_hz, rate);
+        axisEstimator.reset();
+        autoMounting = cfg.mounting == Mounting::Auto;
+        learning = autoMounting;
+        frontalDir = mountingAxis_sensor(cfg.mounting);
+        frontalSign = 1.0;
+        learnedWalk_s = 0.0;
+        nextAxisUpdate_s = 0.0;
+        voteForward = voteBackward = 0.0;
+        n = 0;
+        st = StepDetectorState{};
+        meanAbsV = 0.0;
+        vPrev = 0.0;
+        high = false;
+        lastUpZero = lastDownZero = windowStart = lastFrontalStart = -1;
+        recentDensity = 0.0;
+        haveDensity = false;
+        dqHead = dqSize = 0;
+        lastLateralStart = -1;
+        pending.clear();
+        emitted.clear();
+        lastEmittedEnd = -1e300;
+        out.clear();
+    }
+
+    const Sample& at(std::int64_t k) const { return ring[static_cast<std::size_t>(k & mask)]; }
+    double tCorr(std::int64_t k) const { return at(k).t - delay_s; }
+
+    // ---- per sample -------------------------------------------------------------
+    void update(double t, const Eigen::Vector3d& a) {
+        const double raw[3] = {a.x(), a.y(), a.z()};
+        if (n == 0)
+            for (int i = 0; i < 3; ++i) lp[i].resetTo(raw[i]);
+        gravityLp.update(raw);
+        const Eigen::Vector3d af(lp[0].update(raw[0]), lp[1].update(raw[1]), lp[2].update(raw[2]));
+        const Eigen::Vector3d g(gravityLp.value()[0], gravityLp.value()[1], gravityLp.value()[2]);
+        const double gn = g.norm();
+        const Eigen::Vector3d up = gn > 0 ? Eigen::Vector3d(g / gn) : Eigen::Vector3d::UnitZ();
+        Eigen::Vector3d fr = frontalSign * frontalDir;
+        fr -= fr.dot(up) * up;
+        double fn = fr.norm();
+        if (fn < 0.2) {
+            const Eigen::Matrix3d R = walkingFrameFromGravity(g, fr);
+            fr = R.row(0).transpose();
+        } else {
+            fr /= fn;
+        }
+        const Eigen::Vector3d lat = up.cross(fr);
+        const double v = af.dot(up) - gn;
+        const double f = af.dot(fr), l = af.dot(lat);
+        const std::int64_t k = n++;
+        ring[static_cast<std::size_t>(k & mask)] = Sample{t, f, l, v};
+
+        meanAbsV += ampAlpha * (std::abs(v) - meanAbsV);
+        const double h =
+            std::max(cfg.verticalHysteresisMin_ms2, cfg.verticalHysteresisFraction * meanAbsV);
+
+        if (learning) {
+            const double vRate = k > 0 ? (v - vPrev) * rate : 0.0;
+            axisEstimator.update(af, up, v, vRate);
+            if (meanAbsV > cfg.verticalHysteresisMin_ms2) learnedWalk_s += dt;
+            if (t >= nextAxisUpdate_s || k == 0) {
+                Eigen::Vector3d ax;
+                if (axisEstimator.axis(ax) && ax.cross(up).norm() > 0.2) frontalDir = ax;
+                nextAxisUpdate_s = t + cfg.autoMountingUpdate_s;
+            }
+            if (learnedWalk_s >= cfg.autoMountingLearn_s) learning = false;
+        }
+
+        st.frontalStart = st.lateralStart = false;
+        frontalDetect(k, v, h);
+        lateralDetect(k);
+        vPrev = v;
+
+        st.time_s = t;
+        st.frontal_ms2 = f;
+        st.lateral_ms2 = l;
+        st.vertical_ms2 = v;
+        st.gravity_sensor = g;
+        st.R_walk_sensor.row(0) = fr.transpose();
+        st.R_walk_sensor.row(1) = lat.transpose();
+        st.R_walk_sensor.row(2) = up.transpose();
+        st.hysteresis_ms2 = h;
+        st.areaThreshold_ms2 = areaThreshold();
+        st.verticalAboveMean = high;
+        st.mountingLearning = learning;
+        emitReady(t, false);
+        st.pendingSteps = pending.size();
+    }
+
+    double areaThreshold() const {
+        return std::max(cfg.areaDensityMin_ms2,
+                        haveDensity ? cfg.areaDensityFactor * recentDensity : 0.0);
+    }
+
+    // ---- §5 frontal ---------------------------------------------------------------
+    void frontalDetect(std::int64_t k, double v, double h) {
+        if (k > 0) {
+            if (vPrev <= 0 && v > 0) lastUpZero = k;
+            if (vPrev > 0 && v <= 0) lastDownZero = k;
+        }
+        if (!high) {
+            if (v > h && lastUpZero >= 0) {
+                high = true;
+                windowStart = lastUpZero;
+            }
+            return;
+        }
+        if (v < -h && lastDownZero > windowStart) {
+            high = false;
+            frontalWindow(windowStart, lastDownZero, k);
+        }
+    }
+
+    /// The window [ws, we] (vertical above its mean): the step start is the
+    /// minimum of the frontal signal between its two maxima.
+    void frontalWindow(std::int64_t ws, std::int64_t we, std::int64_t now) {
+        if (now - ws > mask - 2)
+            return;  // older than the history (cannot happen with sane settings)
+        std::int64_t firstMax = -1, lastMax = -1;
+        for (std::int64_t i = ws + 1; i < we; ++i) {
+            const double c = at(i).f;
+            if (c > at(i - 1).f && c >= at(i + 1).f) {
+                if (firstMax < 0) firstMax = i;
+                lastMax = i;
+            }
+        }
+        std::int64_t a = ws, b = we;
+        if (firstMax >= 0 && lastMax > firstMax) {
+            a = firstMax;
+            b = lastMax;
+        }
+        std::int64_t sMin = a;
+        for (std::int64_t i = a; i <= b; ++i)
+            if (at(i).f < at(sMin).f) sMin = i;
+        st.frontalStart = true;
+        const std::int64_t prev = lastFrontalStart;
+        lastFrontalStart = sMin;
+        if (prev < 0) return;
+        const double dur = at(sMin).t - at(prev).t;
+        if (dur > cfg.maxStepDuration_s || dur <= 0) return;
+        ++st.frontalCandidates;
+        Candidate c = makeCandidate(prev, sMin, StepAxis::Frontal);
+        const double thr = areaThreshold();
+        c.step.evidence.areaThreshold_ms2 = thr;
+        if (c.step.evidence.areaDensity_ms2 < thr) {
+            ++st.frontalRejected;
+            return;
+        }
+        const double w = 1.0 / std::max(1.0, cfg.areaDensityMemory_steps);
+        recentDensity = haveDensity
+                            ? recentDensity + w * (c.step.evidence.areaDensity_ms2 - recentDensity)
+                            : c.step.evidence.areaDensity_ms2;
+        haveDensity = true;
+        if (learning) {
+            (c.step.type == StepType::Forward ? voteForward : voteBackward) += 1.0;
+            if (voteBackward > voteForward + 2.0) {  // the sign that makes the walk forward (§2)
+                frontalSign = -frontalSign;
+                voteForward = voteBackward = 0.0;
+            }
+        }
+        accept(std::move(c));
+    }
+
+    // ---- §5 lateral ---------------------------------------------------------------
+    void lateralDetect(std::int64_t k) {
+        const std::size_t cap = dq.size();
+        const double lk = at(k).l;
+        while (dqSize > 0) {
+            const std::int64_t back = dq[(dqHead + dqSize - 1) % cap];
+            if (at(back).l > lk)
+                --dqSize;
+            else
+                break;
+        }
+        dq[(dqHead + dqSize) % cap] = k;
+        ++dqSize;
+        while (dq[dqHead] < k - 2 * halfWin) {
+            dqHead = (dqHead + 1) % cap;
+            --dqSize;
+        }
+        const std::int64_t centre = k - halfWin;
+        if (centre < halfWin || dq[dqHead] != centre) return;
+        st.lateralStart = true;
+        const std::int64_t prev = lastLateralStart;
+        lastLateralStart = centre;
+        if (prev < 0) return;
+        const double dur = at(centre).t - at(prev).t;
+        if (dur > cfg.maxStepDuration_s || dur <= 0) return;
+        ++st.lateralCandidates;
+        Candidate c = makeCandidate(prev, centre, StepAxis::Lateral);
+        const StepEvidence& e = c.step.evidence;
+        const bool keep = e.lateralRange_ms2 >= cfg.lateralMinRange_ms2 &&
+                          e.frontalRange_ms2 <= cfg.lateralMaxFrontalRatio * e.lateralRange_ms2 &&
+                          e.verticalRange_ms2 <= cfg.lateralMaxVerticalRatio * e.lateralRange_ms2 &&
+                          std::abs(e.maxPosition - 0.5) >= cfg.lateralCentralHalfWidth;
+        if (!keep) {
+            ++st.lateralRejected;
+            return;
+        }
+        accept(std::move(c));
+    }
+
+    // ---- features (§6-7) ------------------------------------------------------------
+    Candidate makeCandidate(std::int64_t s, std::int64_t e, StepAxis axis) const {
+        Candidate c;
+        c.s = s;
+        c.e = e;
+        StepEvidence& ev = c.step.evidence;
+        ev.axis = axis;
+        double fmin = 1e300, fmax = -1e300, lmin = 1e300, lmax = -1e300, vmin = 1e300,
+               vmax = -1e300;
+        std::int64_t ifmax = s, ilmax = s, ivmax = s;
+        for (std::int64_t i = s; i <= e; ++i) {
+            const Sample& p = at(i);
+            if (p.f > fmax) fmax = p.f, ifmax = i;
+            if (p.l > lmax) lmax = p.l, ilmax = i;
+            if (p.v > vmax) vmax = p.v, ivmax = i;
+            fmin = std::min(fmin, p.f);
+            lmin = std::min(lmin, p.l);
+            vmin = std::min(vmin, p.v);
+        }
+        ev.frontalRange_ms2 = fmax - fmin;
+        ev.lateralRange_ms2 = lmax - lmin;
+        ev.verticalRange_ms2 = vmax - vmin;
+        const double ts = at(s).t, te = at(e).t, T = te - ts;
+        const bool frontal = axis == StepAxis::Frontal;
+        const std::int64_t im = frontal ? ifmax : ilmax;
+        auto val = [&](std::int64_t i) { return frontal ? at(i).f : at(i).l; };
+        const double xs = val(s), xe = val(e), xm = val(im), tm = at(im).t;
+        ev.areaDensity_ms2 =
+            T > 0 ? 0.5 * std::abs((tm - ts) * (xe - xs) - (te - ts) * (xm - xs)) / T : 0.0;
+        ev.riseSlope_ms3 = tm > ts ? (xm - xs) / (tm - ts) : 0.0;
+        ev.fallSlope_ms3 = te > tm ? (xm - xe) / (te - tm) : 0.0;
+        ev.maxPosition = T > 0 ? (tm - ts) / T : 0.5;
+        const bool riseSteeper = std::abs(ev.riseSlope_ms3) > std::abs(ev.fallSlope_ms3);
+        // §6: frontal max just before the vertical max: forward.
+        double lead = at(ivmax).t - at(ifmax).t;
+        if (T > 0) lead -= T * std::round(lead / T);
+        ev.frontalLead_s = lead;
+        if (frontal) {
+            // Measured on simulated and real (IPOL) forward walks: the frontal fall is the steeper.
+            ev.slopeType = riseSteeper ? StepType::Backward : StepType::Forward;
+            c.step.type = lead > 0 ? StepType::Forward : StepType::Backward;
+            c.ownRange = ev.frontalRange_ms2;
+            ev.strength = ev.frontalRange_ms2 / std::max(ev.lateralRange_ms2, 1e-9);
+        } else {
+            ev.slopeType = riseSteeper ? StepType::Left : StepType::Right;
+            c.step.type = ev.slopeType;
+            c.ownRange = ev.lateralRange_ms2;
+            ev.strength = ev.lateralRange_ms2 / std::max(ev.frontalRange_ms2, 1e-9);
+        }
+        c.step.start_s = ts - delay_s;
+        c.step.end_s = te - delay_s;
+        return c;
+    }
+
+    // ---- §7 merge ----------------------------------------------------------------------
+    static double overlap(const Step& a, const Step& b) {
+        return std::min(a.end_s, b.end_s) - std::max(a.start_s, b.start_s);
+    }
+    bool conflicts(const Step& a, const Step& b) const {
+        const double shorter = std::min(a.end_s - a.start_s, b.end_s - b.start_s);
+        return overlap(a, b) > cfg.overlapFraction * shorter;
+    }
+
+    void accept(Candidate c) {
+        if (!emitted.empty() && conflicts(c.step, emitted.back())) {
+            ++st.mergeDropped;
+            return;
+        }
+        double best = -1.0;
+        for (const auto& p : pending)
+            if (p.step.evidence.axis != c.step.evidence.axis && conflicts(p.step, c.step))
+                best = std::max(best, p.step.evidence.strength);
+        if (best >= 0.0) {
+            if (c.step.evidence.strength <= best) {
+                ++st.mergeDropped;
+                return;
+            }
+            for (auto it = pending.begin(); it != pending.end();) {
+                if (it->step.evidence.axis != c.step.evidence.axis && conflicts(it->step, c.step)) {
+                    it = pending.erase(it);
+                    ++st.mergeDropped;
+                } else {
+                    ++it;
+                }
+            }
+        }
+        auto pos =
+            std::upper_bound(pending.begin(), pending.end(), c.step.start_s,
+                             [](double t, const Candidate& x) { return t < x.step.start_s; });
+        pending.insert(pos, std::move(c));
+    }
+
+    // ---- §8 corrections and emission --------------------------------------------------
+    void emitReady(double now, bool all) {
+        const double tNow = now - delay_s;
+        while (!pending.empty()) {
+            const bool ready =
+                all || (pending.size() >= 3 && tNow - pending[2].step.end_s >= cfg.mergeWait_s) ||
+                tNow - pending[0].step.end_s >= cfg.maxStepDuration_s + cfg.mergeWait_s;
+            if (!ready) break;
+            finalizeFront();
+        }
+    }
+
+    void finalizeFront() {
+        Candidate c = std::move(pending.front());
+        pending.pop_front();
+        Step& s = c.step;
+        // Neighbours: the two previous (final) and the two next (pending).
+        std::vector<const Step*> nb;
+        for (const auto& e : emitted) nb.push_back(&e);
+        for (std::size_t i = 0; i < pending.size() && i < 2; ++i) nb.push_back(&pending[i].step);
+        const double dur = s.end_s - s.start_s;
+        // Degenerate (too short or too small): part of a neighbour (§8).
+        bool degenerate = dur < cfg.minStepDuration_s;
+        if (!nb.empty()) {
+            std::vector<double> d;
+            double amp = 0.0;
+            int na = 0;
+            for (const Step* p : nb) {
+                d.push_back(p->end_s - p->start_s);
+                if (p->evidence.axis == s.evidence.axis) {
+                    amp += p->evidence.axis == StepAxis::Frontal ? p->evidence.frontalRange_ms2
+                                                                 : p->evidence.lateralRange_ms2;
+                    ++na;
+                }
+            }
+            std::nth_element(d.begin(), d.begin() + d.size() / 2, d.end());
+            const double med = d[d.size() / 2];
+            if (dur < cfg.degenerateDurationFraction * med) degenerate = true;
+            if (na > 0 && c.ownRange < cfg.degenerateAmplitudeFraction * amp / na)
+                degenerate = true;
+            if (degenerate && !pending.empty()) {
+                Step& next = pending.front().step;
+                const double gapNext = next.start_s - s.end_s;
+                const double gapPrev = emitted.empty() ? 1e300 : s.start_s - emitted.back().end_s;
+                const double withNext = next.end_s - s.start_s;
+                const double withPrev = emitted.empty() ? 1e300 : s.end_s - emitted.back().start_s;
+                // Merge into the neighbour it touches whose merged duration is most typical.
+                if (gapNext < 0.5 * med &&
+                    (std::abs(withNext - med) < std::abs(withPrev - med) || gapPrev > 0.5 * med)) {
+                    next.start_s = s.start_s;
+                    next.evidence.correction = StepCorrection::MergedDegenerate;
+                }
+            }
+        }
+        if (degenerate) return;
+        // Type verification (§8): differs from its two previous and its two next.
+        // At the edge of a walking segment (after a pause), the next two alone decide.
+        std::vector<const Step*> nbType;
+        if (cfg.typeCorrection) {
+            const double pause = cfg.maxStepDuration_s;
+            const bool prevOk = emitted.size() == 2 && s.start_s - emitted.back().end_s < pause;
+            const bool edge = cfg.edgeTypeCorrection &&
+                              (emitted.empty() || s.start_s - emitted.back().end_s >= pause);
+            if (prevOk || edge)
+                for (const Step* p : nb)
+                    if (p->end_s <= s.start_s ? prevOk : true) nbType.push_back(p);
+        }
+        if (nbType.size() >= 4 ||
+            (nbType.size() >= 2 && cfg.edgeTypeCorrection && pending.size() >= 2 &&
+             (emitted.empty() || s.start_s - emitted.back().end_s >= cfg.maxStepDuration_s))) {
+            const StepType t0 = nbType.back()->type;
+            bool same = true;
+            for (const Step* p : nbType) same = same && p->type == t0;
+            if (same && s.type != t0) {
+                StepType check = s.type;
+                if (s.evidence.axis == StepAxis::Frontal)
+                    check = s.evidence.slopeType;
+                else
+                    check = s.evidence.maxPosition < 0.5 ? StepType::Left : StepType::Right;
+                if (check == t0) {
+                    s.type = t0;
+                    s.evidence.correction = StepCorrection::Reclassified;
+                }
+            }
+        }
+        finishStep(s);
+        out.push_back(s);
+        emitted.push_back(s);
+        if (emitted.size() > 2) emitted.pop_front();
+        lastEmittedEnd = s.end_s;
+    }
+
+    void finishStep(Step& s) const {
+        double L = kLength * std::pow(std::max(0.0, s.evidence.verticalRange_ms2), 0.25);
+        switch (s.type) {
+            case StepType::Backward:
+                L *= cfg.backwardLengthFactor;
+                s.directionOffset_deg = 180.0;
+                break;
+            case StepType::Left:
+                L *= cfg.lateralLengthFactor;
+                s.directionOffset_deg = -90.0;
+                break;
+            case StepType::Right:
+                L *= cfg.lateralLengthFactor;
+                s.directionOffset_deg = 90.0;
+                break;
+            default:
+                s.directionOffset_deg = 0.0;
+                break;
+        }
+        s.length_m = L;
+    }
+};
+
+StepDetector::StepDetector(double rate_hz, const StepSettings& settings)
+    : d_(std::make_unique<Impl>(rate_hz, settings)) {}
+StepDetector::~StepDetector() = default;
+StepDetector::StepDetector(StepDetector&&) noexcept = default;
+StepDetector& StepDetector::operator=(StepDetector&&) noexcept = default;
+
+void StepDetector::reset() {
+    d_->resetState();
+}
+void StepDetector::update(double time_s, const Eigen::Vector3d& acc_sensor) {
+    d_->update(time_s, acc_sensor);
+}
+void StepDetector::flush() {
+    d_->emitReady(0.0, true);
+    d_->st.pendingSteps = 0;
+}
+std::vector<Step> StepDetector::takeSteps() {
+    std::vector<Step> r;
+    r.swap(d_->out);
+    return r;
+}
+const StepDetectorState& StepDetector::state() const {
+    return d_->st;
+}
+const StepSettings& StepDetector::settings() const {
+    return d_->cfg;
+}
+double StepDetector::rate_hz() const {
+    return d_->rate;
+}
+double StepDetector::filterDelay_s() const {
+    return d_->delay_s;
+}
+Eigen::Vector3d StepDetector::frontal_sensor() const {
+    return d_->st.R_walk_sensor.row(0).transpose();
+}
+
+StepDetectionResult detectSteps(const Recording& recIn, const StepSettings& settings) {
+    StepDetectionResult res;
+    const Channel* acc = recIn.find(ChannelKind::Acceleration);
+    if (!acc || acc->axisCount() < 3 || recIn.size() < 2)
+        throw std::invalid_argument(
+            "detectSteps: need a 3-axis acceleration channel and 2 samples");
+    // Uniform time base within 1 % and a usable rate: process as is.
+    const double rate = recIn.meanRate_hz();
+    bool uniform = rate >= 25.0 && rate <= 400.0;
+    for (std::size_t i = 1; uniform && i < recIn.size(); ++i)
+        uniform = std::abs((recIn.time_s[i] - recIn.time_s[i - 1]) * rate - 1.0) < 0.01;
+    const Recording* rec = &recIn;
+    ResampleResult rs;
+    if (!uniform) {
+        rs = resample(recIn, ResampleSettings{settings.processingRate_hz, settings.maxGap_s});
+        rec = &rs.recording;
+        res.resampled = true;
+    }
+    const Channel* a = rec->find(ChannelKind::Acceleration);
+    const double r = uniform ? rate : settings.processingRate_hz;
+    StepDetector det(r, settings);
+    const auto& x = a->axes[0];
+    const auto& y = a->axes[1];
+    const auto& z = a->axes[2];
+    for (std::size_t i = 0; i < rec->size(); ++i)
+        det.update(rec->time_s[i], Eigen::Vector3d(x[i], y[i], z[i]));
+    det.flush();
+    res.steps = det.takeSteps();
+    res.rate_hz = r;
+    res.samples = rec->size();
+    res.frontal_sensor = det.frontal_sensor();
+    return res;
+}
+
+}  // namespace pednav

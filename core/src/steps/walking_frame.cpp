@@ -1,0 +1,71 @@
+// Levelling and the frontal axis (pns-method.md §2).
+#include "pednav/core/walking_frame.hpp"
+
+#include <cmath>
+
+namespace pednav {
+
+Eigen::Vector3d mountingAxis_sensor(Mounting m) {
+    switch (m) {
+        case Mounting::MinusX:
+            return {-1, 0, 0};
+        case Mounting::PlusY:
+            return {0, 1, 0};
+        case Mounting::MinusY:
+            return {0, -1, 0};
+        case Mounting::PlusZ:
+            return {0, 0, 1};
+        case Mounting::MinusZ:
+            return {0, 0, -1};
+        case Mounting::PlusX:
+        case Mounting::Auto:
+        default:
+            return {1, 0, 0};
+    }
+}
+
+Eigen::Matrix3d walkingFrameFromGravity(const Eigen::Vector3d& gravity_sensor,
+                                        const Eigen::Vector3d& frontalHint_sensor) {
+    const double gn = gravity_sensor.norm();
+    const Eigen::Vector3d up =
+        gn > 0 ? Eigen::Vector3d(gravity_sensor / gn) : Eigen::Vector3d(0, 0, 1);
+    Eigen::Vector3d f = frontalHint_sensor - frontalHint_sensor.dot(up) * up;
+    if (f.norm() < 0.2 * frontalHint_sensor.norm() || f.norm() == 0.0) {
+        // Hint nearly vertical: use the sensor axis most perpendicular to up.
+        Eigen::Index i = 0;
+        up.cwiseAbs().minCoeff(&i);
+        Eigen::Vector3d e = Eigen::Vector3d::Zero();
+        e[i] = 1.0;
+        f = e - e.dot(up) * up;
+    }
+    f.normalize();
+    const Eigen::Vector3d l = up.cross(f);  // y = z × x: positive to the left
+    Eigen::Matrix3d R_walk_sensor;
+    R_walk_sensor.row(0) = f.transpose();
+    R_walk_sensor.row(1) = l.transpose();
+    R_walk_sensor.row(2) = up.transpose();
+    return R_walk_sensor;
+}
+
+FrontalAxisEstimator::FrontalAxisEstimator(double stepFrequency_hz)
+    : invOmega_(1.0 / (2.0 * 3.14159265358979323846 * stepFrequency_hz)) {}
+
+void FrontalAxisEstimator::reset() {
+    c0_.setZero();
+    c1_.setZero();
+    n_ = 0;
+}
+
+bool FrontalAxisEstimator::axis(Eigen::Vector3d& axis_sensor) const {
+    if (n_ == 0) return false;
+    const Eigen::Matrix3d M = c0_ * c0_.transpose() + c1_ * c1_.transpose();
+    if (!(M.trace() > 0)) return false;
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(M);
+    Eigen::Vector3d d = es.eigenvectors().col(2);
+    const double ref = std::abs(d.dot(c1_)) > 1e-12 ? d.dot(c1_) : d.dot(c0_);
+    if (ref < 0) d = -d;
+    axis_sensor = d;
+    return true;
+}
+
+}  // namespace pednav

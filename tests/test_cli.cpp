@@ -1,0 +1,164 @@
+// pednav-cli end to end: exit codes, JSON output, convert round trip, simulate,
+// and `info` on every folder and file of ../shared/data.
+#include <QDirIterator>
+#include <QJsonArray>
+#include <QJsonDocument>
+#include <QJsonObject>
+#include <QProcess>
+#include <QTemporaryDir>
+#include <QtTest>
+
+#include <fstream>
+
+#include "test_support.hpp"
+
+namespace {
+
+struct Run {
+    int exitCode = -1;
+    bool crashed = false;
+    QByteArray out, err;
+};
+
+Run cli(const QStringList& args, int timeoutMs = 120000) {
+    QProcess p;
+    p.start(QString::fromStdString(pednav::test::cliPath()), args);
+    Run r;
+    if (!p.waitForFinished(timeoutMs)) {
+        p.kill();
+        p.waitForFinished();
+        r.crashed = true;
+        return r;
+    }
+    r.crashed = p.exitStatus() != QProcess::NormalExit;
+    r.exitCode = p.exitCode();
+    r.out = p.readAllStandardOutput();
+    r.err = p.readAllStandardError();
+    return r;
+}
+
+QJsonObject json(const QByteArray& bytes) {
+    QJsonParseError e;
+    auto doc = QJsonDocument::fromJson(bytes, &e);
+    if (e.error != QJsonParseError::NoError) qWarning() << "bad JSON:" << e.errorString() << bytes.left(400);
+    return doc.object();
+}
+
+}  // namespace
+
+class TestCli : public QObject {
+    Q_OBJECT
+private slots:
+    void usageErrors() {
+        QCOMPARE(cli({}).exitCode, 1);
+        QCOMPARE(cli({"frobnicate"}).exitCode, 1);
+        QCOMPARE(cli({"info"}).exitCode, 1);
+        QCOMPARE(cli({"info", "x", "--bogus"}).exitCode, 1);
+        QCOMPARE(cli({"simulate", "no-such-scenario", "--out", "/tmp/x"}).exitCode, 1);
+        QCOMPARE(cli({"--help"}).exitCode, 0);
+    }
+    void badInputIsExitTwoWithPlace() {
+        QTemporaryDir dir;
+        const QString f = dir.filePath("bad.csv");
+        std::ofstream(f.toStdString()) << "# pednav-recording: 1\ntime_s,acc_x[m/s^2],acc_y[m/s^2]\n";
+        Run r = cli({"info", f});
+        QVERIFY(!r.crashed);
+        QCOMPARE(r.exitCode, 2);
+        QVERIFY2(r.err.contains("bad.csv:2:"), r.err.constData());
+        r = cli({"info", dir.filePath("missing.csv")});
+        QCOMPARE(r.exitCode, 2);
+        QVERIFY(r.err.contains("missing.csv"));
+        // binary garbage
+        const QString g = dir.filePath("garbage.bin");
+        std::ofstream gs(g.toStdString(), std::ios::binary);
+        for (int i = 0; i < 100000; ++i) gs.put(char((i * 7919) & 0xff));
+        gs.close();
+        r = cli({"info", g});
+        QVERIFY(!r.crashed);
+        QCOMPARE(r.exitCode, 2);
+    }
+    void simulateInfoConvert() {
+        QTemporaryDir dir;
+        Run r = cli({"simulate", "mixed", "--seed", "3", "--out", dir.filePath("sim")});
+        QVERIFY2(r.exitCode == 0, r.err.constData());
+        for (const char* f : {"recording.csv", "truth_steps.csv", "truth_track.csv", "truth_disturbances.csv"})
+            QVERIFY2(QFileInfo::exists(dir.filePath("sim/") + f), f);
+        r = cli({"info", dir.filePath("sim/recording.csv")});
+        QCOMPARE(r.exitCode, 0);
+        QJsonObject o = json(r.out);
+        QCOMPARE(o["format"].toString(), QString("pednav"));
+        QVERIFY(o["samples"].toInt() > 1000);
+        QVERIFY(std::abs(o["rate_hz"].toDouble() - 100.0) < 0.5);
+        QVERIFY(o["ground_truth"].toObject()["present"].toBool());
+        QVERIFY(o["ground_truth"].toObject()["steps"].toInt() > 10);
+        // truth_steps.csv has one row per truth step
+        QFile steps(dir.filePath("sim/truth_steps.csv"));
+        QVERIFY(steps.open(QIODevice::ReadOnly));
+        int rows = QString(steps.readAll()).trimmed().split('\n').size() - 1;
+        QCOMPARE(rows, o["ground_truth"].toObject()["steps"].toInt());
+        // convert round trip keeps samples and truth
+        r = cli({"convert", dir.filePath("sim/recording.csv"), dir.filePath("copy.csv")});
+        QCOMPARE(r.exitCode, 0);
+        QJsonObject o2 = json(cli({"info", dir.filePath("copy.csv")}).out);
+        QCOMPARE(o2["samples"].toInt(), o["samples"].toInt());
+        QCOMPARE(o2["ground_truth"].toObject()["steps"].toInt(), o["ground_truth"].toObject()["steps"].toInt());
+        // determinism: same seed, same bytes
+        QVERIFY(cli({"simulate", "mixed", "--seed", "3", "--out", dir.filePath("sim2")}).exitCode == 0);
+        QFile a(dir.filePath("sim/recording.csv")), b(dir.filePath("sim2/recording.csv"));
+        QVERIFY(a.open(QIODevice::ReadOnly) && b.open(QIODevice::ReadOnly));
+        QVERIFY(a.readAll() == b.readAll());
+    }
+    void samplesAreRegeneratedByTheirCommand() {
+        // samples/README.md gives each sample's command; the files must match it byte for byte.
+        struct S { const char* scenario; const char* seed; const char* rate; };
+        const S samples[] = {{"parking-loop", "1", "50"}, {"mixed", "1", "100"}, {"calibration-circle", "1", "50"}};
+        QTemporaryDir dir;
+        const QString src = QString::fromStdString(pednav::test::sourceDir()) + "/samples/";
+        for (const S& s : samples) {
+            const QString out = dir.filePath(s.scenario);
+            Run r = cli({"simulate", s.scenario, "--seed", s.seed, "--rate", s.rate, "--out", out});
+            QVERIFY2(r.exitCode == 0, r.err.constData());
+            for (const char* f : {"recording.csv", "truth_steps.csv", "truth_track.csv", "truth_disturbances.csv"}) {
+                QFile a(out + "/" + f), b(src + s.scenario + "/" + f);
+                QVERIFY2(a.open(QIODevice::ReadOnly) && b.open(QIODevice::ReadOnly), qPrintable(b.fileName()));
+                QVERIFY2(a.readAll() == b.readAll(),
+                         qPrintable(QString("%1 differs from its command's output: regenerate it (samples/README.md)").arg(b.fileName())));
+            }
+        }
+    }
+    void infoOnEverySharedRecording() {
+        PEDNAV_REQUIRE_SHARED_DATA(data);
+        const QString root = QString::fromStdString(data);
+        const QString mapping = QString::fromStdString(pednav::test::sourceDir()) + "/samples/mappings/sunsided-set2.json";
+        QStringList inputs;
+        for (const char* d : {"oxford-step-counter/optimisation/data/Pixel_Jamie_Hard_NeckPouch_1",
+                              "oxford-step-counter/optimisation/data/Samsung_Carmelo_Hard_NeckPouch_1"})
+            inputs << root + "/" + d;
+        QDirIterator v(root + "/oxford-step-counter/validation", {"*.csv"});
+        while (v.hasNext()) inputs << v.next();
+        QDirIterator g(root + "/ipol-lowerback-gait/GaitData", {"*_lb.txt", "*_lf.txt", "*_rf.txt"});
+        while (g.hasNext()) inputs << g.next();
+        QVERIFY(inputs.size() >= 25);
+        for (const QString& in : inputs) {
+            Run r = cli({"info", in});
+            QVERIFY2(!r.crashed && r.exitCode == 0, qPrintable(in + ": " + r.err));
+            QJsonObject o = json(r.out);
+            QVERIFY2(o["samples"].toInt() > 1000, qPrintable(in));
+            QVERIFY2(o["ground_truth"].toObject()["steps"].toInt() > 20, qPrintable(in));
+        }
+        QDirIterator m(root + "/magcal-sunsided-set2", QDir::Dirs | QDir::NoDotAndDotDot);
+        int sets = 0;
+        while (m.hasNext()) {
+            QString folder = m.next();
+            Run r = cli({"info", folder, "--mapping", mapping});
+            QVERIFY2(!r.crashed && r.exitCode == 0, qPrintable(folder + ": " + r.err));
+            QJsonObject o = json(r.out);
+            QCOMPARE(o["channels"].toArray().size(), 3);
+            ++sets;
+        }
+        QCOMPARE(sets, 6);
+    }
+};
+
+QTEST_GUILESS_MAIN(TestCli)
+#include "test_cli.moc"

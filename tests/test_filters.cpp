@@ -1,0 +1,86 @@
+// Unit tests of the §3 filters and the step settings (pns-method.md §3).
+#include <QtTest>
+
+#include <cmath>
+
+#include "pednav/core/filters.hpp"
+#include "pednav/core/steps.hpp"
+
+using namespace pednav;
+
+class TestFilters : public QObject {
+    Q_OBJECT
+  private slots:
+    void goldenButterworth30Hz() {
+        const IirCoefficients c = designButterworthLowPass(3, 4.0, 30.0);
+        const double b[4] = {0.03716, 0.11147, 0.11147, 0.03716};
+        const double a[4] = {1.0, -1.35958, 0.83272, -0.17588};
+        QCOMPARE(c.order, 3);
+        for (int k = 0; k < 4; ++k) {
+            QVERIFY2(std::abs(c.b[k] - b[k]) < 5e-6,
+                     qPrintable(QString("b%1 = %2").arg(k).arg(c.b[k], 0, 'f', 6)));
+            QVERIFY2(std::abs(c.a[k] - a[k]) < 5e-6,
+                     qPrintable(QString("a%1 = %2").arg(k).arg(c.a[k], 0, 'f', 6)));
+        }
+        // About 2.3 samples (78 ms) of low-frequency delay at 30 Hz (§3).
+        QVERIFY(std::abs(c.dcGroupDelay_samples() - 2.25) < 0.05);
+    }
+    void anyRate() {
+        for (double rate : {25.0, 30.0, 50.0, 100.0, 200.0, 400.0}) {
+            const IirCoefficients c = designButterworthLowPass(3, 4.0, rate);
+            QVERIFY(std::abs(c.gainAt(0.0, rate) - 1.0) < 1e-9);
+            QVERIFY(std::abs(c.gainAt(4.0, rate) - std::sqrt(0.5)) < 1e-6);  // -3 dB at the cut-off
+            QVERIFY(c.gainAt(10.0, rate) < 0.13);
+            const double delay_s = c.dcGroupDelay_samples() / rate;
+            QVERIFY(delay_s > 0.07 && delay_s < 0.081);  // nearly rate independent
+        }
+    }
+    void rejectsBadDesign() {
+        QVERIFY_EXCEPTION_THROWN(designButterworthLowPass(3, 20.0, 30.0), std::invalid_argument);
+        QVERIFY_EXCEPTION_THROWN(designButterworthLowPass(0, 4.0, 30.0), std::invalid_argument);
+        QVERIFY_EXCEPTION_THROWN(designButterworthLowPass(3, -1.0, 30.0), std::invalid_argument);
+    }
+    void steadyStateStart() {
+        IirFilter f(designButterworthLowPass(3, 4.0, 100.0));
+        f.resetTo(9.81);
+        for (int i = 0; i < 50; ++i) QVERIFY(std::abs(f.update(9.81) - 9.81) < 1e-9);
+    }
+    void impulseMatchesDifferenceEquation() {
+        const IirCoefficients c = designButterworthLowPass(3, 4.0, 30.0);
+        IirFilter f(c);
+        std::vector<double> x(40, 0.0), y(40, 0.0);
+        x[0] = 1.0;
+        for (int n = 0; n < 40; ++n) {
+            double acc = 0;
+            for (int k = 0; k <= 3; ++k) {
+                if (n - k >= 0) acc += c.b[k] * x[n - k];
+                if (k > 0 && n - k >= 0) acc -= c.a[k] * y[n - k];
+            }
+            y[n] = acc;
+            QVERIFY(std::abs(f.update(x[n]) - y[n]) < 1e-12);
+        }
+    }
+    void slowLowPassStartsAtTheMean() {
+        SlowLowPass g(0.1, 100.0);
+        const double a[3] = {1.0, 2.0, 9.0}, b[3] = {3.0, 2.0, 11.0};
+        g.update(a);
+        g.update(b);
+        QVERIFY(std::abs(g.value()[0] - 2.0) < 1e-12);
+        QVERIFY(std::abs(g.value()[2] - 10.0) < 1e-12);
+    }
+    void settingsJson() {
+        const StepSettings s = stepSettingsFromJson(
+            R"({"lateralWindow_s": 1.1, "mounting": "-y", "typeCorrection": false})");
+        QCOMPARE(s.lateralWindow_s, 1.1);
+        QVERIFY(s.mounting == Mounting::MinusY);
+        QVERIFY(!s.typeCorrection);
+        QVERIFY_EXCEPTION_THROWN(stepSettingsFromJson(R"({"noSuchKey": 1})"),
+                                 std::invalid_argument);
+        QVERIFY_EXCEPTION_THROWN(stepSettingsFromJson(R"({"lateralWindow_s": "x"})"),
+                                 std::invalid_argument);
+        QVERIFY_EXCEPTION_THROWN(stepSettingsFromJson("[1,2"), std::invalid_argument);
+    }
+};
+
+QTEST_APPLESS_MAIN(TestFilters)
+#include "test_filters.moc"

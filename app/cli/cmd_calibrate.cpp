@@ -1,0 +1,63 @@
+// pednav-cli calibrate (issue 5): compass / gyro calibration profile of a
+// calibration walk (docs/formats-calibration.md, pns-method.md §14).
+#include <cstdio>
+#include <iostream>
+
+#include "cli_common.hpp"
+#include "pednav/calibration/calibrator.hpp"
+#include "pednav/calibration/profile.hpp"
+
+namespace pednav::cli {
+
+int cmdCalibrate(int argc, char** argv) {
+    using namespace pednav::calibration;
+    const Args args = parseArgs(argc, argv, 2,
+                                {"--model", "--out", "--format", "--mapping", "--gravity-lowpass"},
+                                {"--force", "--level-each-sample"});
+    if (args.positional.size() != 1) throw UsageError("expects one INPUT (file or folder)");
+    if (!args.has("--out")) throw UsageError("--out PROFILE.json is required");
+    if (!args.has("--model")) throw UsageError("--model ellipse2d|ellipse2d-rotated|ellipsoid is required");
+    const auto model = compassModelFromName(args.get("--model"));
+    if (!model || *model == CompassModel::Sphere)
+        throw UsageError("unknown --model '" + args.get("--model") +
+                         "' (ellipse2d, ellipse2d-rotated, ellipsoid)");
+    const Recording rec = loadInput(args.positional[0], args);
+    printWarnings(rec);
+    const Channel* mag = rec.find(ChannelKind::MagneticField);
+    if (!mag || mag->axisCount() != 3)
+        throw InputError(args.positional[0], 0, "no 3-axis magnetic field channel to calibrate");
+
+    CalibrationSettings s;
+    s.model = *model;
+    s.levelEachSample = args.has("--level-each-sample");
+    s.gravityLowPass_hz = args.getDouble("--gravity-lowpass", s.gravityLowPass_hz);
+    if (!(s.gravityLowPass_hz > 0)) throw UsageError("--gravity-lowpass must be > 0 Hz");
+    const CalibrationResult r = calibrateRecording(rec, s);
+    const Profile p = profileFromResult(r, rec.meta.sourcePath.empty() ? args.positional[0]
+                                                                       : rec.meta.sourcePath,
+                                        mag->unit);
+    const std::string out = args.get("--out");
+    const SaveOutcome outcome = saveProfile(p, out, args.has("--force"));
+
+    char line[400];
+    std::snprintf(line, sizeof line,
+                  "calibrate: verdict %s (model %s, residual %.2f%%, coverage %.0f%%, norm %.2f %s, "
+                  "dip %.1f deg, implied heading error %.2f deg, condition %.3g)",
+                  verdictName(r.verdict), compassModelName(r.model), r.residualPct, r.coveragePct,
+                  r.fieldNorm, mag->unit.c_str(), r.dip_deg, r.headingError_deg, r.condition);
+    std::cerr << line << "\n";
+    for (const auto& why : r.reasons) std::cerr << "calibrate: reason: " << why << "\n";
+    if (r.gyroBias.valid) {
+        std::snprintf(line, sizeof line, "calibrate: gyro bias %.3f +- %.3f deg/s",
+                      r.gyroBias.bias_rps * 57.29577951308232, r.gyroBias.sigma_rps * 57.29577951308232);
+        std::cerr << line << "\n";
+    }
+    if (outcome == SaveOutcome::KeptExisting)
+        std::cerr << "calibrate: " << out
+                  << " holds a usable profile; the bad calibration was NOT written (use --force)\n";
+    else
+        std::cerr << "calibrate: wrote " << out << "\n";
+    return kOk;
+}
+
+}  // namespace pednav::cli

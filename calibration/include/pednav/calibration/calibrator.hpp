@@ -1,0 +1,219 @@
+// Start-of-walk calibration with quality verdicts (issue 5, pns-method.md §2,
+// §10, §11, §14). Pure C++17 + Eigen, no Qt.
+//
+// A Calibrator takes samples one at a time (live link) or all at once (a
+// recording), refits the compass model every `refitEvery` samples or on
+// demand, and reports with every result the quality an operator needs to
+// trust it: residual of the calibrated norm, azimuth (or sphere) coverage,
+// field strength and dip, the heading error the residual implies, the
+// condition of the fit, and a good / marginal / bad verdict with reasons that
+// does not flicker while data streams in (hysteresis). The same walk gives the
+// starting gyro bias and its standard error (§11-12) and the reference norm
+// and dip for the disturbance tests (§10).
+//
+// Frames (§2): sensor frame as recorded; level frame: z up, x and y the
+// sensor x, y rotated by the tilt only (no yaw). R_level_sensor maps sensor
+// vectors into the level frame. Azimuth ψ of the sensor x axis: clockwise
+// from magnetic north, ψ = atan2(h_y, h_x) with h the levelled field (y left).
+#pragma once
+
+#include <Eigen/Core>
+#include <cmath>
+#include <cstddef>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "pednav/calibration/compass_fit.hpp"
+#include "pednav/core/recording.hpp"
+
+namespace pednav::calibration {
+
+/// One time step of the calibration walk. Absent values are NaN.
+struct ImuSample {
+    double time_s = 0.0;
+    Eigen::Vector3d acc_mps2 = Eigen::Vector3d::Constant(NAN);  ///< specific force, sensor frame
+    /// Angular rate, sensor frame [rad/s]. For a single vertical gyro put its rate in z
+    /// and set gyroVerticalOnly.
+    Eigen::Vector3d gyro_rps = Eigen::Vector3d::Constant(NAN);
+    bool gyroVerticalOnly = false;
+    Eigen::Vector3d mag = Eigen::Vector3d::Constant(NAN);  ///< magnetic field, sensor frame (µT)
+};
+
+enum class Verdict { Good, Marginal, Bad };
+const char* verdictName(Verdict v);  ///< "good", "marginal", "bad"
+std::optional<Verdict> verdictFromName(const std::string& name);
+
+struct CalibrationSettings {
+    CompassModel model = CompassModel::Ellipse2DRotated;  ///< (default) rotated ellipse
+    FitSettings fit;
+    bool magUnitIsMicroTesla = true;  ///< the plausible-norm test applies only in µT (default true)
+
+    // Levelling (§2).
+    double gravityLowPass_hz = 0.1;   ///< low-pass of the accelerometer for gravity (default 0.1 Hz)
+    /// Take the tilt from the stand-still periods when there are at least this many
+    /// seconds of them (their mean acceleration is gravity, free of the centripetal
+    /// acceleration of a walked circle); otherwise the low-passed gravity (default 1 s).
+    double minStillForTilt_s = 1.0;
+
+    /// Level each sample with its own low-passed gravity for the 2-D fit and its
+    /// metrics (a unit turned by hand, whose tilt wanders; use a faster low-pass,
+    /// e.g. 1 Hz) instead of one tilt for the whole walk (default false: a unit worn
+    /// on the trunk has a constant tilt, and the stand-still or mean tilt is free of
+    /// the step accelerations). The profile always stores the mean levelling.
+    bool levelEachSample = false;
+
+    // Incremental use.
+    std::size_t refitEvery = 50;      ///< samples between automatic refits, 0: on demand only (default 50)
+    std::size_t maxFitSamples = 6000; ///< larger sets are thinned evenly for the fit (default 6000)
+
+    // Coverage.
+    double sectorWidth_deg = 10.0;    ///< azimuth sector width for the 2-D coverage (default 10°)
+    int sphereBands = 8;              ///< equal-area latitude bands for the sphere coverage (default 8)
+    int sphereSectors = 16;           ///< longitude sectors per band (default 16: 128 bins)
+    int minSamplesPerBin = 2;         ///< a bin counts as visited with this many inliers (default 2)
+
+    // Verdict thresholds: good if every metric passes its good limit, bad if any
+    // fails its bad limit, marginal otherwise.
+    double goodCoverage_pct = 90.0;        ///< 2-D: share of sectors (default 90 %)
+    double badCoverage_pct = 60.0;         ///< 2-D (default 60 %)
+    double goodSphereCoverage_pct = 60.0;  ///< ellipsoid: share of sphere bins (default 60 %)
+    double badSphereCoverage_pct = 30.0;   ///< ellipsoid (default 30 %)
+    /// Std/mean of the calibrated norm (defaults 4 % and 8 %). On a walked circle the
+    /// trunk sways by 1-2° at every step, which moves about sin(1.5°)·tan(63°) ≈ 5 % of
+    /// the vertical field into the horizontal norm: a few percent are normal while
+    /// walking; turning on the spot gives about 1-2 %.
+    double goodResidual_pct = 4.0;
+    double badResidual_pct = 8.0;
+    /// Per-sample heading error implied by the residual (defaults 2.5° and 5°). The
+    /// error of the calibration itself is far smaller (averaged over the samples).
+    double goodHeadingError_deg = 2.5;
+    double badHeadingError_deg = 5.0;
+    double minFieldNorm_uT = 20.0;    ///< plausible Earth field (default 20 µT)
+    double maxFieldNorm_uT = 70.0;    ///< (default 70 µT)
+    /// 2-D models cannot observe the vertical hard iron, so their total norm is not a
+    /// field strength: they test the horizontal norm instead (defaults 5-60 µT: 0-40 µT
+    /// on Earth, times the unknown overall scale 0.7-1.3 of the sensor, plus margin).
+    double minHorizontalNorm_uT = 5.0;
+    double maxHorizontalNorm_uT = 60.0;
+    double goodCondition = 100.0;     ///< condition of the normalised Jacobian (default 100)
+    double badCondition = 1000.0;     ///< (default 1000)
+    /// Hysteresis: an established verdict is only downgraded when a metric fails
+    /// its limit relaxed by this fraction, and only upgraded after the better
+    /// verdict held for `upgradeRefits` consecutive refits (defaults 0.1, 3).
+    double hysteresisMargin = 0.1;
+    int upgradeRefits = 3;
+
+    // Stand-still detection (§11: gyro bias at rest).
+    double stillWindow_s = 1.0;       ///< window of the stillness test (default 1 s)
+    double stillAccStd_mps2 = 0.15;   ///< max std of |acc| over the window (default 0.15 m/s²)
+    double stillGyroStd_rps = 0.02;   ///< max std of each gyro axis over the window (default 0.02 rad/s)
+    double stillGyroMax_rps = 0.1;    ///< max |mean rate| over the window (default 0.1 rad/s)
+    /// Max std of each magnetometer axis over the window, relative to |m| (default 3 %):
+    /// a slow, steady turn keeps the gyro and the accelerometer steady, not the field.
+    double stillMagStdRel = 0.03;
+    /// Samples with ||acc| − g| below this are quasi-static: used for the dip of a tumbled
+    /// unit (default 0.5 m/s²).
+    double quasiStatic_mps2 = 0.5;
+};
+
+/// A gyro bias estimate [rad/s] about the vertical, with its standard error.
+struct GyroBiasEstimate {
+    bool valid = false;
+    double bias_rps = 0.0;
+    double sigma_rps = 0.0;
+    double duration_s = 0.0;          ///< data used
+};
+
+struct CalibrationResult {
+    bool valid = false;               ///< a fit exists
+    CompassModel model = CompassModel::Ellipse2DRotated;
+    NormFit fit;                      ///< in the fit frame (level frame for 2-D models)
+    Eigen::Matrix3d R_level_sensor = Eigen::Matrix3d::Identity();  ///< levelling used
+    double tilt_deg = 0.0;            ///< angle between sensor z and the vertical
+    bool tiltFromStill = false;       ///< tilt from stand-still periods (else low-passed gravity)
+    /// The calibration in the sensor frame (profile form): calibrated = matrix·(raw − offset).
+    Eigen::Vector3d offset_sensor = Eigen::Vector3d::Zero();
+    Eigen::Matrix3d matrix_sensor = Eigen::Matrix3d::Identity();
+
+    // Quality (shown with every result).
+    double fieldNorm = 0.0;           ///< mean |calibrated field| (reference norm, §10)
+    double horizontalNorm = 0.0;      ///< mean horizontal norm
+    double dip_deg = 0.0;             ///< inclination, positive down (reference dip, §10)
+    double residualPct = 0.0;         ///< std/mean of the calibrated norm (horizontal for 2-D), inliers
+    double residualAllPct = 0.0;      ///< the same over every sample
+    double coveragePct = 0.0;         ///< sectors (2-D) or sphere bins (ellipsoid) visited
+    double headingError_deg = 0.0;    ///< heading error implied by the residual
+    double condition = 0.0;
+    std::size_t samples = 0, inliers = 0;
+    std::vector<int> binCounts;       ///< inliers per sector (2-D: 36) or sphere bin
+    Verdict verdict = Verdict::Bad;   ///< after hysteresis
+    Verdict rawVerdict = Verdict::Bad;  ///< this refit alone
+    std::vector<std::string> reasons;   ///< why not good (empty when good)
+
+    // Gyro (§11-12).
+    GyroBiasEstimate gyroWalk;        ///< gyro rate vs calibrated compass azimuth rate
+    GyroBiasEstimate gyroStill;       ///< mean rate over stand-still periods
+    GyroBiasEstimate gyroBias;        ///< inverse-variance combination of the two
+    Eigen::Vector3d gyroStillXyz_rps = Eigen::Vector3d::Constant(NAN);  ///< 3-axis bias at rest
+    double still_s = 0.0;             ///< total stand-still time found
+};
+
+class Calibrator {
+public:
+    explicit Calibrator(CalibrationSettings settings = {});
+
+    /// Adds one sample; refits when `refitEvery` new samples arrived. Returns
+    /// true when the result was refreshed.
+    bool add(const ImuSample& sample);
+    /// Adds many samples (one refit at the end at most per `refitEvery`).
+    bool addBatch(const std::vector<ImuSample>& samples);
+    /// Refits now on everything received.
+    const CalibrationResult& refit();
+    const CalibrationResult& result() const { return result_; }
+    /// Incremented at every refit (for views polling the result).
+    std::size_t revision() const { return revision_; }
+    void reset();
+
+    const CalibrationSettings& settings() const { return settings_; }
+    std::size_t sampleCount() const { return samples_.size(); }
+    const std::vector<ImuSample>& samples() const { return samples_; }
+    /// The raw magnetometer samples rotated into the level frame of the last refit.
+    std::vector<Eigen::Vector3d> levelledMag() const;
+
+private:
+    Verdict applyHysteresis(const CalibrationResult& r, std::vector<std::string>& reasons);
+
+    CalibrationSettings settings_;
+    std::vector<ImuSample> samples_;
+    std::vector<Eigen::Vector3d> gravityLp_;  ///< low-passed acceleration per sample
+    std::size_t sinceRefit_ = 0;
+    std::size_t revision_ = 0;
+    CalibrationResult result_;
+    int upgradeCount_ = 0;
+    bool haveVerdict_ = false;
+};
+
+/// Classifies quality metrics against the thresholds, relaxed by `relax` (0:
+/// strict). Appends the reasons for anything short of good.
+Verdict classify(const CalibrationResult& r, const CalibrationSettings& s, double relax,
+                 std::vector<std::string>* reasons);
+
+/// The samples of a recording (acc, gyro, mag channels; missing values NaN).
+std::vector<ImuSample> samplesFromRecording(const Recording& rec);
+
+/// Batch calibration of a whole recording.
+CalibrationResult calibrateRecording(const Recording& rec, const CalibrationSettings& settings);
+
+/// Rotation taking the sensor "up" direction (unit specific force at rest) to level z:
+/// roll about sensor x, then pitch about y (no yaw; sensor x stays in the vertical
+/// plane of level x). An upside-down unit (up ≈ −z) gets roll 180°.
+Eigen::Matrix3d levelRotation(const Eigen::Vector3d& up_sensor);
+
+/// Magnetic azimuth [rad] of the sensor x axis from a levelled calibrated field:
+/// atan2(h_y, h_x), clockwise from magnetic north with y to the left.
+inline double azimuthFromLevel(const Eigen::Vector3d& h_level) {
+    return std::atan2(h_level.y(), h_level.x());
+}
+
+}  // namespace pednav::calibration

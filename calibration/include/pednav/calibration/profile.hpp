@@ -1,0 +1,71 @@
+// Calibration profiles: one JSON file per unit (issue 5, docs/formats-calibration.md).
+//
+// Schema "pednav-calibration/1". The calibrated field is
+//   calibrated = matrix · (raw − offset)
+// in the sensor frame, 3×3 even for the 2-D models (there the matrix is the
+// levelled 2-D correction rotated back into the sensor frame, identity on the
+// vertical of the calibration walk's level frame). Profiles are written
+// atomically, and a bad calibration never replaces a usable (good or marginal)
+// profile unless forced.
+#pragma once
+
+#include <Eigen/Core>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "pednav/calibration/calibrator.hpp"
+#include "pednav/core/recording.hpp"
+#include "pednav/core/text_io.hpp"
+
+namespace pednav::calibration {
+
+inline constexpr const char* kProfileSchema = "pednav-calibration/1";
+
+struct Profile {
+    std::string schema = kProfileSchema;
+    CompassModel model = CompassModel::Ellipse2DRotated;
+    Eigen::Vector3d offset = Eigen::Vector3d::Zero();        ///< hard iron, sensor frame (unit)
+    Eigen::Matrix3d matrix = Eigen::Matrix3d::Identity();    ///< soft iron / scale
+    std::string unit = "uT";                                 ///< unit of offset and field_norm
+    Eigen::Matrix3d R_level_sensor = Eigen::Matrix3d::Identity();  ///< levelling of the walk
+    double tilt_deg = 0.0;
+    double fieldNorm = 0.0;            ///< reference norm for the disturbance tests (§10)
+    double dip_deg = 0.0;              ///< reference dip (§10); NaN when unknown
+    double residualPct = 0.0;
+    double coveragePct = 0.0;
+    double headingError_deg = 0.0;
+    double condition = 0.0;
+    Verdict verdict = Verdict::Bad;
+    std::vector<std::string> reasons;
+    std::optional<double> gyroBias_dps;       ///< vertical gyro bias at the start (§12)
+    std::optional<double> gyroBiasSigma_dps;  ///< its standard error
+    std::optional<double> stepK;              ///< forward step-length factor (§9)
+    std::optional<double> stepKBackward, stepKLateral;
+    std::string mounting;                     ///< e.g. "+x" when estimated, empty otherwise
+    std::string created;                      ///< ISO 8601 UTC
+    std::string source;                       ///< recording it came from
+};
+
+/// The profile of a calibration result (created = now, UTC).
+Profile profileFromResult(const CalibrationResult& r, const std::string& source,
+                          const std::string& unit = "uT");
+
+std::string profileToJson(const Profile& p);
+/// Parses a profile; throws InputError ("FILE: problem") for a malformed one.
+Profile profileFromJson(const std::string& text, const std::string& file = "profile");
+Profile loadProfile(const std::string& path);
+
+enum class SaveOutcome { Written, KeptExisting };
+/// Writes `p` to `path` atomically, unless `p` is bad, `path` holds a good or
+/// marginal profile and `force` is false (then KeptExisting, nothing written).
+SaveOutcome saveProfile(const Profile& p, const std::string& path, bool force);
+
+/// Calibrates the magnetic-field channel of `rec` in place (throws
+/// std::invalid_argument when there is none or it has not 3 axes).
+void applyProfile(const Profile& p, Recording& rec);
+
+/// The current UTC time as "YYYY-MM-DDThh:mm:ssZ".
+std::string utcNow();
+
+}  // namespace pednav::calibration

@@ -1,0 +1,435 @@
+// Calibration math, verdicts, gyro bias, profiles, step length, mounting (issue 5).
+// Targets: docs/validation-calibration.md.
+#include <QtTest>
+
+#include <Eigen/Dense>
+#include <Eigen/Geometry>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <random>
+
+#include "pednav/calibration/calibrator.hpp"
+#include "pednav/calibration/compass_fit.hpp"
+#include "pednav/calibration/profile.hpp"
+#include "pednav/calibration/step_length.hpp"
+#include "pednav/core/sim.hpp"
+
+using namespace pednav;
+using namespace pednav::calibration;
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kDeg = kPi / 180.0;
+constexpr double kEarth_uT = 47.5;
+
+double wrapPi(double a) { return a - 2 * kPi * std::round(a / (2 * kPi)); }
+
+/// A hand-tumbled unit: uniformly random attitudes, hard iron up to 2x the
+/// Earth field, scale 0.7-1.3, a little symmetric soft iron, 0.3 uT noise and
+/// a share of disturbed samples.
+struct Tumble {
+    std::vector<Eigen::Vector3d> raw;
+    Eigen::Vector3d hardIron;
+    Eigen::Matrix3d distortion;  // raw = distortion * b + hardIron
+};
+Tumble tumble(std::uint64_t seed, int n, double outlierShare) {
+    std::mt19937_64 rng(seed);
+    std::uniform_real_distribution<double> u(-1.0, 1.0), sc(0.7, 1.3);
+    std::normal_distribution<double> g(0.0, 1.0);
+    Tumble t;
+    for (int k = 0; k < 3; ++k) t.hardIron[k] = 2.0 * kEarth_uT / std::sqrt(3.0) * u(rng);
+    Eigen::Matrix3d soft = Eigen::Matrix3d::Identity();
+    soft(0, 1) = soft(1, 0) = 0.05 * u(rng);
+    soft(0, 2) = soft(2, 0) = 0.05 * u(rng);
+    soft(1, 2) = soft(2, 1) = 0.05 * u(rng);
+    t.distortion = Eigen::Vector3d(sc(rng), sc(rng), sc(rng)).asDiagonal() * soft;
+    const Eigen::Vector3d earth(kEarth_uT * std::cos(63 * kDeg), 0, -kEarth_uT * std::sin(63 * kDeg));
+    std::uniform_real_distribution<double> u01(0.0, 1.0);
+    for (int i = 0; i < n; ++i) {
+        const Eigen::Quaterniond q(g(rng), g(rng), g(rng), g(rng));
+        const Eigen::Vector3d b = q.normalized().toRotationMatrix().transpose() * earth;
+        Eigen::Vector3d m = t.distortion * b + t.hardIron +
+                            0.3 * Eigen::Vector3d(g(rng), g(rng), g(rng));
+        if (u01(rng) < outlierShare) m += 25.0 * Eigen::Vector3d(u(rng), u(rng), u(rng));
+        t.raw.push_back(m);
+    }
+    return t;
+}
+
+/// The calibration-circle scenario with the issue's harsher unit errors: hard
+/// iron up to 2x the Earth field, scale factors 0.7-1.3, tilt up to 25°.
+sim::ScenarioSettings harshCircle(std::uint64_t seed) {
+    sim::ScenarioSettings s = sim::scenario("calibration-circle", seed);
+    std::mt19937_64 rng(seed * 7919 + 17);
+    std::uniform_real_distribution<double> u(-1.0, 1.0), sc(0.7, 1.3);
+    for (int k = 0; k < 3; ++k) {
+        s.mag.hardIron_uT[k] = 2.0 * kEarth_uT / std::sqrt(3.0) * u(rng);
+        s.mag.scale[k] = sc(rng);
+    }
+    s.tilt_deg = 25.0 * u(rng);
+    s.roll_deg = 5.0 * u(rng);
+    return s;
+}
+
+struct HeadingErrors {
+    /// Calibrated vs true sensor field, both levelled by the calibration's levelling
+    /// (what the navigator uses: the tilt is constant on the trunk): the calibration's error.
+    double calibration_rms_deg = 0;
+    /// The same, both levelled by the true (swaying) attitude: adds the 2-D model's blind
+    /// spot, the unobservable vertical hard iron leaking through the trunk sway.
+    double calibrationTrueAttitude_rms_deg = 0;
+    double endToEnd_rms_deg = 0;     ///< compass (fixed calibration levelling) vs true azimuth
+    double endToEnd_mean_deg = 0;    ///< its constant part
+};
+
+double azimuthEnu(const Eigen::Vector3d& v) { return std::atan2(v.x(), v.y()); }
+
+/// Heading errors on the walk after the calibration turn (t > tEnd), against the
+/// simulator's attitude at every sample (track[i].attitude: sensor to ENU).
+HeadingErrors headingErrors(const sim::SimulatedWalk& w, const sim::ScenarioSettings& s,
+                            const CalibrationResult& r, double tEnd) {
+    const auto samples = samplesFromRecording(w.recording);
+    const Eigen::Matrix3d& R = r.R_level_sensor;
+    const double dec = s.mag.declination_deg * kDeg;
+    double ss = 0, st = 0, se = 0, me = 0;
+    std::size_t n = 0;
+    for (std::size_t i = 0; i < samples.size(); ++i) {
+        if (samples[i].time_s <= tEnd) continue;
+        const auto& q = w.track[i].attitude;
+        const Eigen::Matrix3d A = Eigen::Quaterniond(q[0], q[1], q[2], q[3]).toRotationMatrix();
+        const Eigen::Vector3d raw = samples[i].mag;
+        Eigen::Vector3d truth;
+        for (int k = 0; k < 3; ++k) truth[k] = (raw[k] - s.mag.hardIron_uT[k]) / s.mag.scale[k];
+        const Eigen::Vector3d c = r.matrix_sensor * (raw - r.offset_sensor);
+        const double e = wrapPi(azimuthFromLevel(R * c) - azimuthFromLevel(R * truth));
+        ss += e * e;
+        const double et = wrapPi(azimuthEnu(A * c) - azimuthEnu(A * truth));
+        st += et * et;
+        const double psi = azimuthFromLevel(R * c) + dec;
+        const double psiTrue = azimuthEnu(A * (R.transpose() * Eigen::Vector3d::UnitX()));
+        const double ee = wrapPi(psi - psiTrue);
+        se += ee * ee;
+        me += ee;
+        ++n;
+    }
+    HeadingErrors h;
+    const double dn = static_cast<double>(std::max<std::size_t>(n, 1));
+    h.calibration_rms_deg = std::sqrt(ss / dn) / kDeg;
+    h.calibrationTrueAttitude_rms_deg = std::sqrt(st / dn) / kDeg;
+    h.endToEnd_rms_deg = std::sqrt(se / dn) / kDeg;
+    h.endToEnd_mean_deg = me / dn / kDeg;
+    return h;
+}
+
+double calibrationEnd(const Recording& rec) {
+    // End of the walked calibration turn.
+    return rec.truth.turns.empty() ? rec.time_s.back() : rec.truth.turns.front().end_s;
+}
+
+Recording until(const Recording& rec, double tEnd) {
+    Recording out = rec;
+    std::size_t n = 0;
+    while (n < rec.size() && rec.time_s[n] <= tEnd) ++n;
+    out.time_s.resize(n);
+    for (auto& c : out.channels)
+        for (auto& a : c.axes) a.resize(n);
+    return out;
+}
+
+}  // namespace
+
+class TestCalibration : public QObject {
+    Q_OBJECT
+private slots:
+    void ellipsoidRecoversOffsets() {
+        double worst = 0, worstRes = 0;
+        for (std::uint64_t seed = 1; seed <= 10; ++seed) {
+            const Tumble t = tumble(seed, 3000, 0.02);
+            const NormFit f = fitEllipsoid(t.raw);
+            QVERIFY2(f.ok, f.failure.c_str());
+            const double err = (f.offset - t.hardIron).norm() / kEarth_uT;
+            worst = std::max(worst, err);
+            worstRes = std::max(worstRes, f.residualPct);
+            QVERIFY2(err < 0.01, qPrintable(QString("seed %1: offset error %2 % of the field")
+                                                .arg(seed).arg(100 * err)));
+            // The calibrated field is the true one up to a global scale and a rotation
+            // (the distortion is not symmetric): W·distortion is a scaled rotation.
+            const Eigen::Matrix3d M = f.matrix * t.distortion;
+            const Eigen::Matrix3d Mn = M / std::cbrt(M.determinant());
+            QVERIFY((Mn.transpose() * Mn - Eigen::Matrix3d::Identity()).norm() < 0.02);
+            QVERIFY(f.residualPct < 1.0);
+            QVERIFY(f.inliers < f.samples);  // the disturbed samples were down-weighted
+        }
+        std::printf("ellipsoid: worst offset error %.3f %% of the field, worst residual %.3f %%\n",
+                    100 * worst, worstRes);
+    }
+
+    void outliersDoNotSpoilTheFit() {
+        const Tumble clean = tumble(42, 2000, 0.0);
+        const Tumble dirty = tumble(42, 2000, 0.05);
+        const NormFit a = fitEllipsoid(clean.raw), b = fitEllipsoid(dirty.raw);
+        QVERIFY(a.ok && b.ok);
+        QVERIFY((a.offset - b.offset).norm() < 0.005 * kEarth_uT);
+        QVERIFY(b.residualAllPct > 3 * b.residualPct);  // the outliers are there, and ignored
+    }
+
+    void sphereFitLeavesSoftIron() {
+        const Tumble t = tumble(3, 2000, 0.0);
+        const NormFit s = fitSphere(t.raw), e = fitEllipsoid(t.raw);
+        QVERIFY(s.ok && e.ok);
+        QVERIFY(s.residualPct > 5 * e.residualPct);
+    }
+
+    void simulatedCirclesHeading() {
+        double worstCal = 0, worstStep = 0, worstAligned = 0;
+        for (std::uint64_t seed = 1; seed <= 10; ++seed) {
+            const sim::ScenarioSettings s = harshCircle(seed);
+            const sim::SimulatedWalk w = sim::simulate(s);
+            const double tEnd = calibrationEnd(w.recording);
+            const Recording cal = until(w.recording, tEnd);
+            CalibrationSettings cs;
+            cs.model = CompassModel::Ellipse2DRotated;
+            const CalibrationResult r = calibrateRecording(cal, cs);
+            QVERIFY2(r.valid, r.fit.failure.c_str());
+            const HeadingErrors h = headingErrors(w, s, r, tEnd);
+            cs.model = CompassModel::Ellipse2D;
+            const CalibrationResult ra = calibrateRecording(cal, cs);
+            const HeadingErrors ha = headingErrors(w, s, ra, tEnd);
+            std::printf("seed %2d: tilt %5.1f, verdict %-8s residual %.2f %% coverage %.0f %% "
+                        "cond %.1f | heading rms (calibration) %.3f deg (true attitude %.2f), end to end %.2f deg "
+                        "(mean %.2f) | published ellipse2d %.2f deg, verdict %s\n",
+                        int(seed), s.tilt_deg, verdictName(r.verdict), r.residualPct,
+                        r.coveragePct, r.condition, h.calibration_rms_deg, h.calibrationTrueAttitude_rms_deg, h.endToEnd_rms_deg,
+                        h.endToEnd_mean_deg, ha.calibration_rms_deg, verdictName(ra.verdict));
+            for (const auto& why : r.reasons) std::printf("    reason: %s\n", why.c_str());
+            worstCal = std::max(worstCal, h.calibration_rms_deg);
+            worstStep = std::max(worstStep, h.endToEnd_rms_deg);
+            worstAligned = std::max(worstAligned, ha.calibration_rms_deg);
+            QVERIFY2(h.calibration_rms_deg <= 0.5,
+                     qPrintable(QString("seed %1: %2 deg").arg(seed).arg(h.calibration_rms_deg)));
+            QCOMPARE(r.verdict, Verdict::Good);
+            QVERIFY(r.coveragePct >= 99.0);
+            QVERIFY(std::abs(r.fieldNorm) > 0);
+        }
+        std::printf("circles: worst heading rms %.3f deg (calibration), %.2f deg end to end; "
+                    "published axis-aligned model worst %.2f deg\n",
+                    worstCal, worstStep, worstAligned);
+    }
+
+    void gyroBiasFromWalkAndStill() {
+        for (std::uint64_t seed = 1; seed <= 5; ++seed) {
+            const sim::ScenarioSettings s = harshCircle(seed);
+            const sim::SimulatedWalk w = sim::simulate(s);
+            const Recording cal = until(w.recording, calibrationEnd(w.recording));
+            const CalibrationResult r = calibrateRecording(cal, {});
+            QVERIFY(r.gyroWalk.valid);
+            QVERIFY(r.gyroStill.valid);
+            // True bias about the vertical: the sensor bias projected on "up".
+            const Eigen::Vector3d b(s.gyro.biasX_dps, s.gyro.biasY_dps, s.gyro.bias_dps);
+            const Eigen::Vector3d up = r.R_level_sensor.transpose() * Eigen::Vector3d::UnitZ();
+            const double truth = up.dot(b) * kDeg;
+            const double ew = r.gyroWalk.bias_rps - truth, es = r.gyroStill.bias_rps - truth;
+            std::printf("seed %d: gyro bias truth %.3f dps, walk %.3f +- %.3f, still %.3f +- %.3f, "
+                        "combined %.3f +- %.3f dps\n",
+                        int(seed), truth / kDeg, r.gyroWalk.bias_rps / kDeg,
+                        r.gyroWalk.sigma_rps / kDeg, r.gyroStill.bias_rps / kDeg,
+                        r.gyroStill.sigma_rps / kDeg, r.gyroBias.bias_rps / kDeg,
+                        r.gyroBias.sigma_rps / kDeg);
+            QVERIFY(std::abs(ew) < 4 * r.gyroWalk.sigma_rps + 0.03 * kDeg);
+            QVERIFY(std::abs(es) < 4 * r.gyroStill.sigma_rps + 0.03 * kDeg);
+            QVERIFY(std::abs(r.gyroBias.bias_rps - truth) < 0.05 * kDeg);
+        }
+    }
+
+    void incrementalVerdictDoesNotFlicker() {
+        const sim::ScenarioSettings s = harshCircle(4);
+        const sim::SimulatedWalk w = sim::simulate(s);
+        const Recording cal = until(w.recording, calibrationEnd(w.recording));
+        CalibrationSettings cs;
+        cs.refitEvery = 25;
+        Calibrator c(cs);
+        int changes = 0;
+        Verdict last = Verdict::Bad;
+        bool first = true;
+        for (const auto& smp : samplesFromRecording(cal)) {
+            if (c.add(smp)) {
+                if (!first && c.result().verdict != last) ++changes;
+                last = c.result().verdict;
+                first = false;
+            }
+        }
+        c.refit();
+        QCOMPARE(c.result().verdict, Verdict::Good);
+        QVERIFY2(changes <= 2, qPrintable(QString("%1 verdict changes").arg(changes)));
+        const CalibrationResult batch = calibrateRecording(cal, cs);
+        QVERIFY((batch.offset_sensor - c.result().offset_sensor).norm() < 0.05);
+    }
+
+    void hysteresisHoldsNearThreshold() {
+        CalibrationSettings s;
+        CalibrationResult r;
+        r.valid = true;
+        r.model = CompassModel::Ellipse2DRotated;
+        r.coveragePct = 100;
+        r.residualPct = 1;
+        r.headingError_deg = 0.5;
+        r.fieldNorm = 45;
+        r.horizontalNorm = 20;
+        r.condition = 5;
+        QCOMPARE(classify(r, s, 0, nullptr), Verdict::Good);
+        r.residualPct = s.goodResidual_pct * 1.05;  // just over the good limit
+        std::vector<std::string> why;
+        QCOMPARE(classify(r, s, 0, &why), Verdict::Marginal);
+        QVERIFY(!why.empty() && why.front().find("residual") != std::string::npos);
+        QCOMPARE(classify(r, s, s.hysteresisMargin, nullptr), Verdict::Good);  // held
+        r.model = CompassModel::Ellipsoid;
+        r.coveragePct = 80;
+        r.fieldNorm = 12;
+        why.clear();
+        QCOMPARE(classify(r, s, 0, &why), Verdict::Bad);
+        bool normReason = false;
+        for (const auto& m : why) normReason |= m.find("field norm") != std::string::npos;
+        QVERIFY(normReason);
+        r.model = CompassModel::Ellipse2D;
+        r.horizontalNorm = 2;
+        QCOMPARE(classify(r, s, 0, nullptr), Verdict::Bad);
+    }
+
+    void partialArcIsBad() {
+        // Only 70 degrees of turn: too little coverage, ill-conditioned.
+        std::mt19937_64 rng(5);
+        std::normal_distribution<double> g(0, 0.3);
+        Calibrator c;
+        for (int i = 0; i < 700; ++i) {
+            ImuSample s;
+            s.time_s = i * 0.01;
+            s.acc_mps2 = {0, 0, 9.81};
+            const double psi = 70.0 * kDeg * i / 700.0;
+            const Eigen::Vector3d b(21.6 * std::cos(psi), 21.6 * std::sin(psi), -42.3);
+            s.mag = Eigen::Vector3d(1.2 * b.x() + 30, 0.8 * b.y() - 20, b.z() + 5) +
+                    Eigen::Vector3d(g(rng), g(rng), g(rng));
+            c.add(s);
+        }
+        const CalibrationResult& r = c.refit();
+        QCOMPARE(r.verdict, Verdict::Bad);
+        bool coverage = false;
+        for (const auto& m : r.reasons) coverage |= m.find("coverage") != std::string::npos;
+        QVERIFY(coverage);
+    }
+
+    void profileRoundTripAndGuard() {
+        const sim::ScenarioSettings s = harshCircle(2);
+        const sim::SimulatedWalk w = sim::simulate(s);
+        const Recording cal = until(w.recording, calibrationEnd(w.recording));
+        const CalibrationResult r = calibrateRecording(cal, {});
+        Profile p = profileFromResult(r, "sim seed 2");
+        p.stepK = 0.48;
+        const Profile q = profileFromJson(profileToJson(p));
+        QCOMPARE(q.model, p.model);
+        QVERIFY((q.matrix - p.matrix).norm() < 1e-9 && (q.offset - p.offset).norm() < 1e-9);
+        QCOMPARE(q.verdict, p.verdict);
+        QVERIFY(q.gyroBias_dps.has_value() && std::abs(*q.gyroBias_dps - *p.gyroBias_dps) < 1e-9);
+        QCOMPARE(*q.stepK, 0.48);
+
+        const auto dir = std::filesystem::temp_directory_path() / "pednav_test_calibration";
+        std::filesystem::create_directories(dir);
+        const std::string path = (dir / "unit.json").string();
+        std::filesystem::remove(path);
+        QCOMPARE(saveProfile(p, path, false), SaveOutcome::Written);
+        Profile bad = p;
+        bad.verdict = Verdict::Bad;
+        bad.reasons = {"too little coverage"};
+        QCOMPARE(saveProfile(bad, path, false), SaveOutcome::KeptExisting);
+        QCOMPARE(loadProfile(path).verdict, p.verdict);
+        QCOMPARE(saveProfile(bad, path, true), SaveOutcome::Written);
+        QCOMPARE(loadProfile(path).verdict, Verdict::Bad);
+        bool threw = false;
+        try {
+            profileFromJson("{\"schema\":\"other/1\"}");
+        } catch (const InputError&) {
+            threw = true;
+        }
+        QVERIFY(threw);
+
+        // applyProfile calibrates the mag channel in place.
+        Recording rec = w.recording;
+        applyProfile(p, rec);
+        const Channel* m = rec.find(ChannelKind::MagneticField);
+        const std::size_t i = rec.size() - 10;
+        const Eigen::Vector3d raw(w.recording.find(ChannelKind::MagneticField)->axes[0][i],
+                                  w.recording.find(ChannelKind::MagneticField)->axes[1][i],
+                                  w.recording.find(ChannelKind::MagneticField)->axes[2][i]);
+        const Eigen::Vector3d c = p.matrix * (raw - p.offset);
+        QVERIFY(std::abs(m->axes[0][i] - c.x()) < 1e-9 && std::abs(m->axes[2][i] - c.z()) < 1e-9);
+        std::filesystem::remove_all(dir);
+    }
+
+    void stepLengthFactors() {
+        std::mt19937_64 rng(9);
+        std::uniform_real_distribution<double> r(3.0, 7.0);
+        const double K = 0.47;
+        KnownWalk walk;
+        for (int i = 0; i < 60; ++i) {
+            StepAmplitude a{StepType::Forward, r(rng)};
+            walk.length_m += K * std::pow(a.verticalRange_mps2, 0.25);
+            walk.steps.push_back(a);
+        }
+        const StepLengthFactors f = fitStepFactors(walk);
+        QVERIFY(std::abs(f.forwardK - K) < 1e-9);
+        QCOMPARE(f.source, std::string("walk"));
+        QVERIFY(f.backwardK < f.forwardK && f.lateralK < f.forwardK);
+        // Per-type factors from walks with different mixtures.
+        const double Kb = 0.3, Kl = 0.25;
+        std::vector<KnownWalk> walks(3);
+        for (int w = 0; w < 3; ++w)
+            for (int i = 0; i < 30; ++i) {
+                const StepType t = i % 3 == w ? StepType::Backward
+                                   : i % 4 == 0 ? StepType::Left
+                                                : StepType::Forward;
+                StepAmplitude a{t, r(rng)};
+                const double k = t == StepType::Forward ? K : t == StepType::Backward ? Kb : Kl;
+                walks[static_cast<std::size_t>(w)].length_m += k * std::pow(a.verticalRange_mps2, 0.25);
+                walks[static_cast<std::size_t>(w)].steps.push_back(a);
+            }
+        const StepLengthFactors g = fitStepFactors(walks);
+        QCOMPARE(g.source, std::string("walks"));
+        QVERIFY(std::abs(g.forwardK - K) < 1e-6 && std::abs(g.backwardK - Kb) < 1e-6 &&
+                std::abs(g.lateralK - Kl) < 1e-6);
+        const StepLengthFactors h = factorsFromHeight(1.80, 5.0);
+        QVERIFY(std::abs(h.length_m({StepType::Forward, 5.0}) - 0.415 * 1.80) < 1e-9);
+    }
+
+    void mountingFromWalk() {
+        for (double yaw : {0.0, 90.0, 180.0, 270.0}) {
+            sim::ScenarioSettings s = sim::scenario("parking-loop", 3);
+            s.mountingYaw_deg = yaw;
+            s.dipoles.clear();
+            const sim::SimulatedWalk w = sim::simulate(s);
+            const auto samples = samplesFromRecording(w.recording);
+            std::vector<double> t;
+            std::vector<Eigen::Vector3d> a;
+            Eigen::Vector3d g = Eigen::Vector3d::Zero();
+            for (const auto& x : samples) {
+                t.push_back(x.time_s);
+                a.push_back(x.acc_mps2);
+                g += x.acc_mps2;
+            }
+            const MountingEstimate m = estimateMounting(t, a, levelRotation(g.normalized()));
+            const Mounting expect = yaw == 0 ? Mounting::PlusX
+                                    : yaw == 90 ? Mounting::PlusY
+                                    : yaw == 180 ? Mounting::MinusX
+                                                 : Mounting::MinusY;
+            std::printf("mounting yaw %.0f: estimated %s (%.1f deg off the axis, anisotropy %.1f, "
+                        "sign confidence %.2f)\n",
+                        yaw, mountingName(m.nearestAxis), m.angleToAxis_deg, m.anisotropy,
+                        m.signConfidence);
+            QVERIFY(m.ok);
+            QCOMPARE(mountingName(m.nearestAxis), mountingName(expect));
+        }
+    }
+};
+
+QTEST_GUILESS_MAIN(TestCalibration)
+#include "test_calibration.moc"

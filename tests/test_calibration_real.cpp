@@ -1,0 +1,150 @@
+// Calibration on real magnetometer rotations: magcal-sunsided-set2 (issue 5,
+// docs/validation-calibration.md). Data: ../shared/data (PEDNAV_SHARED_DATA).
+#include <QtTest>
+
+#include <cmath>
+#include <cstdio>
+
+#include "pednav/calibration/calibrator.hpp"
+#include "pednav/calibration/compass_fit.hpp"
+#include "pednav/core/import.hpp"
+#include "test_support.hpp"
+
+using namespace pednav;
+using namespace pednav::calibration;
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+Recording load(const std::string& dataDir, const std::string& name) {
+    ImportOptions o;
+    o.mappingPath = test::sourceDir() + "/samples/mappings/sunsided-set2.json";
+    return importRecording(dataDir + "/magcal-sunsided-set2/" + name, o);
+}
+
+std::vector<Eigen::Vector3d> magOf(const Recording& rec) {
+    std::vector<Eigen::Vector3d> m;
+    for (const auto& s : samplesFromRecording(rec))
+        if (s.mag.allFinite()) m.push_back(s.mag);
+    return m;
+}
+
+double normSpreadPct(const std::vector<Eigen::Vector3d>& v) {
+    double s = 0, s2 = 0;
+    for (const auto& x : v) {
+        s += x.norm();
+        s2 += x.squaredNorm();
+    }
+    const double n = static_cast<double>(v.size()), m = s / n;
+    return 100.0 * std::sqrt(std::max(0.0, s2 / n - m * m)) / m;
+}
+
+}  // namespace
+
+class TestCalibrationReal : public QObject {
+    Q_OBJECT
+private slots:
+    void fullSphereEllipsoid() {
+        PEDNAV_REQUIRE_SHARED_DATA(dir);
+        const Recording rec = load(dir, "full-sphere");
+        const Channel* mag = rec.find(ChannelKind::MagneticField);
+        QVERIFY(mag != nullptr);
+        QCOMPARE(mag->unit, std::string("uT"));
+        const auto m = magOf(rec);
+        const double raw = normSpreadPct(m);
+        const NormFit sphere = fitSphere(m);
+        CalibrationSettings cs;
+        cs.model = CompassModel::Ellipsoid;
+        const CalibrationResult r = calibrateRecording(rec, cs);
+        QVERIFY2(r.valid, r.fit.failure.c_str());
+        std::vector<Eigen::Vector3d> cal, calSphere;
+        for (const auto& x : m) {
+            cal.push_back(r.matrix_sensor * (x - r.offset_sensor));
+            calSphere.push_back(sphere.apply(x));
+        }
+        const ToolMetrics tm = toolMetrics(cal), ts = toolMetrics(calSphere);
+        std::printf("full-sphere: %zu samples; raw norm std/mean %.2f %%; sphere fit %.2f %% "
+                    "(inliers %.2f %%); ellipsoid %.3f %% inliers (%zu/%zu fitted), %.3f %% all samples; "
+                    "norm %.2f uT, dip %.1f deg, sphere coverage %.0f %%, cond %.1f, implied heading "
+                    "error %.2f deg, verdict %s\n",
+                    m.size(), raw, sphere.residualAllPct, sphere.residualPct, r.residualPct,
+                    r.inliers, r.fit.samples, r.residualAllPct, r.fieldNorm, r.dip_deg, r.coveragePct,
+                    r.condition, r.headingError_deg, verdictName(r.verdict));
+        std::printf("full-sphere: MotionCal-style fit error: ellipsoid %.3f %%, sphere %.2f %%; "
+                    "Magneto-style norm residual: ellipsoid %.3f uT, sphere %.2f uT\n",
+                    tm.motionCalFitError_pct, ts.motionCalFitError_pct, tm.magnetoNormResidual,
+                    ts.magnetoNormResidual);
+        for (const auto& why : r.reasons) std::printf("    reason: %s\n", why.c_str());
+        QVERIFY(raw > 10.0);
+        QVERIFY(sphere.residualAllPct > 3.0);
+        QVERIFY2(r.residualPct < 0.5, qPrintable(QString::number(r.residualPct)));
+        QVERIFY(r.fieldNorm > 20 && r.fieldNorm < 70);
+    }
+
+    void zRotationTwoTurns() {
+        PEDNAV_REQUIRE_SHARED_DATA(dir);
+        const Recording rec = load(dir, "rotate-ccw-around-z-pointing-up");
+        for (CompassModel model : {CompassModel::Ellipse2D, CompassModel::Ellipse2DRotated}) {
+            // Turned by hand: the tilt wanders by about 3 deg, so each sample is
+            // levelled with its own gravity, low-passed at 1 Hz.
+            CalibrationSettings cs;
+            cs.model = model;
+            cs.levelEachSample = true;
+            cs.gravityLowPass_hz = 1.0;
+            const CalibrationResult r = calibrateRecording(rec, cs);
+            QVERIFY2(r.valid, r.fit.failure.c_str());
+            // Heading over the recording, unwrapped.
+            double total = 0, prev = 0;
+            bool first = true;
+            for (const auto& s : samplesFromRecording(rec)) {
+                if (!s.mag.allFinite()) continue;
+                const double psi = azimuthFromLevel(r.fit.apply(levelRotation(s.acc_mps2) * s.mag));
+                if (!first) {
+                    double d = psi - prev;
+                    d -= 2 * kPi * std::round(d / (2 * kPi));
+                    total += d;
+                }
+                prev = psi;
+                first = false;
+            }
+            const double turned = total * 180.0 / kPi;
+            std::printf("z rotation, %s: heading turned %.1f deg; residual %.2f %% (all %.2f %%), "
+                        "coverage %.0f %%, horizontal %.2f uT, norm %.2f uT, dip %.1f deg, tilt %.1f "
+                        "deg, cond %.1f, implied heading error %.2f deg, verdict %s; gyro bias walk "
+                        "%.3f +- %.3f dps, still %s %.3f dps\n",
+                        compassModelName(model), turned, r.residualPct, r.residualAllPct,
+                        r.coveragePct, r.horizontalNorm, r.fieldNorm, r.dip_deg, r.tilt_deg,
+                        r.condition, r.headingError_deg, verdictName(r.verdict),
+                        r.gyroWalk.bias_rps * 180 / kPi, r.gyroWalk.sigma_rps * 180 / kPi,
+                        r.gyroStill.valid ? "valid" : "none", r.gyroStill.bias_rps * 180 / kPi);
+            for (const auto& why : r.reasons) std::printf("    reason: %s\n", why.c_str());
+            QVERIFY2(std::abs(std::abs(turned) - 720.0) <= 10.0, qPrintable(QString::number(turned)));
+            QCOMPARE(r.coveragePct, 100.0);
+        }
+    }
+
+    void gyroBiasAgreesWithStandStill() {
+        PEDNAV_REQUIRE_SHARED_DATA(dir);
+        const CalibrationResult still = calibrateRecording(load(dir, "unmoved-with-x-pointing-forward"), {});
+        const CalibrationResult walk = calibrateRecording(load(dir, "rotate-ccw-around-z-pointing-up"), {});
+        QVERIFY(still.gyroStill.valid);
+        QVERIFY(walk.gyroWalk.valid);
+        const double d = (walk.gyroWalk.bias_rps - still.gyroStill.bias_rps) * 180 / kPi;
+        std::printf("gyro vertical bias: unmoved recording %.3f +- %.3f dps (%.0f s still; 3-axis "
+                    "%.2f %.2f %.2f dps); z rotation walk %.3f +- %.3f dps; difference %.3f dps\n",
+                    still.gyroStill.bias_rps * 180 / kPi, still.gyroStill.sigma_rps * 180 / kPi,
+                    still.still_s, still.gyroStillXyz_rps.x() * 180 / kPi,
+                    still.gyroStillXyz_rps.y() * 180 / kPi, still.gyroStillXyz_rps.z() * 180 / kPi,
+                    walk.gyroWalk.bias_rps * 180 / kPi, walk.gyroWalk.sigma_rps * 180 / kPi, d);
+        // The walk estimate is bias + (gyro scale − 1) · mean turn rate: two turns the
+        // same way at ~30 deg/s make a 2 % scale error (MPU6050: +-3 %) look like
+        // 0.6 deg/s of bias. Tolerance: 3 % of the mean rate plus 3 sigma.
+        const double meanRate_dps = 720.0 / 24.0;
+        std::printf("tolerance %.3f dps\n", 0.03 * meanRate_dps + 3 * walk.gyroWalk.sigma_rps * 180 / kPi);
+        QVERIFY(std::abs(d) < 0.03 * meanRate_dps + 3 * walk.gyroWalk.sigma_rps * 180 / kPi);
+    }
+};
+
+QTEST_GUILESS_MAIN(TestCalibrationReal)
+#include "test_calibration_real.moc"

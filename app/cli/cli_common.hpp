@@ -47,5 +47,6 @@ int cmdInfo(int argc, char** argv);
 int cmdConvert(int argc, char** argv);
 int cmdSimulate(int argc, char** argv);
 int cmdProcess(int argc, char** argv);  ///< steps.csv + summary.json (issue 3)
+int cmdCalibrate(int argc, char** argv);  ///< calibration profile JSON (issue 5)
 
 }  // namespace pednav::cli

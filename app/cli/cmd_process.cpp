@@ -1,4 +1,5 @@
 // pednav-cli process: the step pipeline over a recording (issue 3, pns-method.md §2-9).
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -8,7 +9,9 @@
 #include <nlohmann/json.hpp>
 
 #include "cli_common.hpp"
+#include "pednav/calibration/profile.hpp"
 #include "pednav/core/evaluation.hpp"
+#include "pednav/core/heading.hpp"
 #include "pednav/core/steps.hpp"
 
 namespace pednav::cli {
@@ -39,10 +42,13 @@ void writeAtomically(const std::filesystem::path& file, const std::string& text)
 }  // namespace
 
 int cmdProcess(int argc, char** argv) {
-    Args a = parseArgs(argc, argv, 2, {"--out", "--format", "--mapping", "--config", "--mounting"});
+    Args a = parseArgs(argc, argv, 2,
+                       {"--out", "--format", "--mapping", "--config", "--mounting", "--fusion",
+                        "--track-rate", "--declination", "--calibration"});
     const char* usage =
         "usage: pednav-cli process INPUT --out DIR [--format F] [--mapping FILE] [--config FILE] "
-        "[--mounting auto|+x|-x|+y|-y|+z|-z]";
+        "[--mounting auto|+x|-x|+y|-y|+z|-z] [--fusion exponential|kalman] [--track-rate HZ] "
+        "[--declination DEG] [--calibration PROFILE.json]";
     if (a.positional.size() != 1 || !a.has("--out") || a.get("--out").empty())
         throw UsageError(usage);
     std::optional<Mounting> mounting;
@@ -68,12 +74,33 @@ int cmdProcess(int argc, char** argv) {
     }
     if (mounting) s.mounting = *mounting;
 
+    // Heading settings (docs/heading.md): recording hints, then the profile, then options.
+    HeadingSettings hs;
+    applyRecordingHints(rec, hs);
+    if (a.has("--fusion") && !fusionMethodFromName(a.get("--fusion"), hs.fusion))
+        throw UsageError("--fusion must be exponential|kalman");
+    hs.trackRate_hz = a.getDouble("--track-rate", hs.trackRate_hz);
+    if (!(hs.trackRate_hz > 0.0) || hs.trackRate_hz > 1000.0)
+        throw UsageError("--track-rate must be in (0, 1000] Hz");
+    hs.declination_deg = a.getDouble("--declination", hs.declination_deg);
+    if (a.has("--calibration")) {
+        const calibration::Profile p = calibration::loadProfile(a.get("--calibration"));
+        hs.magOffset = p.offset;
+        hs.magMatrix = p.matrix;
+        if (p.fieldNorm > 0.0) hs.referenceNorm = p.fieldNorm;
+        if (std::isfinite(p.dip_deg)) hs.referenceDip_deg = p.dip_deg;
+        if (p.gyroBias_dps) hs.gyroBias_dps = p.gyroBias_dps;
+    }
+
     StepDetectionResult res;
     try {
         res = detectSteps(rec, s);
     } catch (const std::invalid_argument& e) {
         throw InputError(a.positional[0], 0, e.what());
     }
+
+    hs.frontal_sensor = res.frontal_sensor;
+    const HeadingResult hr = computeHeading(rec, res.steps, hs);
 
     namespace fs = std::filesystem;
     const fs::path dir = a.get("--out");
@@ -85,22 +112,34 @@ int cmdProcess(int argc, char** argv) {
     std::ostringstream csv;
     csv << "time_s,end_s,type,length_m,direction_offset_deg,axis,area_density_ms2,area_threshold_"
            "ms2,"
-           "frontal_lead_s,rise_slope_ms3,fall_slope_ms3,max_position,correction\n";
+           "frontal_lead_s,rise_slope_ms3,fall_slope_ms3,max_position,correction,azimuth_deg,east_m,"
+           "north_m\n";
     std::size_t counts[5] = {0, 0, 0, 0, 0};
     double distance = 0.0;
     char buf[512];
-    for (const Step& st : res.steps) {
+    for (std::size_t i = 0; i < res.steps.size(); ++i) {
+        const Step& st = res.steps[i];
         const auto& e = st.evidence;
         std::snprintf(
-            buf, sizeof buf, "%.4f,%.4f,%s,%.3f,%.0f,%s,%.4f,%.4f,%.4f,%.3f,%.3f,%.3f,%s\n",
+            buf, sizeof buf, "%.4f,%.4f,%s,%.3f,%.0f,%s,%.4f,%.4f,%.4f,%.3f,%.3f,%.3f,%s,",
             st.start_s, st.end_s, stepTypeName(st.type), st.length_m, st.directionOffset_deg,
             stepAxisName(e.axis), e.areaDensity_ms2, e.areaThreshold_ms2, e.frontalLead_s,
             e.riseSlope_ms3, e.fallSlope_ms3, e.maxPosition, stepCorrectionName(e.correction));
         csv << buf;
+        const StepPose& sp = hr.steps[i];
+        if (std::isfinite(sp.azimuth_deg[0])) {
+            std::snprintf(buf, sizeof buf, "%.2f,%.3f,%.3f", sp.azimuth_deg[0], sp.east_m[0],
+                          sp.north_m[0]);
+            csv << buf;
+        } else {
+            csv << ",,";
+        }
+        csv << "\n";
         counts[static_cast<int>(st.type)]++;
         distance += st.length_m;
     }
     writeAtomically(dir / "steps.csv", csv.str());
+    writeAtomically(dir / "track.csv", formatTrackCsv(hr));
 
     ordered_json j;
     j["input"] = rec.meta.sourcePath;
@@ -139,6 +178,10 @@ int cmdProcess(int argc, char** argv) {
         }
         if (!refs.empty()) ej["references"] = refs;
         j["evaluation"] = ej;
+    }
+    {
+        const ordered_json h = ordered_json::parse("{" + headingSummaryJsonMembers(hr) + "}");
+        for (auto it = h.begin(); it != h.end(); ++it) j[it.key()] = it.value();
     }
     writeAtomically(dir / "summary.json", j.dump(2) + "\n");
     std::cout << j.dump(2) << "\n";

@@ -18,6 +18,9 @@ const char* kUsageText =
     "  simulate SCENARIO --seed N --out DIR [--rate HZ]\n"
     "      generate a walk with exact ground truth; scenarios: parking-loop,\n"
     "      calibration-circle, lateral, backward, mixed, stand-still\n"
+    "  calibrate INPUT --model M --out PROFILE.json [--format F] [--mapping FILE] [--force]\n"
+    "      compass/gyro calibration profile; M: ellipse2d ellipse2d-rotated ellipsoid\n"
+    "      (a bad verdict exits 0: it is in the file and on stderr)\n"
     "  process INPUT --out DIR [--format F] [--mapping FILE] [--config FILE]\n"
     "          [--mounting auto|+x|-x|+y|-y|+z|-z]\n"
     "      detect and classify steps: DIR/steps.csv, DIR/summary.json\n"
@@ -39,6 +42,7 @@ int main(int argc, char** argv) {
         if (cmd == "convert") return cmdConvert(argc, argv);
         if (cmd == "simulate") return cmdSimulate(argc, argv);
         if (cmd == "process") return cmdProcess(argc, argv);
+        if (cmd == "calibrate") return cmdCalibrate(argc, argv);
         std::cerr << "pednav-cli: unknown command '" << cmd << "'\n" << kUsageText;
         return kUsage;
     } catch (const UsageError& e) {

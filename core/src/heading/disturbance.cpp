@@ -66,6 +66,8 @@ void DisturbanceDetector::reset() {
     rateHead_ = rateCount_ = 0;
     compassUnwrapped_ = gyroIntegrated_ = lastCompass_ = 0.0;
     haveCompass_ = false;
+    normAvg_ = dipAvg_ = azAvg_ = 0.0;
+    avgStarted_ = azStarted_ = false;
     flags_ = {};
     const DisturbanceState keep = state_;
     state_ = {};
@@ -83,9 +85,19 @@ void DisturbanceDetector::setReference(double norm, double dip_deg) {
 void DisturbanceDetector::fieldTests(const Eigen::Vector3d& b) {
     const double hn = std::hypot(b.x(), b.y());
     const double n = b.norm();
-    state_.norm = n;
+    const double dip = std::atan2(-b.z(), hn) * kRadToDeg;
+    const double k = std::min(1.0, 1.0 / (std::max(settings_.averaging_s, 1e-9) * rate_hz_));
+    if (!avgStarted_) {
+        normAvg_ = n;
+        dipAvg_ = dip;
+        avgStarted_ = true;
+    } else {
+        normAvg_ += k * (n - normAvg_);
+        dipAvg_ += k * (dip - dipAvg_);
+    }
+    state_.norm = normAvg_;
     state_.hnorm = hn;
-    state_.dip_deg = std::atan2(-b.z(), hn) * kRadToDeg;
+    state_.dip_deg = dipAvg_;
     normStd_.push(n);
     hnormStd_.push(hn);
     state_.normStd = normStd_.stddev();
@@ -96,7 +108,7 @@ void DisturbanceDetector::fieldTests(const Eigen::Vector3d& b) {
     const double refDip = state_.referenceDip_deg;
     // Horizontal reference: from the reference dip when known, else the norm itself.
     const double refH = std::isfinite(refDip) ? ref * std::cos(refDip / kRadToDeg) : ref;
-    flags_.norm = std::abs(n - ref) > settings_.normTolerance_pct * 0.01 * ref;
+    flags_.norm = std::abs(normAvg_ - ref) > settings_.normTolerance_pct * 0.01 * ref;
     flags_.normStd = state_.normStd > settings_.normStdThreshold_pct * 0.01 * ref;
     flags_.hnormStd = state_.hnormStd > settings_.hnormStdThreshold_pct * 0.01 * std::max(refH, 0.05 * ref);
     flags_.dip = std::isfinite(refDip) && std::abs(state_.dip_deg - refDip) > settings_.dipTolerance_deg;
@@ -113,7 +125,14 @@ const DisturbanceFlags& DisturbanceDetector::update(const Eigen::Vector3d& field
     fieldTests(field_level);
     // Test 4: the threshold follows the propagated gyro azimuth error.
     const double thr = settings_.azimuthBase_deg / kRadToDeg + settings_.azimuthSigmaFactor * gyroSigma_rad;
-    state_.azimuthDiff_deg = azimuthDiff_rad * kRadToDeg;
+    const double k = std::min(1.0, 1.0 / (std::max(settings_.averaging_s, 1e-9) * rate_hz_));
+    if (!azStarted_) {
+        azAvg_ = azimuthDiff_rad;
+        azStarted_ = true;
+    } else {
+        azAvg_ += k * wrapPi(azimuthDiff_rad - azAvg_);
+    }
+    state_.azimuthDiff_deg = azAvg_ * kRadToDeg;
     state_.azimuthThreshold_deg = thr * kRadToDeg;
     // Test 5: mean rates over rateWindow_s from unwrapped histories.
     if (!haveCompass_) {
@@ -138,7 +157,7 @@ const DisturbanceFlags& DisturbanceDetector::update(const Eigen::Vector3d& field
     }
     state_.rateDiff_dps = rateDiff * kRadToDeg;
     if (state_.hasReference) {
-        flags_.azimuth = std::abs(azimuthDiff_rad) > thr;
+        flags_.azimuth = std::abs(azAvg_) > thr;
         flags_.rate = rateCount_ == n && std::abs(state_.rateDiff_dps) > settings_.rateThreshold_dps;
     }
     return flags_;

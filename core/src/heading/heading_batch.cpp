@@ -69,13 +69,28 @@ std::string jnum(double v, int prec) {
 }  // namespace
 
 void applyRecordingHints(const Recording& rec, HeadingSettings& s) {
+    auto triple = [](const std::string& text, double v[3]) {
+        std::istringstream in(text);
+        return static_cast<bool>(in >> v[0] >> v[1] >> v[2]);
+    };
+    double hard[3], scale[3];
+    bool haveHard = false, haveScale = false;
     for (const auto& kv : rec.meta.extra) {
         if (kv.first == "field_declination_deg") {
             try {
                 s.declination_deg = std::stod(kv.second);
             } catch (...) {
             }
+        } else if (kv.first == "hard_iron_uT") {
+            haveHard = triple(kv.second, hard);
+        } else if (kv.first == "mag_scale") {
+            haveScale = triple(kv.second, scale);
         }
+    }
+    // Simulator: its power-on compass errors act as a perfect calibration walk (§14).
+    if (haveHard && haveScale) {
+        s.magOffset = Eigen::Vector3d(hard[0], hard[1], hard[2]);
+        s.magMatrix = Eigen::Vector3d(1.0 / scale[0], 1.0 / scale[1], 1.0 / scale[2]).asDiagonal();
     }
 }
 

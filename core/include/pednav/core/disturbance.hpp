@@ -24,18 +24,21 @@ namespace pednav {
 
 /// Thresholds of the six tests (defaults: PedNav choices, pns-method.md §10 **(default)**).
 struct DisturbanceSettings {
-    double normTolerance_pct = 2.5;       ///< 1. flag when ||B| − ref| > this % of the reference norm
+    double normTolerance_pct = 2.0;       ///< 1. flag when ||B| − ref| > this % of the reference norm
     double stdWindow_s = 1.0;             ///< 2./3. moving window of the standard deviations [s] (§10: 1 s)
     double normStdThreshold_pct = 1.2;    ///< 2. flag when std(|B|) > this % of the reference norm
     double hnormStdThreshold_pct = 2.5;   ///< 3. flag when std(|B_h|) > this % of the reference horizontal norm
     double azimuthBase_deg = 4.0;         ///< 4. threshold = base + factor·σ_gyro [°]
     double azimuthSigmaFactor = 3.0;      ///< 4. factor on the propagated gyro azimuth std
-    double rateWindow_s = 0.5;            ///< 5. derivative over this window [s]
-    double rateThreshold_dps = 6.0;       ///< 5. flag when |ψ̇_compass − ψ̇_gyro| > this [°/s]
+    double rateWindow_s = 1.1;            ///< 5. derivative over this window [s]
+    double rateThreshold_dps = 4.5;       ///< 5. flag when |ψ̇_compass − ψ̇_gyro| > this [°/s]
     double dipTolerance_deg = 2.5;        ///< 6. flag when |dip − ref dip| > this [°]
     /// The overall "disturbed" output stays raised this long after the last flag [s]
     /// (the individual flags are never held).
-    double holdAfter_s = 1.0;
+    double holdAfter_s = 0.5;
+    /// Tests 1, 4 and 6 compare an exponential mean of this time constant
+    /// (not the raw sample): white sensor noise must not flicker the flags [s].
+    double averaging_s = 0.25;
 };
 
 /// One flag per test (§10: "show them separately").
@@ -48,8 +51,8 @@ struct DisturbanceFlags {
 
 /// The tested quantities and their thresholds at the last sample (for plots).
 struct DisturbanceState {
-    double norm = 0.0, normStd = 0.0, hnorm = 0.0, hnormStd = 0.0;  ///< field unit
-    double dip_deg = 0.0;              ///< inclination, positive downward [°]
+    double norm = 0.0, normStd = 0.0, hnorm = 0.0, hnormStd = 0.0;  ///< field unit (norm: averaged)
+    double dip_deg = 0.0;              ///< inclination, positive downward, averaged [°]
     double azimuthDiff_deg = 0.0;      ///< test 4 quantity (compass − gyro change) [°]
     double azimuthThreshold_deg = 0.0; ///< test 4 threshold, grows with σ_gyro [°]
     double rateDiff_dps = 0.0;         ///< test 5 quantity [°/s]
@@ -105,6 +108,8 @@ private:
     std::vector<double> compassHist_, gyroHist_;  ///< unwrapped compass and integrated gyro
     std::size_t rateHead_ = 0, rateCount_ = 0;
     double compassUnwrapped_ = 0.0, gyroIntegrated_ = 0.0, lastCompass_ = 0.0;
+    double normAvg_ = 0.0, dipAvg_ = 0.0, azAvg_ = 0.0;
+    bool avgStarted_ = false, azStarted_ = false;
     bool haveCompass_ = false;
     DisturbanceFlags flags_;
     DisturbanceState state_;

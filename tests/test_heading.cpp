@@ -1,0 +1,505 @@
+// Heading (pns-method.md §9-13): azimuths, disturbance flags, the §12 decision
+// table cell by cell, the §13 Kalman filter, trajectories, streaming = batch,
+// and the simulated parking loop (§15) with both filters.
+#include <QtTest>
+
+#include <cmath>
+#include <random>
+
+#include <Eigen/Geometry>
+
+#include "pednav/core/heading.hpp"
+#include "pednav/core/sim.hpp"
+
+using namespace pednav;
+
+namespace {
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kDeg = kPi / 180.0;
+
+double angDiffDeg(double a, double b) { return wrapPi((a - b) * kDeg) / kDeg; }
+
+/// Sensor-from-world rotation of a unit at body azimuth psi, pitched by tilt.
+Eigen::Matrix3d R_sensor_world(double psi_deg, double tilt_deg, double roll_deg = 0.0) {
+    const double p = psi_deg * kDeg;
+    Eigen::Matrix3d R_world_body;  // columns: frontal, left, up in ENU
+    R_world_body.col(0) = Eigen::Vector3d(std::sin(p), std::cos(p), 0.0);
+    R_world_body.col(1) = Eigen::Vector3d(-std::cos(p), std::sin(p), 0.0);
+    R_world_body.col(2) = Eigen::Vector3d::UnitZ();
+    const Eigen::Matrix3d R_body_sensor =
+        (Eigen::AngleAxisd(tilt_deg * kDeg, Eigen::Vector3d::UnitY()) *
+         Eigen::AngleAxisd(roll_deg * kDeg, Eigen::Vector3d::UnitX()))
+            .toRotationMatrix();
+    return (R_world_body * R_body_sensor).transpose();
+}
+
+/// Earth field in ENU: norm, dip (down), magnetic north at `decl` east of true north.
+Eigen::Vector3d earthField(double norm, double dip_deg, double decl_deg) {
+    const double h = norm * std::cos(dip_deg * kDeg), z = -norm * std::sin(dip_deg * kDeg);
+    return {h * std::sin(decl_deg * kDeg), h * std::cos(decl_deg * kDeg), z};
+}
+
+HeadingInput staticInput(double t, double psi, double tilt, double roll, const Eigen::Vector3d& B,
+                         int gyroAxes) {
+    const Eigen::Matrix3d R = R_sensor_world(psi, tilt, roll);
+    HeadingInput in;
+    in.time_s = t;
+    in.acc_sensor = R * Eigen::Vector3d(0, 0, 9.81);
+    in.gyroAxes = gyroAxes;
+    in.hasMag = true;
+    in.mag_sensor = R * B;
+    return in;
+}
+
+std::vector<Step> truthSteps(const Recording& rec) {
+    std::vector<Step> out;
+    const auto& P = rec.truth.positions;
+    const auto& S = rec.truth.steps;
+    for (std::size_t k = 0; k + 2 < P.size() && k < S.size(); ++k) {
+        const TruthPosition& a = P[k + 1];
+        const TruthPosition& b = P[k + 2];
+        Step s;
+        s.start_s = a.time_s;
+        s.end_s = std::min(b.time_s, a.time_s + 1.0);
+        s.type = S[k].type;
+        s.length_m = std::hypot(b.east_m - a.east_m, b.north_m - a.north_m);
+        out.push_back(s);
+    }
+    return out;
+}
+
+HeadingSettings calibratedFor(const sim::ScenarioSettings& sc, const Recording& rec) {
+    HeadingSettings hs;
+    applyRecordingHints(rec, hs);
+    for (int k = 0; k < 3; ++k) {
+        hs.magOffset[k] = sc.mag.hardIron_uT[k];
+        hs.magMatrix(k, k) = 1.0 / sc.mag.scale[k];
+    }
+    return hs;
+}
+
+DisturbanceFlags noFlags() { return {}; }
+}  // namespace
+
+class TestHeading : public QObject {
+    Q_OBJECT
+private slots:
+    void wrapping() {
+        QVERIFY(std::abs(wrapPi(3 * kPi) - kPi) < 1e-12);
+        QVERIFY(std::abs(wrapPi(-kPi / 2) + kPi / 2) < 1e-12);
+        QVERIFY(std::abs(azimuthDeg(-10 * kDeg) - 350.0) < 1e-9);
+        QVERIFY(azimuthDeg(2 * kPi) < 360.0);
+    }
+
+    void compassAzimuthTiltCompensated() {
+        const double decl = 2.5;
+        const Eigen::Vector3d B = earthField(47.5, 63.0, decl);
+        for (double tilt : {0.0, 15.0, -28.0}) {
+            for (double psi : {0.0, 45.0, 135.0, 270.0, 359.0}) {
+                HeadingSettings s;
+                s.declination_deg = decl;
+                HeadingEstimator est(s);
+                HeadingSample h;
+                for (int i = 0; i < 400; ++i) h = est.update(staticInput(i * 0.01, psi, tilt, 4.0, B, 0));
+                QVERIFY(h.initialised);
+                QVERIFY2(std::abs(angDiffDeg(azimuthDeg(h.compass_rad), psi)) < 0.05,
+                         qPrintable(QString("tilt %1 psi %2 got %3").arg(tilt).arg(psi).arg(azimuthDeg(h.compass_rad))));
+                QVERIFY(std::abs(h.disturbance.dip_deg - 63.0) < 0.05);
+                QCOMPARE(h.fusion.cell, FusionCell::CompassOnly);  // no gyro: fused = compass
+                QVERIFY(std::abs(angDiffDeg(azimuthDeg(h.fused_rad), psi)) < 0.05);
+                QVERIFY(std::isnan(h.gyro_rad));
+            }
+        }
+    }
+
+    void gyroAzimuthVerticalRate() {
+        // A clockwise turn of 30°/s about the vertical of a tilted unit: 3-axis
+        // projection on the up vector and the single vertical gyro both give it.
+        const Eigen::Vector3d B = earthField(47.5, 63.0, 0.0);
+        for (int axes : {3, 1}) {
+            HeadingSettings s;
+            HeadingEstimator est(s);
+            const double rate = 30.0, dt = 0.01;
+            HeadingSample h;
+            double psi = 10.0;
+            for (int i = 0; i < 300; ++i) h = est.update(staticInput(i * dt, psi, 20.0, 0.0, B, axes));
+            const double start = azimuthDeg(h.gyro_rad);
+            for (int i = 300; i < 600; ++i) {
+                psi += rate * dt;
+                HeadingInput in = staticInput(i * dt, psi, 20.0, 0.0, B, axes);
+                in.gyro_sensor = R_sensor_world(psi, 20.0) * Eigen::Vector3d(0, 0, -rate * kDeg);
+                h = est.update(in);
+            }
+            QVERIFY2(std::abs(angDiffDeg(azimuthDeg(h.gyro_rad), start + 90.0)) < 0.5,
+                     qPrintable(QString("axes %1: %2").arg(axes).arg(azimuthDeg(h.gyro_rad))));
+            QVERIFY(std::abs(angDiffDeg(azimuthDeg(h.compass_rad), psi)) < 0.5);
+        }
+    }
+
+    void noMagnetometer() {
+        HeadingEstimator est;
+        HeadingInput in;
+        in.gyroAxes = 3;
+        in.acc_sensor = {0, 0, 9.81};
+        HeadingSample h;
+        for (int i = 0; i < 500; ++i) {
+            in.time_s = i * 0.01;
+            h = est.update(in);
+        }
+        QVERIFY(std::isnan(h.compass_rad));
+        QCOMPARE(h.fusion.cell, FusionCell::GyroOnly);
+        QVERIFY(std::abs(wrapPi(h.fused_rad)) < 1e-9);
+        QVERIFY(!h.disturbed);
+    }
+
+    // ---- §10 flags on synthetic signals: each test raises its own flag.
+    void flagNorm() {
+        DisturbanceDetector d(100.0);
+        d.setReference(50.0, 60.0);
+        const Eigen::Vector3d b(25.0, 0.0, -43.30127);
+        for (int i = 0; i < 200; ++i) d.updateFieldOnly(b);
+        QVERIFY(!d.flags().any());
+        for (int i = 0; i < 200; ++i) d.updateFieldOnly(b * 1.05);  // +5 %, same direction
+        QVERIFY(d.flags().norm);
+        QVERIFY(!d.flags().dip);
+        QVERIFY(!d.flags().normStd && !d.flags().hnormStd);
+    }
+    void flagNormStd() {
+        DisturbanceDetector d(100.0);
+        d.setReference(50.0, 60.0);
+        const Eigen::Vector3d b(25.0, 0.0, -43.30127);
+        for (int i = 0; i < 200; ++i) d.updateFieldOnly(b * (1.0 + 0.03 * ((i % 2) ? 1 : -1)));
+        QVERIFY(d.flags().normStd);
+        QVERIFY(!d.flags().norm);  // the mean norm is right
+    }
+    void flagHorizontalNormStdAndDip() {
+        // Constant |B|, the direction nods by ±6° in the vertical plane: the
+        // norm tests stay clear, the horizontal-norm std and the dip catch it.
+        DisturbanceDetector d(100.0);
+        d.setReference(50.0, 60.0);
+        bool hstd = false, dip = false, norm = false, nstd = false;
+        for (int i = 0; i < 300; ++i) {
+            const double a = (60.0 + 6.0 * std::sin(2 * kPi * i / 100.0)) * kDeg;
+            d.updateFieldOnly(Eigen::Vector3d(50.0 * std::cos(a), 0.0, -50.0 * std::sin(a)));
+            hstd |= d.flags().hnormStd;
+            dip |= d.flags().dip;
+            norm |= d.flags().norm;
+            nstd |= d.flags().normStd;
+        }
+        QVERIFY(hstd);
+        QVERIFY(dip);
+        QVERIFY(!norm);
+        QVERIFY(!nstd);
+    }
+    void flagAzimuthThresholdGrows() {
+        DisturbanceDetector d(100.0);
+        d.setReference(50.0, 60.0);
+        const Eigen::Vector3d b(25.0, 0.0, -43.30127);
+        const double diff = 6.0 * kDeg;
+        for (int i = 0; i < 200; ++i) d.update(b, 0.0, 0.0, diff, 0.1 * kDeg);
+        QVERIFY(d.flags().azimuth);  // 6° > 4° + 3·0.1°
+        for (int i = 0; i < 200; ++i) d.update(b, 0.0, 0.0, diff, 1.0 * kDeg);
+        QVERIFY(!d.flags().azimuth);  // the threshold grew to 7°
+        QVERIFY(std::abs(d.state().azimuthThreshold_deg - 7.0) < 1e-9);
+        QVERIFY(!d.flags().field());
+    }
+    void flagRate() {
+        DisturbanceDetector d(100.0);
+        d.setReference(50.0, 60.0);
+        const Eigen::Vector3d b(25.0, 0.0, -43.30127);
+        double c = 0.0;
+        for (int i = 0; i < 200; ++i) d.update(b, c, 0.0, 0.0, 0.0);
+        QVERIFY(!d.flags().rate);
+        for (int i = 0; i < 200; ++i) {  // compass turns 10°/s, the gyro does not
+            c = wrapTwoPi(c + 10.0 * kDeg * 0.01);
+            d.update(b, c, 0.0, 0.0, 0.0);
+        }
+        QVERIFY(d.flags().rate);
+        QVERIFY(std::abs(d.state().rateDiff_dps - 10.0) < 0.2);
+        for (int i = 0; i < 200; ++i) {  // both turn together: agreement
+            c = wrapTwoPi(c + 10.0 * kDeg * 0.01);
+            d.update(b, c, 10.0 * kDeg * 0.01, 0.0, 0.0);
+        }
+        QVERIFY(!d.flags().rate);
+    }
+    void thresholdsRelativeToReference() {
+        // XSens normalised units (≈0.85): the same relative disturbance flags.
+        DisturbanceDetector d(100.0);
+        d.setReference(0.85, 60.0);
+        const Eigen::Vector3d b(0.425, 0.0, -0.736122);
+        for (int i = 0; i < 200; ++i) d.updateFieldOnly(b);
+        QVERIFY(!d.flags().any());
+        for (int i = 0; i < 200; ++i) d.updateFieldOnly(b * 1.05);
+        QVERIFY(d.flags().norm);
+    }
+
+    // ---- §12 decision table, one test per cell.
+    void cellA_combination1() {
+        ExponentialFusion f;
+        f.initialise(0.0, 0.0);
+        FusionOutput o;
+        for (int i = 0; i < 100; ++i) {  // 1 s: accumulated gyro error far below tolerance
+            f.predict(0.01, 0.0);
+            o = f.correct(0.01, true, 1.0 * kDeg, noFlags());
+        }
+        QCOMPARE(o.cell, FusionCell::Combination1);
+        QVERIFY(!o.updated);
+        QVERIFY(o.fused_rad > 0.0 && o.fused_rad < 1.0 * kDeg);  // between gyro (0) and compass (1°)
+        QVERIFY(std::abs(wrapPi(o.gyro_rad)) < 1e-12);             // state untouched
+        const double sg2 = o.sigma_rad * o.sigma_rad, sc2 = std::pow(f.settings().compassSigma_deg * kDeg, 2);
+        QVERIFY(std::abs(o.fused_rad - sg2 / (sg2 + sc2) * f.smoothedDiff_rad()) < 1e-9);
+    }
+    void cellB_disturbedGyro() {
+        ExponentialFusion f;
+        f.initialise(0.0, 0.0);
+        DisturbanceFlags fl;
+        fl.azimuth = true;
+        FusionOutput o;
+        for (int i = 0; i < 100; ++i) {
+            f.predict(0.01, 0.0);
+            o = f.correct(0.01, true, 20.0 * kDeg, fl);
+        }
+        QCOMPARE(o.cell, FusionCell::GyroDisturbed);
+        QVERIFY(std::abs(wrapPi(o.fused_rad)) < 1e-12);
+        QCOMPARE(o.bias_rps, 0.0);
+    }
+    void cellC_biasUpdate() {
+        // True bias 0.1°/s, estimate 0: the gyro drifts; the compass is right (0°).
+        ExponentialFusionSettings s;
+        ExponentialFusion f(s);
+        f.initialise(0.0, 0.0);
+        const double b = 0.1 * kDeg;
+        FusionOutput o;
+        bool updated = false;
+        double gyroBefore = 0.0, tBefore = 0.0;
+        for (int i = 0; i < 6000 && !updated; ++i) {
+            gyroBefore = f.output().gyro_rad;
+            tBefore = f.output().sinceUpdate_s + 0.01;
+            f.predict(0.01, b);
+            o = f.correct(0.01, true, 0.0, noFlags());
+            updated = o.updated;
+        }
+        QVERIFY(updated);
+        QCOMPARE(o.cell, FusionCell::Update);
+        // Δb̄ = drift / ΔT ≈ b: the bias moves (1 − α) of the way, so does the azimuth.
+        QVERIFY2(std::abs(o.bias_rps - (1.0 - s.alpha) * b) < 0.15 * b,
+                 qPrintable(QString("bias %1 dps").arg(o.bias_rps / kDeg)));
+        const double drift = wrapPi(gyroBefore + b * 0.01);
+        QVERIFY(std::abs(wrapPi(o.gyro_rad) - s.alpha * drift) < 0.2 * std::abs(drift) + 1e-4);
+        QVERIFY(o.sinceUpdate_s == 0.0);
+        (void)tBefore;
+    }
+    void cellD_combination3WhenFieldClear() {
+        ExponentialFusionSettings s;
+        ExponentialFusion f(s);
+        f.initialise(0.0, 0.0);
+        DisturbanceFlags fl;
+        fl.azimuth = true;  // Δ above tolerance, every field test clear
+        FusionOutput o;
+        for (int i = 0; i < 30000 && o.cell != FusionCell::Combination3; ++i) {
+            f.predict(0.01, 0.0);
+            o = f.correct(0.01, true, 30.0 * kDeg, fl);
+        }
+        QCOMPARE(o.cell, FusionCell::Combination3);
+        QVERIFY(o.updated);
+        QVERIFY(o.gyro_rad > 15.0 * kDeg && o.gyro_rad <= 30.0 * kDeg);  // weighted toward the compass
+        QCOMPARE(o.bias_rps, 0.0);                                        // no bias update
+    }
+    void cellD_gyroWarningWhenFieldFlagged() {
+        ExponentialFusion f;
+        f.initialise(0.0, 0.0);
+        DisturbanceFlags fl;
+        fl.azimuth = true;
+        fl.norm = true;
+        FusionOutput o;
+        for (int i = 0; i < 30000; ++i) {
+            f.predict(0.01, 0.0);
+            o = f.correct(0.01, true, 30.0 * kDeg, fl);
+        }
+        QCOMPARE(o.cell, FusionCell::GyroWarning);
+        QVERIFY(o.warning);
+        QVERIFY(std::abs(wrapPi(o.fused_rad)) < 1e-12);
+    }
+    void gyroSigmaPropagates() {
+        ExponentialFusion f;
+        f.initialise(0.0, 0.0);
+        double last = f.sigma();
+        for (int i = 0; i < 1000; ++i) {
+            f.predict(0.01, 0.0);
+            QVERIFY(f.sigma() >= last);
+            last = f.sigma();
+        }
+        QVERIFY(last > std::pow(f.settings().gyro.initialSigma_deg * kDeg, 1));
+    }
+
+    // ---- §13 Kalman filter.
+    void kalmanEstimatesBias() {
+        KalmanFusion k;
+        k.initialise(0.0, 0.0);
+        std::mt19937_64 rng(3);
+        std::normal_distribution<double> noise(0.0, 1.0 * kDeg);
+        const double b = 0.2 * kDeg;
+        double truth = 0.0;
+        FusionOutput o;
+        int updates = 0;
+        for (int i = 0; i < 30000; ++i) {  // 300 s, turning slowly
+            const double rate = 5.0 * kDeg * std::sin(i * 0.001);
+            truth += rate * 0.01;
+            k.predict(0.01, rate + b);
+            o = k.correct(0.01, true, wrapTwoPi(truth + noise(rng)), noFlags());
+            updates += o.updated ? 1 : 0;
+        }
+        QVERIFY(updates > 100);
+        QVERIFY2(std::abs(o.bias_rps - b) < 0.03 * kDeg, qPrintable(QString::number(o.bias_rps / kDeg)));
+        QVERIFY(std::abs(wrapPi(o.fused_rad - truth)) < 1.0 * kDeg);
+        QVERIFY(k.P00() > 0.0 && k.P11() > 0.0);
+    }
+    void kalmanGatesOutliersAndSkipsDisturbed() {
+        KalmanFusion k;
+        k.initialise(0.0, 0.0);
+        for (int i = 0; i < 6000; ++i) {
+            k.predict(0.01, 0.0);
+            k.correct(0.01, true, 0.0, noFlags());
+        }
+        const int rejectedBefore = k.rejectedObservations();
+        FusionOutput o;
+        for (int i = 0; i < 200; ++i) {  // a 40° jump the field tests missed: gated
+            k.predict(0.01, 0.0);
+            o = k.correct(0.01, true, 40.0 * kDeg, noFlags());
+        }
+        QVERIFY(k.rejectedObservations() > rejectedBefore);
+        QVERIFY(std::abs(wrapPi(o.fused_rad)) < 0.5 * kDeg);
+        DisturbanceFlags fl;
+        fl.normStd = true;
+        for (int i = 0; i < 500; ++i) {  // flagged: no observation at all
+            k.predict(0.01, 0.0);
+            o = k.correct(0.01, true, 40.0 * kDeg, fl);
+            QVERIFY(!o.updated);
+        }
+        QCOMPARE(o.cell, FusionCell::GyroDisturbed);
+    }
+
+    // ---- §9 trajectories.
+    void trajectoryStepTypes() {
+        TrajectoryBuilder tb;
+        for (int i = 0; i <= 1000; ++i) tb.addAzimuths(i * 0.01, 90.0 * kDeg, 90.0 * kDeg, NAN);
+        StepPose p = tb.addStep(0.0, 1.0, 1.0, StepType::Forward);  // east
+        QVERIFY(std::abs(p.east_m[0] - 1.0) < 1e-9 && std::abs(p.north_m[0]) < 1e-9);
+        p = tb.addStep(1.0, 2.0, 0.5, StepType::Left);  // −90°: north
+        QVERIFY(std::abs(p.north_m[0] - 0.5) < 1e-9);
+        p = tb.addStep(2.0, 3.0, 0.5, StepType::Right);  // +90°: south
+        QVERIFY(std::abs(p.north_m[0]) < 1e-9);
+        p = tb.addStep(3.0, 4.0, 0.4, StepType::Backward);  // 180°: west
+        QVERIFY(std::abs(p.east_m[0] - 0.6) < 1e-9);
+        QVERIFY(std::abs(p.east_m[1] - 0.6) < 1e-9);  // compass-only, same azimuth
+        QVERIFY(std::isnan(p.east_m[2]));              // no gyro azimuth
+        QVERIFY(std::abs(p.azimuth_deg[0] - 90.0) < 1e-9);
+        QCOMPARE(p.offset_deg, 180.0);
+    }
+    void trajectoryMeanAzimuthAcrossNorth() {
+        TrajectoryBuilder tb;
+        for (int i = 0; i <= 100; ++i) tb.addAzimuths(i * 0.01, (i % 2 ? 358.0 : 2.0) * kDeg, NAN, NAN);
+        const StepPose p = tb.addStep(0.0, 1.0, 1.0, StepType::Forward);
+        QVERIFY(std::abs(angDiffDeg(p.azimuth_deg[0], 0.0)) < 1e-6);
+        QVERIFY(std::abs(p.north_m[0] - 1.0) < 1e-3);
+    }
+    void boundedHistory() {
+        TrajectoryBuilder tb(10.0);
+        for (int i = 0; i < 100000; ++i) tb.addAzimuths(i * 0.01, 0.0, 0.0, 0.0);
+        QVERIFY(tb.historySize() <= 1002);
+    }
+
+    // ---- batch = streaming, CSV contract.
+    void batchEqualsStreaming() {
+        const auto sc = sim::scenario("mixed", 2);
+        const sim::SimulatedWalk w = sim::simulate(sc);
+        const Recording& rec = w.recording;
+        const HeadingSettings hs = calibratedFor(sc, rec);
+        const HeadingResult r = computeHeading(rec, truthSteps(rec), hs);
+        HeadingEstimator est(hs);
+        const Channel* a = rec.find(ChannelKind::Acceleration);
+        const Channel* g = rec.find(ChannelKind::AngularRate);
+        const Channel* m = rec.find(ChannelKind::MagneticField);
+        HeadingSample h;
+        for (std::size_t i = 0; i < rec.size(); ++i) {
+            HeadingInput in;
+            in.time_s = rec.time_s[i];
+            in.acc_sensor = {a->axes[0][i], a->axes[1][i], a->axes[2][i]};
+            in.gyroAxes = 3;
+            in.gyro_sensor = {g->axes[0][i], g->axes[1][i], g->axes[2][i]};
+            in.hasMag = true;
+            in.mag_sensor = {m->axes[0][i], m->axes[1][i], m->axes[2][i]};
+            h = est.update(in);
+        }
+        QVERIFY(!r.track.empty());
+        const TrackPoint& last = r.track.back();
+        QVERIFY(std::abs(last.time_s - h.time_s) < 0.1 + 1e-9);
+        QVERIFY(std::abs(angDiffDeg(last.azimuth_deg[0], azimuthDeg(h.fused_rad))) < 1.0);
+        const std::string csv = formatTrackCsv(r);
+        QVERIFY(csv.rfind("time_s,azimuth_compass_deg,azimuth_gyro_deg,azimuth_fused_deg,east_fused_m,"
+                          "north_fused_m,east_compass_m,north_compass_m,",
+                          0) == 0);
+        QVERIFY(csv.find("disturbed,flag_norm,flag_norm_std,flag_hnorm_std,flag_azimuth,flag_rate,flag_dip") !=
+                std::string::npos);
+        // One row per 0.1 s.
+        QVERIFY(std::abs(static_cast<double>(r.track.size()) - rec.duration_s() * 10.0) < 2.0);
+        for (const TrackPoint& p : r.track)
+            for (int k = 0; k < kAzimuthSources; ++k)
+                QVERIFY(p.azimuth_deg[k] >= 0.0 && p.azimuth_deg[k] < 360.0);
+        const std::string js = headingSummaryJsonMembers(r);
+        QVERIFY(js.find("\"end_fused\": {\"east_m\"") != std::string::npos);
+        QVERIFY(js.find("\"disturbed_fraction\"") != std::string::npos);
+        QVERIFY(js.find("\"fusion\": \"exponential\"") != std::string::npos);
+    }
+    void emptyCellsWithoutMagnetometer() {
+        auto sc = sim::scenario("mixed", 3);
+        sim::SimulatedWalk w = sim::simulate(sc);
+        Recording rec = w.recording;
+        for (std::size_t i = 0; i < rec.channels.size(); ++i)
+            if (rec.channels[i].kind == ChannelKind::MagneticField) rec.channels.erase(rec.channels.begin() + static_cast<long>(i));
+        const HeadingResult r = computeHeading(rec, truthSteps(rec), HeadingSettings{});
+        QVERIFY(!r.hasCompass && r.hasGyro);
+        const std::string csv = formatTrackCsv(r);
+        const std::string row = csv.substr(csv.find('\n') + 1, csv.find('\n', csv.find('\n') + 1) - csv.find('\n') - 1);
+        QVERIFY2(row.find(",,") != std::string::npos, row.c_str());  // compass cells empty
+        QVERIFY(std::isnan(r.end_east_m[1]));
+        QVERIFY(std::isfinite(r.end_east_m[0]));
+    }
+
+    // ---- §15 the parking loop, both filters, 10 seeds, truth steps.
+    void parkingLoopSimulated() {
+        for (FusionMethod m : {FusionMethod::Exponential, FusionMethod::Kalman}) {
+            double sumPct = 0, maxPct = 0, det = 0, fa = 0, gyroSum = 0;
+            const int seeds = 10;
+            for (int seed = 1; seed <= seeds; ++seed) {
+                const auto sc = sim::scenario("parking-loop", static_cast<std::uint64_t>(seed));
+                const sim::SimulatedWalk w = sim::simulate(sc);
+                HeadingSettings hs = calibratedFor(sc, w.recording);
+                hs.fusion = m;
+                const HeadingResult r = computeHeading(w.recording, truthSteps(w.recording), hs);
+                const HeadingEvaluation& e = r.evaluation;
+                QVERIFY(e.hasPositions && e.hasDisturbances);
+                const double pct = 100.0 * e.endError_m[0] / e.distance_m;
+                sumPct += pct;
+                maxPct = std::max(maxPct, pct);
+                det += e.detected_pct;
+                fa += e.falseAlarm_pct;
+                gyroSum += 100.0 * e.endError_m[2] / e.distance_m;
+            }
+            sumPct /= seeds;
+            det /= seeds;
+            fa /= seeds;
+            qInfo("%s: fused end error mean %.2f %% (max %.2f %%), detected %.1f %%, false alarms %.1f %%",
+                  fusionMethodName(m), sumPct, maxPct, det, fa);
+            // docs/validation-heading.md: measured 1.02 % / 0.78 % mean; the §15 bar is 1.4 %.
+            QVERIFY(sumPct <= 1.4);
+            QVERIFY(sumPct < gyroSum / seeds);  // better than the gyro alone on average
+            QVERIFY(maxPct <= 2.5);
+            QVERIFY(det >= 95.0);
+            QVERIFY(fa <= 10.0);
+        }
+    }
+};
+
+QTEST_APPLESS_MAIN(TestHeading)
+#include "test_heading.moc"

@@ -12,7 +12,7 @@ if(PEDNAV_BUILD_GUI)
   add_library(pednav_app_gui STATIC ${PEDNAV_GUI_SOURCES})
   set_target_properties(pednav_app_gui PROPERTIES AUTOMOC ON)
   target_include_directories(pednav_app_gui PUBLIC gui)
-  target_link_libraries(pednav_app_gui PUBLIC pednav_widgets Qt5::SerialPort)
+  target_link_libraries(pednav_app_gui PUBLIC pednav_widgets Qt5::SerialPort Qt5::Svg)
   pednav_warnings(pednav_app_gui)
 
   add_executable(pednav gui/main.cpp)

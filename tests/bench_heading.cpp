@@ -40,10 +40,10 @@ private slots:
         qInfo("samples %zu: steps %.0f ns/sample, heading exponential %.0f ns/sample (ratio %.2f), kalman %.0f "
               "ns/sample (ratio %.2f)",
               rec.size(), stepNs, headNs[0], headNs[0] / stepNs, headNs[1], headNs[1] / stepNs);
-        // Target (issue 4): heading ≤ 0.5 × the step pipeline. NOT met yet: measured
-        // ≈ 5× (docs/validation-heading.md). Regression bound until it is optimised:
-        QVERIFY(headNs[0] <= 8.0 * stepNs);
-        QVERIFY(headNs[1] <= 8.0 * stepNs);
+        // Target (issue 4): heading ≤ 0.5 × the step pipeline. NOT met: measured
+        // ≈ 2.9× after optimisation (was 5×; docs/validation-heading.md). Regression bound:
+        QVERIFY(headNs[0] <= 4.0 * stepNs);
+        QVERIFY(headNs[1] <= 4.0 * stepNs);
     }
 };
 

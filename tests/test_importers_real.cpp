@@ -227,6 +227,10 @@ class TestImportersReal : public QObject {
         const double m = meanNorm(*mag, 0, r.size());
         QVERIFY2(std::abs(m - 40.0) < 1.5, std::to_string(m).c_str());  // 0.40 G at rest
         const double g = meanNorm(*acc, 0, r.size());
+        // Specific force points up: the mapping flips the source's gravity sign (z up here).
+        double az = 0;
+        for (std::size_t i = 0; i < r.size(); ++i) az += acc->axes[2][i] / double(r.size());
+        QVERIFY2(az > 9.0, std::to_string(az).c_str());
         QVERIFY2(std::abs(g - 1.03 * 9.80665) < 0.3, std::to_string(g).c_str());
         double bx = 0, bz = 0;
         for (std::size_t i = 0; i < r.size(); ++i) {
@@ -234,7 +238,9 @@ class TestImportersReal : public QObject {
             bz += gyr->axes[2][i] / double(r.size());
         }
         const double degPerRad = 180.0 / M_PI;
-        QVERIFY2(std::abs(bx * degPerRad - 4.5) < 0.3, std::to_string(bx * degPerRad).c_str());
+        // The source's X gyro is flipped (its README); the mapping turns it
+        // into PedNav's right-handed convention, so its +4.5 °/s bias reads -4.5.
+        QVERIFY2(std::abs(bx * degPerRad + 4.5) < 0.3, std::to_string(bx * degPerRad).c_str());
         QVERIFY2(std::abs(bz * degPerRad - 1.1) < 0.3, std::to_string(bz * degPerRad).c_str());
 
         // Two full turns about the vertical: the bias-corrected gyro z integrates to ~720°.

@@ -57,14 +57,14 @@ class TestStepsReal : public QObject {
         QTest::addColumn<double>("maxCountErr");
         QTest::addColumn<double>("minF1");
         QTest::newRow("Pixel_Jamie")
-            << "oxford-step-counter/optimisation/data/Pixel_Jamie_Hard_NeckPouch_1" << 9.0 << 0.86;
+            << "oxford-step-counter/optimisation/data/Pixel_Jamie_Hard_NeckPouch_1" << 3.0 << 0.94;
         QTest::newRow("Samsung_Carmelo")
-            << "oxford-step-counter/optimisation/data/Samsung_Carmelo_Hard_NeckPouch_1" << 5.0
-            << 0.96;
+            << "oxford-step-counter/optimisation/data/Samsung_Carmelo_Hard_NeckPouch_1" << 1.0
+            << 0.99;
         QTest::newRow("user1_neckpouch")
-            << "oxford-step-counter/validation/user1_neckpouch_1506422851785.csv" << 2.0 << 0.90;
+            << "oxford-step-counter/validation/user1_neckpouch_1506422851785.csv" << 1.0 << 0.99;
         QTest::newRow("user1_armband")
-            << "oxford-step-counter/validation/user1_armband_1506423438471.csv" << 5.0 << 0.93;
+            << "oxford-step-counter/validation/user1_armband_1506423438471.csv" << 1.5 << 0.97;
     }
     void oxfordNeckPouch() {
         PEDNAV_REQUIRE_SHARED_DATA(dir);
@@ -115,10 +115,10 @@ class TestStepsReal : public QObject {
               cnt, fwd);
         if (f1 < 0.98 || minF1 < 0.93 || cnt > 2.0 || fwd < 0.98)
             QWARN("issue IPOL targets not reached");
-        QVERIFY(f1 >= 0.91);
+        QVERIFY(f1 >= 0.93);
         QVERIFY(minF1 >= 0.82);
-        QVERIFY(cnt <= 8.0);
-        QVERIFY(fwd >= 0.92);
+        QVERIFY(cnt <= 4.5);
+        QVERIFY(fwd >= 0.95);
     }
     void cliProcess() {
         PEDNAV_REQUIRE_SHARED_DATA(dir);

@@ -53,9 +53,9 @@ class TestStepsSim : public QObject {
         QTest::addColumn<double>("minF1");
         QTest::addColumn<double>("minForward");
         QTest::newRow("parking-loop") << "parking-loop" << 0.99 << 0.98;
-        QTest::newRow("backward") << "backward" << 0.94 << 0.75;
-        QTest::newRow("lateral") << "lateral" << 0.89 << 0.75;
-        QTest::newRow("mixed") << "mixed" << 0.90 << 0.70;
+        QTest::newRow("backward") << "backward" << 0.96 << 0.84;
+        QTest::newRow("lateral") << "lateral" << 0.95 << 0.84;
+        QTest::newRow("mixed") << "mixed" << 0.945 << 0.80;
     }
     void scenarios() {
         QFETCH(QString, name);
@@ -139,7 +139,7 @@ class TestStepsSim : public QObject {
         QVERIFY(lateral > 20);
         if (swapped < 0.97 * lateral)
             QWARN("mirror swap below the 97 % type target (docs/validation.md)");
-        QVERIFY(swapped >= 0.55 * lateral);
+        QVERIFY(swapped >= 0.65 * lateral);
     }
     void reverseFrontalSwapsForwardBackward() {
         int frontal = 0, swapped = 0;
@@ -163,7 +163,7 @@ class TestStepsSim : public QObject {
         }
         qInfo("frontal steps %d, swapped by reversal %d", frontal, swapped);
         QVERIFY(frontal > 50);
-        QVERIFY(swapped >= 0.8 * frontal);
+        QVERIFY(swapped >= 0.93 * frontal);
     }
     void rateIndependence() {
         for (double rate : {25.0, 60.0, 200.0, 400.0}) {

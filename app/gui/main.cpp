@@ -45,7 +45,7 @@ int main(int argc, char** argv) {
             return 2;
         }
         w.show();
-        QApplication::processEvents();
+        w.settle();  // layout, coalesced replots, the trajectory's fit
         QPixmap pm = w.grab();
         if (!pm.save(parser.value(screenshot))) {
             std::fprintf(stderr, "pednav: cannot write %s\n", qPrintable(parser.value(screenshot)));
@@ -55,6 +55,11 @@ int main(int argc, char** argv) {
     }
     w.resize(1400, 900);
     w.show();
-    if (!files.isEmpty()) w.openPath(files.front(), parser.value(mapping));
+    if (!files.isEmpty()) {
+        if (parser.value(mapping).isEmpty())
+            w.openWithMappingCheck(files.front());
+        else
+            w.openPath(files.front(), parser.value(mapping));
+    }
     return app.exec();
 }

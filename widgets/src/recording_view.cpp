@@ -59,6 +59,7 @@ void RecordingView::setRecording(std::shared_ptr<const Recording> recording) {
     const int n = static_cast<int>(rec.size());
     for (const Channel& ch : rec.channels) {
         auto* plot = new QwtPlot(this);
+        plot->setMinimumSize(160, 80);  // the window fits small screens
         plot->setCanvasBackground(Qt::white);
         plot->setAxisTitle(QwtPlot::yLeft, channelTitle(ch));
         plot->setAxisTitle(QwtPlot::xBottom, tr("time [s]"));

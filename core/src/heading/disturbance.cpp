@@ -16,6 +16,10 @@ std::size_t samplesOf(double seconds, double rate_hz) {
 }
 }  // namespace
 
+double DisturbanceState::dip_deg() const {
+    return std::asin(std::clamp(sinDip, -1.0, 1.0)) * kRadToDeg;
+}
+
 void DisturbanceDetector::MovingStd::reset() {
     std::fill(buf_.begin(), buf_.end(), 0.0);
     head_ = count_ = 0;
@@ -33,7 +37,7 @@ void DisturbanceDetector::MovingStd::push(double x) {
     buf_[head_] = x;
     sum_ += x;
     sumSq_ += x * x;
-    head_ = (head_ + 1) % buf_.size();
+    if (++head_ == buf_.size()) head_ = 0;
     if (head_ == 0) {  // re-sum once per window: no drift of the running sums
         sum_ = sumSq_ = 0.0;
         for (std::size_t i = 0; i < count_; ++i) {
@@ -56,7 +60,9 @@ DisturbanceDetector::DisturbanceDetector(double rate_hz, const DisturbanceSettin
       normStd_(samplesOf(settings.stdWindow_s, rate_hz)),
       hnormStd_(samplesOf(settings.stdWindow_s, rate_hz)),
       compassHist_(samplesOf(settings.rateWindow_s, rate_hz) + 1, 0.0),
-      gyroHist_(compassHist_.size(), 0.0) {}
+      gyroHist_(compassHist_.size(), 0.0),
+      avgGain_(std::min(1.0, 1.0 / (std::max(settings.averaging_s, 1e-9) * rate_hz))),
+      rateWindow_s_(static_cast<double>(compassHist_.size() - 1) / rate_hz) {}
 
 void DisturbanceDetector::reset() {
     normStd_.reset();
@@ -80,38 +86,50 @@ void DisturbanceDetector::setReference(double norm, double dip_deg) {
     state_.referenceNorm = norm;
     state_.referenceDip_deg = dip_deg;
     state_.hasReference = norm > 0.0 && std::isfinite(norm);
+    // Thresholds in the field unit, computed once.
+    const double ref = norm;
+    // Horizontal reference: from the reference dip when known, else the norm itself.
+    const double refH = std::isfinite(dip_deg) ? ref * std::cos(dip_deg / kRadToDeg) : ref;
+    normTol_ = settings_.normTolerance_pct * 0.01 * ref;
+    normStdThr_ = settings_.normStdThreshold_pct * 0.01 * ref;
+    hnormStdThr_ = settings_.hnormStdThreshold_pct * 0.01 * std::max(refH, 0.05 * ref);
+    dipTest_ = std::isfinite(dip_deg);
+    if (dipTest_) {
+        const double lo = std::max(-90.0, dip_deg - settings_.dipTolerance_deg);
+        const double hi = std::min(90.0, dip_deg + settings_.dipTolerance_deg);
+        sinDipLow_ = lo <= -90.0 ? -2.0 : std::sin(lo / kRadToDeg);
+        sinDipHigh_ = hi >= 90.0 ? 2.0 : std::sin(hi / kRadToDeg);
+    }
 }
 
 void DisturbanceDetector::fieldTests(const Eigen::Vector3d& b) {
-    const double hn = std::hypot(b.x(), b.y());
-    const double n = b.norm();
-    const double dip = std::atan2(-b.z(), hn) * kRadToDeg;
-    const double k = std::min(1.0, 1.0 / (std::max(settings_.averaging_s, 1e-9) * rate_hz_));
+    const double h2 = b.x() * b.x() + b.y() * b.y();
+    const double hn = std::sqrt(h2);
+    const double n = std::sqrt(h2 + b.z() * b.z());
+    // The dip is averaged as its sine (−B_z/|B|, no trigonometry per sample); the
+    // test compares it with the sines of refDip ± tolerance (asin is monotonic).
+    const double sinDip = n > 0.0 ? -b.z() / n : 0.0;
     if (!avgStarted_) {
         normAvg_ = n;
-        dipAvg_ = dip;
+        dipAvg_ = sinDip;
         avgStarted_ = true;
     } else {
-        normAvg_ += k * (n - normAvg_);
-        dipAvg_ += k * (dip - dipAvg_);
+        normAvg_ += avgGain_ * (n - normAvg_);
+        dipAvg_ += avgGain_ * (sinDip - dipAvg_);
     }
     state_.norm = normAvg_;
     state_.hnorm = hn;
-    state_.dip_deg = dipAvg_;
+    state_.sinDip = dipAvg_;
     normStd_.push(n);
     hnormStd_.push(hn);
     state_.normStd = normStd_.stddev();
     state_.hnormStd = hnormStd_.stddev();
     flags_ = {};
     if (!state_.hasReference) return;
-    const double ref = state_.referenceNorm;
-    const double refDip = state_.referenceDip_deg;
-    // Horizontal reference: from the reference dip when known, else the norm itself.
-    const double refH = std::isfinite(refDip) ? ref * std::cos(refDip / kRadToDeg) : ref;
-    flags_.norm = std::abs(normAvg_ - ref) > settings_.normTolerance_pct * 0.01 * ref;
-    flags_.normStd = state_.normStd > settings_.normStdThreshold_pct * 0.01 * ref;
-    flags_.hnormStd = state_.hnormStd > settings_.hnormStdThreshold_pct * 0.01 * std::max(refH, 0.05 * ref);
-    flags_.dip = std::isfinite(refDip) && std::abs(state_.dip_deg - refDip) > settings_.dipTolerance_deg;
+    flags_.norm = std::abs(normAvg_ - state_.referenceNorm) > normTol_;
+    flags_.normStd = state_.normStd > normStdThr_;
+    flags_.hnormStd = state_.hnormStd > hnormStdThr_;
+    flags_.dip = dipTest_ && (dipAvg_ < sinDipLow_ || dipAvg_ > sinDipHigh_);
 }
 
 const DisturbanceFlags& DisturbanceDetector::updateFieldOnly(const Eigen::Vector3d& field_level) {
@@ -125,12 +143,11 @@ const DisturbanceFlags& DisturbanceDetector::update(const Eigen::Vector3d& field
     fieldTests(field_level);
     // Test 4: the threshold follows the propagated gyro azimuth error.
     const double thr = settings_.azimuthBase_deg / kRadToDeg + settings_.azimuthSigmaFactor * gyroSigma_rad;
-    const double k = std::min(1.0, 1.0 / (std::max(settings_.averaging_s, 1e-9) * rate_hz_));
     if (!azStarted_) {
         azAvg_ = azimuthDiff_rad;
         azStarted_ = true;
     } else {
-        azAvg_ += k * wrapPi(azimuthDiff_rad - azAvg_);
+        azAvg_ = wrapPi(azAvg_ + avgGain_ * wrapPi(azimuthDiff_rad - azAvg_));  // stays in (−π, π]
     }
     state_.azimuthDiff_deg = azAvg_ * kRadToDeg;
     state_.azimuthThreshold_deg = thr * kRadToDeg;
@@ -146,12 +163,12 @@ const DisturbanceFlags& DisturbanceDetector::update(const Eigen::Vector3d& field
     const std::size_t n = compassHist_.size();
     compassHist_[rateHead_] = compassUnwrapped_;
     gyroHist_[rateHead_] = gyroIntegrated_;
-    rateHead_ = (rateHead_ + 1) % n;
+    if (++rateHead_ == n) rateHead_ = 0;
     if (rateCount_ < n) ++rateCount_;
     double rateDiff = 0.0;
     if (rateCount_ == n) {
         const std::size_t oldest = rateHead_;  // the slot written n-1 samples ago
-        const double window_s = static_cast<double>(n - 1) / rate_hz_;
+        const double window_s = rateWindow_s_;
         rateDiff = ((compassUnwrapped_ - compassHist_[oldest]) - (gyroIntegrated_ - gyroHist_[oldest])) /
                    window_s;
     }

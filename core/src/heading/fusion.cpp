@@ -13,6 +13,10 @@ constexpr double kDeg = kPi / 180.0;
 }  // namespace
 
 double wrapPi(double a) {
+    // Fast path: one turn away at most (every per-sample use); fmod otherwise.
+    if (a > -kPi && a <= kPi) return a;
+    if (a > kPi && a <= 3.0 * kPi) return a - 2.0 * kPi;
+    if (a <= -kPi && a > -3.0 * kPi) return a + 2.0 * kPi;
     if (!std::isfinite(a)) return a;
     a = std::fmod(a + kPi, 2.0 * kPi);
     if (a <= 0.0) a += 2.0 * kPi;
@@ -20,6 +24,12 @@ double wrapPi(double a) {
 }
 
 double wrapTwoPi(double a) {
+    if (a >= 0.0 && a < 2.0 * kPi) return a;
+    if (a < 0.0 && a >= -2.0 * kPi) {
+        a += 2.0 * kPi;
+        return a >= 2.0 * kPi ? 0.0 : a;
+    }
+    if (a >= 2.0 * kPi && a < 4.0 * kPi) return a - 2.0 * kPi;
     if (!std::isfinite(a)) return a;
     a = std::fmod(a, 2.0 * kPi);
     if (a < 0.0) a += 2.0 * kPi;
@@ -109,9 +119,11 @@ void ExponentialFusion::initialise(double azimuth_rad, double bias_rps) {
     smooth_ = 0.0;
     smoothValid_ = false;
     clean_s_ = fieldClean_s_ = 0.0;
+    turned_ = 0.0;
 }
 
 void ExponentialFusion::predict(double dt, double rate) {
+    turned_ += (rate - out_.bias_rps) * dt;
     out_.gyro_rad = wrapTwoPi(out_.gyro_rad + (rate - out_.bias_rps) * dt);
     out_.sinceUpdate_s += dt;
     out_.sigma_rad = std::sqrt(propagatedSigma2(out_.sinceUpdate_s));
@@ -133,12 +145,13 @@ const FusionOutput& ExponentialFusion::correct(double dt, bool hasCompass, doubl
     smoothDiff(smooth_, smoothValid_, smoothClean, smoothCleanBefore, wrapPi(compass - out_.gyro_rad), dt,
                s_.compassSmoothing_s);
 
-    const double sc2 = std::pow(s_.compassSigma_deg * kDeg, 2);
+    const double sc2 = (s_.compassSigma_deg * kDeg) * (s_.compassSigma_deg * kDeg);
     const double sg2 = out_.sigma_rad * out_.sigma_rad;
     const double w = sg2 / (sg2 + sc2);  // variance weight of the compass
-    // Row of the table: the error the gyro accumulated since the last update.
-    const double accumulated = std::sqrt(gyroVariance(s_.gyro, out_.sinceUpdate_s));
-    const bool gyroAbove = accumulated > s_.gyroErrorTolerance_deg * kDeg;
+    // Row of the table: the error the gyro accumulated since the last update
+    // (σ² − σ0², compared squared: no square root per sample).
+    const double tol = s_.gyroErrorTolerance_deg * kDeg;
+    const bool gyroAbove = sg2 - sigma0sq_ > tol * tol;
 
     if (!gyroAbove) {
         if (!f.any() && smoothValid_) {
@@ -160,11 +173,13 @@ const FusionOutput& ExponentialFusion::correct(double dt, bool hasCompass, doubl
             const double delta = smooth_ - residual_;  // change of compass − change of gyro
             const double dbMean = -delta / dT;          // Δb̄ = (Δψ_gyro − Δψ_compass) / ΔT
             const double bNew = out_.bias_rps + dbMean;
-            out_.bias_rps = (1.0 - s_.alpha) * bNew + s_.alpha * out_.bias_rps;
+            if (std::abs(turned_) <= s_.maxTurnForBias_deg * kDeg)
+                out_.bias_rps = (1.0 - s_.alpha) * bNew + s_.alpha * out_.bias_rps;
             const double corr = (1.0 - s_.alpha) * smooth_;
             out_.gyro_rad = wrapTwoPi(out_.gyro_rad + corr);
             smooth_ -= corr;
             residual_ = smooth_;
+            turned_ = 0.0;
             sigma0sq_ = s_.alpha * s_.alpha * sg2 + (1.0 - s_.alpha) * (1.0 - s_.alpha) * sc2;
             out_.sinceUpdate_s = 0.0;
             out_.sigma_rad = std::sqrt(sigma0sq_);
@@ -185,6 +200,7 @@ const FusionOutput& ExponentialFusion::correct(double dt, bool hasCompass, doubl
         out_.gyro_rad = wrapTwoPi(out_.gyro_rad + corr);
         smooth_ -= corr;
         residual_ = smooth_;
+        turned_ = 0.0;
         sigma0sq_ = sg2 * sc2 / (sg2 + sc2);
         out_.sinceUpdate_s = 0.0;
         out_.sigma_rad = std::sqrt(sigma0sq_);
@@ -222,7 +238,11 @@ void KalmanFusion::initialise(double azimuth_rad, double bias_rps) {
 void KalmanFusion::predict(double dt, double rate) {
     // Motion model: ψ̇ = rate − b; b = b0 + β, β Gauss–Markov (τ_b, σ_gm).
     out_.gyro_rad = wrapTwoPi(out_.gyro_rad + (rate - out_.bias_rps) * dt);
-    const double phi = std::exp(-dt / std::max(s_.biasCorrelation_s, 1e-6));
+    if (dt != phiDt_) {  // uniform rate: one exp() per recording, not per sample
+        phiDt_ = dt;
+        phi_ = std::exp(-dt / std::max(s_.biasCorrelation_s, 1e-6));
+    }
+    const double phi = phi_;
     out_.bias_rps = biasMean_rps_ + phi * (out_.bias_rps - biasMean_rps_);
     // P = F P Fᵀ + Q with F = [[1, −dt], [0, φ]] on the error state δb = b_true − b_est.
     const double p00 = P_[0], p01 = P_[1], p11 = P_[2];

@@ -34,6 +34,7 @@ struct HeadingEstimator::Impl {
     double gyroOnly = 0.0, gyroOnlyBias = 0.0;
     double refNorm = 0.0, refDip = NAN;
     double lastFlag_s = -1e300;
+    double turnRate = 0.0;  ///< 0.5 s mean of the azimuth rate (tilt-correction gate) [rad/s]
 
     void reset() {
         filter = makeAzimuthFilter(s.fusion, s.exponential, s.kalman);
@@ -53,6 +54,7 @@ struct HeadingEstimator::Impl {
         refNorm = 0.0;
         refDip = NAN;
         lastFlag_s = -1e300;
+        turnRate = 0.0;
     }
 
     /// Frontal (x) and left (y) horizontal unit vectors of the walking frame, sensor frame.
@@ -179,7 +181,9 @@ struct HeadingEstimator::Impl {
             const Eigen::Vector3d w = in.gyro_sensor - gyroBias_sensor;
             up_sensor -= dt * w.cross(up_sensor);  // a world-fixed vector seen from the rotating unit
             const double an = in.acc_sensor.norm();
-            if (an > 1e-6) {
+            const double yawRate = -w.dot(up_sensor);
+            turnRate += std::min(1.0, dt / 0.5) * (yawRate - turnRate);
+            if (an > 1e-6 && std::abs(turnRate) < s.tiltTurnGate_dps * kDeg) {
                 const double k = std::min(1.0, dt / std::max(s.tiltCorrection_s, 1e-6));
                 up_sensor += k * (in.acc_sensor / an - up_sensor);
             }

@@ -174,10 +174,15 @@ HeadingResult computeHeading(const Recording& recIn, const std::vector<Step>& st
             if (!dist.empty()) {
                 while (di < dist.size() && dist[di].end_s < t) ++di;
                 const bool inDist = di < dist.size() && dist[di].start_s <= t && t <= dist[di].end_s;
+                // Truth-clean samples this close to a truth disturbance are a transition:
+                // neither detections nor false alarms (docs/validation-heading.md).
+                const double margin = settings.evaluationMargin_s;
+                const bool nearDist = !inDist && ((di > 0 && t - dist[di - 1].end_s < margin) ||
+                                                  (di < dist.size() && dist[di].start_s - t < margin));
                 if (inDist) {
                     ++nDist;
                     if (h.disturbed) ++nDistFlag;
-                } else {
+                } else if (!nearDist) {
                     ++nClean;
                     if (h.disturbed) ++nCleanFlag;
                 }

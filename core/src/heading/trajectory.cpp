@@ -25,43 +25,67 @@ double stepDirectionOffset_deg(StepType t) {
 TrajectoryBuilder::TrajectoryBuilder(double history_s) : history_s_(std::max(history_s, 1.0)) {}
 
 void TrajectoryBuilder::reset() {
-    hist_.clear();
+    ring_.clear();
+    head_ = size_ = 0;
     for (int k = 0; k < kAzimuthSources; ++k) {
-        cum_c_[k] = cum_s_[k] = cum_n_[k] = 0.0;
+        unwrapped_[k] = cum_u_[k] = cum_n_[k] = 0.0;
+        lastValid_[k] = NAN;
         east_[k] = north_[k] = 0.0;
     }
 }
 
 void TrajectoryBuilder::addAzimuths(double t, double fused, double compass, double gyro) {
     const double a[kAzimuthSources] = {fused, compass, gyro};
-    Entry e;
+    // Drop what left the history; grow the ring (doubling) only while it spans less.
+    while (size_ > 2 && at(0).t < t - history_s_) {
+        head_ = (head_ + 1) & (ring_.size() - 1);
+        --size_;
+    }
+    if (size_ == ring_.size()) {
+        std::vector<Entry> grown(std::max<std::size_t>(64, 2 * ring_.size()));
+        for (std::size_t i = 0; i < size_; ++i) grown[i] = at(i);
+        ring_.swap(grown);
+        head_ = 0;
+    }
+    Entry& e = ring_[(head_ + size_) & (ring_.size() - 1)];
+    ++size_;
     e.t = t;
     for (int k = 0; k < kAzimuthSources; ++k) {
         if (std::isfinite(a[k])) {
-            cum_c_[k] += std::cos(a[k]);
-            cum_s_[k] += std::sin(a[k]);
+            unwrapped_[k] = std::isfinite(lastValid_[k]) ? unwrapped_[k] + wrapPi(a[k] - lastValid_[k]) : a[k];
+            lastValid_[k] = a[k];
+            cum_u_[k] += unwrapped_[k];
             cum_n_[k] += 1.0;
         }
-        e.c[k] = cum_c_[k];
-        e.s[k] = cum_s_[k];
+        e.u[k] = cum_u_[k];
         e.n[k] = cum_n_[k];
         e.last[k] = a[k];
     }
-    hist_.push_back(e);
-    while (hist_.size() > 2 && hist_.front().t < t - history_s_) hist_.pop_front();
 }
 
 double TrajectoryBuilder::meanAzimuth(int k, double start_s, double end_s) const {
-    if (hist_.empty()) return NAN;
-    auto cmp = [](const Entry& e, double t) { return e.t < t; };
+    if (size_ == 0) return NAN;
+    // First logical index with time >= t.
+    auto lowerBound = [&](double t) {
+        std::size_t lo = 0, hi = size_;
+        while (lo < hi) {
+            const std::size_t mid = (lo + hi) / 2;
+            if (at(mid).t < t)
+                lo = mid + 1;
+            else
+                hi = mid;
+        }
+        return lo;
+    };
     // Samples with start < t <= end: cumulative sums at end minus at start.
-    auto lo = std::lower_bound(hist_.begin(), hist_.end(), start_s, cmp);
-    auto hi = std::lower_bound(hist_.begin(), hist_.end(), end_s, cmp);
-    if (hi == hist_.end()) --hi;
-    if (lo != hist_.begin()) --lo;
-    const double dn = hi->n[k] - lo->n[k];
-    if (dn >= 1.0) return std::atan2(hi->s[k] - lo->s[k], hi->c[k] - lo->c[k]);
-    return hi->last[k];  // step shorter than a sample (or outside the history): nearest value
+    std::size_t lo = lowerBound(start_s), hi = lowerBound(end_s);
+    if (hi == size_) --hi;
+    if (lo != 0) --lo;
+    const Entry& H = at(hi);
+    const Entry& L = at(lo);
+    const double dn = H.n[k] - L.n[k];
+    if (dn >= 1.0) return wrapTwoPi((H.u[k] - L.u[k]) / dn);
+    return H.last[k];  // step shorter than a sample (or outside the history): nearest value
 }
 
 StepPose TrajectoryBuilder::addStep(double start_s, double end_s, double length_m, StepType type) {

@@ -117,20 +117,28 @@ void parkingLoop(ScenarioSettings& s, Draw& d) {
         walk(StepType::Forward, steps(30.0 - r + 0.4 * L)),   // 6: west, back to the start
         spotTurn(90.0),                                       // 7: face north again
     };
-    // Cars parked on both sides of the second line, 2-3.5 m from the path.
-    const double along[] = {10.0, 22.0, 35.0, 48.0, 61.0, 73.0, 85.0};
-    bool right = d.coin();
-    for (double a : along) {
+    // A car park row along the second line (pns-method.md §15: "strong
+    // disturbances from cars on the second line"): one side of the path, a car
+    // every ~5 m (a few empty bays), 1-2.5 m from the path, moments of several
+    // hundred A·m². Cars parked side by side in a row share their orientation
+    // (long axis across the row: the line heads south, so east-west), so
+    // their fields add up and pull the compass systematically (tens of metres
+    // of compass-only error over the loop) instead of averaging out.
+    const double line2_m = steps(100.0 - 2.0 * r) * L;
+    const double side = d.coin() ? 1.0 : -1.0;
+    const double rowAzimuth_deg = (d.coin() ? 90.0 : 270.0) + d.uniform(-25.0, 25.0);
+    const double rowInclination_deg = d.uniform(-30.0, 30.0);
+    for (double a = 6.0 + d.uniform(0.0, 2.0); a < line2_m - 8.0; a += d.uniform(4.5, 5.5)) {
+        if (d.uniform(0.0, 1.0) < 0.15) continue;  // empty bay
         Dipole c;
         c.segment = 4;
-        c.along_m = a + d.uniform(-1.5, 1.5);
-        c.side_m = (right ? 1.0 : -1.0) * d.uniform(2.0, 3.5);
+        c.along_m = a;
+        c.side_m = side * d.uniform(1.0, 2.5);
         c.up_m = d.uniform(0.4, 0.8);
-        c.moment_Am2 = d.uniform(300.0, 800.0);
-        c.azimuth_deg = d.uniform(0.0, 360.0);
-        c.inclination_deg = d.uniform(-45.0, 45.0);
+        c.moment_Am2 = d.uniform(300.0, 900.0);
+        c.azimuth_deg = rowAzimuth_deg + d.uniform(-15.0, 15.0);
+        c.inclination_deg = rowInclination_deg + d.uniform(-10.0, 10.0);
         s.dipoles.push_back(c);
-        right = !right;
     }
 }
 

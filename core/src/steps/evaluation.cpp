@@ -18,26 +18,26 @@ double StepEvaluation::typeAccuracyOf(StepType t) const {
 StepEvaluation evaluateSteps(const std::vector<double>& predIn,
                              const std::vector<StepType>& typesIn, const GroundTruth& truth,
                              const EvaluationSettings& cfg) {
-    auto inTrials = [&](double t) {
-        if (!cfg.useTrials || truth.trials.empty()) return true;
+    const bool trials = cfg.useTrials && !truth.trials.empty();
+    auto inTrials = [&](double t, double margin) {
+        if (!trials) return true;
         for (const auto& tr : truth.trials)
-            if (t >= tr.start_s && t <= tr.end_s) return true;
+            if (t >= tr.start_s - margin && t <= tr.end_s + margin) return true;
         return false;
     };
     std::vector<std::pair<double, StepType>> pred, tru;
     for (std::size_t i = 0; i < predIn.size(); ++i)
-        if (inTrials(predIn[i]))
-            pred.emplace_back(predIn[i], i < typesIn.size() ? typesIn[i] : StepType::Unknown);
+        pred.emplace_back(predIn[i], i < typesIn.size() ? typesIn[i] : StepType::Unknown);
     for (const auto& s : truth.steps)
-        if (inTrials(s.time_s)) tru.emplace_back(s.time_s, s.type);
+        if (inTrials(s.time_s, 0.0)) tru.emplace_back(s.time_s, s.type);
     std::sort(pred.begin(), pred.end());
     std::sort(tru.begin(), tru.end());
     StepEvaluation ev;
-    ev.nPred = pred.size();
     ev.nTrue = tru.size();
-    // Median offset of each detected step to its nearest true step.
+    // Median offset of each detected step (near a trial) to its nearest true step.
     std::vector<double> offs;
     for (const auto& p : pred) {
+        if (!inTrials(p.first, cfg.maxOffset_s)) continue;
         auto it =
             std::lower_bound(tru.begin(), tru.end(), std::make_pair(p.first, StepType::Forward),
                              [](const auto& a, const auto& b) { return a.first < b.first; });
@@ -51,9 +51,15 @@ StepEvaluation evaluateSteps(const std::vector<double>& predIn,
         std::nth_element(offs.begin(), offs.begin() + offs.size() / 2, offs.end());
         ev.offset_s = offs[offs.size() / 2];
     }
+    // Scored detections: inside a trial once the offset is removed, or matching
+    // a true step of the trial within the tolerance (a step at the trial's very
+    // edge is not lost to the offset).
+    std::vector<std::pair<double, StepType>> scored;
+    for (const auto& p : pred)
+        if (inTrials(p.first + ev.offset_s, cfg.tolerance_s)) scored.push_back(p);
     // Greedy one-to-one matching in time order (maximal for a common tolerance).
-    std::size_t j = 0, typeOk = 0;
-    for (const auto& p : pred) {
+    std::size_t j = 0, typeOk = 0, unmatchedOutside = 0;
+    for (const auto& p : scored) {
         const double t = p.first + ev.offset_s;
         while (j < tru.size() && tru[j].first < t - cfg.tolerance_s) ++j;
         if (j < tru.size() && std::abs(tru[j].first - t) <= cfg.tolerance_s) {
@@ -62,8 +68,11 @@ StepEvaluation evaluateSteps(const std::vector<double>& predIn,
                         [static_cast<std::size_t>(p.second)]++;
             if (tru[j].second == p.second) ++typeOk;
             ++j;
+        } else if (!inTrials(t, 0.0)) {
+            ++unmatchedOutside;  // beyond the trial and matching nothing: not scored
         }
     }
+    ev.nPred = scored.size() - unmatchedOutside;
     ev.countError_pct =
         ev.nTrue ? 100.0 * std::abs(double(ev.nPred) - double(ev.nTrue)) / ev.nTrue : 0.0;
     ev.precision = ev.nPred ? double(ev.matched) / ev.nPred : 0.0;

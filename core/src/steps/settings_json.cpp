@@ -43,6 +43,7 @@ StepSettings stepSettingsFromJson(const std::string& text, const StepSettings& b
         PEDNAV_NUM(lateralWindow_s)
         PEDNAV_NUM(minStepDuration_s)
         PEDNAV_NUM(maxStepDuration_s)
+        PEDNAV_NUM(defaultStepDuration_s)
         PEDNAV_NUM(areaDensityFactor)
         PEDNAV_NUM(areaDensityMin_ms2)
         PEDNAV_NUM(areaDensityMemory_steps)
@@ -54,6 +55,8 @@ StepSettings stepSettingsFromJson(const std::string& text, const StepSettings& b
         PEDNAV_NUM(mergeWait_s)
         PEDNAV_NUM(degenerateDurationFraction)
         PEDNAV_NUM(degenerateAmplitudeFraction)
+        PEDNAV_NUM(degenerateVerticalFraction)
+        PEDNAV_NUM(degenerateNeighbourhood_s)
         PEDNAV_NUM(walkerHeight_m)
         PEDNAV_NUM(lengthHeightFactor)
         PEDNAV_NUM(lengthK)
@@ -62,6 +65,12 @@ StepSettings stepSettingsFromJson(const std::string& text, const StepSettings& b
         PEDNAV_NUM(processingRate_hz)
         PEDNAV_NUM(maxGap_s)
 #undef PEDNAV_NUM
+        if (k == "classificationSteps") {
+            if (!v.is_number_integer() || v.get<int>() < 1 || v.get<int>() > 2)
+                throw std::invalid_argument("settings: classificationSteps must be 1 or 2");
+            s.classificationSteps = v.get<int>();
+            continue;
+        }
         if (k == "lowPassOrder") {
             if (!v.is_number_integer())
                 throw std::invalid_argument("settings: lowPassOrder must be an integer");
@@ -72,6 +81,16 @@ StepSettings stepSettingsFromJson(const std::string& text, const StepSettings& b
             if (!v.is_boolean())
                 throw std::invalid_argument("settings: edgeTypeCorrection must be true/false");
             s.edgeTypeCorrection = v.get<bool>();
+            continue;
+        }
+        bool* flag = k == "verticalPeakAnchor"     ? &s.verticalPeakAnchor
+                     : k == "phaseClassification" ? &s.phaseClassification
+                     : k == "closeBoutSteps"      ? &s.closeBoutSteps
+                     : k == "areaDensityOnlyInOverlaps" ? &s.areaDensityOnlyInOverlaps
+                                                  : nullptr;
+        if (flag) {
+            if (!v.is_boolean()) throw std::invalid_argument("settings: " + k + " must be true/false");
+            *flag = v.get<bool>();
             continue;
         }
         if (k == "typeCorrection") {

@@ -51,7 +51,6 @@ struct StepDetector::Impl {
     double frontalSign = 1.0;
     bool autoMounting = false, learning = false;
     double learnedWalk_s = 0.0, nextAxisUpdate_s = 0.0;
-    double voteForward = 0.0, voteBackward = 0.0;
 
     // ring buffer of processed samples
     std::vector<Sample> ring;
@@ -66,6 +65,10 @@ struct StepDetector::Impl {
     bool high = false;
     std::int64_t lastUpZero = -1, lastDownZero = -1, windowStart = -1;
     std::int64_t lastFrontalStart = -1;
+    std::int64_t lastFrontalAnchor = -1;  // reported time anchor of lastFrontalStart
+    std::int64_t prevPrevAnchor = -1;     // the anchor before that (stride classification)
+    bool frontalOpen = false;          // lastFrontalStart has no step of its own yet
+    std::deque<double> recentDurations;  // frontal step durations, for the bout-final step
     double recentDensity = 0.0;
     bool haveDensity = false;
 
@@ -111,13 +114,14 @@ struct StepDetector::Impl {
         frontalSign = 1.0;
         learnedWalk_s = 0.0;
         nextAxisUpdate_s = 0.0;
-        voteForward = voteBackward = 0.0;
         n = 0;
         st = StepDetectorState{};
         meanAbsV = 0.0;
         vPrev = 0.0;
         high = false;
-        lastUpZero = lastDownZero = windowStart = lastFrontalStart = -1;
+        lastUpZero = lastDownZero = windowStart = lastFrontalStart = lastFrontalAnchor = prevPrevAnchor = -1;
+        frontalOpen = false;
+        recentDurations.clear();
         recentDensity = 0.0;
         haveDensity = false;
         dqHead = dqSize = 0;
@@ -174,6 +178,10 @@ struct StepDetector::Impl {
 
         st.frontalStart = st.lateralStart = false;
         frontalDetect(k, v, h);
+        if (frontalOpen && (k - lastFrontalStart) * dt > cfg.maxStepDuration_s) {
+            frontalOpen = false;
+            closeBoutStep(lastFrontalStart, lastFrontalAnchor, k);
+        }
         lateralDetect(k);
         vPrev = v;
 
@@ -238,18 +246,57 @@ struct StepDetector::Impl {
         std::int64_t sMin = a;
         for (std::int64_t i = a; i <= b; ++i)
             if (at(i).f < at(sMin).f) sMin = i;
+        // The reported time anchor: the published frontal minimum, or the
+        // vertical peak of the window (verticalPeakAnchor). The evidence is
+        // always computed on the published segmentation.
+        std::int64_t anchor = sMin;
+        if (cfg.verticalPeakAnchor) {
+            anchor = ws;
+            for (std::int64_t i = ws; i <= we; ++i)
+                if (at(i).v > at(anchor).v) anchor = i;
+        }
         st.frontalStart = true;
         const std::int64_t prev = lastFrontalStart;
+        const std::int64_t prevAnchor = lastFrontalAnchor;
+        if (prev >= 0 && sMin <= prev) return;  // same boundary again
+        const std::int64_t prevPrev = prevPrevAnchor;
         lastFrontalStart = sMin;
+        prevPrevAnchor = prevAnchor;
+        lastFrontalAnchor = anchor;
+        const bool prevOpen = frontalOpen;
+        frontalOpen = true;  // the new boundary starts a step that is not closed yet
         if (prev < 0) return;
         const double dur = at(sMin).t - at(prev).t;
-        if (dur > cfg.maxStepDuration_s || dur <= 0) return;
+        if (dur > cfg.maxStepDuration_s) {
+            if (prevOpen) closeBoutStep(prev, prevAnchor, now);  // last step of the previous bout
+            return;
+        }
+        recordDuration(dur);
         ++st.frontalCandidates;
         Candidate c = makeCandidate(prev, sMin, StepAxis::Frontal);
+        c.step.start_s = tCorr(prevAnchor);
+        c.step.end_s = tCorr(anchor);
+        if (cfg.verticalPeakAnchor && !cfg.phaseClassification) classifyBetweenPeaks(c, prevAnchor, anchor);
+        if (cfg.verticalPeakAnchor && cfg.phaseClassification) {
+            // The phase over the step's own window between the two vertical peaks
+            // (or over the stride that ends with it: classificationSteps = 2).
+            std::int64_t from = prevAnchor;
+            if (cfg.classificationSteps >= 2 && prevPrev >= 0 && prevPrev < prevAnchor &&
+                at(prevAnchor).t - at(prevPrev).t <= cfg.maxStepDuration_s)
+                from = prevPrev;
+            c.step.evidence.frontalLead_s = phaseLead_s(from, anchor, from == prevAnchor ? 1 : 2);
+            c.step.type = c.step.evidence.frontalLead_s > 0 ? StepType::Forward : StepType::Backward;
+        }
         const double thr = areaThreshold();
         c.step.evidence.areaThreshold_ms2 = thr;
         if (c.step.evidence.areaDensity_ms2 < thr) {
+            // §7: a low area density marks a spurious frontal detection of a
+            // step that is really lateral. It loses every overlap with a
+            // lateral candidate (strength 0); alone it stays a step.
             ++st.frontalRejected;
+            if (!cfg.areaDensityOnlyInOverlaps) return;  // published: dropped outright
+            c.step.evidence.strength = 0.0;
+            accept(std::move(c));
             return;
         }
         const double w = 1.0 / std::max(1.0, cfg.areaDensityMemory_steps);
@@ -257,12 +304,75 @@ struct StepDetector::Impl {
                             ? recentDensity + w * (c.step.evidence.areaDensity_ms2 - recentDensity)
                             : c.step.evidence.areaDensity_ms2;
         haveDensity = true;
-        if (learning) {
-            (c.step.type == StepType::Forward ? voteForward : voteBackward) += 1.0;
-            if (voteBackward > voteForward + 2.0) {  // the sign that makes the walk forward (§2)
-                frontalSign = -frontalSign;
-                voteForward = voteBackward = 0.0;
-            }
+        accept(std::move(c));
+    }
+
+    /// Phase lead [s] of the frontal fundamental over the vertical one over the
+    /// window [s, e] taken as one step period (§6, phaseClassification):
+    /// f = cos(ωt − φf) leads v = cos(ωt − φv) by (φv − φf)/ω = (arg Cf − arg Cv)/ω.
+    double phaseLead_s(std::int64_t s, std::int64_t e, int periods = 1) const {
+        const double ts = at(s).t, T = at(e).t - ts;
+        if (!(T > 0) || e <= s + 2) return 0.0;
+        const double w = 2.0 * M_PI * periods / T;
+        double cfr = 0, cfi = 0, cvr = 0, cvi = 0;
+        for (std::int64_t i = s; i < e; ++i) {
+            const double ph = w * (at(i).t - ts);
+            const double cs = std::cos(ph), sn = std::sin(ph);
+            cfr += at(i).f * cs;
+            cfi -= at(i).f * sn;
+            cvr += at(i).v * cs;
+            cvi -= at(i).v * sn;
+        }
+        double d = std::atan2(cfi, cfr) - std::atan2(cvi, cvr);
+        d -= 2.0 * M_PI * std::round(d / (2.0 * M_PI));
+        return d / w;
+    }
+
+    /// §6 between two vertical peaks a and b (the step's own window when the
+    /// start is anchored at the vertical peak): the frontal maximum just before
+    /// the vertical maximum that ends the window is a forward step; just after
+    /// the one that starts it, a backward step.
+    void classifyBetweenPeaks(Candidate& c, std::int64_t a, std::int64_t b) const {
+        if (b <= a + 1) return;
+        std::int64_t iMax = a + 1;
+        for (std::int64_t i = a + 1; i < b; ++i)
+            if (at(i).f > at(iMax).f) iMax = i;
+        const double before = at(b).t - at(iMax).t;  // frontal max before the closing peak
+        const double after = at(iMax).t - at(a).t;   // frontal max after the opening peak
+        c.step.evidence.frontalLead_s = before <= after ? before : -after;
+        c.step.type = before <= after ? StepType::Forward : StepType::Backward;
+    }
+
+    void recordDuration(double d) {
+        recentDurations.push_back(d);
+        if (recentDurations.size() > 8) recentDurations.pop_front();
+    }
+    double typicalDuration() const {
+        if (recentDurations.empty()) return cfg.defaultStepDuration_s;
+        std::vector<double> d(recentDurations.begin(), recentDurations.end());
+        std::nth_element(d.begin(), d.begin() + d.size() / 2, d.end());
+        return d[d.size() / 2];
+    }
+
+    /// The step that starts at the last boundary `s` of a walking bout: it has
+    /// no next boundary, so it ends one typical step duration later (§8 keeps
+    /// or drops it like any other step).
+    void closeBoutStep(std::int64_t s, std::int64_t anchor, std::int64_t now) {
+        if (!cfg.closeBoutSteps) return;
+        const std::int64_t len = std::max<std::int64_t>(2, std::llround(typicalDuration() * rate));
+        const std::int64_t e = std::min(s + len, now);
+        if (e - s < 2) return;
+        ++st.frontalCandidates;
+        Candidate c = makeCandidate(s, e, StepAxis::Frontal);
+        c.step.start_s = tCorr(anchor);
+        c.step.end_s = tCorr(std::min(anchor + len, now));
+        if (cfg.verticalPeakAnchor && !cfg.phaseClassification)
+            classifyBetweenPeaks(c, anchor, std::min(anchor + len, now));
+        c.step.evidence.areaThreshold_ms2 = areaThreshold();
+        if (c.step.evidence.areaDensity_ms2 < c.step.evidence.areaThreshold_ms2) {
+            ++st.frontalRejected;
+            if (!cfg.areaDensityOnlyInOverlaps) return;
+            c.step.evidence.strength = 0.0;  // as in frontalWindow (§7)
         }
         accept(std::move(c));
     }
@@ -343,6 +453,10 @@ struct StepDetector::Impl {
         double lead = at(ivmax).t - at(ifmax).t;
         if (T > 0) lead -= T * std::round(lead / T);
         ev.frontalLead_s = lead;
+        if (frontal && cfg.phaseClassification && T > 0 && e > s + 2) {
+            ev.frontalLead_s = phaseLead_s(s, e);
+            lead = ev.frontalLead_s;
+        }
         if (frontal) {
             // Measured on simulated and real (IPOL) forward walks: the frontal fall is the steeper.
             ev.slopeType = riseSteeper ? StepType::Backward : StepType::Forward;
@@ -436,6 +550,17 @@ struct StepDetector::Impl {
             std::nth_element(d.begin(), d.begin() + d.size() / 2, d.end());
             const double med = d[d.size() / 2];
             if (dur < cfg.degenerateDurationFraction * med) degenerate = true;
+            // Too small against the vertical swing of the steps around it, e.g.
+            // the weight shift before the first step of a walk (PedNav addition).
+            std::vector<double> vr;
+            for (const Step* p : nb)
+                if (std::abs(p->start_s - s.start_s) <= cfg.degenerateNeighbourhood_s)
+                    vr.push_back(p->evidence.verticalRange_ms2);
+            if (!vr.empty()) {
+                std::nth_element(vr.begin(), vr.begin() + vr.size() / 2, vr.end());
+                if (s.evidence.verticalRange_ms2 < cfg.degenerateVerticalFraction * vr[vr.size() / 2])
+                    degenerate = true;
+            }
             if (na > 0 && c.ownRange < cfg.degenerateAmplitudeFraction * amp / na)
                 degenerate = true;
             if (degenerate && !pending.empty()) {
@@ -526,6 +651,10 @@ void StepDetector::update(double time_s, const Eigen::Vector3d& acc_sensor) {
     d_->update(time_s, acc_sensor);
 }
 void StepDetector::flush() {
+    if (d_->frontalOpen && d_->n > 0) {
+        d_->frontalOpen = false;
+        d_->closeBoutStep(d_->lastFrontalStart, d_->lastFrontalAnchor, d_->n - 1);
+    }
     d_->emitReady(0.0, true);
     d_->st.pendingSteps = 0;
 }

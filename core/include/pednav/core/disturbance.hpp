@@ -52,7 +52,9 @@ struct DisturbanceFlags {
 /// The tested quantities and their thresholds at the last sample (for plots).
 struct DisturbanceState {
     double norm = 0.0, normStd = 0.0, hnorm = 0.0, hnormStd = 0.0;  ///< field unit (norm: averaged)
-    double dip_deg = 0.0;              ///< inclination, positive downward, averaged [°]
+    double sinDip = 0.0;               ///< sine of the inclination (positive downward), averaged
+    /// Averaged inclination, positive downward [°] (computed on demand: no trigonometry per sample).
+    double dip_deg() const;
     double azimuthDiff_deg = 0.0;      ///< test 4 quantity (compass − gyro change) [°]
     double azimuthThreshold_deg = 0.0; ///< test 4 threshold, grows with σ_gyro [°]
     double rateDiff_dps = 0.0;         ///< test 5 quantity [°/s]
@@ -108,7 +110,13 @@ private:
     std::vector<double> compassHist_, gyroHist_;  ///< unwrapped compass and integrated gyro
     std::size_t rateHead_ = 0, rateCount_ = 0;
     double compassUnwrapped_ = 0.0, gyroIntegrated_ = 0.0, lastCompass_ = 0.0;
-    double normAvg_ = 0.0, dipAvg_ = 0.0, azAvg_ = 0.0;
+    double normAvg_ = 0.0, dipAvg_ = 0.0, azAvg_ = 0.0;  ///< dipAvg_: sine of the dip
+    double avgGain_ = 1.0;       ///< gain of the averaging_s exponential means per sample
+    double rateWindow_s_ = 1.0;  ///< test 5 window actually used [s]
+    // Thresholds from the reference (setReference), in the field unit / as sines.
+    double normTol_ = 0.0, normStdThr_ = 0.0, hnormStdThr_ = 0.0;
+    double sinDipLow_ = -2.0, sinDipHigh_ = 2.0;
+    bool dipTest_ = false;
     bool avgStarted_ = false, azStarted_ = false;
     bool haveCompass_ = false;
     DisturbanceFlags flags_;

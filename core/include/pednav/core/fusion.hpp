@@ -51,6 +51,11 @@ struct ExponentialFusionSettings {
     double compassSmoothing_s = 1.0;     ///< time constant of the compass − gyro smoothing [s]
     double minClean_s = 0.5;             ///< all flags clear for this long before an update [s]
     double resyncClean_s = 4.0;          ///< cell D: field clear this long before combination 3 [s]
+    /// Cell C updates the azimuth but not the bias when the gyro azimuth turned by
+    /// more than this since the last update: the compass errors left by tilt and
+    /// calibration depend on the heading, so they do not cancel in Δ and would be
+    /// read as bias [°].
+    double maxTurnForBias_deg = 30.0;
     GyroErrorModel gyro;
 };
 
@@ -136,6 +141,7 @@ private:
     bool smoothValid_ = false;
     double clean_s_ = 0.0;    ///< time all flags have been clear
     double fieldClean_s_ = 0.0;
+    double turned_ = 0.0;     ///< gyro azimuth change since the last update [rad]
 };
 
 class KalmanFusion final : public AzimuthFilter {
@@ -162,6 +168,7 @@ private:
     double clean_s_ = 0.0, fieldClean_s_ = 0.0, sinceObs_s_ = 0.0, gated_s_ = 0.0;
     double innovation_ = 0.0;
     int rejected_ = 0;
+    double phiDt_ = -1.0, phi_ = 1.0;  ///< cached e^(−dt/τ_b) and its dt
 };
 
 std::unique_ptr<AzimuthFilter> makeAzimuthFilter(FusionMethod m,

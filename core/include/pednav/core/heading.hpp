@@ -53,6 +53,10 @@ struct HeadingSettings {
     double gravityCutoff_hz = 0.1;   ///< low-pass giving the up vector without a 3-axis gyro [Hz]
     bool gyroLevelling = true;       ///< 3-axis gyro: track the up vector with the gyro
     double tiltCorrection_s = 5.0;   ///< time constant pulling the gyro up vector to gravity [s]
+    /// The pull to gravity pauses while the 0.5 s mean azimuth rate exceeds this: in
+    /// turns the centripetal acceleration tilts the accelerometer's vertical, and
+    /// with a dip of 60-70° each degree of tilt error costs ~2° of compass [°/s].
+    double tiltTurnGate_dps = 15.0;
 
     DisturbanceSettings disturbance;
     ExponentialFusionSettings exponential;
@@ -63,6 +67,11 @@ struct HeadingSettings {
     double maxGap_s = 0.1;             ///< resampling: longer source intervals are gaps [s]
     double trackRate_hz = 10.0;        ///< rows of the track per second
     double stepHistory_s = 30.0;       ///< azimuth history kept for late steps [s]
+    /// Evaluation against truth disturbances only: truth-clean samples closer than
+    /// this to a truth disturbance interval count neither as detections nor as false
+    /// alarms (the 1 s windows, the 0.25 s means and the 0.5 s hold straddle the
+    /// edges, and a field just under the truth threshold still deflects the compass) [s].
+    double evaluationMargin_s = 1.0;
 };
 
 /// One sample in.
@@ -131,7 +140,7 @@ struct HeadingEvaluation {
     double meanError_m[kAzimuthSources] = {NAN, NAN, NAN};  ///< at step ends
     bool hasDisturbances = false;
     double detected_pct = NAN;    ///< disturbed truth time flagged
-    double falseAlarm_pct = NAN;  ///< undisturbed truth time flagged
+    double falseAlarm_pct = NAN;  ///< undisturbed truth time (beyond evaluationMargin_s) flagged
     double azimuthRms_deg[kAzimuthSources] = {NAN, NAN, NAN};  ///< vs truth azimuths
 };
 

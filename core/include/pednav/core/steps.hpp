@@ -52,11 +52,34 @@ struct StepSettings {
         0.9;  ///< centred sliding-minimum window (typical lateral step duration)
     double minStepDuration_s = 0.25;  ///< shorter steps are degenerate (§8) [s]
     double maxStepDuration_s = 2.0;   ///< longer "steps" are pauses, discarded [s]
+    /// Step start at the vertical peak of its mean-crossing window (the heel
+    /// strike) instead of the published frontal minimum (§5). PedNav addition:
+    /// the frontal minimum wanders on a swinging unit; see docs/validation.md.
+    bool verticalPeakAnchor = true;
+    /// Classify frontal steps by the phase lead of the frontal fundamental over
+    /// the vertical one (step frequency, one step window) instead of the timing
+    /// of the two single maxima (§6). Same rule, less sensitive to noise. When
+    /// off and verticalPeakAnchor is on, the window between the two vertical
+    /// peaks is used instead (frontal maximum nearer the closing peak: forward).
+    bool phaseClassification = true;
+    /// Emit the step that starts at the last boundary of a walking bout (no
+    /// next boundary within maxStepDuration_s); its end is start + the recent
+    /// median step duration.
+    bool closeBoutSteps = true;
+    /// phaseClassification with verticalPeakAnchor: the phase is measured over
+    /// the last 1 or 2 steps (the stride ending with the step), 2 by default:
+    /// the stride cancels the left/right asymmetry of a walker's steps.
+    int classificationSteps = 2;
+    double defaultStepDuration_s = 0.55;  ///< bout-final step duration before any history [s]
 
     // §7 double detections
     double areaDensityFactor =
         0.25;  ///< frontal: keep when density >= factor × recent mean density
     double areaDensityMin_ms2 = 0.05;    ///< frontal: absolute floor of the area density [m/s²]
+    /// frontal: a step below the area-density threshold loses every overlap
+    /// with a lateral candidate but stays a step when alone (PedNav reading of
+    /// §7: the test removes double detections). false: dropped outright.
+    bool areaDensityOnlyInOverlaps = true;
     double areaDensityMemory_steps = 8;  ///< frontal: steps averaged into the recent density
     double lateralMinRange_ms2 = 0.6;    ///< lateral: minimum lateral range of a step [m/s²]
     double lateralMaxFrontalRatio =
@@ -64,7 +87,7 @@ struct StepSettings {
     double lateralMaxVerticalRatio =
         2.5;  ///< lateral: drop when vertical range > ratio × lateral range
     double lateralCentralHalfWidth =
-        0.15;  ///< lateral: drop when the maximum lies within 0.5 ± this (three lobes)
+        0.1;  ///< lateral: drop when the maximum lies within 0.5 ± this (three lobes)
     double overlapFraction =
         0.5;  ///< merge: two steps overlap when they share this fraction of the shorter
     double mergeWait_s = 0.7;  ///< merge: how long after its end a step may still be challenged [s]
@@ -74,6 +97,8 @@ struct StepSettings {
         0.5;  ///< degenerate: shorter than this × neighbours' median
     double degenerateAmplitudeFraction =
         0.25;                    ///< degenerate: own-axis range below this × neighbours' mean
+    double degenerateVerticalFraction = 0.0;  ///< degenerate: vertical range below this × neighbours' median (addition; 0: off, measured to lose turn steps)
+    double degenerateNeighbourhood_s = 3.0;   ///< neighbours farther than this do not count in that median [s]
     bool typeCorrection = true;  ///< re-check a step whose type differs from its 4 neighbours
     bool edgeTypeCorrection =
         true;  ///< (addition) same check from the 2 next neighbours after a pause

@@ -8,7 +8,7 @@
 #pragma once
 
 #include <cstddef>
-#include <deque>
+#include <cmath>
 #include <vector>
 
 #include "pednav/core/recording.hpp"
@@ -37,7 +37,10 @@ struct StepPose {
 
 /// Streaming trajectory builder: azimuths come sample by sample, steps come
 /// (late, §8) once final. Keeps a bounded history of `history_s` seconds of
-/// cumulative sin/cos sums, so the mean azimuth over any recent step is O(log n).
+/// cumulative sums of the unwrapped azimuths (a ring buffer, no allocation per
+/// sample once it has grown to the history, no trigonometry per sample), so the
+/// mean azimuth over any recent step is O(log n). The mean of the unwrapped
+/// angle equals the circular mean to within 10⁻⁴° for the spread of one step.
 class TrajectoryBuilder {
 public:
     explicit TrajectoryBuilder(double history_s = 30.0);
@@ -49,20 +52,23 @@ public:
     StepPose addStep(const Step& s) { return addStep(s.start_s, s.end_s, s.length_m, s.type); }
     double east_m(AzimuthSource s) const { return east_[static_cast<int>(s)]; }
     double north_m(AzimuthSource s) const { return north_[static_cast<int>(s)]; }
-    std::size_t historySize() const { return hist_.size(); }
+    std::size_t historySize() const { return size_; }
 
 private:
     struct Entry {
         double t;
-        double c[kAzimuthSources], s[kAzimuthSources];  ///< cumulative cos / sin sums
-        double n[kAzimuthSources];                      ///< cumulative counts
-        double last[kAzimuthSources];                   ///< this sample's azimuth (NaN: none)
+        double u[kAzimuthSources];  ///< cumulative sums of the unwrapped azimuths
+        double n[kAzimuthSources];  ///< cumulative counts
+        double last[kAzimuthSources];  ///< this sample's azimuth (NaN: none)
     };
+    /// Logical entry i (0: oldest); the capacity is a power of two.
+    const Entry& at(std::size_t i) const { return ring_[(head_ + i) & (ring_.size() - 1)]; }
     double meanAzimuth(int src, double start_s, double end_s) const;
     double history_s_;
-    std::deque<Entry> hist_;
-    double cum_c_[kAzimuthSources] = {0, 0, 0}, cum_s_[kAzimuthSources] = {0, 0, 0},
-           cum_n_[kAzimuthSources] = {0, 0, 0};
+    std::vector<Entry> ring_;  ///< ring buffer: size_ entries from head_
+    std::size_t head_ = 0, size_ = 0;
+    double unwrapped_[kAzimuthSources] = {0, 0, 0}, lastValid_[kAzimuthSources] = {NAN, NAN, NAN};
+    double cum_u_[kAzimuthSources] = {0, 0, 0}, cum_n_[kAzimuthSources] = {0, 0, 0};
     double east_[kAzimuthSources] = {0, 0, 0}, north_[kAzimuthSources] = {0, 0, 0};
 };
 

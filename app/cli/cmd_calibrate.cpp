@@ -1,5 +1,5 @@
 // pednav-cli calibrate (issue 5): compass / gyro calibration profile of a
-// calibration walk (docs/formats-calibration.md, pns-method.md §14).
+// calibration walk (docs/formats.md §Calibration profile, pns-method.md §14).
 #include <cstdio>
 #include <iostream>
 

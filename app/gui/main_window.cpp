@@ -31,6 +31,7 @@
 #include <qwt_plot_renderer.h>
 
 #include "pednav/calibration/profile.hpp"
+#include "calibration_dialog.hpp"
 #include "pednav/core/import.hpp"
 #include "pednav/widgets/column_mapping_dialog.hpp"
 #include "pednav/widgets/recording_view.hpp"
@@ -251,6 +252,10 @@ void MainWindow::buildActions() {
     auto* rerun = view->addAction(tr("Re-process"), this, &MainWindow::reprocess);
     rerun->setShortcut(QKeySequence::Refresh);
     view->addAction(findChild<QDockWidget*>("settingsDock")->toggleViewAction());
+
+    auto* tools = menuBar()->addMenu(tr("&Tools"));
+    auto* calib = tools->addAction(tr("&Calibrate compass…"), this, [this] { openCalibration(); });
+    calib->setShortcut(QKeySequence(Qt::CTRL | Qt::Key_K));
 
     auto* help = menuBar()->addMenu(tr("&Help"));
     help->addAction(tr("&Mouse and keys"), this, [this] {
@@ -758,6 +763,28 @@ void MainWindow::dropEvent(QDropEvent* e) {
     const auto urls = e->mimeData()->urls();
     if (!urls.isEmpty() && urls.front().isLocalFile())
         openWithMappingCheck(urls.front().toLocalFile());
+}
+
+}  // namespace pednav::app
+
+namespace pednav::app {
+
+CalibrationDialog* MainWindow::openCalibration(bool modal) {
+    if (!recording_ || !recording_->has(ChannelKind::MagneticField)) {
+        QMessageBox::information(this, tr("Calibrate compass"),
+                                 tr("Open a recording with a magnetometer first."));
+        return nullptr;
+    }
+    auto* dlg = new CalibrationDialog(recording_, this);
+    dlg->setAttribute(Qt::WA_DeleteOnClose);
+    connect(dlg, &CalibrationDialog::profileSaved, this, [this](const QString& path) {
+        settingsPanel_->setProfilePath(path);
+        statusBar()->showMessage(tr("Calibration saved to %1; re-processing with it").arg(path), 8000);
+        reprocess();
+    });
+    if (modal) dlg->open();
+    else dlg->show();
+    return dlg;
 }
 
 }  // namespace pednav::app

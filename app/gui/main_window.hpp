@@ -32,6 +32,7 @@ class SettingsPanel;
 }  // namespace pednav::widgets
 
 namespace pednav::app {
+class CalibrationDialog;
 
 /// Result of a background load: the recording or the importer's message.
 struct LoadResult {
@@ -73,6 +74,9 @@ class MainWindow : public QMainWindow {
     PipelineSettings currentSettings(QString* profileError = nullptr) const;
     /// Re-runs processing now in the background (F5).
     void reprocess();
+    /// Tools ▸ Calibrate compass on the open recording (nullptr without a
+    /// magnetometer). The dialog deletes itself when closed.
+    CalibrationDialog* openCalibration(bool modal = true);
     /// Re-runs processing synchronously (tests, screenshots).
     bool reprocessBlocking();
     bool isBusy() const;

@@ -1,4 +1,4 @@
-// Calibration profiles: JSON, atomic save, apply (profile.hpp, docs/formats-calibration.md).
+// Calibration profiles: JSON, atomic save, apply (profile.hpp, docs/formats.md §Calibration profile).
 #include "pednav/calibration/profile.hpp"
 
 #include <Eigen/Dense>

@@ -1,4 +1,4 @@
-// Calibration profiles: one JSON file per unit (issue 5, docs/formats-calibration.md).
+// Calibration profiles: one JSON file per unit (issue 5, docs/formats.md §Calibration profile).
 //
 // Schema "pednav-calibration/1". The calibrated field is
 //   calibrated = matrix · (raw − offset)

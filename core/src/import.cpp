@@ -1,6 +1,8 @@
 // Format detection, dispatch, and the native PedNav format (docs/formats.md).
 #include "pednav/core/import.hpp"
 
+#include "units.hpp"
+
 #include <algorithm>
 #include <charconv>
 #include <cmath>
@@ -165,32 +167,19 @@ void splitNameUnit(std::string_view col, std::string& name, std::string& unit) {
     }
 }
 
-/// Scale from `unit` to the canonical unit of `kind`; false when unknown.
-/// An unknown magnetic unit is kept as-is (scale 1, unit kept).
+/// Scale from `unit` to the canonical unit of `kind` (units.hpp); false when
+/// unknown. An unknown magnetic unit is kept as-is (the source's normalised
+/// unit, scale 1).
 bool unitScale(ChannelKind kind, const std::string& unit, double& scale, std::string& outUnit) {
     outUnit = canonicalUnit(kind);
     scale = 1.0;
-    switch (kind) {
-        case ChannelKind::Acceleration:
-            if (unit == "m/s^2" || unit == "m/s2" || unit == "ms-2") return true;
-            if (unit == "g") { scale = 9.80665; return true; }
-            return false;
-        case ChannelKind::AngularRate:
-            if (unit == "rad/s") return true;
-            if (unit == "deg/s" || unit == "dps") { scale = M_PI / 180.0; return true; }
-            return false;
-        case ChannelKind::MagneticField:
-            if (unit == "uT" || unit == "µT") return true;
-            if (unit == "nT") { scale = 1e-3; return true; }
-            if (unit == "gauss" || unit == "G") { scale = 100.0; return true; }
-            if (unit == "mG") { scale = 0.1; return true; }
-            outUnit = unit.empty() ? "arb" : unit;  // normalised unit of the source
-            return true;
-        case ChannelKind::Pressure:
-            if (unit == "hPa" || unit == "mbar") return true;
-            if (unit == "Pa") { scale = 0.01; return true; }
-            if (unit == "kPa") { scale = 10.0; return true; }
-            return false;
+    if (auto f = unitFactor(kind, unit)) {
+        scale = *f;
+        return true;
+    }
+    if (kind == ChannelKind::MagneticField) {
+        outUnit = unit.empty() ? "arb" : unit;
+        return true;
     }
     return false;
 }

@@ -6,13 +6,15 @@
 #include "cli_common.hpp"
 #include "pednav/calibration/calibrator.hpp"
 #include "pednav/calibration/profile.hpp"
+#include "pednav/calibration/walk_calibration.hpp"
 
 namespace pednav::cli {
 
 int cmdCalibrate(int argc, char** argv) {
     using namespace pednav::calibration;
     const Args args = parseArgs(argc, argv, 2,
-                                {"--model", "--out", "--format", "--mapping", "--gravity-lowpass"},
+                                {"--model", "--out", "--format", "--mapping", "--gravity-lowpass",
+                                 "--known-length", "--height"},
                                 {"--force", "--level-each-sample"});
     if (args.positional.size() != 1) throw UsageError("expects one INPUT (file or folder)");
     if (!args.has("--out")) throw UsageError("--out PROFILE.json is required");
@@ -33,9 +35,21 @@ int cmdCalibrate(int argc, char** argv) {
     s.gravityLowPass_hz = args.getDouble("--gravity-lowpass", s.gravityLowPass_hz);
     if (!(s.gravityLowPass_hz > 0)) throw UsageError("--gravity-lowpass must be > 0 Hz");
     const CalibrationResult r = calibrateRecording(rec, s);
-    const Profile p = profileFromResult(r, rec.meta.sourcePath.empty() ? args.positional[0]
-                                                                       : rec.meta.sourcePath,
-                                        mag->unit);
+    Profile p = profileFromResult(r, rec.meta.sourcePath.empty() ? args.positional[0]
+                                                                 : rec.meta.sourcePath,
+                                  mag->unit);
+    // The same walk gives the frontal axis and the step length (§2, §9).
+    WalkCalibrationSettings ws;
+    if (args.has("--known-length")) {
+        ws.knownLength_m = args.getDouble("--known-length", 0.0);
+        if (!(*ws.knownLength_m > 0)) throw UsageError("--known-length must be > 0 m");
+    }
+    if (args.has("--height")) {
+        ws.height_m = args.getDouble("--height", 0.0);
+        if (!(*ws.height_m > 0.5 && *ws.height_m < 2.6)) throw UsageError("--height must be a height in metres");
+    }
+    const WalkCalibration walk = calibrateWalk(rec, r, ws);
+    applyWalkCalibration(walk, p);
     const std::string out = args.get("--out");
     const SaveOutcome outcome = saveProfile(p, out, args.has("--force"));
 
@@ -50,6 +64,22 @@ int cmdCalibrate(int argc, char** argv) {
     if (r.gyroBias.valid) {
         std::snprintf(line, sizeof line, "calibrate: gyro bias %.3f +- %.3f deg/s",
                       r.gyroBias.bias_rps * 57.29577951308232, r.gyroBias.sigma_rps * 57.29577951308232);
+        std::cerr << line << "\n";
+    }
+    if (walk.factors.forwardK > 0) {
+        std::snprintf(line, sizeof line,
+                      "calibrate: step length K %.3f (backward %.3f, lateral %.3f) from %s, %zu steps",
+                      walk.factors.forwardK, walk.factors.backwardK, walk.factors.lateralK,
+                      walk.lengthSource == "height" ? "the walker's height"
+                      : walk.lengthSource == "truth" ? "the ground-truth track length"
+                                                     : "the known walk length",
+                      walk.steps);
+        std::cerr << line << "\n";
+    }
+    if (walk.mounting.ok) {
+        std::snprintf(line, sizeof line, "calibrate: frontal axis %s (%.0f deg from it, sign confidence %.2f)%s",
+                      mountingName(walk.mounting.nearestAxis), walk.mounting.angleToAxis_deg,
+                      walk.mounting.signConfidence, walk.mountingAccepted ? "" : ": not confident, not written");
         std::cerr << line << "\n";
     }
     if (outcome == SaveOutcome::KeptExisting)

@@ -72,6 +72,20 @@ int cmdProcess(int argc, char** argv) {
             throw InputError(path, 0, e.what());
         }
     }
+    std::optional<calibration::Profile> profile;
+    if (a.has("--calibration")) profile = calibration::loadProfile(a.get("--calibration"));
+    if (profile) {
+        // The unit's walk calibration (issue 5): step length and mounting.
+        if (profile->stepK && *profile->stepK > 0 && s.lengthK <= 0) {
+            s.lengthK = *profile->stepK;
+            if (profile->stepKBackward && *profile->stepKBackward > 0)
+                s.backwardLengthFactor = *profile->stepKBackward / *profile->stepK;
+            if (profile->stepKLateral && *profile->stepKLateral > 0)
+                s.lateralLengthFactor = *profile->stepKLateral / *profile->stepK;
+        }
+        if (!mounting && s.mounting == Mounting::Auto && !profile->mounting.empty())
+            if (auto m = mountingFromName(profile->mounting)) s.mounting = *m;
+    }
     if (mounting) s.mounting = *mounting;
 
     // Heading settings (docs/heading.md): recording hints, then the profile, then options.
@@ -83,8 +97,8 @@ int cmdProcess(int argc, char** argv) {
     if (!(hs.trackRate_hz > 0.0) || hs.trackRate_hz > 1000.0)
         throw UsageError("--track-rate must be in (0, 1000] Hz");
     hs.declination_deg = a.getDouble("--declination", hs.declination_deg);
-    if (a.has("--calibration")) {
-        const calibration::Profile p = calibration::loadProfile(a.get("--calibration"));
+    if (profile) {
+        const calibration::Profile& p = *profile;
         hs.magOffset = p.offset;
         hs.magMatrix = p.matrix;
         if (p.fieldNorm > 0.0) hs.referenceNorm = p.fieldNorm;

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "generic_mapping.hpp"
 #include "importer_support.hpp"
 #include "pednav/core/import.hpp"
 #include "units.hpp"
@@ -25,45 +26,10 @@ constexpr const char* kSchema = "pednav-mapping/1";
 /// Longest gap of a channel read from another file that is interpolated without a warning.
 constexpr double kMaxGap_s = 0.5;
 
-struct ColumnRef {
-    bool byName = false;
-    std::string name;
-    std::size_t index = 0;
-    std::string text() const { return byName ? "'" + name + "'" : "#" + std::to_string(index); }
-};
-
-struct ColumnSpec {
-    ColumnRef ref;
-    ChannelKind kind = ChannelKind::Acceleration;
-    std::string axis;
-    std::string sourceUnit;  ///< as written in the mapping
-    std::string unit;        ///< unit of the imported channel
-    double factor = 1.0;     ///< sourceUnit → unit
-    double scale = 1.0, offset = 0.0;
-    std::string where;  ///< e.g. "files[1].columns[0]"
-};
-
-struct FileSpec {
-    std::string file;  ///< as written (files mode) or the input file
-    std::string path;  ///< resolved
-    std::string delimiter = "auto";
-    bool header = true;
-    std::size_t skipLines = 0;
-    std::string comment = "#";
-    std::optional<ColumnRef> time;
-    double timeFactor = 1.0;  ///< seconds per time-column unit
-    double rate_hz = 0.0;
-    std::vector<ColumnSpec> columns;
-    std::string where;
-};
-
-struct Mapping {
-    std::vector<FileSpec> files;
-    bool multi = false;
-    std::string device;
-    std::optional<Mounting> mounting;
-    std::optional<double> height_m;
-};
+using detail::ColumnRef;
+using detail::ColumnSpec;
+using detail::FileSpec;
+using detail::Mapping;
 
 [[noreturn]] void mappingError(const std::string& mappingFile, const std::string& where,
                                const std::string& what) {
@@ -205,7 +171,9 @@ std::vector<ColumnSpec> parseColumns(const json& arr, const std::string& mapping
     return out;
 }
 
-Mapping loadMapping(const std::string& mappingFile) {
+}  // namespace
+
+Mapping detail::loadMapping(const std::string& mappingFile) {
     const json j = detail::parseJsonLenient(detail::readSmallFile(mappingFile), mappingFile);
     if (!j.is_object()) mappingError(mappingFile, "", "the mapping must be a JSON object");
     static const std::set<std::string> kFormatKeys = {"delimiter", "header", "skip_lines",
@@ -310,6 +278,22 @@ Mapping loadMapping(const std::string& mappingFile) {
     return m;
 }
 
+std::size_t detail::resolveColumn(const ColumnRef& ref, const std::vector<std::string>& header,
+                          const std::string& file, std::size_t headerLine) {
+    if (!ref.byName) return ref.index;
+    for (std::size_t i = 0; i < header.size(); ++i)
+        if (header[i] == ref.name) return i;
+    const std::string want = asciiLower(ref.name);
+    for (std::size_t i = 0; i < header.size(); ++i)
+        if (asciiLower(header[i]) == want) return i;
+    throw InputError(file, headerLine, "no column named '" + ref.name + "' in the header");
+}
+
+namespace {
+
+using detail::loadMapping;
+using detail::resolveColumn;
+
 /// The data of one file: time (s) and one column per FileSpec::columns entry.
 struct FileData {
     std::vector<double> t;
@@ -323,16 +307,6 @@ void splitLine(std::string_view line, char delim, std::vector<std::string_view>&
         splitFields(line, delim, out);
 }
 
-std::size_t resolveColumn(const ColumnRef& ref, const std::vector<std::string>& header,
-                          const std::string& file, std::size_t headerLine) {
-    if (!ref.byName) return ref.index;
-    for (std::size_t i = 0; i < header.size(); ++i)
-        if (header[i] == ref.name) return i;
-    const std::string want = asciiLower(ref.name);
-    for (std::size_t i = 0; i < header.size(); ++i)
-        if (asciiLower(header[i]) == want) return i;
-    throw InputError(file, headerLine, "no column named '" + ref.name + "' in the header");
-}
 
 FileData readFile(const FileSpec& spec, const ProgressFn& progress, WarningCounter& warnings) {
     const std::string& file = spec.path;

@@ -1,0 +1,112 @@
+// The `raw` protocol: Raw:ax,ay,az,gx,gy,gz,mx,my,mz integer lines (docs/protocol.md §raw).
+#include <cmath>
+#include <vector>
+
+#include "protocol_support.hpp"
+
+namespace pednav::detail {
+
+namespace {
+
+constexpr std::string_view kPrefix = "Raw:";
+
+double scaleOf(const RawScales& s, std::size_t ch) {
+    return ch < 3 ? s.acc : ch < 6 ? s.gyro : s.mag;
+}
+
+class RawDecoder : public FrameDecoder {
+public:
+    explicit RawDecoder(const RawScales& s) : scales_(s) {}
+
+protected:
+    void decode(const std::uint8_t* data, std::size_t n, double host,
+                std::vector<LinkSample>& out) override {
+        framer_.feed(data, n, counters_, [&](std::string_view line) { onLine(line, host, out); });
+    }
+    std::size_t pendingBytes() const override { return framer_.pending(); }
+    void clearPending() override { framer_.clear(); }
+
+private:
+    void onLine(std::string_view line, double host, std::vector<LinkSample>& out) {
+        const std::size_t at = line.find(kPrefix);
+        if (at == std::string_view::npos) {  // another kind of line (e.g. "Uni:"), or garbage
+            counters_.bytesDropped += line.size();
+            return;
+        }
+        counters_.bytesDropped += at;
+        std::string_view body = line.substr(at + kPrefix.size());
+        LinkSample s;
+        s.hostTime_s = host;
+        std::size_t field = 0;
+        bool ok = true;
+        while (ok) {
+            const std::size_t comma = body.find(',');
+            std::string_view v = body.substr(0, comma);
+            double x = 0;
+            std::int64_t k = 0;
+            if (field >= 9 || !parseNumber(v, x) || std::floor(x) != x) {
+                ok = false;
+                break;
+            }
+            k = static_cast<std::int64_t>(x);
+            s.values[field] = static_cast<double>(k) * scaleOf(scales_, field);
+            ++field;
+            if (comma == std::string_view::npos) break;
+            body.remove_prefix(comma + 1);
+        }
+        if (!ok || field != 9) {
+            ++counters_.malformedFrames;
+            counters_.bytesDropped += line.size() - at;
+            problem("a Raw: line needs 9 integers");
+            return;
+        }
+        s.deviceTime_s =
+            scales_.rate_hz > 0 ? static_cast<double>(index_) / scales_.rate_hz : host;
+        ++index_;
+        ++counters_.goodFrames;
+        out.push_back(s);
+    }
+
+    RawScales scales_;
+    LineFramer framer_;
+    std::uint64_t index_ = 0;
+};
+
+class RawEncoder : public FrameEncoder {
+public:
+    explicit RawEncoder(const RawScales& s) : scales_(s) {}
+    void encode(const LinkSample& s, std::string& out) const override { write(s, out, false); }
+    void encodeCorrupt(const LinkSample& s, std::string& out) const override {
+        write(s, out, true);
+    }
+    void garbage(const std::uint8_t* r, std::size_t n, std::string& out) const override {
+        static constexpr char kAlphabet[] = "abcdefghijklmnopqstuvwxyz!?#%&";
+        for (std::size_t i = 0; i < n; ++i) out.push_back(kAlphabet[r[i] % (sizeof kAlphabet - 1)]);
+    }
+
+private:
+    void write(const LinkSample& s, std::string& out, bool corrupt) const {
+        out += kPrefix;
+        for (std::size_t i = 0; i < 9; ++i) {
+            if (i) out.push_back(',');
+            const double v = s.values[i];
+            const long long k =
+                std::isfinite(v) ? std::llround(v / scaleOf(scales_, i)) : 0LL;
+            if (corrupt && i == 4) out.push_back('x');
+            out += std::to_string(k);
+        }
+        out += "\r\n";
+    }
+    RawScales scales_;
+};
+
+}  // namespace
+
+std::unique_ptr<FrameDecoder> makeRawDecoder(const RawScales& s) {
+    return std::make_unique<RawDecoder>(s);
+}
+std::unique_ptr<FrameEncoder> makeRawEncoder(const RawScales& s) {
+    return std::make_unique<RawEncoder>(s);
+}
+
+}  // namespace pednav::detail

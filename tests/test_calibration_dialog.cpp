@@ -45,6 +45,8 @@ private slots:
         QCOMPARE(saved.count(), 1);
         const calibration::Profile p = calibration::loadProfile(good.toStdString());
         QCOMPARE(p.verdict, calibration::Verdict::Good);
+        QVERIFY(p.stepK && *p.stepK > 0.2 && *p.stepK < 0.6);  // from the walk's truth length
+        QCOMPARE(QString::fromStdString(p.mounting), QString("+x"));
         // The main window now processes with the profile.
         QCOMPARE(w.settingsPanel()->profilePath(), good);
 

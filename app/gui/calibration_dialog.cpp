@@ -10,6 +10,7 @@
 #include <QVBoxLayout>
 
 #include "pednav/calibration/profile.hpp"
+#include "pednav/calibration/walk_calibration.hpp"
 #include "pednav/widgets/calibration_view.hpp"
 
 namespace pednav::app {
@@ -52,9 +53,11 @@ void CalibrationDialog::rerun() {
 
 bool CalibrationDialog::saveTo(const QString& path, bool force, QString* message) {
     const Channel* mag = recording_ ? recording_->find(ChannelKind::MagneticField) : nullptr;
-    const calibration::Profile p = calibration::profileFromResult(
+    calibration::Profile p = calibration::profileFromResult(
         view_->result(), recording_ ? recording_->meta.sourcePath : std::string(),
         mag ? mag->unit : std::string("uT"));
+    if (recording_)  // the same walk gives the step length and the frontal axis (§2, §9)
+        calibration::applyWalkCalibration(calibration::calibrateWalk(*recording_, view_->result()), p);
     try {
         if (calibration::saveProfile(p, path.toStdString(), force) ==
             calibration::SaveOutcome::KeptExisting) {

@@ -12,30 +12,24 @@ constexpr double kPi = 3.14159265358979323846;
 constexpr double kDeg = kPi / 180.0;
 }  // namespace
 
-double wrapPi(double a) {
-    // Fast path: one turn away at most (every per-sample use); fmod otherwise.
-    if (a > -kPi && a <= kPi) return a;
-    if (a > kPi && a <= 3.0 * kPi) return a - 2.0 * kPi;
-    if (a <= -kPi && a > -3.0 * kPi) return a + 2.0 * kPi;
+namespace detail {
+
+double wrapPiSlow(double a) {
     if (!std::isfinite(a)) return a;
     a = std::fmod(a + kPi, 2.0 * kPi);
     if (a <= 0.0) a += 2.0 * kPi;
     return a - kPi;
 }
 
-double wrapTwoPi(double a) {
-    if (a >= 0.0 && a < 2.0 * kPi) return a;
-    if (a < 0.0 && a >= -2.0 * kPi) {
-        a += 2.0 * kPi;
-        return a >= 2.0 * kPi ? 0.0 : a;
-    }
-    if (a >= 2.0 * kPi && a < 4.0 * kPi) return a - 2.0 * kPi;
+double wrapTwoPiSlow(double a) {
     if (!std::isfinite(a)) return a;
     a = std::fmod(a, 2.0 * kPi);
     if (a < 0.0) a += 2.0 * kPi;
     if (a >= 2.0 * kPi) a = 0.0;
     return a;
 }
+
+}  // namespace detail
 
 double azimuthDeg(double a_rad) {
     double d = wrapTwoPi(a_rad) / kDeg;
@@ -238,9 +232,11 @@ void KalmanFusion::initialise(double azimuth_rad, double bias_rps) {
 void KalmanFusion::predict(double dt, double rate) {
     // Motion model: ψ̇ = rate − b; b = b0 + β, β Gauss–Markov (τ_b, σ_gm).
     out_.gyro_rad = wrapTwoPi(out_.gyro_rad + (rate - out_.bias_rps) * dt);
-    if (dt != phiDt_) {  // uniform rate: one exp() per recording, not per sample
+    if (dt != phiDt_) {  // time stamps jitter by ulps: no exp() per sample
         phiDt_ = dt;
-        phi_ = std::exp(-dt / std::max(s_.biasCorrelation_s, 1e-6));
+        const double x = dt / std::max(s_.biasCorrelation_s, 1e-6);
+        // e^(−x) by its series when x is small (error x⁴/24 < 4·10⁻¹⁴ for x < 10⁻³).
+        phi_ = x < 1e-3 ? 1.0 - x * (1.0 - x * (0.5 - x / 6.0)) : std::exp(-x);
     }
     const double phi = phi_;
     out_.bias_rps = biasMean_rps_ + phi * (out_.bias_rps - biasMean_rps_);

@@ -35,6 +35,13 @@ struct HeadingEstimator::Impl {
     double refNorm = 0.0, refDip = NAN;
     double lastFlag_s = -1e300;
     double turnRate = 0.0;  ///< 0.5 s mean of the azimuth rate (tilt-correction gate) [rad/s]
+    // heading updates at compassRate_hz (the magnetometer side)
+    int compassEvery = 1;         ///< samples per heading update
+    int sinceCompass = 0;         ///< samples since the last heading update
+    double compassDt = 0.0;       ///< time since the last heading update [s]
+    double gyroTurn = 0.0;        ///< bias-corrected gyro turn since the last heading update [rad]
+    double compassLast = NAN;     ///< compass azimuth at the last heading update [rad]
+    double fusedOffset = 0.0;     ///< fused − gyro at the last heading update [rad]
 
     void reset() {
         filter = makeAzimuthFilter(s.fusion, s.exponential, s.kalman);
@@ -55,6 +62,10 @@ struct HeadingEstimator::Impl {
         refDip = NAN;
         lastFlag_s = -1e300;
         turnRate = 0.0;
+        compassEvery = 1;
+        sinceCompass = 0;
+        compassDt = gyroTurn = fusedOffset = 0.0;
+        compassLast = NAN;
     }
 
     /// Frontal (x) and left (y) horizontal unit vectors of the walking frame, sensor frame.
@@ -126,7 +137,13 @@ struct HeadingEstimator::Impl {
                          : std::atan2(-blev.z(), std::hypot(blev.x(), blev.y())) / kDeg;
         }
         const double rate_hz = n > 1.0 ? (n - 1.0) / elapsed : 100.0;
-        det.emplace(std::clamp(rate_hz, 1.0, 2000.0), s.disturbance);
+        const double sampleRate_hz = std::clamp(rate_hz, 1.0, 2000.0);
+        compassEvery = s.compassRate_hz > 0.0
+                           ? std::max(1, static_cast<int>(std::lround(sampleRate_hz / s.compassRate_hz)))
+                           : 1;
+        sinceCompass = 0;
+        compassDt = gyroTurn = fusedOffset = 0.0;
+        det.emplace(sampleRate_hz / compassEvery, s.disturbance);
         det->setReference(refNorm, refDip);
         filter->initialise(az, bias);
         gyroOnly = az;
@@ -194,37 +211,73 @@ struct HeadingEstimator::Impl {
         out.initialised = true;
         out.up_sensor = up_sensor;
 
-        Eigen::Vector3d bl = Eigen::Vector3d::Zero();
-        double compass = NAN;
-        if (in.hasMag) {
-            bl = levelField(in.mag_sensor, up_sensor);
-            compass = compassOf(bl);
-        }
-        out.compass_rad = compass;
-
+        // The gyro side at every sample.
+        double rate = 0.0;
         if (hasGyro) {
-            const double rate = azimuthRate(in, up_sensor);
+            rate = azimuthRate(in, up_sensor);
             filter->predict(dt, rate);
             gyroOnly = wrapTwoPi(gyroOnly + (rate - gyroOnlyBias) * dt);
+            gyroTurn += (rate - filter->bias()) * dt;
             out.gyro_rad = gyroOnly;
-            if (in.hasMag) {
-                out.flags = det->update(bl, compass, (rate - filter->bias()) * dt,
-                                        filter->azimuthDiff(compass), filter->sigma());
-            } else {
-                out.flags = {};
-            }
-            out.fusion = filter->correct(dt, in.hasMag, compass, out.flags);
-            out.fused_rad = out.fusion.fused_rad;
         } else {
             out.gyro_rad = NAN;
-            out.flags = in.hasMag ? det->updateFieldOnly(bl) : DisturbanceFlags{};
-            out.fusion = {};
-            out.fusion.cell = FusionCell::CompassOnly;
-            out.fused_rad = compass;
+        }
+        compassDt += dt;
+        // The magnetometer side at compassRate_hz (docs/heading.md).
+        const bool compassNow = in.hasMag && (sinceCompass == 0 || sinceCompass >= compassEvery);
+        out.compassUpdated = compassNow;
+        if (compassNow) {
+            sinceCompass = 1;
+            const Eigen::Vector3d bl = levelField(in.mag_sensor, up_sensor);
+            const double compass = compassOf(bl);
+            compassLast = compass;
+            out.compass_rad = compass;
+            if (hasGyro) {
+                out.flags = det->update(bl, compass, gyroTurn, filter->azimuthDiff(compass), filter->sigma());
+                out.fusion = filter->correct(compassDt, true, compass, out.flags);
+                out.fused_rad = out.fusion.fused_rad;
+                fusedOffset = wrapPi(out.fusion.fused_rad - out.fusion.gyro_rad);
+            } else {
+                out.flags = det->updateFieldOnly(bl);
+                out.fusion = {};
+                out.fusion.cell = FusionCell::CompassOnly;
+                out.fused_rad = compass;
+            }
+            out.disturbance = det->state();
+            compassDt = gyroTurn = 0.0;
+        } else if (in.hasMag) {
+            // Between two heading updates: flags, cell and states held; the compass and
+            // fused azimuths follow the gyro from their last value.
+            ++sinceCompass;
+            if (hasGyro) {
+                out.compass_rad = wrapTwoPi(compassLast + gyroTurn);
+                const bool warning = out.fusion.warning;
+                const FusionCell cell = out.fusion.cell;
+                out.fusion = filter->output();
+                out.fusion.cell = cell;
+                out.fusion.warning = warning;
+                out.fusion.updated = false;
+                out.fusion.fused_rad = wrapTwoPi(out.fusion.gyro_rad + fusedOffset);
+                out.fused_rad = out.fusion.fused_rad;
+            } else {
+                out.compass_rad = compassLast;
+                out.fused_rad = compassLast;
+            }
+        } else {
+            out.compass_rad = NAN;
+            out.flags = {};
+            if (hasGyro) {
+                out.fusion = filter->correct(dt, false, NAN, out.flags);
+                out.fused_rad = out.fusion.fused_rad;
+            } else {
+                out.fusion = {};
+                out.fusion.cell = FusionCell::CompassOnly;
+                out.fused_rad = NAN;
+            }
+            compassDt = gyroTurn = 0.0;
         }
         if (out.flags.any()) lastFlag_s = in.time_s;
         out.disturbed = out.flags.any() || in.time_s - lastFlag_s < s.disturbance.holdAfter_s;
-        out.disturbance = det->state();
         return out;
     }
 };

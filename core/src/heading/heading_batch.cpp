@@ -20,9 +20,9 @@ bool uniformTimeBase(const std::vector<double>& t) {
     if (t.size() < 3) return true;
     std::vector<double> dt(t.size() - 1);
     for (std::size_t i = 1; i < t.size(); ++i) dt[i - 1] = t[i] - t[i - 1];
-    std::vector<double> tmp = dt;
-    std::nth_element(tmp.begin(), tmp.begin() + static_cast<long>(tmp.size() / 2), tmp.end());
-    const double med = tmp[tmp.size() / 2];
+    // The test below does not depend on the order: no copy for the median.
+    std::nth_element(dt.begin(), dt.begin() + static_cast<long>(dt.size() / 2), dt.end());
+    const double med = dt[dt.size() / 2];
     if (!(med > 0.0)) return false;
     const double rate = 1.0 / med;
     if (rate < 25.0 || rate > 400.0) return false;

@@ -23,10 +23,32 @@
 
 namespace pednav {
 
-/// Wraps an angle to (−π, π].
-double wrapPi(double a_rad);
-/// Wraps an angle to [0, 2π).
-double wrapTwoPi(double a_rad);
+namespace detail {
+constexpr double kWrapPi = 3.14159265358979323846;
+double wrapPiSlow(double a_rad);     ///< more than one turn away (fmod)
+double wrapTwoPiSlow(double a_rad);  ///< more than one turn away (fmod)
+}  // namespace detail
+
+/// Wraps an angle to (−π, π]. Inline fast path (one turn away at most: every
+/// per-sample use), fmod otherwise.
+inline double wrapPi(double a_rad) {
+    constexpr double pi = detail::kWrapPi;
+    if (a_rad > -pi && a_rad <= pi) return a_rad;
+    if (a_rad > pi && a_rad <= 3.0 * pi) return a_rad - 2.0 * pi;
+    if (a_rad <= -pi && a_rad > -3.0 * pi) return a_rad + 2.0 * pi;
+    return detail::wrapPiSlow(a_rad);
+}
+/// Wraps an angle to [0, 2π) (inline fast path as wrapPi).
+inline double wrapTwoPi(double a_rad) {
+    constexpr double twoPi = 2.0 * detail::kWrapPi;
+    if (a_rad >= 0.0 && a_rad < twoPi) return a_rad;
+    if (a_rad < 0.0 && a_rad >= -twoPi) {
+        a_rad += twoPi;
+        return a_rad >= twoPi ? 0.0 : a_rad;
+    }
+    if (a_rad >= twoPi && a_rad < 2.0 * twoPi) return a_rad - twoPi;
+    return detail::wrapTwoPiSlow(a_rad);
+}
 /// Degrees in [0, 360) of an angle in radians.
 double azimuthDeg(double a_rad);
 

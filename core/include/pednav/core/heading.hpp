@@ -58,6 +58,14 @@ struct HeadingSettings {
     /// with a dip of 60-70° each degree of tilt error costs ~2° of compass [°/s].
     double tiltTurnGate_dps = 15.0;
 
+    /// Heading update rate: the magnetometer side (levelled field, compass azimuth,
+    /// disturbance tests, fusion decision) runs every round(rate / compassRate_hz)-th
+    /// sample, the gyro azimuth at every sample. Between two updates the flags are
+    /// held and the compass and fused azimuths follow the gyro from their last
+    /// value. ≤ 0 or above the sample rate: every sample [Hz] (default 25: the PNS
+    /// method was tuned at 30 Hz, magnetometers often run at 10-75 Hz).
+    double compassRate_hz = 25.0;
+
     DisturbanceSettings disturbance;
     ExponentialFusionSettings exponential;
     KalmanFusionSettings kalman;
@@ -88,10 +96,13 @@ struct HeadingInput {
 struct HeadingSample {
     double time_s = 0.0;
     bool initialised = false;      ///< the reference period has ended
-    double compass_rad = NAN;      ///< tilt-compensated compass azimuth (NaN: no magnetometer)
+    /// Tilt-compensated compass azimuth (NaN: no magnetometer). Between two heading
+    /// updates (HeadingSettings::compassRate_hz): the last one plus the gyro turn since.
+    double compass_rad = NAN;
     double gyro_rad = NAN;         ///< gyro-only azimuth: integrated from the start, initial bias only
     double fused_rad = NAN;        ///< fused azimuth (compass alone without gyro, gyro alone without mag)
-    DisturbanceFlags flags;
+    bool compassUpdated = false;   ///< the magnetometer side ran at this sample (compassRate_hz)
+    DisturbanceFlags flags;        ///< held between two heading updates
     bool disturbed = false;        ///< any flag
     FusionOutput fusion;
     DisturbanceState disturbance;

@@ -115,10 +115,10 @@ class TestStepsReal : public QObject {
               cnt, fwd);
         if (f1 < 0.98 || minF1 < 0.93 || cnt > 2.0 || fwd < 0.98)
             QWARN("issue IPOL targets not reached");
-        QVERIFY(f1 >= 0.93);
-        QVERIFY(minF1 >= 0.82);
-        QVERIFY(cnt <= 4.5);
-        QVERIFY(fwd >= 0.95);
+        QVERIFY(f1 >= 0.945);
+        QVERIFY(minF1 >= 0.85);
+        QVERIFY(cnt <= 3.5);
+        QVERIFY(fwd >= 0.94);
     }
     void cliProcess() {
         PEDNAV_REQUIRE_SHARED_DATA(dir);

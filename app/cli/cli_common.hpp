@@ -48,5 +48,7 @@ int cmdConvert(int argc, char** argv);
 int cmdSimulate(int argc, char** argv);
 int cmdProcess(int argc, char** argv);  ///< steps.csv + summary.json (issue 3)
 int cmdCalibrate(int argc, char** argv);  ///< calibration profile JSON (issue 5)
+int cmdEmulate(int argc, char** argv);    ///< stream a recording as a live unit (issue 7)
+int cmdRecord(int argc, char** argv);     ///< record a live stream (issue 7)
 
 }  // namespace pednav::cli

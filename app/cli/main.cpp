@@ -24,6 +24,12 @@ const char* kUsageText =
     "  process INPUT --out DIR [--format F] [--mapping FILE] [--config FILE]\n"
     "          [--mounting auto|+x|-x|+y|-y|+z|-z]\n"
     "      detect and classify steps: DIR/steps.csv, DIR/summary.json\n"
+    "  emulate FILE --protocol P (--pty | --port DEV) [--speed X] [--baud B]\n"
+    "          [--faults SPEC] [--duration S] [--link PATH] [--wait-reader S]\n"
+    "      stream a recording as a live unit; first stdout line: the device path\n"
+    "  record --port DEV --protocol P --out FILE [--duration S] [--baud B]\n"
+    "      record a live stream to a native recording; link counters as JSON\n"
+    "protocols: pns-ascii raw csv (--mapping FILE) cobs (docs/protocol.md)\n"
     "formats: auto pednav oxford-folder oxford-validation xsens getsensordata generic-csv\n"
     "exit status: 0 success, 1 usage error, 2 bad input (message on stderr)\n";
 
@@ -43,6 +49,8 @@ int main(int argc, char** argv) {
         if (cmd == "simulate") return cmdSimulate(argc, argv);
         if (cmd == "process") return cmdProcess(argc, argv);
         if (cmd == "calibrate") return cmdCalibrate(argc, argv);
+        if (cmd == "emulate") return cmdEmulate(argc, argv);
+        if (cmd == "record") return cmdRecord(argc, argv);
         std::cerr << "pednav-cli: unknown command '" << cmd << "'\n" << kUsageText;
         return kUsage;
     } catch (const UsageError& e) {

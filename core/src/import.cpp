@@ -11,6 +11,10 @@
 #include <fstream>
 #include <map>
 #include <sstream>
+#include <cerrno>
+#include <cstring>
+#include <stdexcept>
+#include <unistd.h>
 
 namespace pednav {
 
@@ -447,9 +451,10 @@ Recording importNative(const std::string& file, const ProgressFn& progress) {
     return rec;
 }
 
-std::string formatNative(const Recording& rec) {
-    std::string out;
-    out.reserve(rec.size() * (16 + 10 * 11) + 1024);
+namespace {
+
+/// The metadata lines and the column header of `rec` (the start of formatNative's text).
+void appendNativeHeader(std::string& out, const Recording& rec) {
     out += "# pednav-recording: 1\n";
     out += "# source_format: " + (rec.meta.sourceFormat.empty() ? std::string("unknown") : rec.meta.sourceFormat) + "\n";
     if (!rec.meta.device.empty()) out += "# device: " + rec.meta.device + "\n";
@@ -507,6 +512,29 @@ std::string formatNative(const Recording& rec) {
     if (hasGeo) out += ",truth_lat_deg,truth_lon_deg";
     if (hasAz) out += ",truth_azimuth_deg";
     out += '\n';
+}
+
+/// The time and channel cells of one data row: `count` values from `valueAt(k)`.
+template <typename ValueAt>
+void appendNativeCells(std::string& out, double time_s, std::size_t count, ValueAt valueAt) {
+    appendNumber(out, time_s, 0);
+    for (std::size_t k = 0; k < count; ++k) {
+        out += ',';
+        appendNumber(out, valueAt(k), 7);
+    }
+}
+
+}  // namespace
+
+std::string formatNative(const Recording& rec) {
+    std::string out;
+    out.reserve(rec.size() * (16 + 10 * 11) + 1024);
+    appendNativeHeader(out, rec);
+    const auto& T = rec.truth;
+    const bool hasSteps = !T.steps.empty();
+    bool hasLocal = false, hasGeo = false;
+    for (const auto& p : T.positions) (p.geodetic ? hasGeo : hasLocal) = true;
+    const bool hasAz = !T.azimuths.empty();
     // Truth events go to the sample nearest their time.
     const std::size_t n = rec.size();
     auto nearest = [&](double t) -> std::size_t {
@@ -530,11 +558,8 @@ std::string formatNative(const Recording& rec) {
     for (const auto& ch : rec.channels)
         for (const auto& a : ch.axes) columns.push_back(&a);
     for (std::size_t i = 0; i < n; ++i) {
-        appendNumber(out, rec.time_s[i], 0);
-        for (const auto* c : columns) {
-            out += ',';
-            appendNumber(out, (*c)[i], 7);
-        }
+        appendNativeCells(out, rec.time_s[i], columns.size(),
+                          [&](std::size_t k) { return (*columns[k])[i]; });
         if (hasSteps) {
             out += ',';
             out += stepCell[i];
@@ -570,6 +595,67 @@ std::string formatNative(const Recording& rec) {
 
 void writeNative(const Recording& rec, const std::string& file) {
     writeFileAtomically(file, formatNative(rec));
+}
+
+// NativeWriter -------------------------------------------------------------------------------
+
+NativeWriter::NativeWriter(const std::string& file, const Recording& layout,
+                           double flushInterval_s)
+    : file_(file), flushInterval_s_(flushInterval_s) {
+    for (const auto& ch : layout.channels) width_ += ch.axisCount();
+    f_ = std::fopen(file.c_str(), "wb");
+    if (!f_) throw InputError(file, 0, std::string("cannot create: ") + std::strerror(errno));
+    std::setvbuf(f_, nullptr, _IONBF, 0);  // our buffer holds whole lines only
+    Recording header = layout;
+    header.time_s.clear();
+    header.truth = {};
+    for (auto& ch : header.channels)
+        for (auto& a : ch.axes) a.clear();
+    appendNativeHeader(buf_, header);
+    flush();
+}
+
+NativeWriter::~NativeWriter() {
+    try {
+        close();
+    } catch (...) {
+    }
+}
+
+void NativeWriter::append(double time_s, const double* values, std::size_t count) {
+    if (!f_) throw InputError(file_, 0, "append after close");
+    if (count != width_)
+        throw std::invalid_argument("NativeWriter::append: " + std::to_string(count) +
+                                    " values for " + std::to_string(width_) + " columns");
+    appendNativeCells(buf_, time_s, count, [&](std::size_t k) { return values[k]; });
+    buf_ += '\n';
+    ++rows_;
+    flushIfDue();
+}
+
+void NativeWriter::flushIfDue() {
+    const auto now = std::chrono::steady_clock::now();
+    if (std::chrono::duration<double>(now - lastFlush_).count() >= flushInterval_s_ ||
+        buf_.size() >= (1u << 20))
+        flush();
+}
+
+void NativeWriter::flush() {
+    if (!f_) return;
+    if (!buf_.empty() && std::fwrite(buf_.data(), 1, buf_.size(), f_) != buf_.size())
+        throw InputError(file_, 0, std::string("write failed: ") + std::strerror(errno));
+    buf_.clear();
+    std::fflush(f_);
+    lastFlush_ = std::chrono::steady_clock::now();
+}
+
+void NativeWriter::close() {
+    if (!f_) return;
+    flush();
+    ::fsync(fileno(f_));
+    const bool bad = std::fclose(f_) != 0;
+    f_ = nullptr;
+    if (bad) throw InputError(file_, 0, std::string("close failed: ") + std::strerror(errno));
 }
 
 }  // namespace pednav

@@ -159,7 +159,13 @@ struct HeadingEstimator::Impl {
             started = true;
         }
         lastT = in.time_s;
-        lowPass(in.acc_sensor, dt);
+        // The low-pass is the up vector only without gyro levelling (and is reset to
+        // the reference mean when the reference period ends): its clock runs always.
+        if (init && !(in.gyroAxes >= 3 && s.gyroLevelling)) {
+            lowPass(in.acc_sensor, dt);
+        } else {
+            lpTime_s = lpTime_s <= 0.0 ? 1e-9 : lpTime_s + dt;
+        }
         out.time_s = in.time_s;
         const bool hasGyro = in.gyroAxes > 0;
 

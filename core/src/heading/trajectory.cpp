@@ -37,8 +37,10 @@ void TrajectoryBuilder::reset() {
 void TrajectoryBuilder::addAzimuths(double t, double fused, double compass, double gyro) {
     const double a[kAzimuthSources] = {fused, compass, gyro};
     // Drop what left the history; grow the ring (doubling) only while it spans less.
-    while (size_ > 2 && at(0).t < t - history_s_) {
-        head_ = (head_ + 1) & (ring_.size() - 1);
+    const double oldest = t - history_s_;
+    std::size_t mask = ring_.size() - 1;
+    while (size_ > 2 && ring_[head_].t < oldest) {
+        head_ = (head_ + 1) & mask;
         --size_;
     }
     if (size_ == ring_.size()) {
@@ -46,20 +48,27 @@ void TrajectoryBuilder::addAzimuths(double t, double fused, double compass, doub
         for (std::size_t i = 0; i < size_; ++i) grown[i] = at(i);
         ring_.swap(grown);
         head_ = 0;
+        mask = ring_.size() - 1;
     }
-    Entry& e = ring_[(head_ + size_) & (ring_.size() - 1)];
+    Entry& e = ring_[(head_ + size_) & mask];
     ++size_;
     e.t = t;
     for (int k = 0; k < kAzimuthSources; ++k) {
-        if (std::isfinite(a[k])) {
-            unwrapped_[k] = std::isfinite(lastValid_[k]) ? unwrapped_[k] + wrapPi(a[k] - lastValid_[k]) : a[k];
-            lastValid_[k] = a[k];
-            cum_u_[k] += unwrapped_[k];
-            cum_n_[k] += 1.0;
+        // Locals: the stores into the ring may alias the members (all doubles).
+        double u = unwrapped_[k], cu = cum_u_[k], cn = cum_n_[k];
+        const double last = lastValid_[k], ak = a[k];
+        if (std::isfinite(ak)) {
+            u = std::isfinite(last) ? u + wrapPi(ak - last) : ak;
+            lastValid_[k] = ak;
+            cu += u;
+            cn += 1.0;
+            unwrapped_[k] = u;
+            cum_u_[k] = cu;
+            cum_n_[k] = cn;
         }
-        e.u[k] = cum_u_[k];
-        e.n[k] = cum_n_[k];
-        e.last[k] = a[k];
+        e.u[k] = cu;
+        e.n[k] = cn;
+        e.last[k] = ak;
     }
 }
 

@@ -1,6 +1,9 @@
 // Importers, auto-detected by content (issue 2, docs/formats.md).
 #pragma once
 
+#include <chrono>
+#include <cstddef>
+#include <cstdio>
 #include <string>
 #include <vector>
 
@@ -42,5 +45,40 @@ Recording importGenericCsv(const std::string& path, const std::string& mappingFi
 void writeNative(const Recording& rec, const std::string& file);
 /// The native text of `rec` (what writeNative writes).
 std::string formatNative(const Recording& rec);
+
+/// Streams a native recording (issue 7, docs/protocol.md §Recording): the metadata and column
+/// header of a layout first, then rows appended as they come, flushed to the file at least
+/// every `flushInterval_s` (on append or flushIfDue()), whole lines only. A file cut by a crash
+/// reads back with everything up to its last complete line (the native importer skips a
+/// truncated last line with a warning). Not atomic: the file is written in place. The row
+/// text is formatNative's (same header, same number formatting); no truth columns.
+class NativeWriter {
+public:
+    /// Creates (truncates) `file` and writes the header of `layout`'s metadata and channels
+    /// (its samples and truth are ignored). Throws InputError.
+    NativeWriter(const std::string& file, const Recording& layout, double flushInterval_s = 1.0);
+    ~NativeWriter();
+    NativeWriter(const NativeWriter&) = delete;
+    NativeWriter& operator=(const NativeWriter&) = delete;
+
+    /// One row: the time and one value per axis of the layout's channels, in their order.
+    /// Throws std::invalid_argument for a wrong count, InputError when writing fails.
+    void append(double time_s, const double* values, std::size_t count);
+    /// Flushes when the interval has passed since the last flush.
+    void flushIfDue();
+    void flush();
+    /// Flushes, syncs and closes; further appends throw.
+    void close();
+    std::size_t rows() const { return rows_; }
+    std::size_t width() const { return width_; }
+
+private:
+    std::string file_;
+    std::FILE* f_ = nullptr;
+    std::string buf_;
+    std::size_t rows_ = 0, width_ = 0;
+    double flushInterval_s_;
+    std::chrono::steady_clock::time_point lastFlush_ = std::chrono::steady_clock::now();
+};
 
 }  // namespace pednav

@@ -44,10 +44,10 @@ struct StepSettings {
 
     // §5 detection
     double verticalHysteresisFraction =
-        0.3;  ///< mean-crossing hysteresis, fraction of the recent mean |vertical|
+        0.2;  ///< mean-crossing hysteresis, fraction of the recent mean |vertical|
     double verticalHysteresisMin_ms2 =
-        0.3;  ///< floor of that hysteresis [m/s²]: below it, no step (standing)
-    double amplitudeMemory_s = 2.0;  ///< time constant of the recent-amplitude trackers [s]
+        0.15;  ///< floor of that hysteresis [m/s²]: below it, no step (standing)
+    double amplitudeMemory_s = 1.0;  ///< time constant of the recent-amplitude trackers [s]
     double lateralWindow_s =
         0.9;  ///< centred sliding-minimum window (typical lateral step duration)
     double minStepDuration_s = 0.25;  ///< shorter steps are degenerate (§8) [s]

@@ -118,7 +118,12 @@ int cmdRecord(int argc, char** argv) {
         }
         pollfd p[2] = {{stop.fd(), POLLIN, 0}, {fd, POLLIN, 0}};
         const int n = ::poll(p, fd >= 0 ? 2 : 1, 100);
-        if (n > 0 && (p[0].revents & POLLIN)) stopping = true;
+        if (n > 0 && (p[0].revents & POLLIN)) {
+            signalfd_siginfo info;
+            while (::read(stop.fd(), &info, sizeof info) == sizeof info) {
+            }  // consumed: not delivered again when the mask is restored
+            stopping = true;
+        }
         if (fd >= 0 && n > 0 && (p[1].revents & (POLLIN | POLLHUP | POLLERR))) {
             const ssize_t r = ::read(fd, buf.data(), buf.size());
             if (r > 0) {

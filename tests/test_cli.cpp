@@ -8,6 +8,7 @@
 #include <QTemporaryDir>
 #include <QtTest>
 
+#include <filesystem>
 #include <fstream>
 
 #include "test_support.hpp"
@@ -76,6 +77,14 @@ private slots:
         r = cli({"info", g});
         QVERIFY(!r.crashed);
         QCOMPARE(r.exitCode, 2);
+        // a 2 GB file (sparse) is refused quickly with a message, no crash
+        const QString huge = dir.filePath("huge.csv");
+        { std::ofstream hs(huge.toStdString(), std::ios::binary); hs << "time_s,acc_x[g]"; }
+        std::filesystem::resize_file(huge.toStdString(), std::uintmax_t(2) << 30);
+        r = cli({"info", huge});
+        QVERIFY(!r.crashed);
+        QCOMPARE(r.exitCode, 2);
+        QVERIFY2(r.err.contains("huge.csv"), r.err.constData());
     }
     void simulateInfoConvert() {
         QTemporaryDir dir;

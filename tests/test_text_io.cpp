@@ -2,6 +2,7 @@
 #include <QTemporaryDir>
 #include <QtTest>
 
+#include <filesystem>
 #include <fstream>
 
 #include "pednav/core/text_io.hpp"
@@ -73,6 +74,23 @@ private slots:
         QVERIFY(thrown);
         InputError e("f.csv", 12, "text in a number field");
         QCOMPARE(QString(e.what()), QString("f.csv:12: text in a number field"));
+    }
+    void hugeBinaryFileFailsFast() {
+        // A 2 GB file without line breaks (sparse: no disk used) is refused
+        // after 16 MiB with the file and line named, not read into memory.
+        QTemporaryDir dir;
+        const std::string p = dir.filePath("huge.bin").toStdString();
+        std::ofstream(p, std::ios::binary).put('x');
+        std::filesystem::resize_file(p, std::uintmax_t(2) << 30);
+        LineReader r(p);
+        std::string_view l;
+        try {
+            while (r.next(l)) {
+            }
+            QFAIL("no error for a 2 GB line");
+        } catch (const InputError& e) {
+            QVERIFY2(QString(e.what()).contains("huge.bin:1: a line longer than 16 MiB"), e.what());
+        }
     }
     void numbers() {
         double v = 0;

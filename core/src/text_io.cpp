@@ -24,6 +24,7 @@ InputError::InputError(std::string file, std::size_t line, const std::string& me
 
 namespace {
 constexpr std::size_t kChunk = 1 << 20;
+constexpr std::size_t kMaxLineBytes = 16u << 20;  // longer lines are not text records
 }
 
 LineReader::LineReader(const std::string& path, ProgressFn progress)
@@ -87,6 +88,9 @@ bool LineReader::next(std::string_view& line) {
         const char* p = start;
         while (p < stop && *p != '\n' && *p != '\r') ++p;
         if (p == stop) {
+            if (carry_.size() + static_cast<std::size_t>(p - start) > kMaxLineBytes)
+                throw InputError(path_, lineNo_ + 1,
+                                 "a line longer than 16 MiB: not a text recording (binary data?)");
             carry_.append(start, p);
             haveCarry = true;
             begin_ = end_;

@@ -45,6 +45,7 @@ public:
 };
 
 /// Reads a text file line by line in chunks (1 MiB), without loading it whole.
+/// A line longer than 16 MiB is an InputError (binary data, not a recording).
 class LineReader {
 public:
     /// Throws InputError when the file cannot be opened.

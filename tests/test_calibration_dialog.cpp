@@ -3,7 +3,9 @@
 // put a bad calibration over a good one unless forced.
 #include <QComboBox>
 #include <QLabel>
+#include <QSettings>
 #include <QSignalSpy>
+#include <QStandardPaths>
 #include <QTemporaryDir>
 #include <QtTest>
 
@@ -11,8 +13,9 @@
 #include "main_window.hpp"
 #include "pednav/calibration/profile.hpp"
 #include "pednav/core/import.hpp"
-#include "pednav/widgets/settings_panel.hpp"
+#include "pednav/core/pipeline.hpp"
 #include "pednav/widgets/calibration_view.hpp"
+#include "pednav/widgets/settings_panel.hpp"
 #include "test_support.hpp"
 
 using namespace pednav;
@@ -23,6 +26,8 @@ private slots:
     void initTestCase() {
         QCoreApplication::setOrganizationName("PedNavTest");
         QCoreApplication::setApplicationName("test_calibration_dialog");
+        QStandardPaths::setTestModeEnabled(true);  // not the user's settings
+        QSettings().clear();
     }
     void calibrateFromTheMainWindow() {
         const QString sample =
@@ -36,6 +41,21 @@ private slots:
         QCOMPARE(r.verdict, calibration::Verdict::Good);
         QVERIFY(r.coveragePct >= 90.0);
         QVERIFY(!dlg->view()->verdictLabel()->text().isEmpty());
+        // The dialog refits once over the whole recording: the same result as
+        // calibrateRecording (`pednav-cli calibrate`) for the same settings.
+        {
+            const calibration::CalibrationResult batch = calibration::calibrateRecording(
+                *w.recording(), dlg->view()->calibrator().settings());
+            QCOMPARE(r.verdict, batch.verdict);
+            QCOMPARE(r.samples, batch.samples);
+            QCOMPARE(r.inliers, batch.inliers);
+            QCOMPARE(r.residualPct, batch.residualPct);
+            QCOMPARE(r.coveragePct, batch.coveragePct);
+            QCOMPARE(r.fieldNorm, batch.fieldNorm);
+            QVERIFY((r.fit.offset - batch.fit.offset).norm() == 0.0);
+            QVERIFY((r.fit.matrix - batch.fit.matrix).norm() == 0.0);
+            QCOMPARE(r.reasons.size(), batch.reasons.size());
+        }
 
         QTemporaryDir dir;
         const QString good = dir.filePath("unit.json");
@@ -49,6 +69,42 @@ private slots:
         QCOMPARE(QString::fromStdString(p.mounting), QString("+x"));
         // The main window now processes with the profile.
         QCOMPARE(w.settingsPanel()->profilePath(), good);
+        {
+            // The profile's field correction wins over the simulator's hints,
+            // and its walk calibration applies as `pednav-cli process --calibration`.
+            QString status;
+            const PipelineSettings s = w.currentSettings(&status);
+            QVERIFY(s.calibrationFromProfile);
+            const PipelineSettings e = effectiveSettings(*w.recording(), s);
+            QVERIFY((e.heading.magOffset - p.offset).norm() < 1e-12);
+            QVERIFY((e.heading.magMatrix - p.matrix).norm() < 1e-12);
+            QCOMPARE(e.steps.lengthK, *p.stepK);
+            if (p.stepKBackward)
+                QCOMPARE(e.steps.backwardLengthFactor, *p.stepKBackward / *p.stepK);
+            if (p.stepKLateral) QCOMPARE(e.steps.lateralLengthFactor, *p.stepKLateral / *p.stepK);
+            // "auto" mounting: the profile's frontal axis.
+            w.settingsPanel()->mountingBox()->setCurrentIndex(1);
+            const PipelineSettings a = w.currentSettings();
+            QVERIFY(!a.mountingFromRecording);
+            QCOMPARE(a.steps.mounting, Mounting::PlusX);
+            w.settingsPanel()->mountingBox()->setCurrentIndex(0);
+        }
+        {
+            // A profile in another unit is refused: nothing of it is applied.
+            calibration::Profile other = p;
+            other.unit = "xsens_norm";
+            const QString otherPath = dir.filePath("other_unit.json");
+            calibration::saveProfile(other, otherPath.toStdString(), true);
+            w.settingsPanel()->setProfilePath(otherPath);
+            QString status;
+            const PipelineSettings s = w.currentSettings(&status);
+            QVERIFY2(status.contains("unit xsens_norm does not match the recording's uT"),
+                     qPrintable(status));
+            QVERIFY(!s.calibrationFromProfile);
+            QVERIFY(s.heading.magOffset.norm() == 0.0);
+            QCOMPARE(s.steps.lengthK, 0.0);
+            w.settingsPanel()->setProfilePath(good);
+        }
 
         // A bad calibration (ellipsoid from a flat circle: ill-conditioned) is
         // not written over the good profile unless forced.

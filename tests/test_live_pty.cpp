@@ -60,8 +60,8 @@ void runLink(const QString& protocol, const QStringList& emulateExtra, Run& run,
     // First stdout line: the slave path.
     QByteArray first;
     for (int i = 0; i < 300 && !emulate.canReadLine(); ++i) emulate.waitForReadyRead(100);
-    QVERIFY2(emulate.canReadLine(), qPrintable("no device path from emulate: " +
-                                               emulate.readAllStandardError()));
+    QVERIFY2(emulate.canReadLine(),
+             qPrintable("no device path from emulate: " + emulate.readAllStandardError()));
     first = emulate.readLine().trimmed();
     QVERIFY2(first.startsWith("/dev/"), first.constData());
 
@@ -76,13 +76,15 @@ void runLink(const QString& protocol, const QStringList& emulateExtra, Run& run,
     run.emulate = lastJsonLine(emulate.readAllStandardOutput());
     run.record = lastJsonLine(record.readAllStandardOutput());
     QVERIFY2(!run.emulate.isEmpty(), "no JSON from emulate");
-    QVERIFY2(!run.record.isEmpty(), qPrintable("no JSON from record: " +
-                                               record.readAllStandardError()));
+    QVERIFY2(!run.record.isEmpty(),
+             qPrintable("no JSON from record: " + record.readAllStandardError()));
     run.recorded = importNative(out.toStdString());
     ok = true;
 }
 
-double relDiff(double a, double b) { return std::abs(a - b) / std::max(1.0, std::abs(b)); }
+double relDiff(double a, double b) {
+    return std::abs(a - b) / std::max(1.0, std::abs(b));
+}
 
 /// Index of the source sample of each recorded one (matched by time, in order).
 void checkSubsequence(const Recording& got, const Recording& src, double timeTol, double valTol,
@@ -102,8 +104,10 @@ void checkSubsequence(const Recording& got, const Recording& src, double timeTol
                 const int k = s->axisIndex(c.axisNames[a]);
                 QVERIFY(k >= 0);
                 QVERIFY2(relDiff(c.axes[a][i], s->axes[k][j]) <= valTol,
-                         qPrintable(QString("sample %1 %2_%3").arg(i).arg(
-                             QString::fromStdString(c.name), QString::fromStdString(c.axisNames[a]))));
+                         qPrintable(QString("sample %1 %2_%3")
+                                        .arg(i)
+                                        .arg(QString::fromStdString(c.name),
+                                             QString::fromStdString(c.axisNames[a]))));
             }
         }
         ++j;
@@ -119,7 +123,7 @@ Recording source() {
 
 class TestLivePty : public QObject {
     Q_OBJECT
-private slots:
+  private slots:
     void cleanStreamEqualsSource_data() {
         QTest::addColumn<QString>("protocol");
         QTest::newRow("pns-ascii") << "pns-ascii";
@@ -166,6 +170,38 @@ private slots:
         QVERIFY(run.record["bytes_dropped"].toInt() >= run.emulate["garbage_bytes"].toInt() / 2);
         checkSubsequence(run.recorded, source(), protocol == "cobs" ? 1e-5 : 1e-9, 1e-6, ok);
         QVERIFY(ok);
+    }
+
+    /// SIGKILL mid-stream: the file holds everything up to its last complete line.
+    void killedRecorderLeavesReadableFile() {
+        const QString cli = QString::fromStdString(test::cliPath());
+        const QString src =
+            QString::fromStdString(test::sourceDir()) + "/samples/mixed/recording.csv";
+        QVERIFY2(QFileInfo::exists(cli), "PEDNAV_CLI is not set to pednav-cli");
+        QTemporaryDir dir;
+        const QString link = dir.filePath("unit"), out = dir.filePath("killed.csv");
+        QProcess emulate, record;
+        ProcessGuard g1{emulate}, g2{record};
+        emulate.start(cli, {"emulate", src, "--protocol", "pns-ascii", "--pty", "--speed", "5",
+                            "--link", link, "--wait-reader", "60"});
+        QVERIFY(emulate.waitForStarted(30000));
+        for (int i = 0; i < 300 && !emulate.canReadLine(); ++i) emulate.waitForReadyRead(100);
+        QVERIFY(emulate.canReadLine());
+        record.start(cli, {"record", "--port", link, "--protocol", "pns-ascii", "--out", out,
+                           "--duration", "240"});
+        QVERIFY(record.waitForStarted(30000));
+        // Wait until more than the header is on disk (flushed every second), then kill.
+        QTRY_VERIFY_WITH_TIMEOUT(QFileInfo(out).size() > 20000, 60000);
+        record.kill();
+        QVERIFY(record.waitForFinished(30000));
+        const Recording r = importNative(out.toStdString());
+        QVERIFY(r.size() > 100);
+        bool ok = false;
+        checkSubsequence(r, source(), 1e-9, 1e-6, ok);
+        QVERIFY(ok);
+        QCOMPARE(r.time_s.front(), 0.0);
+        for (std::size_t i = 1; i < r.size(); ++i)
+            QVERIFY(std::abs(r.time_s[i] - r.time_s[i - 1] - 0.01) < 1e-6);  // no gap
     }
 
     void hangupReconnects() {

@@ -1,5 +1,7 @@
 // The main window, offscreen: opens recordings, shows every channel, reports bad files.
+#include <QSettings>
 #include <QSignalSpy>
+#include <QStandardPaths>
 #include <QTemporaryDir>
 #include <QtTest>
 #include <qwt_plot.h>
@@ -19,6 +21,8 @@ private slots:
     void initTestCase() {
         QCoreApplication::setOrganizationName("PedNavTest");
         QCoreApplication::setApplicationName("test_main_window");
+        QStandardPaths::setTestModeEnabled(true);  // not the user's settings
+        QSettings().clear();
     }
     void opensBundledSample() {
         const QString sample = QString::fromStdString(test::sourceDir()) + "/samples/parking-loop/recording.csv";

@@ -52,8 +52,8 @@ std::vector<LinkSample> feedChunked(FrameDecoder& d, const std::string& bytes, u
     return out;
 }
 
-void compare(const std::vector<LinkSample>& got, const std::vector<LinkSample>& want,
-             double relTol, double timeTol) {
+void compare(const std::vector<LinkSample>& got, const std::vector<LinkSample>& want, double relTol,
+             double timeTol) {
     QCOMPARE(got.size(), want.size());
     for (std::size_t i = 0; i < got.size(); ++i) {
         QVERIFY2(std::abs(got[i].deviceTime_s - want[i].deviceTime_s) <= timeTol,
@@ -61,7 +61,8 @@ void compare(const std::vector<LinkSample>& got, const std::vector<LinkSample>& 
         for (std::size_t c = 0; c < kLinkChannelCount; ++c) {
             const double a = got[i].values[c], b = want[i].values[c];
             if (std::isnan(b)) {
-                QVERIFY2(std::isnan(a), qPrintable(QString("sample %1 ch %2 absent").arg(i).arg(c)));
+                QVERIFY2(std::isnan(a),
+                         qPrintable(QString("sample %1 ch %2 absent").arg(i).arg(c)));
                 continue;
             }
             QVERIFY2(std::abs(a - b) <= relTol * std::max(1.0, std::abs(b)),
@@ -89,14 +90,13 @@ std::string writeMapping(const QTemporaryDir& dir) {
 
 class TestProtocol : public QObject {
     Q_OBJECT
-private slots:
+  private slots:
     void goldenChecksums() {
         const std::string s = "123456789";
         QCOMPARE(int(crc16CcittFalse(reinterpret_cast<const std::uint8_t*>(s.data()), s.size())),
                  0x29B1);
         // The classic NMEA example: $GPGGA,... *47 (XOR of the characters between $ and *).
-        const std::string gga =
-            "GPGGA,123519,4807.038,N,01131.000,E,1,08,0.9,545.4,M,46.9,M,,";
+        const std::string gga = "GPGGA,123519,4807.038,N,01131.000,E,1,08,0.9,545.4,M,46.9,M,,";
         QCOMPARE(int(nmeaChecksum(gga.data(), gga.size())), 0x47);
         // COBS examples from the paper / Wikipedia.
         const std::uint8_t in[] = {0x11, 0x22, 0x00, 0x33};

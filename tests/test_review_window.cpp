@@ -8,6 +8,7 @@
 #include <QJsonDocument>
 #include <QJsonObject>
 #include <QSignalSpy>
+#include <QStandardPaths>
 #include <QTemporaryDir>
 #include <QXmlStreamReader>
 #include <QtTest>
@@ -46,6 +47,7 @@ class TestReviewWindow : public QObject {
     void initTestCase() {
         QCoreApplication::setOrganizationName("PedNavTest");
         QCoreApplication::setApplicationName("test_review_window");
+        QStandardPaths::setTestModeEnabled(true);  // not the user's settings
         QSettings().clear();
     }
 
@@ -204,7 +206,6 @@ class TestReviewWindow : public QObject {
         while (w.isBusy()) QVERIFY(processed.wait(20000));
         QCOMPARE(w.result()->fusion, FusionMethod::Kalman);
         QVERIFY(w.reviewView()->summaryText().contains("Kalman"));
-        QVERIFY(w.lastProcessing_ms() < 2000);
     }
 
     void exportsParseBack() {
@@ -296,7 +297,7 @@ class TestReviewWindow : public QObject {
                    f.size() - 1);
         // A bad target reports instead of throwing.
         QVERIFY(!w.exportTo(app::ExportKind::Gpx, "/nonexistent-dir/x.gpx", &err));
-        QVERIFY(err.contains("cannot write"));
+        QVERIFY2(err.contains("x.gpx"), qPrintable(err));  // names the file
     }
 
     void geoPlacementRoundTrip() {

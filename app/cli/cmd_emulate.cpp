@@ -94,7 +94,7 @@ void sleepFor(double s) {
 
 /// The link the unit writes to: a pty it owns, or a given port.
 class UnitLink {
-public:
+  public:
     UnitLink(bool pty, std::string port, long baud, std::string link)
         : pty_(pty), port_(std::move(port)), baud_(baud), link_(std::move(link)) {}
     ~UnitLink() { close(); }
@@ -165,7 +165,7 @@ public:
     }
     const std::string& path() const { return path_; }
 
-private:
+  private:
     bool pty_;
     std::string port_;
     long baud_;
@@ -176,11 +176,11 @@ private:
 }  // namespace
 
 int cmdEmulate(int argc, char** argv) {
-    Args a = parseArgs(argc, argv, 2,
-                       {"--protocol", "--port", "--speed", "--baud", "--faults", "--duration",
-                        "--mapping", "--raw-scale", "--rate", "--link", "--wait-reader", "--seed",
-                        "--linger"},
-                       {"--pty"});
+    Args a = parseArgs(
+        argc, argv, 2,
+        {"--protocol", "--port", "--speed", "--baud", "--faults", "--duration", "--mapping",
+         "--raw-scale", "--rate", "--link", "--wait-reader", "--seed", "--linger"},
+        {"--pty"});
     const char* usage =
         "usage: pednav-cli emulate FILE --protocol P (--pty | --port DEV) [--speed X] "
         "[--baud B] [--faults SPEC] [--duration S] [--link PATH] [--wait-reader S] [--seed N]";
@@ -205,14 +205,14 @@ int cmdEmulate(int argc, char** argv) {
     link.open();
     std::cout << link.path() << std::endl;  // first line, flushed
     if (waitReader > 0 && !link.waitReader(waitReader))
-        std::cerr << "pednav-cli emulate: no reader on " << link.path() << " after "
-                  << waitReader << " s; streaming anyway\n";
+        std::cerr << "pednav-cli emulate: no reader on " << link.path() << " after " << waitReader
+                  << " s; streaming anyway\n";
 
     std::mt19937_64 rng(static_cast<std::uint64_t>(a.getInt("--seed", 1)));
     std::uniform_real_distribution<double> u01(0.0, 1.0);
     std::uniform_int_distribution<int> garbageLen(1, 16), byte(0, 255);
-    std::uint64_t sent = 0, corrupted = 0, dropped = 0, garbageBytes = 0, unsent = 0,
-                  hangups = 0, pauses = 0;
+    std::uint64_t sent = 0, corrupted = 0, dropped = 0, garbageBytes = 0, unsent = 0, hangups = 0,
+                  pauses = 0;
     std::string batch = encoder->preamble();
     std::uint64_t batchGood = 0, batchCorrupt = 0;
     auto flushBatch = [&]() {
@@ -240,8 +240,8 @@ int cmdEmulate(int argc, char** argv) {
             if (e.hangup) {
                 ++hangups;
                 link.close();
-                std::cerr << "pednav-cli emulate: hung up " << link.path() << " for "
-                          << e.length_s << " s\n";
+                std::cerr << "pednav-cli emulate: hung up " << link.path() << " for " << e.length_s
+                          << " s\n";
                 sleepFor(e.length_s);
                 const std::string old = link.path();
                 link.open();

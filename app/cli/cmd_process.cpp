@@ -29,15 +29,9 @@ std::string readWhole(const std::string& path) {
 }
 
 void writeAtomically(const std::filesystem::path& file, const std::string& text) {
-    const auto tmp = file.string() + ".tmp";
-    {
-        std::ofstream o(tmp, std::ios::binary | std::ios::trunc);
-        if (!o) throw InputError(file.string(), 0, "cannot write");
-        o << text;
-        if (!o) throw InputError(file.string(), 0, "write failed");
-    }
-    std::filesystem::rename(tmp, file);
+    writeFileAtomically(file.string(), text);  // temporary file, fsync, rename (text_io.hpp)
 }
+
 
 }  // namespace
 
@@ -75,6 +69,11 @@ int cmdProcess(int argc, char** argv) {
     std::optional<calibration::Profile> profile;
     if (a.has("--calibration")) profile = calibration::loadProfile(a.get("--calibration"));
     if (profile) {
+        const Channel* mag = rec.find(ChannelKind::MagneticField);
+        if (mag && !profile->unit.empty() && profile->unit != mag->unit)
+            throw InputError(a.get("--calibration"), 0,
+                             "the profile is in " + profile->unit + ", the recording's magnetic field in " +
+                                 mag->unit + ": calibrate this unit's recordings in their own unit");
         // The unit's walk calibration (issue 5): step length and mounting.
         if (profile->stepK && *profile->stepK > 0 && s.lengthK <= 0) {
             s.lengthK = *profile->stepK;
@@ -90,7 +89,11 @@ int cmdProcess(int argc, char** argv) {
 
     // Heading settings (docs/heading.md): recording hints, then the profile, then options.
     HeadingSettings hs;
-    applyRecordingHints(rec, hs);
+    try {
+        applyRecordingHints(rec, hs, !profile);
+    } catch (const std::invalid_argument& e) {
+        throw InputError(a.positional[0], 0, e.what());
+    }
     if (a.has("--fusion") && !fusionMethodFromName(a.get("--fusion"), hs.fusion))
         throw UsageError("--fusion must be exponential|kalman");
     hs.trackRate_hz = a.getDouble("--track-rate", hs.trackRate_hz);

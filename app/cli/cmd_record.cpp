@@ -55,7 +55,7 @@ Layout layoutFor(const LinkSample& s, const std::string& port, const std::string
 
 /// SIGINT/SIGTERM as a file descriptor (no global flag): blocked, then read through poll.
 class StopSignals {
-public:
+  public:
     StopSignals() {
         sigset_t set;
         sigemptyset(&set);
@@ -70,7 +70,7 @@ public:
     }
     int fd() const { return fd_; }
 
-private:
+  private:
     int fd_ = -1;
     sigset_t old_;
 };
@@ -114,6 +114,7 @@ int cmdRecord(int argc, char** argv) {
             if (fd >= 0) {
                 ++reconnects;
                 std::cerr << "pednav-cli record: " << port << ": reconnected\n";
+                err.clear();
             }
         }
         pollfd p[2] = {{stop.fd(), POLLIN, 0}, {fd, POLLIN, 0}};
@@ -142,8 +143,7 @@ int cmdRecord(int argc, char** argv) {
                 }
             } else if (r == 0 || (errno != EAGAIN && errno != EINTR)) {
                 std::cerr << "pednav-cli record: " << port << ": "
-                          << (r == 0 ? "hung up" : std::strerror(errno))
-                          << "; reconnecting\n";
+                          << (r == 0 ? "hung up" : std::strerror(errno)) << "; reconnecting\n";
                 ::close(fd);
                 fd = -1;
                 decoder->reset();

@@ -29,10 +29,14 @@ inline ProtocolOptions protocolOptions(const Args& a) {
             if (eq == std::string::npos || !parseDouble(item.substr(eq + 1), v) || !(v > 0))
                 throw UsageError("--raw-scale: '" + item + "' is not SENSOR=FACTOR (> 0)");
             const std::string k = item.substr(0, eq);
-            if (k == "acc") o.raw.acc = v;
-            else if (k == "gyro") o.raw.gyro = v;
-            else if (k == "mag") o.raw.mag = v;
-            else throw UsageError("--raw-scale: unknown sensor '" + k + "' (acc, gyro, mag)");
+            if (k == "acc")
+                o.raw.acc = v;
+            else if (k == "gyro")
+                o.raw.gyro = v;
+            else if (k == "mag")
+                o.raw.mag = v;
+            else
+                throw UsageError("--raw-scale: unknown sensor '" + k + "' (acc, gyro, mag)");
         }
     }
     o.raw.rate_hz = a.getDouble("--rate", 0.0);

@@ -17,17 +17,38 @@ namespace {
 
 bool speedOf(long baud, speed_t& s) {
     switch (baud) {
-        case 9600: s = B9600; return true;
-        case 19200: s = B19200; return true;
-        case 38400: s = B38400; return true;
-        case 57600: s = B57600; return true;
-        case 115200: s = B115200; return true;
-        case 230400: s = B230400; return true;
-        case 460800: s = B460800; return true;
-        case 921600: s = B921600; return true;
-        case 1000000: s = B1000000; return true;
-        case 2000000: s = B2000000; return true;
-        default: return false;
+        case 9600:
+            s = B9600;
+            return true;
+        case 19200:
+            s = B19200;
+            return true;
+        case 38400:
+            s = B38400;
+            return true;
+        case 57600:
+            s = B57600;
+            return true;
+        case 115200:
+            s = B115200;
+            return true;
+        case 230400:
+            s = B230400;
+            return true;
+        case 460800:
+            s = B460800;
+            return true;
+        case 921600:
+            s = B921600;
+            return true;
+        case 1000000:
+            s = B1000000;
+            return true;
+        case 2000000:
+            s = B2000000;
+            return true;
+        default:
+            return false;
     }
 }
 
@@ -55,14 +76,14 @@ void setRawTerminal(int fd, long baud, const std::string& path) {
 int openPort(const std::string& path, long baud, std::string& error) {
     const int fd = ::open(path.c_str(), O_RDWR | O_NOCTTY | O_NONBLOCK | O_CLOEXEC);
     if (fd < 0) {
-        error = path + ": " + std::strerror(errno);
+        error = std::strerror(errno);
         return -1;
     }
     try {
         setRawTerminal(fd, baud, path);
     } catch (const InputError& e) {
         ::close(fd);
-        error = e.what();
+        error = e.message();
         return -1;
     }
     return fd;

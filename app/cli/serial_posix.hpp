@@ -10,7 +10,7 @@ namespace pednav::cli {
 void setRawTerminal(int fd, long baud, const std::string& path);
 
 /// Opens a serial port or pty slave for reading and writing, non-blocking, raw. Returns -1 and
-/// sets `error` when it cannot be opened (the caller may retry).
+/// sets `error` (without the path) when it cannot be opened (the caller may retry).
 int openPort(const std::string& path, long baud, std::string& error);
 
 /// Seconds on a monotonic clock.

@@ -56,9 +56,10 @@ bool CalibrationDialog::saveTo(const QString& path, bool force, QString* message
     calibration::Profile p = calibration::profileFromResult(
         view_->result(), recording_ ? recording_->meta.sourcePath : std::string(),
         mag ? mag->unit : std::string("uT"));
-    if (recording_)  // the same walk gives the step length and the frontal axis (§2, §9)
-        calibration::applyWalkCalibration(calibration::calibrateWalk(*recording_, view_->result()), p);
     try {
+        if (recording_)  // the same walk gives the step length and the frontal axis (§2, §9)
+            calibration::applyWalkCalibration(
+                calibration::calibrateWalk(*recording_, view_->result()), p);
         if (calibration::saveProfile(p, path.toStdString(), force) ==
             calibration::SaveOutcome::KeptExisting) {
             if (message)

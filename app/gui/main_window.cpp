@@ -18,6 +18,7 @@
 #include <QPdfWriter>
 #include <QProgressBar>
 #include <QPushButton>
+#include <QSaveFile>
 #include <QSettings>
 #include <QStatusBar>
 #include <QSvgGenerator>
@@ -362,14 +363,22 @@ void MainWindow::openWithMappingCheck(const QString& path) {
         if (dlg.exec() != QDialog::Accepted) return;
         QString mapping = dlg.mappingFile();
         if (mapping.isEmpty()) {
-            mapping = mappingDir_.filePath(fi.completeBaseName() + ".mapping.json");
-            QFile f(mapping);
-            if (!f.open(QIODevice::WriteOnly | QIODevice::Truncate)) {
-                QMessageBox::warning(this, tr("Column mapping"),
-                                     tr("Cannot write %1").arg(mapping));
+            auto failed = [this](const QString& m) {
+                statusBar()->showMessage(m, 8000);
+                QMessageBox::warning(this, tr("Column mapping"), m);
+            };
+            if (!mappingDir_.isValid()) {
+                failed(tr("Cannot save the column mapping of %1: no temporary folder (%2)")
+                           .arg(fi.fileName(), mappingDir_.errorString()));
                 return;
             }
-            f.write(dlg.mappingJson().toUtf8());
+            mapping = mappingDir_.filePath(fi.completeBaseName() + ".mapping.json");
+            QSaveFile f(mapping);
+            const QByteArray json = dlg.mappingJson().toUtf8();
+            if (!f.open(QIODevice::WriteOnly) || f.write(json) != json.size() || !f.commit()) {
+                failed(tr("Cannot write %1: %2").arg(mapping, f.errorString()));
+                return;
+            }
         }
         openPath(path, mapping);
         return;
@@ -458,12 +467,47 @@ PipelineSettings MainWindow::currentSettings(QString* profileError) const {
     if (!profile.isEmpty()) {
         try {
             const calibration::Profile p = calibration::loadProfile(profile.toStdString());
+            // A profile in another unit than the recording's magnetometer would
+            // correct the field with the wrong scale: refuse it, apply nothing.
+            const Channel* mag =
+                recording_ ? recording_->find(ChannelKind::MagneticField) : nullptr;
+            if (mag && mag->unit != p.unit) {
+                if (profileError)
+                    *profileError = tr("%1: unit %2 does not match the recording's %3")
+                                        .arg(QFileInfo(profile).fileName())
+                                        .arg(QString::fromStdString(p.unit))
+                                        .arg(QString::fromStdString(mag->unit));
+                return s;
+            }
+            // The profile is in charge of the field correction: the recording's
+            // own hints (simulator hard iron and scale) must not override it.
+            s.calibrationFromProfile = true;
             s.heading.magOffset = p.offset;
             s.heading.magMatrix = p.matrix;
             if (p.fieldNorm > 0) s.heading.referenceNorm = p.fieldNorm;
             if (std::isfinite(p.dip_deg)) s.heading.referenceDip_deg = p.dip_deg;
             if (p.gyroBias_dps) s.heading.gyroBias_dps = p.gyroBias_dps;
-            if (p.stepK && s.steps.lengthK <= 0) s.steps.lengthK = *p.stepK;
+            // The unit's walk calibration (step length, frontal axis), as
+            // `pednav-cli process --calibration` applies it.
+            if (p.stepK && *p.stepK > 0 && s.steps.lengthK <= 0) {
+                s.steps.lengthK = *p.stepK;
+                if (p.stepKBackward && *p.stepKBackward > 0)
+                    s.steps.backwardLengthFactor = *p.stepKBackward / *p.stepK;
+                if (p.stepKLateral && *p.stepKLateral > 0)
+                    s.steps.lateralLengthFactor = *p.stepKLateral / *p.stepK;
+            }
+            if (!p.mounting.empty()) {
+                const bool recordingStatesNone =
+                    !recording_ || recording_->meta.mounting == Mounting::Auto;
+                const bool automatic = s.mountingFromRecording ? recordingStatesNone
+                                                               : s.steps.mounting == Mounting::Auto;
+                if (automatic) {
+                    if (auto m = mountingFromName(p.mounting)) {
+                        s.mountingFromRecording = false;
+                        s.steps.mounting = *m;
+                    }
+                }
+            }
             if (profileError)
                 *profileError =
                     tr("%1, %2 (%3)")
@@ -509,6 +553,9 @@ void MainWindow::startProcessing() {
     QString status;
     const PipelineSettings s = currentSettings(&status);
     settingsPanel_->setProfileStatus(status);
+    // A pass still running (a new recording was loaded meanwhile) is cancelled,
+    // not orphaned; its late result carries an old generation and is ignored.
+    if (procWatcher_.isRunning() && procCancel_) procCancel_->store(true);
     procCancel_ = std::make_shared<std::atomic<bool>>(false);
     progressPermille_ = std::make_shared<std::atomic<int>>(0);
     rerunPending_ = false;
@@ -531,6 +578,7 @@ bool MainWindow::reprocessBlocking() {
     QString status;
     const PipelineSettings s = currentSettings(&status);
     settingsPanel_->setProfileStatus(status);
+    rerunPending_ = false;  // this pass already uses the newest settings
     ++generation_;
     const ProcessOutcome o = processRecording(recording_, s, generation_,
                                               std::make_shared<std::atomic<bool>>(false), nullptr);
@@ -539,11 +587,11 @@ bool MainWindow::reprocessBlocking() {
 }
 
 void MainWindow::finishProcessing(const ProcessOutcome& o) {
+    if (o.generation != generation_) return;  // superseded: a stale result
     if (rerunPending_) {
         startProcessing();
         return;
     }
-    if (o.generation != generation_) return;  // superseded
     showBusy(false, {});
     if (o.cancelled) {
         statusBar()->showMessage(tr("Processing cancelled"), 5000);
@@ -595,7 +643,9 @@ bool MainWindow::askStartCoordinate() {
         return false;
     }
     start_ = *p;
-    QSettings().setValue("export/start", cur);
+    QSettings().setValue(
+        "export/start",
+        QString("%1, %2").arg(start_.latitude_deg, 0, 'f', 7).arg(start_.longitude_deg, 0, 'f', 7));
     return true;
 }
 
@@ -685,17 +735,24 @@ bool MainWindow::exportTo(ExportKind kind, const QString& path, QString* error) 
                 renderer.render(review_->trajectoryPlot(), &p,
                                 QRectF(leftW, 0, s.width() - leftW, s.height()));
             };
+            // Written to a temporary file, renamed over `path` only when complete.
+            if (sfx != "svg" && sfx != "pdf" && sfx != "png" && sfx != "jpg" && sfx != "jpeg")
+                return fail(tr("%1: unknown image type (use .png, .svg or .pdf)").arg(path));
+            QSaveFile file(path);
+            if (!file.open(QIODevice::WriteOnly))
+                return fail(tr("%1: cannot write: %2").arg(path, file.errorString()));
             if (sfx == "svg") {
                 QSvgGenerator gen;
-                gen.setFileName(path);
+                gen.setOutputDevice(&file);
                 gen.setSize(size.toSize());
                 gen.setViewBox(QRectF(QPointF(0, 0), size));
                 gen.setTitle("PedNav");
                 QPainter p;
                 if (!p.begin(&gen)) return fail(tr("%1: cannot write").arg(path));
                 paint(p, size);
+                p.end();
             } else if (sfx == "pdf") {
-                QPdfWriter pdf(path);
+                QPdfWriter pdf(&file);
                 pdf.setPageSize(QPageSize(QPageSize::A4));
                 pdf.setPageOrientation(QPageLayout::Landscape);
                 pdf.setResolution(150);
@@ -705,17 +762,19 @@ bool MainWindow::exportTo(ExportKind kind, const QString& path, QString* error) 
                 const double k = std::min(vp.width() / size.width(), vp.height() / size.height());
                 p.scale(k, k);
                 paint(p, size);
-            } else if (sfx == "png" || sfx == "jpg" || sfx == "jpeg") {
+                p.end();  // finishes the PDF
+            } else {
                 QImage img(size.toSize(), QImage::Format_ARGB32);
                 img.fill(Qt::white);
                 {
                     QPainter p(&img);
                     paint(p, size);
                 }
-                if (!img.save(path)) return fail(tr("%1: cannot write").arg(path));
-            } else {
-                return fail(tr("%1: unknown image type (use .png, .svg or .pdf)").arg(path));
+                if (!img.save(&file, sfx == "png" ? "PNG" : "JPG"))
+                    return fail(tr("%1: cannot write: %2").arg(path, file.errorString()));
             }
+            if (!file.commit())
+                return fail(tr("%1: cannot write: %2").arg(path, file.errorString()));
             return true;
         }
         std::string text;

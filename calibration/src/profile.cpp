@@ -58,13 +58,18 @@ Eigen::Matrix3d readMat(const json& j, const std::string& file, const char* key)
     }
     return m;
 }
-double readNum(const json& j, const char* key, double fallback) {
-    return j.contains(key) && j[key].is_number() ? j[key].get<double>() : fallback;
+/// A number, or `fallback` when the key is absent or null; any other type is bad input.
+double readNum(const json& j, const std::string& file, const char* key, double fallback) {
+    if (!j.contains(key) || j[key].is_null()) return fallback;
+    if (!j[key].is_number()) throw InputError(file, 0, std::string("'") + key + "' must be a number");
+    return j[key].get<double>();
 }
-std::optional<double> readOpt(const json& j, const char* key) {
-    if (j.contains(key) && j[key].is_number()) return j[key].get<double>();
-    return std::nullopt;
+std::optional<double> readOpt(const json& j, const std::string& file, const char* key) {
+    if (!j.contains(key) || j[key].is_null()) return std::nullopt;
+    return readNum(j, file, key, 0.0);
 }
+
+Profile profileFromObject(const json& j, const std::string& file);
 
 }  // namespace
 
@@ -140,6 +145,15 @@ Profile profileFromJson(const std::string& text, const std::string& file) {
         throw InputError(file, 0, std::string("not valid JSON: ") + e.what());
     }
     if (!j.is_object()) throw InputError(file, 0, "a calibration profile must be a JSON object");
+    try {
+        return profileFromObject(j, file);
+    } catch (const json::exception& e) {  // a key of the wrong type
+        throw InputError(file, 0, std::string("malformed profile: ") + e.what());
+    }
+}
+
+namespace {
+Profile profileFromObject(const json& j, const std::string& file) {
     Profile p;
     const std::string schema = j.value("schema", std::string());
     if (schema.rfind("pednav-calibration/", 0) != 0)
@@ -155,24 +169,24 @@ Profile profileFromJson(const std::string& text, const std::string& file) {
     p.offset = readVec(j, file, "offset");
     p.matrix = readMat(j, file, "matrix");
     if (j.contains("level_rotation")) p.R_level_sensor = readMat(j, file, "level_rotation");
-    p.fieldNorm = readNum(j, "field_norm", NAN);
-    p.dip_deg = readNum(j, "dip_deg", NAN);
-    p.residualPct = readNum(j, "residual_pct", NAN);
-    p.coveragePct = readNum(j, "coverage_pct", NAN);
-    p.headingError_deg = readNum(j, "heading_error_deg", NAN);
-    p.condition = readNum(j, "condition", NAN);
-    p.tilt_deg = readNum(j, "tilt_deg", NAN);
+    p.fieldNorm = readNum(j, file, "field_norm", NAN);
+    p.dip_deg = readNum(j, file, "dip_deg", NAN);
+    p.residualPct = readNum(j, file, "residual_pct", NAN);
+    p.coveragePct = readNum(j, file, "coverage_pct", NAN);
+    p.headingError_deg = readNum(j, file, "heading_error_deg", NAN);
+    p.condition = readNum(j, file, "condition", NAN);
+    p.tilt_deg = readNum(j, file, "tilt_deg", NAN);
     const auto v = verdictFromName(j.value("verdict", std::string()));
     if (!v) throw InputError(file, 0, "verdict must be good, marginal or bad");
     p.verdict = *v;
     if (j.contains("reasons") && j["reasons"].is_array())
         for (const auto& r : j["reasons"])
             if (r.is_string()) p.reasons.push_back(r.get<std::string>());
-    p.gyroBias_dps = readOpt(j, "gyro_bias_dps");
-    p.gyroBiasSigma_dps = readOpt(j, "gyro_bias_sigma_dps");
-    p.stepK = readOpt(j, "step_k");
-    p.stepKBackward = readOpt(j, "step_k_backward");
-    p.stepKLateral = readOpt(j, "step_k_lateral");
+    p.gyroBias_dps = readOpt(j, file, "gyro_bias_dps");
+    p.gyroBiasSigma_dps = readOpt(j, file, "gyro_bias_sigma_dps");
+    p.stepK = readOpt(j, file, "step_k");
+    p.stepKBackward = readOpt(j, file, "step_k_backward");
+    p.stepKLateral = readOpt(j, file, "step_k_lateral");
     p.mounting = j.value("mounting", std::string());
     p.created = j.value("created", std::string());
     p.source = j.value("source", std::string());
@@ -180,6 +194,7 @@ Profile profileFromJson(const std::string& text, const std::string& file) {
         throw InputError(file, 0, "matrix is singular or not finite");
     return p;
 }
+}  // namespace
 
 Profile loadProfile(const std::string& path) {
     std::ifstream in(path, std::ios::binary);

@@ -1,4 +1,4 @@
-// The column mapping of the generic CSV importer (docs/formats-generic-csv.md, schema
+// The column mapping of the generic CSV importer (docs/formats.md §Generic CSV, schema
 // "pednav-mapping/1"), shared by importGenericCsv and the live `csv` frame decoder
 // (core/src/protocol). Private to pednav_core. Pure C++17.
 #pragma once

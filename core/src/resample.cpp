@@ -12,6 +12,18 @@ std::vector<Gap> findGaps(const std::vector<double>& time_s, double maxGap_s) {
     return gaps;
 }
 
+bool isUniformTimeBase(const std::vector<double>& t, double tolerance, double minRate_hz,
+                       double maxRate_hz) {
+    if (t.size() < 2) return false;
+    const double span = t.back() - t.front();
+    if (!(span > 0)) return false;
+    const double rate = static_cast<double>(t.size() - 1) / span;
+    if (rate < minRate_hz || rate > maxRate_hz) return false;
+    for (std::size_t i = 1; i < t.size(); ++i)
+        if (!(std::abs((t[i] - t[i - 1]) * rate - 1.0) < tolerance)) return false;
+    return true;
+}
+
 ResampleResult resample(const Recording& sourceIn, const ResampleSettings& settings) {
     if (!(settings.rate_hz > 0)) throw std::invalid_argument("resample: rate_hz must be positive");
     if (!(settings.maxGap_s > 0)) throw std::invalid_argument("resample: maxGap_s must be positive");

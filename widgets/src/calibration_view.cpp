@@ -79,7 +79,7 @@ void CoverageRing::paintEvent(QPaintEvent*) {
 }
 
 CalibrationView::CalibrationView(QWidget* parent)
-    : QWidget(parent), calibrator_(std::make_unique<Calibrator>()) {
+    : QWidget(parent), calibrator_(std::make_unique<Calibrator>(settings_)) {
     auto* top = new QHBoxLayout(this);
     plotBox_ = new QWidget(this);
     new QHBoxLayout(plotBox_);
@@ -121,29 +121,48 @@ CalibrationView::~CalibrationView() = default;
 const CalibrationResult& CalibrationView::result() const { return calibrator_->result(); }
 
 void CalibrationView::setSettings(const CalibrationSettings& settings) {
-    calibrator_ = std::make_unique<Calibrator>(settings);
+    settings_ = settings;
+    calibrator_ = std::make_unique<Calibrator>(settings_);
+    sinceBatchRefit_ = 0;
     rebuildPlots();
     refresh();
 }
 
 void CalibrationView::reset() {
-    calibrator_->reset();
+    // Back to the live settings (a recording was fed without intermediate refits).
+    calibrator_ = std::make_unique<Calibrator>(settings_);
+    sinceBatchRefit_ = 0;
     refresh();
 }
 
 void CalibrationView::setRecording(const Recording& rec) {
-    CalibrationSettings s = calibrator_->settings();
     const Channel* mag = rec.find(ChannelKind::MagneticField);
-    s.magUnitIsMicroTesla = !mag || mag->unit == "uT";
-    calibrator_ = std::make_unique<Calibrator>(s);
+    settings_.magUnitIsMicroTesla = !mag || mag->unit == "uT";
+    // The whole recording at once, one refit at the end: the same result as
+    // calibrateRecording() (and `pednav-cli calibrate`), without the O(N²)
+    // intermediate refits or their effect on the verdict hysteresis.
+    CalibrationSettings batch = settings_;
+    batch.refitEvery = 0;
+    calibrator_ = std::make_unique<Calibrator>(batch);
+    sinceBatchRefit_ = 0;
     rebuildPlots();
-    const auto samples = samplesFromRecording(rec);
-    for (const auto& smp : samples) calibrator_->add(smp);
+    calibrator_->addBatch(samplesFromRecording(rec));
     refit();
 }
 
 void CalibrationView::addSamples(const std::vector<ImuSample>& batch) {
-    if (calibrator_->addBatch(batch)) refresh();
+    bool refreshed = calibrator_->addBatch(batch);
+    // After a recording the calibrator refits only on demand: keep the live
+    // cadence of `refitEvery` here.
+    if (calibrator_->settings().refitEvery == 0 && settings_.refitEvery > 0) {
+        sinceBatchRefit_ += batch.size();
+        if (sinceBatchRefit_ >= settings_.refitEvery) {
+            calibrator_->refit();
+            sinceBatchRefit_ = 0;
+            refreshed = true;
+        }
+    }
+    if (refreshed) refresh();
 }
 
 void CalibrationView::refit() {

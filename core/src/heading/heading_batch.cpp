@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "pednav/core/heading.hpp"
+#include "pednav/core/text_io.hpp"
 #include "pednav/core/resample.hpp"
 
 namespace pednav {
@@ -15,21 +16,6 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kDeg = kPi / 180.0;
-
-bool uniformTimeBase(const std::vector<double>& t) {
-    if (t.size() < 3) return true;
-    std::vector<double> dt(t.size() - 1);
-    for (std::size_t i = 1; i < t.size(); ++i) dt[i - 1] = t[i] - t[i - 1];
-    // The test below does not depend on the order: no copy for the median.
-    std::nth_element(dt.begin(), dt.begin() + static_cast<long>(dt.size() / 2), dt.end());
-    const double med = dt[dt.size() / 2];
-    if (!(med > 0.0)) return false;
-    const double rate = 1.0 / med;
-    if (rate < 25.0 || rate > 400.0) return false;
-    for (double d : dt)
-        if (std::abs(d - med) > 0.05 * med) return false;
-    return true;
-}
 
 /// Linear interpolation of truth positions at t (sorted by time).
 bool truthPositionAt(const std::vector<TruthPosition>& p, double t, double& e, double& n) {
@@ -68,27 +54,42 @@ std::string jnum(double v, int prec) {
 
 }  // namespace
 
-void applyRecordingHints(const Recording& rec, HeadingSettings& s) {
-    auto triple = [](const std::string& text, double v[3]) {
-        std::istringstream in(text);
-        return static_cast<bool>(in >> v[0] >> v[1] >> v[2]);
+void applyRecordingHints(const Recording& rec, HeadingSettings& s, bool magnetometer) {
+    // Strict: a malformed hint is an error naming the header key, never ignored.
+    auto numbers = [](const std::string& key, const std::string& text, double* v, int n) {
+        std::vector<std::string_view> f;
+        splitWhitespace(text, f);
+        bool ok = static_cast<int>(f.size()) == n;
+        for (int i = 0; ok && i < n; ++i) ok = parseDouble(f[static_cast<std::size_t>(i)], v[i]);
+        if (!ok)
+            throw std::invalid_argument("recording header '" + key + ": " + text + "': expected " +
+                                        std::to_string(n) + " number(s)");
     };
     double hard[3], scale[3];
     bool haveHard = false, haveScale = false;
     for (const auto& kv : rec.meta.extra) {
         if (kv.first == "field_declination_deg") {
-            try {
-                s.declination_deg = std::stod(kv.second);
-            } catch (...) {
-            }
+            double d;
+            numbers(kv.first, kv.second, &d, 1);
+            if (std::abs(d) > 180.0)
+                throw std::invalid_argument("recording header 'field_declination_deg: " + kv.second +
+                                            "': not a declination in degrees");
+            s.declination_deg = d;
         } else if (kv.first == "hard_iron_uT") {
-            haveHard = triple(kv.second, hard);
+            numbers(kv.first, kv.second, hard, 3);
+            haveHard = true;
         } else if (kv.first == "mag_scale") {
-            haveScale = triple(kv.second, scale);
+            numbers(kv.first, kv.second, scale, 3);
+            for (double c : scale)
+                if (!(c > 0.0))
+                    throw std::invalid_argument("recording header 'mag_scale: " + kv.second +
+                                                "': scale factors must be positive");
+            haveScale = true;
         }
     }
-    // Simulator: its power-on compass errors act as a perfect calibration walk (§14).
-    if (haveHard && haveScale) {
+    // Simulator: its power-on compass errors act as a perfect calibration walk (§14),
+    // unless a calibration profile is given (magnetometer = false).
+    if (magnetometer && haveHard && haveScale) {
         s.magOffset = Eigen::Vector3d(hard[0], hard[1], hard[2]);
         s.magMatrix = Eigen::Vector3d(1.0 / scale[0], 1.0 / scale[1], 1.0 / scale[2]).asDiagonal();
     }
@@ -100,13 +101,18 @@ HeadingResult computeHeading(const Recording& recIn, const std::vector<Step>& st
     r.fusion = settings.fusion;
     const Recording* rec = &recIn;
     ResampleResult rs;
-    if (!uniformTimeBase(recIn.time_s)) {
+    if (!isUniformTimeBase(recIn.time_s)) {
         ResampleSettings rss;
         rss.rate_hz = settings.processingRate_hz;
         rss.maxGap_s = settings.maxGap_s;
         rs = resample(recIn, rss);
         rec = &rs.recording;
         r.resampled = true;
+    }
+    {
+        const Channel* acc = rec->find(ChannelKind::Acceleration);
+        if (!acc || acc->axisCount() < 3)
+            throw std::invalid_argument("computeHeading: need a 3-axis acceleration channel");
     }
     const std::size_t N = rec->size();
     r.rate_hz = rec->meanRate_hz();

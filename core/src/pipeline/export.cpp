@@ -1,6 +1,8 @@
 // Geo exports of a dead-reckoned track (export.hpp).
 #include "pednav/core/export.hpp"
 
+#include "pednav/core/text_io.hpp"
+
 #include <cmath>
 #include <cstdio>
 #include <ctime>
@@ -219,20 +221,7 @@ std::string formatLocalTrackCsv(const std::vector<ExportPoint>& pts, const GeoPo
 }
 
 void writeTextFile(const std::string& path, const std::string& text) {
-    const std::string tmp = path + ".tmp";
-    {
-        std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
-        if (!f) throw std::runtime_error(path + ": cannot write");
-        f << text;
-        f.flush();
-        if (!f) throw std::runtime_error(path + ": write failed");
-    }
-    std::error_code ec;
-    std::filesystem::rename(tmp, path, ec);
-    if (ec) {
-        std::filesystem::remove(tmp, ec);
-        throw std::runtime_error(path + ": cannot write");
-    }
+    writeFileAtomically(path, text);  // temporary file, fsync, rename (text_io.hpp)
 }
 
 }  // namespace pednav

@@ -19,15 +19,6 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kRad2Deg = 180.0 / kPi;
 
-/// The uniformity test of detectSteps(): rate 25-400 Hz, every interval within 1 %.
-bool uniformForSteps(const Recording& rec) {
-    const double rate = rec.meanRate_hz();
-    bool uniform = rate >= 25.0 && rate <= 400.0;
-    for (std::size_t i = 1; uniform && i < rec.size(); ++i)
-        uniform = std::abs((rec.time_s[i] - rec.time_s[i - 1]) * rate - 1.0) < 0.01;
-    return uniform;
-}
-
 /// Unwraps a wrapped azimuth trace [rad] into a continuous one [°] (NaN kept).
 void unwrapDeg(const std::vector<double>& wrapped_rad, std::vector<double>& out_deg) {
     out_deg.assign(wrapped_rad.size(), NAN);
@@ -187,7 +178,7 @@ PipelineSettings effectiveSettings(const Recording& rec, const PipelineSettings&
     if (s.useRecordingHints) {
         if (rec.meta.subjectHeight_m && *rec.meta.subjectHeight_m > 0)
             s.steps.walkerHeight_m = *rec.meta.subjectHeight_m;
-        applyRecordingHints(rec, s.heading);
+        applyRecordingHints(rec, s.heading, !s.calibrationFromProfile);
     }
     return s;
 }
@@ -206,7 +197,7 @@ ProcessResult runPipeline(const Recording& recIn, const PipelineSettings& settin
     ProcessResult r;
     const Recording* rec = &recIn;
     ResampleResult rs;
-    const bool uniform = uniformForSteps(recIn);
+    const bool uniform = isUniformTimeBase(recIn.time_s);
     if (!uniform) {
         rs = resample(recIn,
                       ResampleSettings{settings.steps.processingRate_hz, settings.steps.maxGap_s});
@@ -302,12 +293,14 @@ ProcessResult runPipeline(const Recording& recIn, const PipelineSettings& settin
     std::atomic<bool> cancel{false};
     std::atomic<double> fraction{0.0};
     std::exception_ptr traceError;
+    std::atomic<bool> traceDone{false};
     std::thread worker([&] {
         try {
             headingTraces(*rec, hs, tr, cancel, fraction);
         } catch (...) {
             traceError = std::current_exception();
         }
+        traceDone.store(true);  // on every path, so the wait below always ends
     });
     std::exception_ptr mainError;
     try {
@@ -319,7 +312,7 @@ ProcessResult runPipeline(const Recording& recIn, const PipelineSettings& settin
     bool cancelled = false;
     while (true) {
         const double f = fraction.load();
-        if (f >= 1.0 || cancel.load()) break;
+        if (traceDone.load() || f >= 1.0 || cancel.load()) break;
         if (progress && !progress(stepShare + (1.0 - stepShare) * 0.9 * f)) {
             cancel.store(true);
             cancelled = true;

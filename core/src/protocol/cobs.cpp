@@ -26,7 +26,7 @@ void writeF32(std::uint8_t* p, float f) {
 }
 
 class CobsDecoder : public FrameDecoder {
-protected:
+  protected:
     void decode(const std::uint8_t* data, std::size_t n, double host,
                 std::vector<LinkSample>& out) override {
         for (std::size_t i = 0; i < n; ++i) {
@@ -60,18 +60,17 @@ protected:
         overflow_ = false;
     }
 
-private:
+  private:
     void finish(double host, std::vector<LinkSample>& out) {
         // A chunk that does not decode to a whole frame is garbage (or a frame cut by it):
         // its bytes are dropped.
         if (!cobsDecode(buf_.data(), buf_.size(), frame_) || frame_.size() != kFrame) {
             counters_.bytesDropped += buf_.size();
-            problem("a delimited chunk is not a frame (" + std::to_string(buf_.size()) +
-                    " bytes)");
+            problem("a delimited chunk is not a frame (" + std::to_string(buf_.size()) + " bytes)");
             return;
         }
-        const std::uint16_t want = static_cast<std::uint16_t>(frame_[kPayload] |
-                                                              frame_[kPayload + 1] << 8);
+        const std::uint16_t want =
+            static_cast<std::uint16_t>(frame_[kPayload] | frame_[kPayload + 1] << 8);
         const std::uint16_t got = crc16CcittFalse(frame_.data(), kPayload);
         if (want != got) {
             ++counters_.badChecksums;
@@ -93,7 +92,7 @@ private:
 };
 
 class CobsEncoder : public FrameEncoder {
-public:
+  public:
     void encode(const LinkSample& s, std::string& out) const override { write(s, out, false); }
     void encodeCorrupt(const LinkSample& s, std::string& out) const override {
         write(s, out, true);
@@ -103,7 +102,7 @@ public:
         out.push_back('\0');  // ends the garbage as a chunk of its own
     }
 
-private:
+  private:
     static void write(const LinkSample& s, std::string& out, bool corrupt) {
         std::uint8_t f[kFrame];
         writeF32(f, static_cast<float>(s.deviceTime_s));
@@ -120,7 +119,11 @@ private:
 
 }  // namespace
 
-std::unique_ptr<FrameDecoder> makeCobsDecoder() { return std::make_unique<CobsDecoder>(); }
-std::unique_ptr<FrameEncoder> makeCobsEncoder() { return std::make_unique<CobsEncoder>(); }
+std::unique_ptr<FrameDecoder> makeCobsDecoder() {
+    return std::make_unique<CobsDecoder>();
+}
+std::unique_ptr<FrameEncoder> makeCobsEncoder() {
+    return std::make_unique<CobsEncoder>();
+}
 
 }  // namespace pednav::detail

@@ -1,5 +1,5 @@
 // The `csv` protocol: delimited lines described by a generic-CSV column mapping
-// (docs/protocol.md §csv, docs/formats-generic-csv.md).
+// (docs/protocol.md §csv, docs/formats.md §Generic CSV).
 #include <algorithm>
 #include <vector>
 
@@ -14,7 +14,7 @@ namespace {
 std::size_t channelIndex(const ColumnSpec& c) {
     if (c.kind == ChannelKind::Pressure) return kPressure;
     const std::size_t axis = c.axis == "x" ? 0 : c.axis == "y" ? 1 : 2;
-    const std::size_t base = c.kind == ChannelKind::Acceleration ? kAccX
+    const std::size_t base = c.kind == ChannelKind::Acceleration  ? kAccX
                              : c.kind == ChannelKind::AngularRate ? kGyroX
                                                                   : kMagX;
     return base + axis;
@@ -43,14 +43,14 @@ void split(std::string_view line, char delim, std::vector<std::string_view>& out
 }
 
 class CsvDecoder : public FrameDecoder {
-public:
+  public:
     explicit CsvDecoder(FileSpec spec) : spec_(std::move(spec)), delim_(delimiterOf(spec_)) {
         named_ = spec_.time && spec_.time->byName;
         for (const auto& c : spec_.columns) named_ = named_ || c.ref.byName;
         if (!named_) resolve({});
     }
 
-protected:
+  protected:
     void decode(const std::uint8_t* data, std::size_t n, double host,
                 std::vector<LinkSample>& out) override {
         framer_.feed(data, n, counters_, [&](std::string_view line) { onLine(line, host, out); });
@@ -58,7 +58,7 @@ protected:
     std::size_t pendingBytes() const override { return framer_.pending(); }
     void clearPending() override { framer_.clear(); }
 
-private:
+  private:
     /// Resolves the column indices against `header`; false when a named column is missing.
     bool resolve(const std::vector<std::string>& header) {
         try {
@@ -145,13 +145,15 @@ private:
 };
 
 class CsvEncoder : public FrameEncoder {
-public:
+  public:
     explicit CsvEncoder(FileSpec spec) : spec_(std::move(spec)) {
         const char d = delimiterOf(spec_);
         delim_ = d == 0 ? ',' : d;
         // Indexed columns go where they say; named ones after them, in mapping order.
         std::size_t next = 0;
-        auto place = [&](const ColumnRef& r) { if (!r.byName) next = std::max(next, r.index + 1); };
+        auto place = [&](const ColumnRef& r) {
+            if (!r.byName) next = std::max(next, r.index + 1);
+        };
         if (spec_.time) place(*spec_.time);
         for (const auto& c : spec_.columns) place(c.ref);
         auto pos = [&](const ColumnRef& r) { return r.byName ? next++ : r.index; };
@@ -184,7 +186,7 @@ public:
         out += "\n";
     }
 
-private:
+  private:
     void write(const LinkSample& s, std::string& out, bool corrupt) const {
         std::vector<std::string> cells(width_, "0");
         if (spec_.time) {

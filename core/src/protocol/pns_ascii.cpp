@@ -19,7 +19,7 @@ int hexValue(char c) {
 }
 
 class PnsAsciiDecoder : public FrameDecoder {
-protected:
+  protected:
     void decode(const std::uint8_t* data, std::size_t n, double host,
                 std::vector<LinkSample>& out) override {
         for (std::size_t i = 0; i < n; ++i) {
@@ -59,7 +59,7 @@ protected:
         frame_.clear();
     }
 
-private:
+  private:
     void bad(const std::string& why) {
         ++counters_.malformedFrames;
         counters_.bytesDropped += frame_.size() + 1;
@@ -133,7 +133,7 @@ private:
 };
 
 class PnsAsciiEncoder : public FrameEncoder {
-public:
+  public:
     void encode(const LinkSample& s, std::string& out) const override { write(s, out, false); }
     void encodeCorrupt(const LinkSample& s, std::string& out) const override {
         write(s, out, true);
@@ -145,7 +145,7 @@ public:
         }
     }
 
-private:
+  private:
     static void write(const LinkSample& s, std::string& out, bool corrupt) {
         out.push_back('$');
         const std::size_t begin = out.size();
@@ -167,7 +167,11 @@ private:
 
 }  // namespace
 
-std::unique_ptr<FrameDecoder> makePnsAsciiDecoder() { return std::make_unique<PnsAsciiDecoder>(); }
-std::unique_ptr<FrameEncoder> makePnsAsciiEncoder() { return std::make_unique<PnsAsciiEncoder>(); }
+std::unique_ptr<FrameDecoder> makePnsAsciiDecoder() {
+    return std::make_unique<PnsAsciiDecoder>();
+}
+std::unique_ptr<FrameEncoder> makePnsAsciiEncoder() {
+    return std::make_unique<PnsAsciiEncoder>();
+}
 
 }  // namespace pednav::detail

@@ -8,9 +8,13 @@
 
 namespace pednav {
 
-LinkSample::LinkSample() { values.fill(std::numeric_limits<double>::quiet_NaN()); }
+LinkSample::LinkSample() {
+    values.fill(std::numeric_limits<double>::quiet_NaN());
+}
 
-std::vector<std::string> protocolNames() { return {"pns-ascii", "raw", "csv", "cobs"}; }
+std::vector<std::string> protocolNames() {
+    return {"pns-ascii", "raw", "csv", "cobs"};
+}
 
 std::size_t FrameDecoder::feed(const std::uint8_t* data, std::size_t n, double hostTime_s,
                                std::vector<LinkSample>& out) {
@@ -31,8 +35,7 @@ std::unique_ptr<FrameDecoder> makeDecoder(const ProtocolOptions& o) {
     if (o.name == "raw") return detail::makeRawDecoder(o.raw);
     if (o.name == "csv") return detail::makeCsvDecoder(o.mappingFile);
     if (o.name == "cobs") return detail::makeCobsDecoder();
-    throw std::invalid_argument("unknown protocol '" + o.name +
-                                "' (pns-ascii, raw, csv, cobs)");
+    throw std::invalid_argument("unknown protocol '" + o.name + "' (pns-ascii, raw, csv, cobs)");
 }
 
 std::unique_ptr<FrameEncoder> makeEncoder(const ProtocolOptions& o) {
@@ -40,8 +43,7 @@ std::unique_ptr<FrameEncoder> makeEncoder(const ProtocolOptions& o) {
     if (o.name == "raw") return detail::makeRawEncoder(o.raw);
     if (o.name == "csv") return detail::makeCsvEncoder(o.mappingFile);
     if (o.name == "cobs") return detail::makeCobsEncoder();
-    throw std::invalid_argument("unknown protocol '" + o.name +
-                                "' (pns-ascii, raw, csv, cobs)");
+    throw std::invalid_argument("unknown protocol '" + o.name + "' (pns-ascii, raw, csv, cobs)");
 }
 
 std::uint8_t nmeaChecksum(const char* data, std::size_t n) {

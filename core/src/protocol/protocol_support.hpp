@@ -16,7 +16,7 @@ namespace pednav::detail {
 /// lines are skipped), at most FrameDecoder::kMaxFrame bytes each: a longer run is dropped
 /// and counted, and the line resumes after the next terminator.
 class LineFramer {
-public:
+  public:
     /// Calls `onLine(std::string_view)` for each complete non-empty line.
     template <typename F>
     void feed(const std::uint8_t* data, std::size_t n, LinkCounters& c, F&& onLine) {
@@ -52,7 +52,7 @@ public:
         overflow_ = false;
     }
 
-private:
+  private:
     std::string line_;
     bool overflow_ = false;
 };
@@ -70,9 +70,9 @@ inline bool parseNumber(std::string_view f, double& v) {
 /// Appends `v` as text: shortest round-trip when precision is 0, else `precision` digits.
 inline void appendNumber(std::string& out, double v, int precision) {
     char buf[64];
-    auto r = precision > 0 ? std::to_chars(buf, buf + sizeof buf, v, std::chars_format::general,
-                                           precision)
-                           : std::to_chars(buf, buf + sizeof buf, v);
+    auto r = precision > 0
+                 ? std::to_chars(buf, buf + sizeof buf, v, std::chars_format::general, precision)
+                 : std::to_chars(buf, buf + sizeof buf, v);
     out.append(buf, r.ptr);
 }
 

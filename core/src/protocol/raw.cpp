@@ -15,10 +15,10 @@ double scaleOf(const RawScales& s, std::size_t ch) {
 }
 
 class RawDecoder : public FrameDecoder {
-public:
+  public:
     explicit RawDecoder(const RawScales& s) : scales_(s) {}
 
-protected:
+  protected:
     void decode(const std::uint8_t* data, std::size_t n, double host,
                 std::vector<LinkSample>& out) override {
         framer_.feed(data, n, counters_, [&](std::string_view line) { onLine(line, host, out); });
@@ -26,7 +26,7 @@ protected:
     std::size_t pendingBytes() const override { return framer_.pending(); }
     void clearPending() override { framer_.clear(); }
 
-private:
+  private:
     void onLine(std::string_view line, double host, std::vector<LinkSample>& out) {
         const std::size_t at = line.find(kPrefix);
         if (at == std::string_view::npos) {  // another kind of line (e.g. "Uni:"), or garbage
@@ -60,8 +60,7 @@ private:
             problem("a Raw: line needs 9 integers");
             return;
         }
-        s.deviceTime_s =
-            scales_.rate_hz > 0 ? static_cast<double>(index_) / scales_.rate_hz : host;
+        s.deviceTime_s = scales_.rate_hz > 0 ? static_cast<double>(index_) / scales_.rate_hz : host;
         ++index_;
         ++counters_.goodFrames;
         out.push_back(s);
@@ -73,7 +72,7 @@ private:
 };
 
 class RawEncoder : public FrameEncoder {
-public:
+  public:
     explicit RawEncoder(const RawScales& s) : scales_(s) {}
     void encode(const LinkSample& s, std::string& out) const override { write(s, out, false); }
     void encodeCorrupt(const LinkSample& s, std::string& out) const override {
@@ -84,14 +83,13 @@ public:
         for (std::size_t i = 0; i < n; ++i) out.push_back(kAlphabet[r[i] % (sizeof kAlphabet - 1)]);
     }
 
-private:
+  private:
     void write(const LinkSample& s, std::string& out, bool corrupt) const {
         out += kPrefix;
         for (std::size_t i = 0; i < 9; ++i) {
             if (i) out.push_back(',');
             const double v = s.values[i];
-            const long long k =
-                std::isfinite(v) ? std::llround(v / scaleOf(scales_, i)) : 0LL;
+            const long long k = std::isfinite(v) ? std::llround(v / scaleOf(scales_, i)) : 0LL;
             if (corrupt && i == 4) out.push_back('x');
             out += std::to_string(k);
         }

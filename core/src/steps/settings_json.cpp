@@ -6,6 +6,9 @@
 
 #include "pednav/core/steps.hpp"
 
+#include <cmath>
+#include <cstdio>
+
 namespace pednav {
 
 StepSettings stepSettingsFromJson(const std::string& text, const StepSettings& base) {
@@ -108,7 +111,55 @@ StepSettings stepSettingsFromJson(const std::string& text, const StepSettings& b
         }
         throw std::invalid_argument("settings: unknown key '" + k + "' (see docs/settings.md)");
     }
+    validateStepSettings(s);
     return s;
+}
+
+
+void validateStepSettings(const StepSettings& s) {
+    auto range = [](const char* key, double v, double lo, double hi, bool loOpen) {
+        const bool ok = std::isfinite(v) && (loOpen ? v > lo : v >= lo) && v <= hi;
+        if (!ok) {
+            char msg[200];
+            std::snprintf(msg, sizeof msg, "settings: %s = %g is outside %s%g, %g] (docs/settings.md)",
+                          key, v, loOpen ? "(" : "[", lo, hi);
+            throw std::invalid_argument(msg);
+        }
+    };
+    range("lowPassCutoff_hz", s.lowPassCutoff_hz, 0.2, 50.0, true);
+    if (s.lowPassOrder < 1 || s.lowPassOrder > 8)
+        throw std::invalid_argument("settings: lowPassOrder must be 1..8");
+    range("gravityCutoff_hz", s.gravityCutoff_hz, 0.0, 5.0, true);
+    range("autoMountingLearn_s", s.autoMountingLearn_s, 0.0, 3600.0, true);
+    range("nominalStepFrequency_hz", s.nominalStepFrequency_hz, 0.2, 5.0, false);
+    range("autoMountingUpdate_s", s.autoMountingUpdate_s, 0.0, 60.0, true);
+    range("verticalHysteresisFraction", s.verticalHysteresisFraction, 0.0, 2.0, false);
+    range("verticalHysteresisMin_ms2", s.verticalHysteresisMin_ms2, 0.0, 10.0, false);
+    range("amplitudeMemory_s", s.amplitudeMemory_s, 0.0, 60.0, true);
+    range("lateralWindow_s", s.lateralWindow_s, 0.1, 5.0, false);
+    range("minStepDuration_s", s.minStepDuration_s, 0.0, 5.0, false);
+    range("maxStepDuration_s", s.maxStepDuration_s, s.minStepDuration_s, 10.0, true);
+    range("defaultStepDuration_s", s.defaultStepDuration_s, 0.1, 5.0, false);
+    range("areaDensityFactor", s.areaDensityFactor, 0.0, 10.0, false);
+    range("areaDensityMin_ms2", s.areaDensityMin_ms2, 0.0, 10.0, false);
+    range("areaDensityMemory_steps", s.areaDensityMemory_steps, 1.0, 1000.0, false);
+    range("lateralMinRange_ms2", s.lateralMinRange_ms2, 0.0, 20.0, false);
+    range("lateralMaxFrontalRatio", s.lateralMaxFrontalRatio, 0.0, 100.0, true);
+    range("lateralMaxVerticalRatio", s.lateralMaxVerticalRatio, 0.0, 100.0, true);
+    range("lateralCentralHalfWidth", s.lateralCentralHalfWidth, 0.0, 0.5, false);
+    range("overlapFraction", s.overlapFraction, 0.0, 1.0, true);
+    range("mergeWait_s", s.mergeWait_s, 0.0, 5.0, false);
+    range("degenerateDurationFraction", s.degenerateDurationFraction, 0.0, 1.0, false);
+    range("degenerateAmplitudeFraction", s.degenerateAmplitudeFraction, 0.0, 1.0, false);
+    range("degenerateVerticalFraction", s.degenerateVerticalFraction, 0.0, 1.0, false);
+    range("degenerateNeighbourhood_s", s.degenerateNeighbourhood_s, 0.0, 60.0, true);
+    range("walkerHeight_m", s.walkerHeight_m, 0.5, 2.6, false);
+    range("lengthHeightFactor", s.lengthHeightFactor, 0.0, 2.0, true);
+    range("lengthK", s.lengthK, 0.0, 5.0, false);
+    range("backwardLengthFactor", s.backwardLengthFactor, 0.0, 2.0, true);
+    range("lateralLengthFactor", s.lateralLengthFactor, 0.0, 2.0, true);
+    range("processingRate_hz", s.processingRate_hz, 25.0, 400.0, false);
+    range("maxGap_s", s.maxGap_s, 0.0, 60.0, true);
 }
 
 }  // namespace pednav

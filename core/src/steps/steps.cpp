@@ -87,6 +87,7 @@ struct StepDetector::Impl {
 
     explicit Impl(double rate_hz, const StepSettings& s) : cfg(s), rate(rate_hz) {
         if (!(rate_hz > 0)) throw std::invalid_argument("StepDetector: rate must be positive");
+        validateStepSettings(cfg);
         dt = 1.0 / rate;
         coeffs = designButterworthLowPass(cfg.lowPassOrder, cfg.lowPassCutoff_hz, rate);
         delay_s = coeffs.dcGroupDelay_samples() * dt;
@@ -687,9 +688,7 @@ StepDetectionResult detectSteps(const Recording& recIn, const StepSettings& sett
             "detectSteps: need a 3-axis acceleration channel and 2 samples");
     // Uniform time base within 1 % and a usable rate: process as is.
     const double rate = recIn.meanRate_hz();
-    bool uniform = rate >= 25.0 && rate <= 400.0;
-    for (std::size_t i = 1; uniform && i < recIn.size(); ++i)
-        uniform = std::abs((recIn.time_s[i] - recIn.time_s[i - 1]) * rate - 1.0) < 0.01;
+    const bool uniform = isUniformTimeBase(recIn.time_s);
     const Recording* rec = &recIn;
     ResampleResult rs;
     if (!uniform) {

@@ -188,6 +188,9 @@ std::string formatTrackCsv(const HeadingResult& r);
 std::string headingSummaryJsonMembers(const HeadingResult& r, const std::string& indent = "  ");
 
 /// Settings from a recording's metadata where known (simulator: declination).
-void applyRecordingHints(const Recording& rec, HeadingSettings& s);
+/// Throws std::invalid_argument naming the header key when a hint is malformed.
+/// `magnetometer` false: a calibration profile is in charge of the field
+/// correction, so the simulator's hard iron and scale are not applied.
+void applyRecordingHints(const Recording& rec, HeadingSettings& s, bool magnetometer = true);
 
 }  // namespace pednav

@@ -40,6 +40,9 @@ struct PipelineSettings {
     bool mountingFromRecording = true;
     /// Walker height and declination from the recording's metadata when stated.
     bool useRecordingHints = true;
+    /// The magnetometer correction comes from a calibration profile: the
+    /// recording's own hints (simulator hard iron and scale) are not applied.
+    bool calibrationFromProfile = false;
 };
 
 /// The six disturbance tests of pns-method.md §10, in lane order.

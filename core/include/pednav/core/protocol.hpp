@@ -20,10 +20,16 @@ namespace pednav {
 
 /// The ten channels a frame may carry, in frame order; absent ones are NaN.
 enum LinkChannel : std::size_t {
-    kAccX, kAccY, kAccZ,     ///< m/s²
-    kGyroX, kGyroY, kGyroZ,  ///< rad/s
-    kMagX, kMagY, kMagZ,     ///< µT
-    kPressure,               ///< hPa
+    kAccX,
+    kAccY,
+    kAccZ,  ///< m/s²
+    kGyroX,
+    kGyroY,
+    kGyroZ,  ///< rad/s
+    kMagX,
+    kMagY,
+    kMagZ,      ///< µT
+    kPressure,  ///< hPa
     kLinkChannelCount
 };
 
@@ -44,15 +50,15 @@ struct LinkCounters {
 
 /// Scale factors of the `raw` protocol (value = integer × factor) and its sample clock.
 struct RawScales {
-    double acc = 9.80665 / 8192.0;              ///< m/s² per count (MotionCal: 8192 counts/g)
+    double acc = 9.80665 / 8192.0;                  ///< m/s² per count (MotionCal: 8192 counts/g)
     double gyro = 3.14159265358979323846 / 2880.0;  ///< rad/s per count (16 counts per °/s)
-    double mag = 0.1;                           ///< µT per count
+    double mag = 0.1;                               ///< µT per count
     double rate_hz = 0.0;  ///< > 0: device time = frame index / rate; 0: host arrival time
 };
 
 struct ProtocolOptions {
     std::string name = "pns-ascii";  ///< one of protocolNames()
-    std::string mappingFile;         ///< csv: column mapping (docs/formats-generic-csv.md)
+    std::string mappingFile;         ///< csv: column mapping (docs/formats.md §Generic CSV)
     RawScales raw;
 };
 
@@ -60,7 +66,7 @@ struct ProtocolOptions {
 std::vector<std::string> protocolNames();
 
 class FrameDecoder {
-public:
+  public:
     virtual ~FrameDecoder() = default;
     /// Decodes `n` bytes that arrived at `hostTime_s`; appends one sample per good frame
     /// completed by them to `out`. Returns how many were appended. Never throws on bad input.
@@ -74,7 +80,7 @@ public:
     /// Longest frame buffered; a longer run without a frame end is dropped.
     static constexpr std::size_t kMaxFrame = 512;
 
-protected:
+  protected:
     virtual void decode(const std::uint8_t* data, std::size_t n, double hostTime_s,
                         std::vector<LinkSample>& out) = 0;
     virtual std::size_t pendingBytes() const = 0;
@@ -86,7 +92,7 @@ protected:
 };
 
 class FrameEncoder {
-public:
+  public:
     virtual ~FrameEncoder() = default;
     /// Bytes sent once after (re)opening the link, e.g. a CSV header line; often empty.
     virtual std::string preamble() const { return {}; }

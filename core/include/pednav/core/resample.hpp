@@ -36,6 +36,13 @@ struct ResampleResult {
 /// Lists the intervals of `time_s` longer than `maxGap_s`.
 std::vector<Gap> findGaps(const std::vector<double>& time_s, double maxGap_s);
 
+/// Whether a time base can be processed as it is: its mean rate lies in
+/// [minRate_hz, maxRate_hz] and every interval is within `tolerance` (relative)
+/// of the mean one. The step and heading pipelines resample otherwise; they
+/// all use this one rule, so they see the same samples.
+bool isUniformTimeBase(const std::vector<double>& time_s, double tolerance = 0.01,
+                       double minRate_hz = 25.0, double maxRate_hz = 400.0);
+
 /// Resamples `source` (throws std::invalid_argument for rate_hz <= 0 or fewer
 /// than two samples).
 ResampleResult resample(const Recording& source, const ResampleSettings& settings = {});

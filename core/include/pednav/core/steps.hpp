@@ -209,4 +209,8 @@ StepDetectionResult detectSteps(const Recording& rec, const StepSettings& settin
 /// on unknown keys or wrong types.
 StepSettings stepSettingsFromJson(const std::string& jsonText, const StepSettings& base = {});
 
+/// Throws std::invalid_argument naming the first setting outside its range
+/// (ranges in docs/settings.md). The detector checks its settings with it.
+void validateStepSettings(const StepSettings& settings);
+
 }  // namespace pednav

@@ -45,7 +45,8 @@ public:
 
     /// Restarts with new settings (model, thresholds).
     void setSettings(const calibration::CalibrationSettings& settings);
-    /// Restarts and feeds every sample of `rec`, then refits.
+    /// Restarts and feeds every sample of `rec` without intermediate refits,
+    /// then refits once: the result equals calibrateRecording(rec, settings).
     void setRecording(const Recording& rec);
     /// Appends a batch (live link); refreshes the display when the fit was refreshed.
     void addSamples(const std::vector<calibration::ImuSample>& batch);
@@ -75,7 +76,9 @@ private:
     void rebuildPlots();
     void refresh();
 
+    calibration::CalibrationSettings settings_;  ///< as set (live refitEvery)
     std::unique_ptr<calibration::Calibrator> calibrator_;
+    std::size_t sinceBatchRefit_ = 0;  ///< live samples since the last refit after a recording
     std::vector<QwtPlot*> plots_;
     std::vector<QwtPlotCurve*> sampleCurves_, fitCurves_;
     QWidget* plotBox_ = nullptr;

@@ -1,13 +1,6 @@
 # pednav_calibration: pure C++17 + Eigen, on top of pednav_core. No Qt.
 file(GLOB_RECURSE PEDNAV_CAL_SOURCES CONFIGURE_DEPENDS src/*.cpp)
-if(PEDNAV_CAL_SOURCES)
-  add_library(pednav_calibration STATIC ${PEDNAV_CAL_SOURCES})
-  target_include_directories(pednav_calibration PUBLIC include PRIVATE src)
-  target_link_libraries(pednav_calibration PUBLIC pednav_core PRIVATE nlohmann_json::nlohmann_json)
-  pednav_warnings(pednav_calibration)
-else()
-  # No calibration sources yet (calibration issue): header-only target on core.
-  add_library(pednav_calibration INTERFACE)
-  target_include_directories(pednav_calibration INTERFACE include)
-  target_link_libraries(pednav_calibration INTERFACE pednav_core)
-endif()
+add_library(pednav_calibration STATIC ${PEDNAV_CAL_SOURCES})
+target_include_directories(pednav_calibration PUBLIC include PRIVATE src)
+target_link_libraries(pednav_calibration PUBLIC pednav_core PRIVATE nlohmann_json::nlohmann_json)
+pednav_warnings(pednav_calibration)

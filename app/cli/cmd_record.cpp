@@ -141,7 +141,10 @@ int cmdRecord(int argc, char** argv) {
                     writer->append(s.deviceTime_s, row.data(), row.size());
                     ++samples;
                 }
-            } else if (r == 0 || (errno != EAGAIN && errno != EINTR)) {
+            } else if ((r == 0 && (p[1].revents & (POLLHUP | POLLERR))) ||
+                       (r < 0 && errno != EAGAIN && errno != EINTR)) {
+                // A raw tty (VMIN = VTIME = 0) reads 0 bytes when idle: only a 0 with POLLHUP
+                // or POLLERR, or a real error (EIO when unplugged), is a hang-up.
                 std::cerr << "pednav-cli record: " << port << ": "
                           << (r == 0 ? "hung up" : std::strerror(errno)) << "; reconnecting\n";
                 ::close(fd);

@@ -124,7 +124,10 @@ MountingEstimate estimateMounting(const std::vector<double>& time_s,
     e.anisotropy = ev[0] > 0 ? ev[1] / ev[0] : INFINITY;
     // Sign: frontal leads vertical -> antisymmetric part of the cross-correlation > 0.
     const double dt = (time_s[n - 1] - time_s[0]) / static_cast<double>(n - 1);
-    const int maxLag = std::max(1, static_cast<int>(std::lround(lagMax_s / dt)));
+    if (!(dt > 0)) return e;  // no time span: no evidence
+    // Lags beyond a quarter of the record carry no evidence (and would make the loop quadratic).
+    const int maxLag = static_cast<int>(std::clamp<double>(std::lround(lagMax_s / dt), 1.0,
+                                                           std::max<double>(1.0, n / 4.0)));
     std::vector<double> f(n), v(n);
     for (std::size_t i = 0; i < n; ++i) {
         f[i] = dir.dot(a[i].head<2>());

@@ -54,7 +54,7 @@ void runLink(const QString& protocol, const QStringList& emulateExtra, Run& run,
     QProcess emulate, record;
     ProcessGuard g1{emulate}, g2{record};
     emulate.start(cli, QStringList{"emulate", source, "--protocol", protocol, "--pty", "--speed",
-                                   "20", "--link", link, "--wait-reader", "60"} +
+                                   "20", "--link", link, "--wait-reader", "60", "--linger", "2"} +
                            emulateExtra);
     QVERIFY2(emulate.waitForStarted(30000), "emulate did not start");
     // First stdout line: the slave path.
@@ -78,6 +78,8 @@ void runLink(const QString& protocol, const QStringList& emulateExtra, Run& run,
     QVERIFY2(!run.emulate.isEmpty(), "no JSON from emulate");
     QVERIFY2(!run.record.isEmpty(),
              qPrintable("no JSON from record: " + record.readAllStandardError()));
+    qInfo("emulate: %s", QJsonDocument(run.emulate).toJson(QJsonDocument::Compact).constData());
+    qInfo("record: %s", QJsonDocument(run.record).toJson(QJsonDocument::Compact).constData());
     run.recorded = importNative(out.toStdString());
     ok = true;
 }

@@ -8,7 +8,6 @@
 #include "main_window.hpp"
 
 int main(int argc, char** argv) {
-    Q_INIT_RESOURCE(pednav);
     QApplication app(argc, argv);
     QApplication::setOrganizationName("PedNav");
     QApplication::setApplicationName("PedNav");

@@ -1,5 +1,7 @@
 #include "main_window.hpp"
 
+#include "pednav/widgets/resources.hpp"
+
 #include <QApplication>
 #include <QCloseEvent>
 #include <QDockWidget>
@@ -115,6 +117,7 @@ QStringList firstLines(const QString& path, int n) {
 }  // namespace
 
 MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
+    widgets::initResources();
     setWindowTitle(tr("PedNav"));
     setWindowIcon(QIcon(":/pednav/pednav.svg"));
     setAcceptDrops(true);

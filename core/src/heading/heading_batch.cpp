@@ -96,7 +96,7 @@ void applyRecordingHints(const Recording& rec, HeadingSettings& s, bool magnetom
 }
 
 HeadingResult computeHeading(const Recording& recIn, const std::vector<Step>& steps,
-                             const HeadingSettings& settings) {
+                             const HeadingSettings& settings, const HeadingObserver& observer) {
     HeadingResult r;
     r.fusion = settings.fusion;
     const Recording* rec = &recIn;
@@ -166,6 +166,7 @@ HeadingResult computeHeading(const Recording& recIn, const std::vector<Step>& st
         }
         if (mag) in.mag_sensor = {mag->axes[0][i], mag->axes[1][i], mag->axes[2][i]};
         const HeadingSample& h = est.update(in);
+        if (observer && !observer(i, t, h)) throw HeadingCancelled();
         traj.addAzimuths(t, h.fused_rad, h.compass_rad, h.gyro_rad);
         while (nextStep < byEnd.size() && steps[byEnd[nextStep]].end_s <= t) {
             const std::size_t k = byEnd[nextStep++];

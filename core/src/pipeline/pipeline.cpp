@@ -8,7 +8,6 @@
 #include <exception>
 #include <sstream>
 #include <stdexcept>
-#include <thread>
 
 #include "pednav/core/resample.hpp"
 
@@ -77,80 +76,56 @@ struct HeadingTraces {
     double refNorm = 0.0, refDip = 0.0;
 };
 
-/// The per-sample pass of the heading estimator (for the plots).
-void headingTraces(const Recording& rec, const HeadingSettings& hs, HeadingTraces& out,
-                   const std::atomic<bool>& cancel, std::atomic<double>& fraction) {
-    const std::size_t N = rec.size();
-    const Channel* acc = rec.find(ChannelKind::Acceleration);
-    const Channel* gyr = rec.find(ChannelKind::AngularRate);
-    const Channel* mag = rec.find(ChannelKind::MagneticField);
-    if (mag && mag->axisCount() != 3) mag = nullptr;
-    int gyroAxes = 0, gz = 0;
-    if (gyr && gyr->axisCount() > 0) {
-        if (gyr->axisCount() >= 3) {
-            gyroAxes = 3;
-        } else {
-            gyroAxes = 1;
-            gz = std::max(0, gyr->axisIndex("z"));
+/// Collects the per-sample plot traces from computeHeading's own pass (its
+/// observer), so the heading runs once for the result and the plots.
+class TraceCollector {
+public:
+    TraceCollector(const Recording& rec, HeadingTraces& out) : out_(out) {
+        const std::size_t N = rec.size();
+        const Channel* mag = rec.find(ChannelKind::MagneticField);
+        hasMag_ = mag && mag->axisCount() == 3;
+        out.fused.assign(N, NAN);
+        out.compass.assign(N, NAN);
+        out.gyro.assign(N, NAN);
+        if (hasMag_) {
+            out.norm.assign(N, NAN);
+            out.hnorm.assign(N, NAN);
+            out.normStd.assign(N, NAN);
+            out.hnormStd.assign(N, NAN);
         }
     }
-    out.fused.resize(N);
-    out.compass.resize(N);
-    out.gyro.resize(N);
-    if (mag) {
-        out.norm.resize(N);
-        out.hnorm.resize(N);
-        out.normStd.resize(N);
-        out.hnormStd.resize(N);
-    }
-    HeadingEstimator est(hs);
-    HeadingInput in;
-    in.gyroAxes = gyroAxes;
-    in.hasMag = mag != nullptr;
-    IntervalCollector col[kDisturbanceTests], dist;
-    for (std::size_t i = 0; i < N; ++i) {
-        if ((i & 0x3fff) == 0) {
-            if (cancel.load(std::memory_order_relaxed)) return;
-            fraction.store(static_cast<double>(i) / static_cast<double>(N),
-                           std::memory_order_relaxed);
+    void add(std::size_t i, double t, const HeadingSample& h) {
+        out_.fused[i] = h.initialised ? h.fused_rad : NAN;
+        out_.compass[i] = h.compass_rad;
+        out_.gyro[i] = h.initialised ? h.gyro_rad : NAN;
+        if (hasMag_) {
+            out_.norm[i] = h.disturbance.norm;
+            out_.hnorm[i] = h.disturbance.hnorm;
+            out_.normStd[i] = h.disturbance.normStd;
+            out_.hnormStd[i] = h.disturbance.hnormStd;
         }
-        const double t = rec.time_s[i];
-        in.time_s = t;
-        in.acc_sensor = {acc->axes[0][i], acc->axes[1][i], acc->axes[2][i]};
-        if (gyroAxes == 3) {
-            in.gyro_sensor = {gyr->axes[0][i], gyr->axes[1][i], gyr->axes[2][i]};
-        } else if (gyroAxes == 1) {
-            in.gyro_sensor = {0.0, 0.0, gyr->axes[static_cast<std::size_t>(gz)][i]};
-        }
-        if (mag) in.mag_sensor = {mag->axes[0][i], mag->axes[1][i], mag->axes[2][i]};
-        const HeadingSample& h = est.update(in);
-        out.fused[i] = h.initialised ? h.fused_rad : NAN;
-        out.compass[i] = h.compass_rad;
-        out.gyro[i] = h.initialised ? h.gyro_rad : NAN;
-        if (mag) {
-            out.norm[i] = h.disturbance.norm;
-            out.hnorm[i] = h.disturbance.hnorm;
-            out.normStd[i] = h.disturbance.normStd;
-            out.hnormStd[i] = h.disturbance.hnormStd;
-        }
-        if (h.initialised && !std::isfinite(out.initialised_s)) out.initialised_s = t;
+        if (h.initialised && !std::isfinite(out_.initialised_s)) out_.initialised_s = t;
         const bool f[kDisturbanceTests] = {h.flags.norm,    h.flags.normStd, h.flags.hnormStd,
                                            h.flags.azimuth, h.flags.rate,    h.flags.dip};
         for (int k = 0; k < kDisturbanceTests; ++k)
-            col[k].push(h.initialised && f[k], t, static_cast<DisturbanceTest>(k), out.flags);
-        dist.push(h.initialised && h.disturbed, t, DisturbanceTest::Norm, out.disturbed);
-        if (h.fusion.updated) out.updates.push_back(t);
+            col_[k].push(h.initialised && f[k], t, static_cast<DisturbanceTest>(k), out_.flags);
+        dist_.push(h.initialised && h.disturbed, t, DisturbanceTest::Norm, out_.disturbed);
+        if (h.fusion.updated) out_.updates.push_back(t);
     }
-    for (int k = 0; k < kDisturbanceTests; ++k)
-        col[k].finish(static_cast<DisturbanceTest>(k), out.flags);
-    dist.finish(DisturbanceTest::Norm, out.disturbed);
-    std::stable_sort(
-        out.flags.begin(), out.flags.end(),
-        [](const FlagInterval& a, const FlagInterval& b) { return a.start_s < b.start_s; });
-    out.refNorm = est.referenceNorm();
-    out.refDip = est.referenceDip_deg();
-    fraction.store(1.0);
-}
+    void finish() {
+        for (int k = 0; k < kDisturbanceTests; ++k)
+            col_[k].finish(static_cast<DisturbanceTest>(k), out_.flags);
+        dist_.finish(DisturbanceTest::Norm, out_.disturbed);
+        std::stable_sort(
+            out_.flags.begin(), out_.flags.end(),
+            [](const FlagInterval& a, const FlagInterval& b) { return a.start_s < b.start_s; });
+    }
+
+private:
+    HeadingTraces& out_;
+    bool hasMag_ = false;
+    IntervalCollector col_[kDisturbanceTests], dist_;
+};
 
 }  // namespace
 
@@ -288,46 +263,25 @@ ProcessResult runPipeline(const Recording& recIn, const PipelineSettings& settin
     r.hasHeading = true;
     r.fusion = hs.fusion;
 
-    // computeHeading (authoritative) and the trace pass run side by side.
+    // One heading pass gives the result and, through its observer, the plot traces.
     HeadingTraces tr;
-    std::atomic<bool> cancel{false};
-    std::atomic<double> fraction{0.0};
-    std::exception_ptr traceError;
-    std::atomic<bool> traceDone{false};
-    std::thread worker([&] {
-        try {
-            headingTraces(*rec, hs, tr, cancel, fraction);
-        } catch (...) {
-            traceError = std::current_exception();
-        }
-        traceDone.store(true);  // on every path, so the wait below always ends
-    });
-    std::exception_ptr mainError;
+    TraceCollector collect(*rec, tr);
+    const double n = static_cast<double>(std::max<std::size_t>(rec->size(), 1));
     try {
-        r.heading = computeHeading(*rec, r.steps, hs);
-    } catch (...) {
-        mainError = std::current_exception();
+        r.heading = computeHeading(*rec, r.steps, hs,
+                                   [&](std::size_t i, double t, const HeadingSample& h) {
+                                       collect.add(i, t, h);
+                                       if ((i & 0x3fff) == 0 && progress)
+                                           return progress(stepShare + (1.0 - stepShare) * 0.9 *
+                                                                           (static_cast<double>(i) / n));
+                                       return true;
+                                   });
+    } catch (const HeadingCancelled&) {
+        throw PipelineCancelled();
     }
-    // Progress and cancellation while the trace pass finishes.
-    bool cancelled = false;
-    while (true) {
-        const double f = fraction.load();
-        if (traceDone.load() || f >= 1.0 || cancel.load()) break;
-        if (progress && !progress(stepShare + (1.0 - stepShare) * 0.9 * f)) {
-            cancel.store(true);
-            cancelled = true;
-            break;
-        }
-        if (mainError) {
-            cancel.store(true);
-            break;
-        }
-        std::this_thread::sleep_for(std::chrono::milliseconds(2));
-    }
-    worker.join();
-    if (cancelled) throw PipelineCancelled();
-    if (mainError) std::rethrow_exception(mainError);
-    if (traceError) std::rethrow_exception(traceError);
+    collect.finish();
+    tr.refNorm = r.heading.referenceNorm;
+    tr.refDip = r.heading.referenceDip_deg;
     report(stepShare + (1.0 - stepShare) * 0.95);
 
     unwrapDeg(tr.fused, r.fused_deg);

@@ -80,7 +80,7 @@ class CsvDecoder : public FrameDecoder {
     }
 
     bool tryHeader(std::string_view line) {
-        if (!named_) return false;
+        if (!named_) return spec_.header;  // columns by index: a header line is just skipped
         split(line, delim_, fields_);
         std::vector<std::string> header;
         for (auto f : fields_) header.emplace_back(trim(f));

@@ -13,6 +13,9 @@
 // memory); computeHeading() runs it over a recording with its steps (batch).
 #pragma once
 
+#include <functional>
+#include <stdexcept>
+
 #include <cmath>
 #include <memory>
 #include <optional>
@@ -175,8 +178,20 @@ struct HeadingResult {
 /// Batch: resamples when the time base is not uniform, runs HeadingEstimator
 /// sample by sample and builds the three trajectories from `steps` (each step
 /// enters once the estimator has passed its end, as it would live).
+/// Called with every processed sample (its index in the processed, uniform
+/// recording, its time and the estimator's output); return false to cancel.
+using HeadingObserver =
+    std::function<bool(std::size_t index, double time_s, const HeadingSample& sample)>;
+
+/// Thrown by computeHeading when its observer asks to cancel.
+class HeadingCancelled : public std::runtime_error {
+public:
+    HeadingCancelled() : std::runtime_error("heading computation cancelled") {}
+};
+
 HeadingResult computeHeading(const Recording& rec, const std::vector<Step>& steps,
-                             const HeadingSettings& settings = {});
+                             const HeadingSettings& settings = {},
+                             const HeadingObserver& observer = {});
 
 /// The track CSV (docs/heading.md): header then one row per track point;
 /// empty cells where a quantity cannot be computed.

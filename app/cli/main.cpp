@@ -18,7 +18,8 @@ const char* kUsageText =
     "  simulate SCENARIO --seed N --out DIR [--rate HZ]\n"
     "      generate a walk with exact ground truth; scenarios: parking-loop,\n"
     "      calibration-circle, lateral, backward, mixed, stand-still\n"
-    "  calibrate INPUT --model M --out PROFILE.json [--format F] [--mapping FILE] [--force]\n"
+    "  calibrate INPUT --model M --out PROFILE.json [--format F] [--mapping FILE] [--force]
+          [--known-length M] [--height M]\n"
     "      compass/gyro calibration profile; M: ellipse2d ellipse2d-rotated ellipsoid\n"
     "      (a bad verdict exits 0: it is in the file and on stderr)\n"
     "  process INPUT --out DIR [--format F] [--mapping FILE] [--config FILE]\n"

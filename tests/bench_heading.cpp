@@ -12,7 +12,7 @@ using namespace pednav;
 
 class BenchHeading : public QObject {
     Q_OBJECT
-private slots:
+  private slots:
     void perSample() {
         const auto sc = sim::scenario("parking-loop", 1);
         const sim::SimulatedWalk w = sim::simulate(sc);
@@ -27,19 +27,24 @@ private slots:
             const auto t0 = clk::now();
             steps = detectSteps(rec).steps;
             const auto t1 = clk::now();
-            stepNs = std::min(stepNs, std::chrono::duration<double, std::nano>(t1 - t0).count() / rec.size());
+            stepNs = std::min(
+                stepNs, std::chrono::duration<double, std::nano>(t1 - t0).count() / rec.size());
             for (int m = 0; m < 2; ++m) {
                 hs.fusion = m ? FusionMethod::Kalman : FusionMethod::Exponential;
                 const auto a = clk::now();
                 const HeadingResult h = computeHeading(rec, steps, hs);
                 const auto b = clk::now();
                 QVERIFY(!h.track.empty());
-                headNs[m] = std::min(headNs[m], std::chrono::duration<double, std::nano>(b - a).count() / rec.size());
+                headNs[m] =
+                    std::min(headNs[m],
+                             std::chrono::duration<double, std::nano>(b - a).count() / rec.size());
             }
         }
-        qInfo("samples %zu: steps %.0f ns/sample, heading exponential %.0f ns/sample (ratio %.2f), kalman %.0f "
-              "ns/sample (ratio %.2f)",
-              rec.size(), stepNs, headNs[0], headNs[0] / stepNs, headNs[1], headNs[1] / stepNs);
+        qInfo(
+            "samples %zu: steps %.0f ns/sample, heading exponential %.0f ns/sample (ratio %.2f), "
+            "kalman %.0f "
+            "ns/sample (ratio %.2f)",
+            rec.size(), stepNs, headNs[0], headNs[0] / stepNs, headNs[1], headNs[1] / stepNs);
         // Target (issue 4): heading ≤ 0.5 × the step pipeline. NOT met: measured
         // ≈ 1.9× with the magnetometer side at compassRate_hz = 25 Hz (was 2.8× at every
         // sample, 5× before the first pass; docs/validation-heading.md). Regression bound:

@@ -15,9 +15,11 @@ using namespace pednav;
 
 class BenchImport : public QObject {
     Q_OBJECT
-private slots:
+  private slots:
     void nativeParse() {
-        const double targetMB = qEnvironmentVariableIsSet("PEDNAV_BENCH_MB") ? qEnvironmentVariable("PEDNAV_BENCH_MB").toDouble() : 100.0;
+        const double targetMB = qEnvironmentVariableIsSet("PEDNAV_BENCH_MB")
+                                    ? qEnvironmentVariable("PEDNAV_BENCH_MB").toDouble()
+                                    : 100.0;
         QTemporaryDir dir;
         QVERIFY(dir.isValid());
         Recording rec;
@@ -52,8 +54,10 @@ private slots:
             QCOMPARE(back.size(), n);
             best = std::min(best, std::chrono::duration<double>(t1 - t0).count());
         }
-        std::printf("BENCH native_parse: %.1f MB, %zu samples, best of 3: %.3f s = %.0f MB/s, %.0f ns/sample\n",
-                    bytes / 1e6, n, best, bytes / 1e6 / best, best * 1e9 / double(n));
+        std::printf(
+            "BENCH native_parse: %.1f MB, %zu samples, best of 3: %.3f s = %.0f MB/s, %.0f "
+            "ns/sample\n",
+            bytes / 1e6, n, best, bytes / 1e6 / best, best * 1e9 / double(n));
     }
 };
 

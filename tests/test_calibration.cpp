@@ -24,7 +24,9 @@ constexpr double kPi = 3.14159265358979323846;
 constexpr double kDeg = kPi / 180.0;
 constexpr double kEarth_uT = 47.5;
 
-double wrapPi(double a) { return a - 2 * kPi * std::round(a / (2 * kPi)); }
+double wrapPi(double a) {
+    return a - 2 * kPi * std::round(a / (2 * kPi));
+}
 
 /// A hand-tumbled unit: uniformly random attitudes, hard iron up to 2x the
 /// Earth field, scale 0.7-1.3, a little symmetric soft iron, 0.3 uT noise and
@@ -45,13 +47,14 @@ Tumble tumble(std::uint64_t seed, int n, double outlierShare) {
     soft(0, 2) = soft(2, 0) = 0.05 * u(rng);
     soft(1, 2) = soft(2, 1) = 0.05 * u(rng);
     t.distortion = Eigen::Vector3d(sc(rng), sc(rng), sc(rng)).asDiagonal() * soft;
-    const Eigen::Vector3d earth(kEarth_uT * std::cos(63 * kDeg), 0, -kEarth_uT * std::sin(63 * kDeg));
+    const Eigen::Vector3d earth(kEarth_uT * std::cos(63 * kDeg), 0,
+                                -kEarth_uT * std::sin(63 * kDeg));
     std::uniform_real_distribution<double> u01(0.0, 1.0);
     for (int i = 0; i < n; ++i) {
         const Eigen::Quaterniond q(g(rng), g(rng), g(rng), g(rng));
         const Eigen::Vector3d b = q.normalized().toRotationMatrix().transpose() * earth;
-        Eigen::Vector3d m = t.distortion * b + t.hardIron +
-                            0.3 * Eigen::Vector3d(g(rng), g(rng), g(rng));
+        Eigen::Vector3d m =
+            t.distortion * b + t.hardIron + 0.3 * Eigen::Vector3d(g(rng), g(rng), g(rng));
         if (u01(rng) < outlierShare) m += 25.0 * Eigen::Vector3d(u(rng), u(rng), u(rng));
         t.raw.push_back(m);
     }
@@ -80,11 +83,13 @@ struct HeadingErrors {
     /// The same, both levelled by the true (swaying) attitude: adds the 2-D model's blind
     /// spot, the unobservable vertical hard iron leaking through the trunk sway.
     double calibrationTrueAttitude_rms_deg = 0;
-    double endToEnd_rms_deg = 0;     ///< compass (fixed calibration levelling) vs true azimuth
-    double endToEnd_mean_deg = 0;    ///< its constant part
+    double endToEnd_rms_deg = 0;   ///< compass (fixed calibration levelling) vs true azimuth
+    double endToEnd_mean_deg = 0;  ///< its constant part
 };
 
-double azimuthEnu(const Eigen::Vector3d& v) { return std::atan2(v.x(), v.y()); }
+double azimuthEnu(const Eigen::Vector3d& v) {
+    return std::atan2(v.x(), v.y());
+}
 
 /// Heading errors on the walk after the calibration turn (t > tEnd), against the
 /// simulator's attitude at every sample (track[i].attitude: sensor to ENU).
@@ -142,7 +147,7 @@ Recording until(const Recording& rec, double tEnd) {
 
 class TestCalibration : public QObject {
     Q_OBJECT
-private slots:
+  private slots:
     void ellipsoidRecoversOffsets() {
         double worst = 0, worstRes = 0;
         for (std::uint64_t seed = 1; seed <= 10; ++seed) {
@@ -152,8 +157,10 @@ private slots:
             const double err = (f.offset - t.hardIron).norm() / kEarth_uT;
             worst = std::max(worst, err);
             worstRes = std::max(worstRes, f.residualPct);
-            QVERIFY2(err < 0.01, qPrintable(QString("seed %1: offset error %2 % of the field")
-                                                .arg(seed).arg(100 * err)));
+            QVERIFY2(
+                err < 0.01,
+                qPrintable(
+                    QString("seed %1: offset error %2 % of the field").arg(seed).arg(100 * err)));
             // The calibrated field is the true one up to a global scale and a rotation
             // (the distortion is not symmetric): W·distortion is a scaled rotation.
             const Eigen::Matrix3d M = f.matrix * t.distortion;
@@ -197,12 +204,15 @@ private slots:
             cs.model = CompassModel::Ellipse2D;
             const CalibrationResult ra = calibrateRecording(cal, cs);
             const HeadingErrors ha = headingErrors(w, s, ra, tEnd);
-            std::printf("seed %2d: tilt %5.1f, verdict %-8s residual %.2f %% coverage %.0f %% "
-                        "cond %.1f | heading rms (calibration) %.3f deg (true attitude %.2f), end to end %.2f deg "
-                        "(mean %.2f) | published ellipse2d %.2f deg, verdict %s\n",
-                        int(seed), s.tilt_deg, verdictName(r.verdict), r.residualPct,
-                        r.coveragePct, r.condition, h.calibration_rms_deg, h.calibrationTrueAttitude_rms_deg, h.endToEnd_rms_deg,
-                        h.endToEnd_mean_deg, ha.calibration_rms_deg, verdictName(ra.verdict));
+            std::printf(
+                "seed %2d: tilt %5.1f, verdict %-8s residual %.2f %% coverage %.0f %% "
+                "cond %.1f | heading rms (calibration) %.3f deg (true attitude %.2f), end to end "
+                "%.2f deg "
+                "(mean %.2f) | published ellipse2d %.2f deg, verdict %s\n",
+                int(seed), s.tilt_deg, verdictName(r.verdict), r.residualPct, r.coveragePct,
+                r.condition, h.calibration_rms_deg, h.calibrationTrueAttitude_rms_deg,
+                h.endToEnd_rms_deg, h.endToEnd_mean_deg, ha.calibration_rms_deg,
+                verdictName(ra.verdict));
             for (const auto& why : r.reasons) std::printf("    reason: %s\n", why.c_str());
             worstCal = std::max(worstCal, h.calibration_rms_deg);
             worstStep = std::max(worstStep, h.endToEnd_rms_deg);
@@ -213,9 +223,10 @@ private slots:
             QVERIFY(r.coveragePct >= 99.0);
             QVERIFY(std::abs(r.fieldNorm) > 0);
         }
-        std::printf("circles: worst heading rms %.3f deg (calibration), %.2f deg end to end; "
-                    "published axis-aligned model worst %.2f deg\n",
-                    worstCal, worstStep, worstAligned);
+        std::printf(
+            "circles: worst heading rms %.3f deg (calibration), %.2f deg end to end; "
+            "published axis-aligned model worst %.2f deg\n",
+            worstCal, worstStep, worstAligned);
     }
 
     void gyroBiasFromWalkAndStill() {
@@ -231,12 +242,12 @@ private slots:
             const Eigen::Vector3d up = r.R_level_sensor.transpose() * Eigen::Vector3d::UnitZ();
             const double truth = up.dot(b) * kDeg;
             const double ew = r.gyroWalk.bias_rps - truth, es = r.gyroStill.bias_rps - truth;
-            std::printf("seed %d: gyro bias truth %.3f dps, walk %.3f +- %.3f, still %.3f +- %.3f, "
-                        "combined %.3f +- %.3f dps\n",
-                        int(seed), truth / kDeg, r.gyroWalk.bias_rps / kDeg,
-                        r.gyroWalk.sigma_rps / kDeg, r.gyroStill.bias_rps / kDeg,
-                        r.gyroStill.sigma_rps / kDeg, r.gyroBias.bias_rps / kDeg,
-                        r.gyroBias.sigma_rps / kDeg);
+            std::printf(
+                "seed %d: gyro bias truth %.3f dps, walk %.3f +- %.3f, still %.3f +- %.3f, "
+                "combined %.3f +- %.3f dps\n",
+                int(seed), truth / kDeg, r.gyroWalk.bias_rps / kDeg, r.gyroWalk.sigma_rps / kDeg,
+                r.gyroStill.bias_rps / kDeg, r.gyroStill.sigma_rps / kDeg,
+                r.gyroBias.bias_rps / kDeg, r.gyroBias.sigma_rps / kDeg);
             QVERIFY(std::abs(ew) < 4 * r.gyroWalk.sigma_rps + 0.03 * kDeg);
             QVERIFY(std::abs(es) < 4 * r.gyroStill.sigma_rps + 0.03 * kDeg);
             QVERIFY(std::abs(r.gyroBias.bias_rps - truth) < 0.05 * kDeg);
@@ -385,12 +396,13 @@ private slots:
         std::vector<KnownWalk> walks(3);
         for (int w = 0; w < 3; ++w)
             for (int i = 0; i < 30; ++i) {
-                const StepType t = i % 3 == w ? StepType::Backward
+                const StepType t = i % 3 == w   ? StepType::Backward
                                    : i % 4 == 0 ? StepType::Left
                                                 : StepType::Forward;
                 StepAmplitude a{t, r(rng)};
                 const double k = t == StepType::Forward ? K : t == StepType::Backward ? Kb : Kl;
-                walks[static_cast<std::size_t>(w)].length_m += k * std::pow(a.verticalRange_mps2, 0.25);
+                walks[static_cast<std::size_t>(w)].length_m +=
+                    k * std::pow(a.verticalRange_mps2, 0.25);
                 walks[static_cast<std::size_t>(w)].steps.push_back(a);
             }
         const StepLengthFactors g = fitStepFactors(walks);
@@ -417,14 +429,15 @@ private slots:
                 g += x.acc_mps2;
             }
             const MountingEstimate m = estimateMounting(t, a, levelRotation(g.normalized()));
-            const Mounting expect = yaw == 0 ? Mounting::PlusX
-                                    : yaw == 90 ? Mounting::PlusY
+            const Mounting expect = yaw == 0     ? Mounting::PlusX
+                                    : yaw == 90  ? Mounting::PlusY
                                     : yaw == 180 ? Mounting::MinusX
                                                  : Mounting::MinusY;
-            std::printf("mounting yaw %.0f: estimated %s (%.1f deg off the axis, anisotropy %.1f, "
-                        "sign confidence %.2f)\n",
-                        yaw, mountingName(m.nearestAxis), m.angleToAxis_deg, m.anisotropy,
-                        m.signConfidence);
+            std::printf(
+                "mounting yaw %.0f: estimated %s (%.1f deg off the axis, anisotropy %.1f, "
+                "sign confidence %.2f)\n",
+                yaw, mountingName(m.nearestAxis), m.angleToAxis_deg, m.anisotropy,
+                m.signConfidence);
             QVERIFY(m.ok);
             QCOMPARE(mountingName(m.nearestAxis), mountingName(expect));
         }

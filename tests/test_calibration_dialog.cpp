@@ -22,7 +22,7 @@ using namespace pednav;
 
 class TestCalibrationDialog : public QObject {
     Q_OBJECT
-private slots:
+  private slots:
     void initTestCase() {
         QCoreApplication::setOrganizationName("PedNavTest");
         QCoreApplication::setApplicationName("test_calibration_dialog");

@@ -44,7 +44,7 @@ double normSpreadPct(const std::vector<Eigen::Vector3d>& v) {
 
 class TestCalibrationReal : public QObject {
     Q_OBJECT
-private slots:
+  private slots:
     void fullSphereEllipsoid() {
         PEDNAV_REQUIRE_SHARED_DATA(dir);
         const Recording rec = load(dir, "full-sphere");
@@ -64,17 +64,19 @@ private slots:
             calSphere.push_back(sphere.apply(x));
         }
         const ToolMetrics tm = toolMetrics(cal), ts = toolMetrics(calSphere);
-        std::printf("full-sphere: %zu samples; raw norm std/mean %.2f %%; sphere fit %.2f %% "
-                    "(inliers %.2f %%); ellipsoid %.3f %% inliers (%zu/%zu fitted), %.3f %% all samples; "
-                    "norm %.2f uT, dip %.1f deg, sphere coverage %.0f %%, cond %.1f, implied heading "
-                    "error %.2f deg, verdict %s\n",
-                    m.size(), raw, sphere.residualAllPct, sphere.residualPct, r.residualPct,
-                    r.inliers, r.fit.samples, r.residualAllPct, r.fieldNorm, r.dip_deg, r.coveragePct,
-                    r.condition, r.headingError_deg, verdictName(r.verdict));
-        std::printf("full-sphere: MotionCal-style fit error: ellipsoid %.3f %%, sphere %.2f %%; "
-                    "Magneto-style norm residual: ellipsoid %.3f uT, sphere %.2f uT\n",
-                    tm.motionCalFitError_pct, ts.motionCalFitError_pct, tm.magnetoNormResidual,
-                    ts.magnetoNormResidual);
+        std::printf(
+            "full-sphere: %zu samples; raw norm std/mean %.2f %%; sphere fit %.2f %% "
+            "(inliers %.2f %%); ellipsoid %.3f %% inliers (%zu/%zu fitted), %.3f %% all samples; "
+            "norm %.2f uT, dip %.1f deg, sphere coverage %.0f %%, cond %.1f, implied heading "
+            "error %.2f deg, verdict %s\n",
+            m.size(), raw, sphere.residualAllPct, sphere.residualPct, r.residualPct, r.inliers,
+            r.fit.samples, r.residualAllPct, r.fieldNorm, r.dip_deg, r.coveragePct, r.condition,
+            r.headingError_deg, verdictName(r.verdict));
+        std::printf(
+            "full-sphere: MotionCal-style fit error: ellipsoid %.3f %%, sphere %.2f %%; "
+            "Magneto-style norm residual: ellipsoid %.3f uT, sphere %.2f uT\n",
+            tm.motionCalFitError_pct, ts.motionCalFitError_pct, tm.magnetoNormResidual,
+            ts.magnetoNormResidual);
         for (const auto& why : r.reasons) std::printf("    reason: %s\n", why.c_str());
         QVERIFY(raw > 10.0);
         QVERIFY(sphere.residualAllPct > 3.0);
@@ -109,39 +111,45 @@ private slots:
                 first = false;
             }
             const double turned = total * 180.0 / kPi;
-            std::printf("z rotation, %s: heading turned %.1f deg; residual %.2f %% (all %.2f %%), "
-                        "coverage %.0f %%, horizontal %.2f uT, norm %.2f uT, dip %.1f deg, tilt %.1f "
-                        "deg, cond %.1f, implied heading error %.2f deg, verdict %s; gyro bias walk "
-                        "%.3f +- %.3f dps, still %s %.3f dps\n",
-                        compassModelName(model), turned, r.residualPct, r.residualAllPct,
-                        r.coveragePct, r.horizontalNorm, r.fieldNorm, r.dip_deg, r.tilt_deg,
-                        r.condition, r.headingError_deg, verdictName(r.verdict),
-                        r.gyroWalk.bias_rps * 180 / kPi, r.gyroWalk.sigma_rps * 180 / kPi,
-                        r.gyroStill.valid ? "valid" : "none", r.gyroStill.bias_rps * 180 / kPi);
+            std::printf(
+                "z rotation, %s: heading turned %.1f deg; residual %.2f %% (all %.2f %%), "
+                "coverage %.0f %%, horizontal %.2f uT, norm %.2f uT, dip %.1f deg, tilt %.1f "
+                "deg, cond %.1f, implied heading error %.2f deg, verdict %s; gyro bias walk "
+                "%.3f +- %.3f dps, still %s %.3f dps\n",
+                compassModelName(model), turned, r.residualPct, r.residualAllPct, r.coveragePct,
+                r.horizontalNorm, r.fieldNorm, r.dip_deg, r.tilt_deg, r.condition,
+                r.headingError_deg, verdictName(r.verdict), r.gyroWalk.bias_rps * 180 / kPi,
+                r.gyroWalk.sigma_rps * 180 / kPi, r.gyroStill.valid ? "valid" : "none",
+                r.gyroStill.bias_rps * 180 / kPi);
             for (const auto& why : r.reasons) std::printf("    reason: %s\n", why.c_str());
-            QVERIFY2(std::abs(std::abs(turned) - 720.0) <= 10.0, qPrintable(QString::number(turned)));
+            QVERIFY2(std::abs(std::abs(turned) - 720.0) <= 10.0,
+                     qPrintable(QString::number(turned)));
             QCOMPARE(r.coveragePct, 100.0);
         }
     }
 
     void gyroBiasAgreesWithStandStill() {
         PEDNAV_REQUIRE_SHARED_DATA(dir);
-        const CalibrationResult still = calibrateRecording(load(dir, "unmoved-with-x-pointing-forward"), {});
-        const CalibrationResult walk = calibrateRecording(load(dir, "rotate-ccw-around-z-pointing-up"), {});
+        const CalibrationResult still =
+            calibrateRecording(load(dir, "unmoved-with-x-pointing-forward"), {});
+        const CalibrationResult walk =
+            calibrateRecording(load(dir, "rotate-ccw-around-z-pointing-up"), {});
         QVERIFY(still.gyroStill.valid);
         QVERIFY(walk.gyroWalk.valid);
         const double d = (walk.gyroWalk.bias_rps - still.gyroStill.bias_rps) * 180 / kPi;
-        std::printf("gyro vertical bias: unmoved recording %.3f +- %.3f dps (%.0f s still; 3-axis "
-                    "%.2f %.2f %.2f dps); z rotation walk %.3f +- %.3f dps; difference %.3f dps\n",
-                    still.gyroStill.bias_rps * 180 / kPi, still.gyroStill.sigma_rps * 180 / kPi,
-                    still.still_s, still.gyroStillXyz_rps.x() * 180 / kPi,
-                    still.gyroStillXyz_rps.y() * 180 / kPi, still.gyroStillXyz_rps.z() * 180 / kPi,
-                    walk.gyroWalk.bias_rps * 180 / kPi, walk.gyroWalk.sigma_rps * 180 / kPi, d);
+        std::printf(
+            "gyro vertical bias: unmoved recording %.3f +- %.3f dps (%.0f s still; 3-axis "
+            "%.2f %.2f %.2f dps); z rotation walk %.3f +- %.3f dps; difference %.3f dps\n",
+            still.gyroStill.bias_rps * 180 / kPi, still.gyroStill.sigma_rps * 180 / kPi,
+            still.still_s, still.gyroStillXyz_rps.x() * 180 / kPi,
+            still.gyroStillXyz_rps.y() * 180 / kPi, still.gyroStillXyz_rps.z() * 180 / kPi,
+            walk.gyroWalk.bias_rps * 180 / kPi, walk.gyroWalk.sigma_rps * 180 / kPi, d);
         // The walk estimate is bias + (gyro scale − 1) · mean turn rate: two turns the
         // same way at ~30 deg/s make a 2 % scale error (MPU6050: +-3 %) look like
         // 0.6 deg/s of bias. Tolerance: 3 % of the mean rate plus 3 sigma.
         const double meanRate_dps = 720.0 / 24.0;
-        std::printf("tolerance %.3f dps\n", 0.03 * meanRate_dps + 3 * walk.gyroWalk.sigma_rps * 180 / kPi);
+        std::printf("tolerance %.3f dps\n",
+                    0.03 * meanRate_dps + 3 * walk.gyroWalk.sigma_rps * 180 / kPi);
         QVERIFY(std::abs(d) < 0.03 * meanRate_dps + 3 * walk.gyroWalk.sigma_rps * 180 / kPi);
     }
 };

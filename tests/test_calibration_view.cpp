@@ -1,11 +1,11 @@
 // The calibration view, offscreen (issue 5).
 #include <QtTest>
 
-#include <QLabel>
-#include <QPushButton>
 #include <qwt_plot.h>
 #include <qwt_plot_curve.h>
 #include <qwt_plot_item.h>
+#include <QLabel>
+#include <QPushButton>
 
 #include "pednav/core/sim.hpp"
 #include "pednav/widgets/calibration_view.hpp"
@@ -18,7 +18,7 @@ Q_DECLARE_METATYPE(pednav::calibration::CalibrationResult)
 
 class TestCalibrationView : public QObject {
     Q_OBJECT
-private slots:
+  private slots:
     void liveFeedFillsRingAndAccepts() {
         const sim::SimulatedWalk w = sim::simulate(sim::scenario("calibration-circle", 3));
         const double tEnd = w.recording.truth.turns.front().end_s;

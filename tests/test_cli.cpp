@@ -41,7 +41,8 @@ Run cli(const QStringList& args, int timeoutMs = 120000) {
 QJsonObject json(const QByteArray& bytes) {
     QJsonParseError e;
     auto doc = QJsonDocument::fromJson(bytes, &e);
-    if (e.error != QJsonParseError::NoError) qWarning() << "bad JSON:" << e.errorString() << bytes.left(400);
+    if (e.error != QJsonParseError::NoError)
+        qWarning() << "bad JSON:" << e.errorString() << bytes.left(400);
     return doc.object();
 }
 
@@ -49,7 +50,7 @@ QJsonObject json(const QByteArray& bytes) {
 
 class TestCli : public QObject {
     Q_OBJECT
-private slots:
+  private slots:
     void usageErrors() {
         QCOMPARE(cli({}).exitCode, 1);
         QCOMPARE(cli({"frobnicate"}).exitCode, 1);
@@ -61,7 +62,8 @@ private slots:
     void badInputIsExitTwoWithPlace() {
         QTemporaryDir dir;
         const QString f = dir.filePath("bad.csv");
-        std::ofstream(f.toStdString()) << "# pednav-recording: 1\ntime_s,acc_x[m/s^2],acc_y[m/s^2]\n";
+        std::ofstream(f.toStdString())
+            << "# pednav-recording: 1\ntime_s,acc_x[m/s^2],acc_y[m/s^2]\n";
         Run r = cli({"info", f});
         QVERIFY(!r.crashed);
         QCOMPARE(r.exitCode, 2);
@@ -79,7 +81,10 @@ private slots:
         QCOMPARE(r.exitCode, 2);
         // a 2 GB file (sparse) is refused quickly with a message, no crash
         const QString huge = dir.filePath("huge.csv");
-        { std::ofstream hs(huge.toStdString(), std::ios::binary); hs << "time_s,acc_x[g]"; }
+        {
+            std::ofstream hs(huge.toStdString(), std::ios::binary);
+            hs << "time_s,acc_x[g]";
+        }
         std::filesystem::resize_file(huge.toStdString(), std::uintmax_t(2) << 30);
         r = cli({"info", huge});
         QVERIFY(!r.crashed);
@@ -90,7 +95,8 @@ private slots:
         QTemporaryDir dir;
         Run r = cli({"simulate", "mixed", "--seed", "3", "--out", dir.filePath("sim")});
         QVERIFY2(r.exitCode == 0, r.err.constData());
-        for (const char* f : {"recording.csv", "truth_steps.csv", "truth_track.csv", "truth_disturbances.csv"})
+        for (const char* f :
+             {"recording.csv", "truth_steps.csv", "truth_track.csv", "truth_disturbances.csv"})
             QVERIFY2(QFileInfo::exists(dir.filePath("sim/") + f), f);
         r = cli({"info", dir.filePath("sim/recording.csv")});
         QCOMPARE(r.exitCode, 0);
@@ -110,42 +116,56 @@ private slots:
         QCOMPARE(r.exitCode, 0);
         QJsonObject o2 = json(cli({"info", dir.filePath("copy.csv")}).out);
         QCOMPARE(o2["samples"].toInt(), o["samples"].toInt());
-        QCOMPARE(o2["ground_truth"].toObject()["steps"].toInt(), o["ground_truth"].toObject()["steps"].toInt());
+        QCOMPARE(o2["ground_truth"].toObject()["steps"].toInt(),
+                 o["ground_truth"].toObject()["steps"].toInt());
         // determinism: same seed, same bytes
-        QVERIFY(cli({"simulate", "mixed", "--seed", "3", "--out", dir.filePath("sim2")}).exitCode == 0);
+        QVERIFY(cli({"simulate", "mixed", "--seed", "3", "--out", dir.filePath("sim2")}).exitCode ==
+                0);
         QFile a(dir.filePath("sim/recording.csv")), b(dir.filePath("sim2/recording.csv"));
         QVERIFY(a.open(QIODevice::ReadOnly) && b.open(QIODevice::ReadOnly));
         QVERIFY(a.readAll() == b.readAll());
     }
     void samplesAreRegeneratedByTheirCommand() {
         // samples/README.md gives each sample's command; the files must match it byte for byte.
-        struct S { const char* scenario; const char* seed; const char* rate; };
-        const S samples[] = {{"parking-loop", "1", "50"}, {"mixed", "1", "100"}, {"calibration-circle", "1", "50"}};
+        struct S {
+            const char* scenario;
+            const char* seed;
+            const char* rate;
+        };
+        const S samples[] = {
+            {"parking-loop", "1", "50"}, {"mixed", "1", "100"}, {"calibration-circle", "1", "50"}};
         QTemporaryDir dir;
         const QString src = QString::fromStdString(pednav::test::sourceDir()) + "/samples/";
         for (const S& s : samples) {
             const QString out = dir.filePath(s.scenario);
             Run r = cli({"simulate", s.scenario, "--seed", s.seed, "--rate", s.rate, "--out", out});
             QVERIFY2(r.exitCode == 0, r.err.constData());
-            for (const char* f : {"recording.csv", "truth_steps.csv", "truth_track.csv", "truth_disturbances.csv"}) {
+            for (const char* f : {"recording.csv", "truth_steps.csv", "truth_track.csv",
+                                  "truth_disturbances.csv"}) {
                 QFile a(out + "/" + f), b(src + s.scenario + "/" + f);
-                QVERIFY2(a.open(QIODevice::ReadOnly) && b.open(QIODevice::ReadOnly), qPrintable(b.fileName()));
+                QVERIFY2(a.open(QIODevice::ReadOnly) && b.open(QIODevice::ReadOnly),
+                         qPrintable(b.fileName()));
                 QVERIFY2(a.readAll() == b.readAll(),
-                         qPrintable(QString("%1 differs from its command's output: regenerate it (samples/README.md)").arg(b.fileName())));
+                         qPrintable(QString("%1 differs from its command's output: regenerate it "
+                                            "(samples/README.md)")
+                                        .arg(b.fileName())));
             }
         }
     }
     void infoOnEverySharedRecording() {
         PEDNAV_REQUIRE_SHARED_DATA(data);
         const QString root = QString::fromStdString(data);
-        const QString mapping = QString::fromStdString(pednav::test::sourceDir()) + "/samples/mappings/sunsided-set2.json";
+        const QString mapping = QString::fromStdString(pednav::test::sourceDir()) +
+                                "/samples/mappings/sunsided-set2.json";
         QStringList inputs;
-        for (const char* d : {"oxford-step-counter/optimisation/data/Pixel_Jamie_Hard_NeckPouch_1",
-                              "oxford-step-counter/optimisation/data/Samsung_Carmelo_Hard_NeckPouch_1"})
+        for (const char* d :
+             {"oxford-step-counter/optimisation/data/Pixel_Jamie_Hard_NeckPouch_1",
+              "oxford-step-counter/optimisation/data/Samsung_Carmelo_Hard_NeckPouch_1"})
             inputs << root + "/" + d;
         QDirIterator v(root + "/oxford-step-counter/validation", {"*.csv"});
         while (v.hasNext()) inputs << v.next();
-        QDirIterator g(root + "/ipol-lowerback-gait/GaitData", {"*_lb.txt", "*_lf.txt", "*_rf.txt"});
+        QDirIterator g(root + "/ipol-lowerback-gait/GaitData",
+                       {"*_lb.txt", "*_lf.txt", "*_rf.txt"});
         while (g.hasNext()) inputs << g.next();
         QVERIFY(inputs.size() >= 25);
         for (const QString& in : inputs) {

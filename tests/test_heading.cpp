@@ -18,7 +18,9 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kDeg = kPi / 180.0;
 
-double angDiffDeg(double a, double b) { return wrapPi((a - b) * kDeg) / kDeg; }
+double angDiffDeg(double a, double b) {
+    return wrapPi((a - b) * kDeg) / kDeg;
+}
 
 /// Sensor-from-world rotation of a unit at body azimuth psi, pitched by tilt.
 Eigen::Matrix3d R_sensor_world(double psi_deg, double tilt_deg, double roll_deg = 0.0) {
@@ -79,12 +81,14 @@ HeadingSettings calibratedFor(const sim::ScenarioSettings& sc, const Recording& 
     return hs;
 }
 
-DisturbanceFlags noFlags() { return {}; }
+DisturbanceFlags noFlags() {
+    return {};
+}
 }  // namespace
 
 class TestHeading : public QObject {
     Q_OBJECT
-private slots:
+  private slots:
     void wrapping() {
         QVERIFY(std::abs(wrapPi(3 * kPi) - kPi) < 1e-12);
         QVERIFY(std::abs(wrapPi(-kPi / 2) + kPi / 2) < 1e-12);
@@ -101,10 +105,14 @@ private slots:
                 s.declination_deg = decl;
                 HeadingEstimator est(s);
                 HeadingSample h;
-                for (int i = 0; i < 400; ++i) h = est.update(staticInput(i * 0.01, psi, tilt, 4.0, B, 0));
+                for (int i = 0; i < 400; ++i)
+                    h = est.update(staticInput(i * 0.01, psi, tilt, 4.0, B, 0));
                 QVERIFY(h.initialised);
                 QVERIFY2(std::abs(angDiffDeg(azimuthDeg(h.compass_rad), psi)) < 0.05,
-                         qPrintable(QString("tilt %1 psi %2 got %3").arg(tilt).arg(psi).arg(azimuthDeg(h.compass_rad))));
+                         qPrintable(QString("tilt %1 psi %2 got %3")
+                                        .arg(tilt)
+                                        .arg(psi)
+                                        .arg(azimuthDeg(h.compass_rad))));
                 QVERIFY(std::abs(h.disturbance.dip_deg() - 63.0) < 0.05);
                 QCOMPARE(h.fusion.cell, FusionCell::CompassOnly);  // no gyro: fused = compass
                 QVERIFY(std::abs(angDiffDeg(azimuthDeg(h.fused_rad), psi)) < 0.05);
@@ -123,7 +131,8 @@ private slots:
             const double rate = 30.0, dt = 0.01;
             HeadingSample h;
             double psi = 10.0;
-            for (int i = 0; i < 300; ++i) h = est.update(staticInput(i * dt, psi, 20.0, 0.0, B, axes));
+            for (int i = 0; i < 300; ++i)
+                h = est.update(staticInput(i * dt, psi, 20.0, 0.0, B, axes));
             const double start = azimuthDeg(h.gyro_rad);
             for (int i = 300; i < 600; ++i) {
                 psi += rate * dt;
@@ -245,9 +254,11 @@ private slots:
         }
         QCOMPARE(o.cell, FusionCell::Combination1);
         QVERIFY(!o.updated);
-        QVERIFY(o.fused_rad > 0.0 && o.fused_rad < 1.0 * kDeg);  // between gyro (0) and compass (1°)
-        QVERIFY(std::abs(wrapPi(o.gyro_rad)) < 1e-12);             // state untouched
-        const double sg2 = o.sigma_rad * o.sigma_rad, sc2 = std::pow(f.settings().compassSigma_deg * kDeg, 2);
+        QVERIFY(o.fused_rad > 0.0 &&
+                o.fused_rad < 1.0 * kDeg);              // between gyro (0) and compass (1°)
+        QVERIFY(std::abs(wrapPi(o.gyro_rad)) < 1e-12);  // state untouched
+        const double sg2 = o.sigma_rad * o.sigma_rad,
+                     sc2 = std::pow(f.settings().compassSigma_deg * kDeg, 2);
         QVERIFY(std::abs(o.fused_rad - sg2 / (sg2 + sc2) * f.smoothedDiff_rad()) < 1e-9);
     }
     void cellB_disturbedGyro() {
@@ -303,8 +314,9 @@ private slots:
         }
         QCOMPARE(o.cell, FusionCell::Combination3);
         QVERIFY(o.updated);
-        QVERIFY(o.gyro_rad > 15.0 * kDeg && o.gyro_rad <= 30.0 * kDeg);  // weighted toward the compass
-        QCOMPARE(o.bias_rps, 0.0);                                        // no bias update
+        QVERIFY(o.gyro_rad > 15.0 * kDeg &&
+                o.gyro_rad <= 30.0 * kDeg);  // weighted toward the compass
+        QCOMPARE(o.bias_rps, 0.0);           // no bias update
     }
     void cellD_gyroWarningWhenFieldFlagged() {
         ExponentialFusion f;
@@ -351,7 +363,8 @@ private slots:
             updates += o.updated ? 1 : 0;
         }
         QVERIFY(updates > 100);
-        QVERIFY2(std::abs(o.bias_rps - b) < 0.03 * kDeg, qPrintable(QString::number(o.bias_rps / kDeg)));
+        QVERIFY2(std::abs(o.bias_rps - b) < 0.03 * kDeg,
+                 qPrintable(QString::number(o.bias_rps / kDeg)));
         QVERIFY(std::abs(wrapPi(o.fused_rad - truth)) < 1.0 * kDeg);
         QVERIFY(k.P00() > 0.0 && k.P11() > 0.0);
     }
@@ -393,13 +406,14 @@ private slots:
         p = tb.addStep(3.0, 4.0, 0.4, StepType::Backward);  // 180°: west
         QVERIFY(std::abs(p.east_m[0] - 0.6) < 1e-9);
         QVERIFY(std::abs(p.east_m[1] - 0.6) < 1e-9);  // compass-only, same azimuth
-        QVERIFY(std::isnan(p.east_m[2]));              // no gyro azimuth
+        QVERIFY(std::isnan(p.east_m[2]));             // no gyro azimuth
         QVERIFY(std::abs(p.azimuth_deg[0] - 90.0) < 1e-9);
         QCOMPARE(p.offset_deg, 180.0);
     }
     void trajectoryMeanAzimuthAcrossNorth() {
         TrajectoryBuilder tb;
-        for (int i = 0; i <= 100; ++i) tb.addAzimuths(i * 0.01, (i % 2 ? 358.0 : 2.0) * kDeg, NAN, NAN);
+        for (int i = 0; i <= 100; ++i)
+            tb.addAzimuths(i * 0.01, (i % 2 ? 358.0 : 2.0) * kDeg, NAN, NAN);
         const StepPose p = tb.addStep(0.0, 1.0, 1.0, StepType::Forward);
         QVERIFY(std::abs(angDiffDeg(p.azimuth_deg[0], 0.0)) < 1e-6);
         QVERIFY(std::abs(p.north_m[0] - 1.0) < 1e-3);
@@ -437,11 +451,12 @@ private slots:
         QVERIFY(std::abs(last.time_s - h.time_s) < 0.1 + 1e-9);
         QVERIFY(std::abs(angDiffDeg(last.azimuth_deg[0], azimuthDeg(h.fused_rad))) < 1.0);
         const std::string csv = formatTrackCsv(r);
-        QVERIFY(csv.rfind("time_s,azimuth_compass_deg,azimuth_gyro_deg,azimuth_fused_deg,east_fused_m,"
-                          "north_fused_m,east_compass_m,north_compass_m,",
-                          0) == 0);
-        QVERIFY(csv.find("disturbed,flag_norm,flag_norm_std,flag_hnorm_std,flag_azimuth,flag_rate,flag_dip") !=
-                std::string::npos);
+        QVERIFY(
+            csv.rfind("time_s,azimuth_compass_deg,azimuth_gyro_deg,azimuth_fused_deg,east_fused_m,"
+                      "north_fused_m,east_compass_m,north_compass_m,",
+                      0) == 0);
+        QVERIFY(csv.find("disturbed,flag_norm,flag_norm_std,flag_hnorm_std,flag_azimuth,flag_rate,"
+                         "flag_dip") != std::string::npos);
         // One row per 0.1 s.
         QVERIFY(std::abs(static_cast<double>(r.track.size()) - rec.duration_s() * 10.0) < 2.0);
         for (const TrackPoint& p : r.track)
@@ -457,11 +472,13 @@ private slots:
         sim::SimulatedWalk w = sim::simulate(sc);
         Recording rec = w.recording;
         for (std::size_t i = 0; i < rec.channels.size(); ++i)
-            if (rec.channels[i].kind == ChannelKind::MagneticField) rec.channels.erase(rec.channels.begin() + static_cast<long>(i));
+            if (rec.channels[i].kind == ChannelKind::MagneticField)
+                rec.channels.erase(rec.channels.begin() + static_cast<long>(i));
         const HeadingResult r = computeHeading(rec, truthSteps(rec), HeadingSettings{});
         QVERIFY(!r.hasCompass && r.hasGyro);
         const std::string csv = formatTrackCsv(r);
-        const std::string row = csv.substr(csv.find('\n') + 1, csv.find('\n', csv.find('\n') + 1) - csv.find('\n') - 1);
+        const std::string row =
+            csv.substr(csv.find('\n') + 1, csv.find('\n', csv.find('\n') + 1) - csv.find('\n') - 1);
         QVERIFY2(row.find(",,") != std::string::npos, row.c_str());  // compass cells empty
         QVERIFY(std::isnan(r.end_east_m[1]));
         QVERIFY(std::isfinite(r.end_east_m[0]));
@@ -488,15 +505,20 @@ private slots:
                 gyroSum += 100.0 * e.endError_m[2] / e.distance_m;
                 compassSum += e.endError_m[1];
                 if (std::getenv("PEDNAV_VERBOSE"))
-                    qInfo("  seed %d: fused %.2f m compass %.2f m gyro %.2f m, detected %.1f %%, false alarms %.1f %%",
-                          seed, e.endError_m[0], e.endError_m[1], e.endError_m[2], e.detected_pct, e.falseAlarm_pct);
+                    qInfo(
+                        "  seed %d: fused %.2f m compass %.2f m gyro %.2f m, detected %.1f %%, "
+                        "false alarms %.1f %%",
+                        seed, e.endError_m[0], e.endError_m[1], e.endError_m[2], e.detected_pct,
+                        e.falseAlarm_pct);
             }
             sumPct /= seeds;
             det /= seeds;
             fa /= seeds;
-            qInfo("%s: fused end error mean %.2f %% (max %.2f %%), compass-only mean %.1f m, gyro-only mean %.2f %%, "
-                  "detected %.1f %%, false alarms %.1f %%",
-                  fusionMethodName(m), sumPct, maxPct, compassSum / seeds, gyroSum / seeds, det, fa);
+            qInfo(
+                "%s: fused end error mean %.2f %% (max %.2f %%), compass-only mean %.1f m, "
+                "gyro-only mean %.2f %%, "
+                "detected %.1f %%, false alarms %.1f %%",
+                fusionMethodName(m), sumPct, maxPct, compassSum / seeds, gyroSum / seeds, det, fa);
             // Issue 4 targets (docs/validation-heading.md): fused ≤ 1 % of the distance,
             // compass-only off by tens of metres, detection ≥ 95 %, false alarms ≤ 5 %.
             // The 1 % is NOT met (measured 1.14 % exponential, 1.0-1.1 % Kalman, the

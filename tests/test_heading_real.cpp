@@ -47,72 +47,86 @@ struct TrialFigures {
 
 class TestHeadingReal : public QObject {
     Q_OBJECT
-private slots:
+  private slots:
     void ipolUTurnAndClosure() {
         PEDNAV_REQUIRE_SHARED_DATA(dir);
-        const std::filesystem::path gait = std::filesystem::path(dir) / "ipol-lowerback-gait" / "GaitData";
+        const std::filesystem::path gait =
+            std::filesystem::path(dir) / "ipol-lowerback-gait" / "GaitData";
         for (int useTruth = 1; useTruth >= 0; --useTruth)
-        for (FusionMethod m : {FusionMethod::Exponential, FusionMethod::Kalman}) {
-            std::vector<double> turn[kAzimuthSources], closure[kAzimuthSources];
-            int trials = 0;
-            for (int subject = 1; subject <= 19; ++subject) {
-                const auto file = gait / (std::to_string(subject) + "-1_lb.txt");
-                if (!std::filesystem::exists(file)) continue;
-                const Recording rec = importRecording(file.string());
-                QVERIFY(!rec.truth.turns.empty());
-                QVERIFY(rec.has(ChannelKind::MagneticField) && rec.has(ChannelKind::AngularRate));
-                StepSettings ss;
-                if (rec.meta.subjectHeight_m && *rec.meta.subjectHeight_m > 0) ss.walkerHeight_m = *rec.meta.subjectHeight_m;
-                StepDetectionResult sd = detectSteps(rec, ss);
-                if (useTruth) {
-                    // Heading isolated from step errors: the heel strikes as steps,
-                    // forward, each 20 m / N long (the protocol's distance).
-                    std::vector<double> ts;
-                    for (const TruthStep& t : rec.truth.steps) ts.push_back(t.time_s);
-                    std::sort(ts.begin(), ts.end());
-                    sd.steps.clear();
-                    for (std::size_t k = 0; k + 1 < ts.size(); ++k) {
-                        Step st;
-                        st.start_s = ts[k];
-                        st.end_s = std::min(ts[k + 1], ts[k] + 1.0);
-                        st.type = StepType::Forward;
-                        st.length_m = 20.0 / static_cast<double>(ts.size() - 1);
-                        sd.steps.push_back(st);
+            for (FusionMethod m : {FusionMethod::Exponential, FusionMethod::Kalman}) {
+                std::vector<double> turn[kAzimuthSources], closure[kAzimuthSources];
+                int trials = 0;
+                for (int subject = 1; subject <= 19; ++subject) {
+                    const auto file = gait / (std::to_string(subject) + "-1_lb.txt");
+                    if (!std::filesystem::exists(file)) continue;
+                    const Recording rec = importRecording(file.string());
+                    QVERIFY(!rec.truth.turns.empty());
+                    QVERIFY(rec.has(ChannelKind::MagneticField) &&
+                            rec.has(ChannelKind::AngularRate));
+                    StepSettings ss;
+                    if (rec.meta.subjectHeight_m && *rec.meta.subjectHeight_m > 0)
+                        ss.walkerHeight_m = *rec.meta.subjectHeight_m;
+                    StepDetectionResult sd = detectSteps(rec, ss);
+                    if (useTruth) {
+                        // Heading isolated from step errors: the heel strikes as steps,
+                        // forward, each 20 m / N long (the protocol's distance).
+                        std::vector<double> ts;
+                        for (const TruthStep& t : rec.truth.steps) ts.push_back(t.time_s);
+                        std::sort(ts.begin(), ts.end());
+                        sd.steps.clear();
+                        for (std::size_t k = 0; k + 1 < ts.size(); ++k) {
+                            Step st;
+                            st.start_s = ts[k];
+                            st.end_s = std::min(ts[k + 1], ts[k] + 1.0);
+                            st.type = StepType::Forward;
+                            st.length_m = 20.0 / static_cast<double>(ts.size() - 1);
+                            sd.steps.push_back(st);
+                        }
                     }
+                    HeadingSettings hs;
+                    hs.fusion = m;
+                    hs.frontal_sensor = sd.frontal_sensor;
+                    const HeadingResult r = computeHeading(rec, sd.steps, hs);
+                    QCOMPARE(r.referenceNorm > 0.5 && r.referenceNorm < 1.2,
+                             true);  // normalised units
+                    const TimeInterval& u = rec.truth.turns.front();
+                    const double t0 = rec.truth.trials.empty() ? rec.time_s.front()
+                                                               : rec.truth.trials.front().start_s;
+                    const double t1 = rec.truth.trials.empty() ? rec.time_s.back()
+                                                               : rec.truth.trials.front().end_s;
+                    // Walked distance: the protocol's 20 m (the step lengths are the step
+                    // helper's).
+                    for (int k = 0; k < kAzimuthSources; ++k) {
+                        const double before =
+                            meanAz(r, k, std::max(t0, u.start_s - 3.0), u.start_s);
+                        const double after = meanAz(r, k, u.end_s, std::min(t1, u.end_s + 3.0));
+                        turn[k].push_back(std::abs(wrapPi((after - before) * kDeg) / kDeg));
+                        closure[k].push_back(100.0 * std::hypot(r.end_east_m[k], r.end_north_m[k]) /
+                                             20.0);
+                        if (std::getenv("PEDNAV_VERBOSE") && k == 0)
+                            qInfo(
+                                "  %d: turn %.1f closure %.1f %% steps %zu dist %.1f m disturbed "
+                                "%.2f",
+                                subject, turn[k].back(), closure[k].back(), sd.steps.size(),
+                                r.distance_m, r.disturbedFraction);
+                    }
+                    ++trials;
                 }
-                HeadingSettings hs;
-                hs.fusion = m;
-                hs.frontal_sensor = sd.frontal_sensor;
-                const HeadingResult r = computeHeading(rec, sd.steps, hs);
-                QCOMPARE(r.referenceNorm > 0.5 && r.referenceNorm < 1.2, true);  // normalised units
-                const TimeInterval& u = rec.truth.turns.front();
-                const double t0 = rec.truth.trials.empty() ? rec.time_s.front() : rec.truth.trials.front().start_s;
-                const double t1 = rec.truth.trials.empty() ? rec.time_s.back() : rec.truth.trials.front().end_s;
-                // Walked distance: the protocol's 20 m (the step lengths are the step helper's).
-                for (int k = 0; k < kAzimuthSources; ++k) {
-                    const double before = meanAz(r, k, std::max(t0, u.start_s - 3.0), u.start_s);
-                    const double after = meanAz(r, k, u.end_s, std::min(t1, u.end_s + 3.0));
-                    turn[k].push_back(std::abs(wrapPi((after - before) * kDeg) / kDeg));
-                    closure[k].push_back(100.0 * std::hypot(r.end_east_m[k], r.end_north_m[k]) / 20.0);
-                    if (std::getenv("PEDNAV_VERBOSE") && k == 0)
-                        qInfo("  %d: turn %.1f closure %.1f %% steps %zu dist %.1f m disturbed %.2f", subject,
-                              turn[k].back(), closure[k].back(), sd.steps.size(), r.distance_m,
-                              r.disturbedFraction);
-                }
-                ++trials;
+                QCOMPARE(trials, 19);
+                qInfo(
+                    "%s steps, %s: U-turn median fused %.1f compass %.1f gyro %.1f deg; closure "
+                    "median fused %.1f %% "
+                    "compass %.1f %% gyro %.1f %%",
+                    useTruth ? "truth" : "detected", fusionMethodName(m), median(turn[0]),
+                    median(turn[1]), median(turn[2]), median(closure[0]), median(closure[1]),
+                    median(closure[2]));
+                QVERIFY(std::abs(median(turn[0]) - 180.0) <= 5.0);
+                // Closure: the 5 % target is NOT met (measured 6.0 % with truth steps,
+                // 9.0 % with the detected steps, whose lengths overshoot the 20 m;
+                // docs/validation-heading.md). Regression bounds:
+                QVERIFY(median(closure[0]) <= (useTruth ? 6.5 : 10.0));
+                QVERIFY(median(closure[0]) < median(closure[1]));  // fused beats compass-only
             }
-            QCOMPARE(trials, 19);
-            qInfo("%s steps, %s: U-turn median fused %.1f compass %.1f gyro %.1f deg; closure median fused %.1f %% "
-                  "compass %.1f %% gyro %.1f %%",
-                  useTruth ? "truth" : "detected", fusionMethodName(m), median(turn[0]), median(turn[1]), median(turn[2]), median(closure[0]),
-                  median(closure[1]), median(closure[2]));
-            QVERIFY(std::abs(median(turn[0]) - 180.0) <= 5.0);
-            // Closure: the 5 % target is NOT met (measured 6.0 % with truth steps,
-            // 9.0 % with the detected steps, whose lengths overshoot the 20 m;
-            // docs/validation-heading.md). Regression bounds:
-            QVERIFY(median(closure[0]) <= (useTruth ? 6.5 : 10.0));
-            QVERIFY(median(closure[0]) < median(closure[1]));  // fused beats compass-only
-        }
     }
 };
 

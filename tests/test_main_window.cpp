@@ -1,10 +1,10 @@
 // The main window, offscreen: opens recordings, shows every channel, reports bad files.
+#include <qwt_plot.h>
 #include <QSettings>
 #include <QSignalSpy>
 #include <QStandardPaths>
 #include <QTemporaryDir>
 #include <QtTest>
-#include <qwt_plot.h>
 
 #include <fstream>
 
@@ -17,7 +17,7 @@ using namespace pednav;
 
 class TestMainWindow : public QObject {
     Q_OBJECT
-private slots:
+  private slots:
     void initTestCase() {
         QCoreApplication::setOrganizationName("PedNavTest");
         QCoreApplication::setApplicationName("test_main_window");
@@ -25,7 +25,8 @@ private slots:
         QSettings().clear();
     }
     void opensBundledSample() {
-        const QString sample = QString::fromStdString(test::sourceDir()) + "/samples/parking-loop/recording.csv";
+        const QString sample =
+            QString::fromStdString(test::sourceDir()) + "/samples/parking-loop/recording.csv";
         QVERIFY2(QFileInfo::exists(sample), qPrintable(sample));
         Recording rec = importRecording(sample.toStdString());
         app::MainWindow w;
@@ -40,7 +41,8 @@ private slots:
         QCOMPARE(view->curveCount(), axes);
         QCOMPARE(view->recording()->size(), rec.size());
         // Truth steps appear as markers on the acceleration plot.
-        QCOMPARE(view->plots().front()->itemList(QwtPlotItem::Rtti_PlotMarker).size(), int(rec.truth.steps.size()));
+        QCOMPARE(view->plots().front()->itemList(QwtPlotItem::Rtti_PlotMarker).size(),
+                 int(rec.truth.steps.size()));
     }
     void badFileShowsError() {
         QTemporaryDir dir;

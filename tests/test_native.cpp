@@ -40,7 +40,9 @@ Recording sampleRecording() {
     r.meta.nominalRate_hz = 100;
     r.meta.mounting = Mounting::MinusY;
     r.meta.subjectHeight_m = 1.82;
-    r.truth.steps = {{r.time_s[40], StepType::Forward}, {r.time_s[95], StepType::Left}, {r.time_s[150], StepType::Backward}};
+    r.truth.steps = {{r.time_s[40], StepType::Forward},
+                     {r.time_s[95], StepType::Left},
+                     {r.time_s[150], StepType::Backward}};
     TruthPosition p;
     p.time_s = r.time_s[100];
     p.east_m = 3.5;
@@ -56,7 +58,7 @@ Recording sampleRecording() {
 
 class TestNative : public QObject {
     Q_OBJECT
-private slots:
+  private slots:
     void roundTrip() {
         QTemporaryDir dir;
         Recording a = sampleRecording();
@@ -96,7 +98,8 @@ private slots:
         QTemporaryDir dir;
         auto p = writeText(dir, "u.csv",
                            "# pednav-recording: 1\n"
-                           "time_s,acc_x[g],acc_y[g],acc_z[g],gyro_z[deg/s],mag_x[gauss],mag_y[gauss],mag_z[gauss],pressure[Pa]\n"
+                           "time_s,acc_x[g],acc_y[g],acc_z[g],gyro_z[deg/"
+                           "s],mag_x[gauss],mag_y[gauss],mag_z[gauss],pressure[Pa]\n"
                            "0,0,0,1,180,0.2,0,-0.4,96325\n"
                            "0.01,0,0,1,180,0.2,0,-0.4,96325\n");
         Recording r = importRecording(p);
@@ -108,7 +111,9 @@ private slots:
     }
     void wrongUnitNamesTheLine() {
         QTemporaryDir dir;
-        auto p = writeText(dir, "bad_unit.csv", "# pednav-recording: 1\n# device: x\ntime_s,acc_x[km],acc_y[g],acc_z[g]\n0,0,0,1\n");
+        auto p = writeText(
+            dir, "bad_unit.csv",
+            "# pednav-recording: 1\n# device: x\ntime_s,acc_x[km],acc_y[g],acc_z[g]\n0,0,0,1\n");
         try {
             importRecording(p);
             QFAIL("no error for a wrong unit");
@@ -120,14 +125,16 @@ private slots:
     }
     void badLinesAreCountedNotFatal() {
         QTemporaryDir dir;
-        std::string text = "\xEF\xBB\xBF# pednav-recording: 1\r\ntime_s,acc_x[m/s^2],acc_y[m/s^2],acc_z[m/s^2]\r\n";
+        std::string text =
+            "\xEF\xBB\xBF# pednav-recording: "
+            "1\r\ntime_s,acc_x[m/s^2],acc_y[m/s^2],acc_z[m/s^2]\r\n";
         for (int i = 0; i < 20; ++i) text += std::to_string(i * 0.01) + ",0,0,9.81\r\n";
         text += "0.2,abc,0,9.81\r\n";   // text in a number field, line 23
         text += "0.21,nan,0,9.81\r\n";  // NaN
         text += "0.22,0,9.81\r\n";      // wrong column count
         text += "0.15,0,0,9.81\r\n";    // non-increasing time
         text += "0.23,0,0,9.81\r\n";
-        text += "0.24,0,0";             // truncated last line
+        text += "0.24,0,0";  // truncated last line
         Recording r = importRecording(writeText(dir, "bad_lines.csv", text));
         QCOMPARE(r.size(), std::size_t(21));
         QVERIFY(r.warnings.size() >= 4);
@@ -144,13 +151,17 @@ private slots:
                 importNative(writeText(dir, name, text));
                 QFAIL(name);
             } catch (const InputError& e) {
-                QVERIFY2(QString(e.what()).contains(name) && QString(e.what()).contains(needle), e.what());
+                QVERIFY2(QString(e.what()).contains(name) && QString(e.what()).contains(needle),
+                         e.what());
             }
         };
         expectError("empty.csv", "", "empty");
-        expectError("noacc.csv", "# pednav-recording: 1\ntime_s,gyro_z[rad/s]\n0,1\n", "acceleration");
-        expectError("notime.csv", "# pednav-recording: 1\nacc_x[g],acc_y[g],acc_z[g]\n0,0,1\n", "time_s");
-        expectError("version.csv", "# pednav-recording: 9\ntime_s,acc_x[g],acc_y[g],acc_z[g]\n", "version");
+        expectError("noacc.csv", "# pednav-recording: 1\ntime_s,gyro_z[rad/s]\n0,1\n",
+                    "acceleration");
+        expectError("notime.csv", "# pednav-recording: 1\nacc_x[g],acc_y[g],acc_z[g]\n0,0,1\n",
+                    "time_s");
+        expectError("version.csv", "# pednav-recording: 9\ntime_s,acc_x[g],acc_y[g],acc_z[g]\n",
+                    "version");
         std::string garbage = "# pednav-recording: 1\ntime_s,acc_x[g],acc_y[g],acc_z[g]\n";
         for (int i = 0; i < 10; ++i) garbage += "x,y,z,w\n";
         expectError("garbage.csv", garbage, "unusable");

@@ -31,7 +31,7 @@ Recording irregular(std::size_t n, std::uint64_t seed, double meanDt) {
 
 class TestResample : public QObject {
     Q_OBJECT
-private slots:
+  private slots:
     void uniformAndExactOnLinear() {
         Recording src = irregular(4000, 1, 1.0 / 405.0);  // phone-like
         ResampleResult res = resample(src, {100.0, 0.1});
@@ -40,7 +40,8 @@ private slots:
         QCOMPARE(out.meta.nominalRate_hz, 100.0);
         QCOMPARE(out.time_s.front(), src.time_s.front());
         QVERIFY(out.time_s.back() <= src.time_s.back() + 1e-9);
-        for (std::size_t k = 1; k < out.size(); ++k) QVERIFY(std::abs(out.time_s[k] - out.time_s[k - 1] - 0.01) < 1e-9);
+        for (std::size_t k = 1; k < out.size(); ++k)
+            QVERIFY(std::abs(out.time_s[k] - out.time_s[k - 1] - 0.01) < 1e-9);
         const auto& a = out.find(ChannelKind::Acceleration)->axes;
         double maxErrSin = 0;
         for (std::size_t k = 0; k < out.size(); ++k) {
@@ -67,15 +68,16 @@ private slots:
             QCOMPARE(bool(res.inGap[k]), inside);
             if (inside) {
                 ++marked;
-                QCOMPARE(ax[k], src.find(ChannelKind::Acceleration)->axes[0][500]);  // held, not bridged
+                QCOMPARE(ax[k],
+                         src.find(ChannelKind::Acceleration)->axes[0][500]);  // held, not bridged
             }
         }
         QVERIFY(marked >= 50 && marked <= 62);
     }
     void nonIncreasingDropped() {
         Recording src = irregular(100, 3, 0.01);
-        src.time_s[50] = src.time_s[49];       // duplicate
-        src.time_s[70] = src.time_s[60];       // backwards
+        src.time_s[50] = src.time_s[49];  // duplicate
+        src.time_s[70] = src.time_s[60];  // backwards
         ResampleResult res = resample(src, {50.0, 0.1});
         QCOMPARE(res.droppedNonIncreasing, std::size_t(2));
         res.recording.validate();

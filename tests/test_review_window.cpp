@@ -192,8 +192,9 @@ class TestReviewWindow : public QObject {
                     sum += f.end_s - f.start_s;
             return sum;
         };
-        QVERIFY2(stdFlagged(*after) < stdFlagged(*before),
-                 qPrintable(QString("%1 s -> %2 s").arg(stdFlagged(*before)).arg(stdFlagged(*after))));
+        QVERIFY2(
+            stdFlagged(*after) < stdFlagged(*before),
+            qPrintable(QString("%1 s -> %2 s").arg(stdFlagged(*before)).arg(stdFlagged(*after))));
         QCOMPARE(w.reviewView()->flagBands()->bands().size() -
                      std::count_if(w.reviewView()->flagBands()->bands().begin(),
                                    w.reviewView()->flagBands()->bands().end(),

@@ -29,11 +29,14 @@ std::vector<std::string> readAll(const std::string& path, bool* lastUnterminated
 
 class TestTextIo : public QObject {
     Q_OBJECT
-private slots:
+  private slots:
     void lineEndingsAndBom() {
         QTemporaryDir dir;
         bool cut = false;
-        auto lines = readAll(writeBytes(dir, "a.csv", "\xEF\xBB\xBF" "a,b\r\n1,2\r3,4\n5,6"), &cut);
+        auto lines = readAll(writeBytes(dir, "a.csv",
+                                        "\xEF\xBB\xBF"
+                                        "a,b\r\n1,2\r3,4\n5,6"),
+                             &cut);
         QCOMPARE(lines.size(), std::size_t(4));
         QCOMPARE(QString::fromStdString(lines[0]), QString("a,b"));
         QCOMPARE(QString::fromStdString(lines[1]), QString("1,2"));

@@ -12,7 +12,7 @@ using namespace pednav::calibration;
 
 class TestWalkCalibration : public QObject {
     Q_OBJECT
-private slots:
+  private slots:
     void knownLengthGivesTheLength() {
         for (std::uint64_t seed = 1; seed <= 5; ++seed) {
             const sim::SimulatedWalk w = sim::simulate(sim::scenario("calibration-circle", seed));
@@ -60,7 +60,9 @@ private slots:
         const struct {
             double yaw;
             Mounting expected;
-        } cases[] = {{0.0, Mounting::PlusX}, {90.0, Mounting::PlusY}, {180.0, Mounting::MinusX},
+        } cases[] = {{0.0, Mounting::PlusX},
+                     {90.0, Mounting::PlusY},
+                     {180.0, Mounting::MinusX},
                      {270.0, Mounting::MinusY}};
         for (const auto& c : cases) {
             sim::ScenarioSettings s = sim::scenario("calibration-circle", 3);
@@ -69,7 +71,9 @@ private slots:
             const WalkCalibration walk = calibrateWalk(rec, calibrateRecording(rec, {}));
             QVERIFY2(walk.mountingAccepted, qPrintable(QString("yaw %1").arg(c.yaw)));
             QVERIFY2(walk.mounting.nearestAxis == c.expected,
-                     qPrintable(QString("yaw %1: got %2").arg(c.yaw).arg(mountingName(walk.mounting.nearestAxis))));
+                     qPrintable(QString("yaw %1: got %2")
+                                    .arg(c.yaw)
+                                    .arg(mountingName(walk.mounting.nearestAxis))));
             Profile p;
             applyWalkCalibration(walk, p);
             QCOMPARE(QString::fromStdString(p.mounting), QString(mountingName(c.expected)));

@@ -14,7 +14,8 @@ double Args::getDouble(const std::string& name, double fallback) const {
     auto it = options.find(name);
     if (it == options.end()) return fallback;
     double v;
-    if (!parseDouble(it->second, v)) throw UsageError(name + " needs a number, got '" + it->second + "'");
+    if (!parseDouble(it->second, v))
+        throw UsageError(name + " needs a number, got '" + it->second + "'");
     return v;
 }
 
@@ -22,7 +23,8 @@ long long Args::getInt(const std::string& name, long long fallback) const {
     auto it = options.find(name);
     if (it == options.end()) return fallback;
     std::int64_t v;
-    if (!parseInt64(it->second, v)) throw UsageError(name + " needs an integer, got '" + it->second + "'");
+    if (!parseInt64(it->second, v))
+        throw UsageError(name + " needs an integer, got '" + it->second + "'");
     return static_cast<long long>(v);
 }
 

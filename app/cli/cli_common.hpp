@@ -16,7 +16,7 @@ enum ExitCode { kOk = 0, kUsage = 1, kBadInput = 2 };
 
 /// A usage error: wrong or missing arguments.
 class UsageError : public std::runtime_error {
-public:
+  public:
     using std::runtime_error::runtime_error;
 };
 
@@ -46,7 +46,7 @@ void printWarnings(const Recording& rec);
 int cmdInfo(int argc, char** argv);
 int cmdConvert(int argc, char** argv);
 int cmdSimulate(int argc, char** argv);
-int cmdProcess(int argc, char** argv);  ///< steps.csv + summary.json (issue 3)
+int cmdProcess(int argc, char** argv);    ///< steps.csv + summary.json (issue 3)
 int cmdCalibrate(int argc, char** argv);  ///< calibration profile JSON (issue 5)
 int cmdEmulate(int argc, char** argv);    ///< stream a recording as a live unit (issue 7)
 int cmdRecord(int argc, char** argv);     ///< record a live stream (issue 7)

@@ -18,7 +18,8 @@ int cmdCalibrate(int argc, char** argv) {
                                 {"--force", "--level-each-sample"});
     if (args.positional.size() != 1) throw UsageError("expects one INPUT (file or folder)");
     if (!args.has("--out")) throw UsageError("--out PROFILE.json is required");
-    if (!args.has("--model")) throw UsageError("--model ellipse2d|ellipse2d-rotated|ellipsoid is required");
+    if (!args.has("--model"))
+        throw UsageError("--model ellipse2d|ellipse2d-rotated|ellipsoid is required");
     const auto model = compassModelFromName(args.get("--model"));
     if (!model || *model == CompassModel::Sphere)
         throw UsageError("unknown --model '" + args.get("--model") +
@@ -35,9 +36,8 @@ int cmdCalibrate(int argc, char** argv) {
     s.gravityLowPass_hz = args.getDouble("--gravity-lowpass", s.gravityLowPass_hz);
     if (!(s.gravityLowPass_hz > 0)) throw UsageError("--gravity-lowpass must be > 0 Hz");
     const CalibrationResult r = calibrateRecording(rec, s);
-    Profile p = profileFromResult(r, rec.meta.sourcePath.empty() ? args.positional[0]
-                                                                 : rec.meta.sourcePath,
-                                  mag->unit);
+    Profile p = profileFromResult(
+        r, rec.meta.sourcePath.empty() ? args.positional[0] : rec.meta.sourcePath, mag->unit);
     // The same walk gives the frontal axis and the step length (§2, §9).
     WalkCalibrationSettings ws;
     if (args.has("--known-length")) {
@@ -46,7 +46,8 @@ int cmdCalibrate(int argc, char** argv) {
     }
     if (args.has("--height")) {
         ws.height_m = args.getDouble("--height", 0.0);
-        if (!(*ws.height_m > 0.5 && *ws.height_m < 2.6)) throw UsageError("--height must be a height in metres");
+        if (!(*ws.height_m > 0.5 && *ws.height_m < 2.6))
+            throw UsageError("--height must be a height in metres");
     }
     const WalkCalibration walk = calibrateWalk(rec, r, ws);
     applyWalkCalibration(walk, p);
@@ -54,32 +55,37 @@ int cmdCalibrate(int argc, char** argv) {
     const SaveOutcome outcome = saveProfile(p, out, args.has("--force"));
 
     char line[400];
-    std::snprintf(line, sizeof line,
-                  "calibrate: verdict %s (model %s, residual %.2f%%, coverage %.0f%%, norm %.2f %s, "
-                  "dip %.1f deg, implied heading error %.2f deg, condition %.3g)",
-                  verdictName(r.verdict), compassModelName(r.model), r.residualPct, r.coveragePct,
-                  r.fieldNorm, mag->unit.c_str(), r.dip_deg, r.headingError_deg, r.condition);
+    std::snprintf(
+        line, sizeof line,
+        "calibrate: verdict %s (model %s, residual %.2f%%, coverage %.0f%%, norm %.2f %s, "
+        "dip %.1f deg, implied heading error %.2f deg, condition %.3g)",
+        verdictName(r.verdict), compassModelName(r.model), r.residualPct, r.coveragePct,
+        r.fieldNorm, mag->unit.c_str(), r.dip_deg, r.headingError_deg, r.condition);
     std::cerr << line << "\n";
     for (const auto& why : r.reasons) std::cerr << "calibrate: reason: " << why << "\n";
     if (r.gyroBias.valid) {
         std::snprintf(line, sizeof line, "calibrate: gyro bias %.3f +- %.3f deg/s",
-                      r.gyroBias.bias_rps * 57.29577951308232, r.gyroBias.sigma_rps * 57.29577951308232);
+                      r.gyroBias.bias_rps * 57.29577951308232,
+                      r.gyroBias.sigma_rps * 57.29577951308232);
         std::cerr << line << "\n";
     }
     if (walk.factors.forwardK > 0) {
-        std::snprintf(line, sizeof line,
-                      "calibrate: step length K %.3f (backward %.3f, lateral %.3f) from %s, %zu steps",
-                      walk.factors.forwardK, walk.factors.backwardK, walk.factors.lateralK,
-                      walk.lengthSource == "height" ? "the walker's height"
-                      : walk.lengthSource == "truth" ? "the ground-truth track length"
-                                                     : "the known walk length",
-                      walk.steps);
+        std::snprintf(
+            line, sizeof line,
+            "calibrate: step length K %.3f (backward %.3f, lateral %.3f) from %s, %zu steps",
+            walk.factors.forwardK, walk.factors.backwardK, walk.factors.lateralK,
+            walk.lengthSource == "height"  ? "the walker's height"
+            : walk.lengthSource == "truth" ? "the ground-truth track length"
+                                           : "the known walk length",
+            walk.steps);
         std::cerr << line << "\n";
     }
     if (walk.mounting.ok) {
-        std::snprintf(line, sizeof line, "calibrate: frontal axis %s (%.0f deg from it, sign confidence %.2f)%s",
+        std::snprintf(line, sizeof line,
+                      "calibrate: frontal axis %s (%.0f deg from it, sign confidence %.2f)%s",
                       mountingName(walk.mounting.nearestAxis), walk.mounting.angleToAxis_deg,
-                      walk.mounting.signConfidence, walk.mountingAccepted ? "" : ": not confident, not written");
+                      walk.mounting.signConfidence,
+                      walk.mountingAccepted ? "" : ": not confident, not written");
         std::cerr << line << "\n";
     }
     if (outcome == SaveOutcome::KeptExisting)

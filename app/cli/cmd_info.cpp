@@ -39,7 +39,10 @@ ordered_json describe(const Recording& rec, double maxGap_s) {
         maxGap = std::max(maxGap, g.end_s - g.start_s);
         total += g.end_s - g.start_s;
     }
-    j["gaps"] = {{"threshold_s", maxGap_s}, {"count", gaps.size()}, {"longest_s", maxGap}, {"total_s", total}};
+    j["gaps"] = {{"threshold_s", maxGap_s},
+                 {"count", gaps.size()},
+                 {"longest_s", maxGap},
+                 {"total_s", total}};
     j["mounting"] = mountingName(rec.meta.mounting);
     if (rec.meta.subjectHeight_m) j["subject_height_m"] = *rec.meta.subjectHeight_m;
     const auto& t = rec.truth;
@@ -63,7 +66,9 @@ ordered_json describe(const Recording& rec, double maxGap_s) {
 
 int cmdInfo(int argc, char** argv) {
     Args a = parseArgs(argc, argv, 2, {"--format", "--mapping", "--max-gap"});
-    if (a.positional.size() != 1) throw UsageError("usage: pednav-cli info FILE|FOLDER [--format F] [--mapping FILE] [--max-gap S]");
+    if (a.positional.size() != 1)
+        throw UsageError(
+            "usage: pednav-cli info FILE|FOLDER [--format F] [--mapping FILE] [--max-gap S]");
     double maxGap = a.getDouble("--max-gap", ResampleSettings{}.maxGap_s);
     if (!(maxGap > 0)) throw UsageError("--max-gap must be positive seconds");
     Recording rec = loadInput(a.positional[0], a);
@@ -74,7 +79,8 @@ int cmdInfo(int argc, char** argv) {
 
 int cmdConvert(int argc, char** argv) {
     Args a = parseArgs(argc, argv, 2, {"--format", "--mapping"});
-    if (a.positional.size() != 2) throw UsageError("usage: pednav-cli convert IN OUT [--format F] [--mapping FILE]");
+    if (a.positional.size() != 2)
+        throw UsageError("usage: pednav-cli convert IN OUT [--format F] [--mapping FILE]");
     Recording rec = loadInput(a.positional[0], a);
     printWarnings(rec);
     writeNative(rec, a.positional[1]);

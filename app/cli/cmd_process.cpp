@@ -32,7 +32,6 @@ void writeAtomically(const std::filesystem::path& file, const std::string& text)
     writeFileAtomically(file.string(), text);  // temporary file, fsync, rename (text_io.hpp)
 }
 
-
 }  // namespace
 
 int cmdProcess(int argc, char** argv) {
@@ -72,8 +71,9 @@ int cmdProcess(int argc, char** argv) {
         const Channel* mag = rec.find(ChannelKind::MagneticField);
         if (mag && !profile->unit.empty() && profile->unit != mag->unit)
             throw InputError(a.get("--calibration"), 0,
-                             "the profile is in " + profile->unit + ", the recording's magnetic field in " +
-                                 mag->unit + ": calibrate this unit's recordings in their own unit");
+                             "the profile is in " + profile->unit +
+                                 ", the recording's magnetic field in " + mag->unit +
+                                 ": calibrate this unit's recordings in their own unit");
         // The unit's walk calibration (issue 5): step length and mounting.
         if (profile->stepK && *profile->stepK > 0 && s.lengthK <= 0) {
             s.lengthK = *profile->stepK;
@@ -129,7 +129,8 @@ int cmdProcess(int argc, char** argv) {
     std::ostringstream csv;
     csv << "time_s,end_s,type,length_m,direction_offset_deg,axis,area_density_ms2,area_threshold_"
            "ms2,"
-           "frontal_lead_s,rise_slope_ms3,fall_slope_ms3,max_position,correction,azimuth_deg,east_m,"
+           "frontal_lead_s,rise_slope_ms3,fall_slope_ms3,max_position,correction,azimuth_deg,east_"
+           "m,"
            "north_m\n";
     std::size_t counts[5] = {0, 0, 0, 0, 0};
     double distance = 0.0;

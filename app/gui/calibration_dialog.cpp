@@ -22,18 +22,20 @@ CalibrationDialog::CalibrationDialog(std::shared_ptr<const Recording> recording,
     auto* top = new QHBoxLayout;
     top->addWidget(new QLabel(tr("Model:"), this));
     model_ = new QComboBox(this);
-    for (auto m : {calibration::CompassModel::Ellipse2DRotated, calibration::CompassModel::Ellipse2D,
-                   calibration::CompassModel::Ellipsoid})
+    for (auto m : {calibration::CompassModel::Ellipse2DRotated,
+                   calibration::CompassModel::Ellipse2D, calibration::CompassModel::Ellipsoid})
         model_->addItem(QString::fromLatin1(calibration::compassModelName(m)), static_cast<int>(m));
-    model_->setToolTip(tr("ellipse2d-rotated: levelled horizontal field, soft iron (default)\n"
-                          "ellipse2d: bias and scale per axis (published)\n"
-                          "ellipsoid: full 3-D fit, for a unit tumbled by hand"));
+    model_->setToolTip(
+        tr("ellipse2d-rotated: levelled horizontal field, soft iron (default)\n"
+           "ellipse2d: bias and scale per axis (published)\n"
+           "ellipsoid: full 3-D fit, for a unit tumbled by hand"));
     top->addWidget(model_);
     top->addStretch(1);
     layout->addLayout(top);
     view_ = new widgets::CalibrationView(this);
     layout->addWidget(view_, 1);
-    connect(model_, qOverload<int>(&QComboBox::currentIndexChanged), this, &CalibrationDialog::rerun);
+    connect(model_, qOverload<int>(&QComboBox::currentIndexChanged), this,
+            &CalibrationDialog::rerun);
     connect(view_, &widgets::CalibrationView::retryRequested, this, &CalibrationDialog::rerun);
     connect(view_, &widgets::CalibrationView::accepted, this, &CalibrationDialog::onAccepted);
     resize(900, 640);
@@ -78,9 +80,9 @@ bool CalibrationDialog::saveTo(const QString& path, bool force, QString* message
 
 void CalibrationDialog::onAccepted() {
     QSettings st;
-    const QString path = QFileDialog::getSaveFileName(
-        this, tr("Save calibration profile"), st.value("lastProfileFolder").toString(),
-        tr("Calibration profiles (*.json)"));
+    const QString path = QFileDialog::getSaveFileName(this, tr("Save calibration profile"),
+                                                      st.value("lastProfileFolder").toString(),
+                                                      tr("Calibration profiles (*.json)"));
     if (path.isEmpty()) return;
     st.setValue("lastProfileFolder", QFileInfo(path).absolutePath());
     QString msg;

@@ -19,7 +19,7 @@ namespace pednav::app {
 
 class CalibrationDialog : public QDialog {
     Q_OBJECT
-public:
+  public:
     CalibrationDialog(std::shared_ptr<const Recording> recording, QWidget* parent = nullptr);
 
     widgets::CalibrationView* view() const { return view_; }
@@ -31,10 +31,10 @@ public:
     /// Returns false with `message` when nothing was written.
     bool saveTo(const QString& path, bool force, QString* message);
 
-signals:
+  signals:
     void profileSaved(const QString& path);
 
-private:
+  private:
     void rerun();
     void onAccepted();
 

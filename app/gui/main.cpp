@@ -17,8 +17,10 @@ int main(int argc, char** argv) {
     parser.setApplicationDescription("PedNav: review recorded pedestrian-navigation walks");
     parser.addHelpOption();
     parser.addVersionOption();
-    QCommandLineOption screenshot("screenshot", "Open FILE, render the main window to OUT.png and exit.", "OUT.png");
-    QCommandLineOption size("size", "Window size for --screenshot (default 1400x900).", "WxH", "1400x900");
+    QCommandLineOption screenshot(
+        "screenshot", "Open FILE, render the main window to OUT.png and exit.", "OUT.png");
+    QCommandLineOption size("size", "Window size for --screenshot (default 1400x900).", "WxH",
+                            "1400x900");
     QCommandLineOption mapping("mapping", "Column mapping JSON for a generic CSV input.", "FILE");
     parser.addOption(screenshot);
     parser.addOption(size);

@@ -33,8 +33,8 @@
 
 #include <qwt_plot_renderer.h>
 
-#include "pednav/calibration/profile.hpp"
 #include "calibration_dialog.hpp"
+#include "pednav/calibration/profile.hpp"
 #include "pednav/core/import.hpp"
 #include "pednav/widgets/column_mapping_dialog.hpp"
 #include "pednav/widgets/recording_view.hpp"
@@ -841,11 +841,14 @@ CalibrationDialog* MainWindow::openCalibration(bool modal) {
     dlg->setAttribute(Qt::WA_DeleteOnClose);
     connect(dlg, &CalibrationDialog::profileSaved, this, [this](const QString& path) {
         settingsPanel_->setProfilePath(path);
-        statusBar()->showMessage(tr("Calibration saved to %1; re-processing with it").arg(path), 8000);
+        statusBar()->showMessage(tr("Calibration saved to %1; re-processing with it").arg(path),
+                                 8000);
         reprocess();
     });
-    if (modal) dlg->open();
-    else dlg->show();
+    if (modal)
+        dlg->open();
+    else
+        dlg->show();
     return dlg;
 }
 

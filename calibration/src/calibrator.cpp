@@ -58,9 +58,11 @@ std::vector<char> stillFlags(const std::vector<ImuSample>& s, const CalibrationS
             v[4 + k] = ok ? s[i].mag[k] : 0.0;
         }
         for (int k = 0; k < kCh; ++k) {
-            sum[i + 1][static_cast<std::size_t>(k)] = sum[i][static_cast<std::size_t>(k)] + v[static_cast<std::size_t>(k)];
+            sum[i + 1][static_cast<std::size_t>(k)] =
+                sum[i][static_cast<std::size_t>(k)] + v[static_cast<std::size_t>(k)];
             sq[i + 1][static_cast<std::size_t>(k)] =
-                sq[i][static_cast<std::size_t>(k)] + v[static_cast<std::size_t>(k)] * v[static_cast<std::size_t>(k)];
+                sq[i][static_cast<std::size_t>(k)] +
+                v[static_cast<std::size_t>(k)] * v[static_cast<std::size_t>(k)];
         }
         bad[i + 1] = bad[i] + (ok ? 0 : 1);
     }
@@ -138,15 +140,20 @@ GyroBiasEstimate slopeWithError(const std::vector<double>& t, const std::vector<
     return e;
 }
 
-int levelOf(Verdict v) { return static_cast<int>(v); }
+int levelOf(Verdict v) {
+    return static_cast<int>(v);
+}
 
 }  // namespace
 
 const char* verdictName(Verdict v) {
     switch (v) {
-        case Verdict::Good: return "good";
-        case Verdict::Marginal: return "marginal";
-        case Verdict::Bad: return "bad";
+        case Verdict::Good:
+            return "good";
+        case Verdict::Marginal:
+            return "marginal";
+        case Verdict::Bad:
+            return "bad";
     }
     return "?";
 }
@@ -175,7 +182,8 @@ Verdict classify(const CalibrationResult& r, const CalibrationSettings& s, doubl
         if (reasons) reasons->push_back(m);
     };
     if (!r.valid) {
-        say("no usable fit: " + (r.fit.failure.empty() ? std::string("no samples") : r.fit.failure));
+        say("no usable fit: " +
+            (r.fit.failure.empty() ? std::string("no samples") : r.fit.failure));
         return Verdict::Bad;
     }
     int level = 0;
@@ -193,7 +201,8 @@ Verdict classify(const CalibrationResult& r, const CalibrationSettings& s, doubl
         say(fmt("incomplete coverage: %.0f%% ", r.coveragePct) + what +
             fmt(" visited (good from %.0f%%)", goodCov));
     }
-    const double goodRes = s.goodResidual_pct * (1 + relax), badRes = s.badResidual_pct * (1 + relax);
+    const double goodRes = s.goodResidual_pct * (1 + relax),
+                 badRes = s.badResidual_pct * (1 + relax);
     if (r.residualPct > badRes) {
         worse(Verdict::Bad);
         say(fmt("residual too large: calibrated norm varies by %.2f%% (std/mean; bad above %.1f%%)",
@@ -218,7 +227,8 @@ Verdict classify(const CalibrationResult& r, const CalibrationSettings& s, doubl
                      hi = s.maxHorizontalNorm_uT * (1 + relax);
         if (!(r.horizontalNorm >= lo && r.horizontalNorm <= hi)) {
             worse(Verdict::Bad);
-            say(fmt("horizontal field %.1f uT outside the plausible %.0f-%.0f uT (2-D model: the "
+            say(
+                fmt("horizontal field %.1f uT outside the plausible %.0f-%.0f uT (2-D model: the "
                     "total norm is not tested, the vertical hard iron being unobservable)",
                     r.horizontalNorm, lo, hi));
         }
@@ -226,15 +236,16 @@ Verdict classify(const CalibrationResult& r, const CalibrationSettings& s, doubl
         const double lo = s.minFieldNorm_uT * (1 - relax), hi = s.maxFieldNorm_uT * (1 + relax);
         if (!(r.fieldNorm >= lo && r.fieldNorm <= hi)) {
             worse(Verdict::Bad);
-            say(fmt("field norm %.1f uT outside the plausible Earth field %.0f-%.0f uT", r.fieldNorm,
-                    lo, hi));
+            say(fmt("field norm %.1f uT outside the plausible Earth field %.0f-%.0f uT",
+                    r.fieldNorm, lo, hi));
         }
     }
     const double goodC = s.goodCondition * (1 + relax), badC = s.badCondition * (1 + relax);
     if (!(r.condition <= badC)) {
         worse(Verdict::Bad);
-        say(fmt("fit ill-conditioned: condition %.3g (bad above %.3g); turn through more directions",
-                r.condition, badC));
+        say(fmt(
+            "fit ill-conditioned: condition %.3g (bad above %.3g); turn through more directions",
+            r.condition, badC));
     } else if (r.condition > goodC) {
         worse(Verdict::Marginal);
         say(fmt("fit weakly conditioned: condition %.3g (good up to %.3g)", r.condition, goodC));
@@ -379,9 +390,9 @@ const CalibrationResult& Calibrator::refit() {
         if (samples_[i].mag.allFinite()) idx.push_back(i);
     r.samples = idx.size();
     const std::size_t stride =
-        st.maxFitSamples > 0 ? std::max<std::size_t>(1, (idx.size() + st.maxFitSamples - 1) /
-                                                            st.maxFitSamples)
-                             : 1;
+        st.maxFitSamples > 0
+            ? std::max<std::size_t>(1, (idx.size() + st.maxFitSamples - 1) / st.maxFitSamples)
+            : 1;
     std::vector<std::size_t> fitIdx;
     for (std::size_t k = 0; k < idx.size(); k += stride) fitIdx.push_back(idx[k]);
     const bool horizontal = isHorizontalModel(st.model);
@@ -423,9 +434,10 @@ const CalibrationResult& Calibrator::refit() {
         for (std::size_t k = 0; k < fitIdx.size(); ++k) {
             if (!(r.fit.weights[k] > 0)) continue;
             const ImuSample& s = samples_[fitIdx[k]];
-            const Eigen::Vector3d c = horizontal
-                ? Eigen::Vector3d(R.transpose() * r.fit.apply(levelOfSample(fitIdx[k]) * s.mag))
-                : Eigen::Vector3d(r.matrix_sensor * (s.mag - r.offset_sensor));
+            const Eigen::Vector3d c =
+                horizontal
+                    ? Eigen::Vector3d(R.transpose() * r.fit.apply(levelOfSample(fitIdx[k]) * s.mag))
+                    : Eigen::Vector3d(r.matrix_sensor * (s.mag - r.offset_sensor));
             sumN += c.norm();
             ++cnt;
             int bin = 0;
@@ -449,7 +461,8 @@ const CalibrationResult& Calibrator::refit() {
                 // Dip from the instantaneous gravity when quasi-static (tumbled unit).
                 const double an = s.acc_mps2.norm();
                 if (s.acc_mps2.allFinite() && std::abs(an - kGravity_mps2) < st.quasiStatic_mps2) {
-                    sumDip += std::asin(std::clamp(-s.acc_mps2.dot(c) / (an * c.norm()), -1.0, 1.0));
+                    sumDip +=
+                        std::asin(std::clamp(-s.acc_mps2.dot(c) / (an * c.norm()), -1.0, 1.0));
                     ++cntDip;
                 }
             }
@@ -578,7 +591,8 @@ std::vector<ImuSample> samplesFromRecording(const Recording& rec) {
             const auto kk = static_cast<std::size_t>(k);
             if (acc && ia[kk] >= 0) s.acc_mps2[k] = acc->axes[static_cast<std::size_t>(ia[kk])][i];
             if (mag && im[kk] >= 0) s.mag[k] = mag->axes[static_cast<std::size_t>(im[kk])][i];
-            if (gyro && ig[kk] >= 0) s.gyro_rps[k] = gyro->axes[static_cast<std::size_t>(ig[kk])][i];
+            if (gyro && ig[kk] >= 0)
+                s.gyro_rps[k] = gyro->axes[static_cast<std::size_t>(ig[kk])][i];
         }
     }
     return out;

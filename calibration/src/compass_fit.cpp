@@ -11,17 +11,21 @@ namespace pednav::calibration {
 
 const char* compassModelName(CompassModel model) {
     switch (model) {
-        case CompassModel::Ellipse2D: return "ellipse2d";
-        case CompassModel::Ellipse2DRotated: return "ellipse2d-rotated";
-        case CompassModel::Ellipsoid: return "ellipsoid";
-        case CompassModel::Sphere: return "sphere";
+        case CompassModel::Ellipse2D:
+            return "ellipse2d";
+        case CompassModel::Ellipse2DRotated:
+            return "ellipse2d-rotated";
+        case CompassModel::Ellipsoid:
+            return "ellipsoid";
+        case CompassModel::Sphere:
+            return "sphere";
     }
     return "?";
 }
 
 std::optional<CompassModel> compassModelFromName(const std::string& name) {
-    for (auto m : {CompassModel::Ellipse2D, CompassModel::Ellipse2DRotated,
-                   CompassModel::Ellipsoid, CompassModel::Sphere})
+    for (auto m : {CompassModel::Ellipse2D, CompassModel::Ellipse2DRotated, CompassModel::Ellipsoid,
+                   CompassModel::Sphere})
         if (name == compassModelName(m)) return m;
     return std::nullopt;
 }
@@ -57,9 +61,12 @@ double robustSigma(const std::vector<double>& r, double floor) {
 template <int D>
 int paramCount(WForm form) {
     switch (form) {
-        case WForm::Scalar: return D + 1;
-        case WForm::Diagonal: return 2 * D;
-        case WForm::Symmetric: return D + D * (D + 1) / 2;
+        case WForm::Scalar:
+            return D + 1;
+        case WForm::Diagonal:
+            return 2 * D;
+        case WForm::Symmetric:
+            return D + D * (D + 1) / 2;
     }
     return 0;
 }
@@ -99,8 +106,8 @@ Params<D> unpack(const Eigen::VectorXd& x, WForm form) {
 
 /// Residuals r_i = |W(m_i − o)| − 1 and, when J is given, their Jacobian.
 template <int D>
-void residuals(const std::vector<Eigen::Matrix<double, D, 1>>& m, const Params<D>& p,
-               WForm form, Eigen::VectorXd& r, Eigen::MatrixXd* J) {
+void residuals(const std::vector<Eigen::Matrix<double, D, 1>>& m, const Params<D>& p, WForm form,
+               Eigen::VectorXd& r, Eigen::MatrixXd* J) {
     const int n = static_cast<int>(m.size());
     r.resize(n);
     if (J) J->resize(n, paramCount<D>(form));
@@ -127,8 +134,8 @@ void residuals(const std::vector<Eigen::Matrix<double, D, 1>>& m, const Params<D
 
 /// Weighted Levenberg-Marquardt with fixed weights. Returns the iterations used.
 template <int D>
-int levenbergMarquardt(const std::vector<Eigen::Matrix<double, D, 1>>& m,
-                       const Eigen::VectorXd& w, WForm form, Params<D>& p, int maxIter) {
+int levenbergMarquardt(const std::vector<Eigen::Matrix<double, D, 1>>& m, const Eigen::VectorXd& w,
+                       WForm form, Params<D>& p, int maxIter) {
     Eigen::VectorXd x = pack(p, form);
     Eigen::VectorXd r;
     Eigen::MatrixXd J;
@@ -189,8 +196,8 @@ bool spdSqrt(const Eigen::Matrix<double, D, D>& M, Eigen::Matrix<double, D, D>& 
 /// normalised coordinates (mean removed, RMS spread 1). Returns false when the
 /// fitted quadric is not an ellipse / ellipsoid.
 template <int D>
-bool algebraicFit(const std::vector<Eigen::Matrix<double, D, 1>>& m,
-                  const std::vector<char>& keep, WForm form, Params<D>& out) {
+bool algebraicFit(const std::vector<Eigen::Matrix<double, D, 1>>& m, const std::vector<char>& keep,
+                  WForm form, Params<D>& out) {
     using Vec = Eigen::Matrix<double, D, 1>;
     using Mat = Eigen::Matrix<double, D, D>;
     Vec mu = Vec::Zero();
@@ -258,8 +265,8 @@ bool algebraicFit(const std::vector<Eigen::Matrix<double, D, 1>>& m,
 }
 
 template <int D>
-NormFit robustFit(const std::vector<Eigen::Matrix<double, D, 1>>& m, WForm form,
-                  CompassModel model, const FitSettings& st) {
+NormFit robustFit(const std::vector<Eigen::Matrix<double, D, 1>>& m, WForm form, CompassModel model,
+                  const FitSettings& st) {
     NormFit res;
     res.model = model;
     res.samples = m.size();
@@ -333,8 +340,8 @@ NormFit robustFit(const std::vector<Eigen::Matrix<double, D, 1>>& m, WForm form,
     }
     Eigen::JacobiSVD<Eigen::MatrixXd> svd(Jw);
     const auto sv = svd.singularValues();
-    res.condition = sv[sv.size() - 1] > 0 ? sv[0] / sv[sv.size() - 1]
-                                          : std::numeric_limits<double>::infinity();
+    res.condition =
+        sv[sv.size() - 1] > 0 ? sv[0] / sv[sv.size() - 1] : std::numeric_limits<double>::infinity();
 
     // Scale: volume preserving, calibrated norm in the source unit.
     const double g = std::pow(det, -1.0 / D);
@@ -377,8 +384,7 @@ NormFit robustFit(const std::vector<Eigen::Matrix<double, D, 1>>& m, WForm form,
 
 NormFit fitEllipse2D(const std::vector<Eigen::Vector2d>& h, CompassModel model,
                      const FitSettings& settings) {
-    const WForm form = model == CompassModel::Ellipse2DRotated ? WForm::Symmetric
-                                                               : WForm::Diagonal;
+    const WForm form = model == CompassModel::Ellipse2DRotated ? WForm::Symmetric : WForm::Diagonal;
     const CompassModel mm =
         model == CompassModel::Ellipse2DRotated ? model : CompassModel::Ellipse2D;
     return robustFit<2>(h, form, mm, settings);

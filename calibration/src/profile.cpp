@@ -1,4 +1,5 @@
-// Calibration profiles: JSON, atomic save, apply (profile.hpp, docs/formats.md §Calibration profile).
+// Calibration profiles: JSON, atomic save, apply (profile.hpp, docs/formats.md §Calibration
+// profile).
 #include "pednav/calibration/profile.hpp"
 
 #include <Eigen/Dense>
@@ -22,14 +23,18 @@ namespace {
 
 constexpr double kRad2Deg = 180.0 / 3.14159265358979323846;
 
-ordered_json vec(const Eigen::Vector3d& v) { return ordered_json::array({v.x(), v.y(), v.z()}); }
+ordered_json vec(const Eigen::Vector3d& v) {
+    return ordered_json::array({v.x(), v.y(), v.z()});
+}
 ordered_json mat(const Eigen::Matrix3d& m) {
     ordered_json a = ordered_json::array();
     for (int i = 0; i < 3; ++i) a.push_back(ordered_json::array({m(i, 0), m(i, 1), m(i, 2)}));
     return a;
 }
 /// JSON has no NaN: unknown values are written as null.
-ordered_json num(double v) { return std::isfinite(v) ? ordered_json(v) : ordered_json(nullptr); }
+ordered_json num(double v) {
+    return std::isfinite(v) ? ordered_json(v) : ordered_json(nullptr);
+}
 
 Eigen::Vector3d readVec(const json& j, const std::string& file, const char* key) {
     if (!j.contains(key) || !j[key].is_array() || j[key].size() != 3)
@@ -61,7 +66,8 @@ Eigen::Matrix3d readMat(const json& j, const std::string& file, const char* key)
 /// A number, or `fallback` when the key is absent or null; any other type is bad input.
 double readNum(const json& j, const std::string& file, const char* key, double fallback) {
     if (!j.contains(key) || j[key].is_null()) return fallback;
-    if (!j[key].is_number()) throw InputError(file, 0, std::string("'") + key + "' must be a number");
+    if (!j[key].is_number())
+        throw InputError(file, 0, std::string("'") + key + "' must be a number");
     return j[key].get<double>();
 }
 std::optional<double> readOpt(const json& j, const std::string& file, const char* key) {
@@ -159,11 +165,13 @@ Profile profileFromObject(const json& j, const std::string& file) {
     if (schema.rfind("pednav-calibration/", 0) != 0)
         throw InputError(file, 0, "schema '" + schema + "' is not pednav-calibration/N");
     if (schema != kProfileSchema)
-        throw InputError(file, 0, "unsupported schema '" + schema + "' (this build reads " +
-                                      kProfileSchema + ")");
+        throw InputError(
+            file, 0,
+            "unsupported schema '" + schema + "' (this build reads " + kProfileSchema + ")");
     p.schema = schema;
     const auto model = compassModelFromName(j.value("model", std::string()));
-    if (!model) throw InputError(file, 0, "unknown model '" + j.value("model", std::string()) + "'");
+    if (!model)
+        throw InputError(file, 0, "unknown model '" + j.value("model", std::string()) + "'");
     p.model = *model;
     p.unit = j.value("unit", std::string("uT"));
     p.offset = readVec(j, file, "offset");
@@ -228,7 +236,9 @@ void applyProfile(const Profile& p, Recording& rec) {
         ix[k] = mag->axisIndex(names[k]);
         if (ix[k] < 0) ix[k] = k;
     }
-    auto col = [&](int k) -> std::vector<double>& { return mag->axes[static_cast<std::size_t>(ix[k])]; };
+    auto col = [&](int k) -> std::vector<double>& {
+        return mag->axes[static_cast<std::size_t>(ix[k])];
+    };
     for (std::size_t i = 0; i < mag->size(); ++i) {
         const Eigen::Vector3d raw(col(0)[i], col(1)[i], col(2)[i]);
         const Eigen::Vector3d c = p.matrix * (raw - p.offset);

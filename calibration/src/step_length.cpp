@@ -11,23 +11,31 @@ namespace pednav::calibration {
 namespace {
 constexpr double kPi = 3.14159265358979323846;
 
-double root4(double r) { return std::pow(std::max(r, 0.0), 0.25); }
+double root4(double r) {
+    return std::pow(std::max(r, 0.0), 0.25);
+}
 
 int typeIndex(StepType t) {
     switch (t) {
-        case StepType::Backward: return 1;
+        case StepType::Backward:
+            return 1;
         case StepType::Left:
-        case StepType::Right: return 2;
-        default: return 0;
+        case StepType::Right:
+            return 2;
+        default:
+            return 0;
     }
 }
 }  // namespace
 
 double StepLengthFactors::factor(StepType t) const {
     switch (typeIndex(t)) {
-        case 1: return backwardK;
-        case 2: return lateralK;
-        default: return forwardK;
+        case 1:
+            return backwardK;
+        case 2:
+            return lateralK;
+        default:
+            return forwardK;
     }
 }
 
@@ -49,7 +57,8 @@ StepLengthFactors fitStepFactors(const std::vector<KnownWalk>& walks, const Step
         if (walks[w].steps.empty() || !(walks[w].length_m > 0))
             throw std::invalid_argument("fitStepFactors: each walk needs steps and a length > 0");
         Eigen::Vector3d sums = Eigen::Vector3d::Zero();
-        for (const auto& st : walks[w].steps) sums[typeIndex(st.type)] += root4(st.verticalRange_mps2);
+        for (const auto& st : walks[w].steps)
+            sums[typeIndex(st.type)] += root4(st.verticalRange_mps2);
         A.row(static_cast<Eigen::Index>(w)) = sums.transpose();
         L[static_cast<Eigen::Index>(w)] = walks[w].length_m;
         total += sums[0] * ratio[0] + sums[1] * ratio[1] + sums[2] * ratio[2];
@@ -70,8 +79,10 @@ StepLengthFactors fitStepFactors(const std::vector<KnownWalk>& walks, const Step
             const Eigen::VectorXd k = svd.solve(L);
             if ((k.array() > 0).all()) {
                 double K[3] = {0, 0, 0};
-                for (std::size_t i = 0; i < present.size(); ++i) K[present[i]] = k[static_cast<Eigen::Index>(i)];
-                f.forwardK = K[0] > 0 ? K[0] : (K[1] > 0 ? K[1] / s.backwardRatio : K[2] / s.lateralRatio);
+                for (std::size_t i = 0; i < present.size(); ++i)
+                    K[present[i]] = k[static_cast<Eigen::Index>(i)];
+                f.forwardK =
+                    K[0] > 0 ? K[0] : (K[1] > 0 ? K[1] / s.backwardRatio : K[2] / s.lateralRatio);
                 f.backwardK = K[1] > 0 ? K[1] : f.forwardK * s.backwardRatio;
                 f.lateralK = K[2] > 0 ? K[2] : f.forwardK * s.lateralRatio;
                 f.source = "walks";
@@ -126,8 +137,8 @@ MountingEstimate estimateMounting(const std::vector<double>& time_s,
     const double dt = (time_s[n - 1] - time_s[0]) / static_cast<double>(n - 1);
     if (!(dt > 0)) return e;  // no time span: no evidence
     // Lags beyond a quarter of the record carry no evidence (and would make the loop quadratic).
-    const int maxLag = static_cast<int>(std::clamp<double>(std::lround(lagMax_s / dt), 1.0,
-                                                           std::max<double>(1.0, n / 4.0)));
+    const int maxLag = static_cast<int>(
+        std::clamp<double>(std::lround(lagMax_s / dt), 1.0, std::max<double>(1.0, n / 4.0)));
     std::vector<double> f(n), v(n);
     for (std::size_t i = 0; i < n; ++i) {
         f[i] = dir.dot(a[i].head<2>());

@@ -67,7 +67,7 @@ WalkCalibration calibrateWalk(const Recording& rec, const CalibrationResult& com
                          forwardRanges.end());
         median = forwardRanges[forwardRanges.size() / 2];
     }
-    const double h = settings.height_m        ? *settings.height_m
+    const double h = settings.height_m          ? *settings.height_m
                      : rec.meta.subjectHeight_m ? *rec.meta.subjectHeight_m
                                                 : settings.defaultHeight_m;
     w.factors = factorsFromHeight(h, median, settings.stepLength);

@@ -3,26 +3,26 @@
 
 #include "units.hpp"
 
+#include <unistd.h>
 #include <algorithm>
+#include <cerrno>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <map>
 #include <sstream>
-#include <cerrno>
-#include <cstring>
 #include <stdexcept>
-#include <unistd.h>
 
 namespace pednav {
 
 namespace fs = std::filesystem;
 
 std::vector<std::string> importerNames() {
-    return {"pednav", "oxford-folder", "oxford-validation", "xsens", "getsensordata",
-            "generic-csv"};
+    return {"pednav", "oxford-folder", "oxford-validation",
+            "xsens",  "getsensordata", "generic-csv"};
 }
 
 namespace {
@@ -127,7 +127,8 @@ Recording importRecording(const std::string& path, const ImportOptions& options)
         rec = importGetSensorData(path, options.progress);
     } else if (format == "generic-csv") {
         if (options.mappingPath.empty())
-            throw InputError(path, 0, "the generic CSV importer needs a column mapping (--mapping FILE)");
+            throw InputError(path, 0,
+                             "the generic CSV importer needs a column mapping (--mapping FILE)");
         rec = importGenericCsv(path, options.mappingPath, options.progress);
     } else {
         throw InputError(path, 0, "unknown format '" + format + "'");
@@ -149,7 +150,17 @@ Recording importRecording(const std::string& path, const ImportOptions& options)
 namespace {
 
 struct NativeColumn {
-    enum class Role { Time, Channel, TruthStep, TruthEast, TruthNorth, TruthLat, TruthLon, TruthAzimuth, Ignore };
+    enum class Role {
+        Time,
+        Channel,
+        TruthStep,
+        TruthEast,
+        TruthNorth,
+        TruthLat,
+        TruthLon,
+        TruthAzimuth,
+        Ignore
+    };
     Role role = Role::Ignore;
     ChannelKind kind = ChannelKind::Acceleration;
     std::string axis;
@@ -190,9 +201,9 @@ bool unitScale(ChannelKind kind, const std::string& unit, double& scale, std::st
 
 void appendNumber(std::string& out, double v, int precision) {
     char buf[64];
-    std::to_chars_result r = precision > 0
-                                 ? std::to_chars(buf, buf + sizeof buf, v, std::chars_format::general, precision)
-                                 : std::to_chars(buf, buf + sizeof buf, v);
+    std::to_chars_result r = precision > 0 ? std::to_chars(buf, buf + sizeof buf, v,
+                                                           std::chars_format::general, precision)
+                                           : std::to_chars(buf, buf + sizeof buf, v);
     out.append(buf, r.ptr);
 }
 
@@ -221,7 +232,8 @@ Recording importNative(const std::string& file, const ProgressFn& progress) {
                 if (key == "pednav-recording") {
                     if (value != "1")
                         throw InputError(file, reader.lineNumber(),
-                                         "unsupported native format version '" + value + "' (this build reads version 1)");
+                                         "unsupported native format version '" + value +
+                                             "' (this build reads version 1)");
                 } else if (key == "source_format") {
                     rec.meta.extra.emplace_back("original_format", value);
                 } else if (key == "device") {
@@ -229,27 +241,36 @@ Recording importNative(const std::string& file, const ProgressFn& progress) {
                 } else if (key == "nominal_rate_hz") {
                     double r;
                     if (!parseDouble(value, r) || r <= 0)
-                        throw InputError(file, reader.lineNumber(), "nominal_rate_hz is not a positive number");
+                        throw InputError(file, reader.lineNumber(),
+                                         "nominal_rate_hz is not a positive number");
                     rec.meta.nominalRate_hz = r;
                 } else if (key == "mounting") {
                     auto m = mountingFromName(value);
-                    if (!m) throw InputError(file, reader.lineNumber(), "unknown mounting '" + value + "' (auto, +x, -x, +y, -y, +z, -z)");
+                    if (!m)
+                        throw InputError(
+                            file, reader.lineNumber(),
+                            "unknown mounting '" + value + "' (auto, +x, -x, +y, -y, +z, -z)");
                     rec.meta.mounting = *m;
                 } else if (key == "subject_height_m") {
                     double h;
                     if (!parseDouble(value, h) || h <= 0.5 || h > 2.6)
-                        throw InputError(file, reader.lineNumber(), "subject_height_m must be a height in metres");
+                        throw InputError(file, reader.lineNumber(),
+                                         "subject_height_m must be a height in metres");
                     rec.meta.subjectHeight_m = h;
-                } else if (key == "truth_trial" || key == "truth_turn" || key == "truth_disturbance") {
+                } else if (key == "truth_trial" || key == "truth_turn" ||
+                           key == "truth_disturbance") {
                     std::vector<std::string_view> f;
                     splitFields(value, ',', f);
                     double a, b;
                     if (f.size() < 2 || !parseDouble(f[0], a) || !parseDouble(f[1], b) || b < a)
                         throw InputError(file, reader.lineNumber(), key + " needs 'start_s,end_s'");
                     TimeInterval iv{a, b, f.size() > 2 ? std::string(trim(f[2])) : std::string()};
-                    if (key == "truth_trial") rec.truth.trials.push_back(iv);
-                    else if (key == "truth_turn") rec.truth.turns.push_back(iv);
-                    else rec.truth.disturbances.push_back(iv);
+                    if (key == "truth_trial")
+                        rec.truth.trials.push_back(iv);
+                    else if (key == "truth_turn")
+                        rec.truth.turns.push_back(iv);
+                    else
+                        rec.truth.disturbances.push_back(iv);
                 } else if (key == "reference_steps") {
                     // "name: t1 t2 t3 ..." stored as "reference_steps: name t1 t2 ..."
                     std::vector<std::string_view> f;
@@ -260,7 +281,9 @@ Recording importNative(const std::string& file, const ProgressFn& progress) {
                     for (std::size_t i = 1; i < f.size(); ++i) {
                         double t;
                         if (!parseDouble(f[i], t))
-                            throw InputError(file, reader.lineNumber(), "reference_steps: '" + std::string(f[i]) + "' is not a time");
+                            throw InputError(
+                                file, reader.lineNumber(),
+                                "reference_steps: '" + std::string(f[i]) + "' is not a time");
                         ref.times_s.push_back(t);
                     }
                     rec.truth.references.push_back(std::move(ref));
@@ -303,12 +326,16 @@ Recording importNative(const std::string& file, const ProgressFn& progress) {
                     }
                     if (!kind)
                         throw InputError(file, reader.lineNumber(),
-                                         "unknown column '" + name + "' (expected time_s, acc_x[m/s^2], gyro_z[rad/s], mag_x[uT], pressure[hPa] or truth_*)");
+                                         "unknown column '" + name +
+                                             "' (expected time_s, acc_x[m/s^2], gyro_z[rad/s], "
+                                             "mag_x[uT], pressure[hPa] or truth_*)");
                     double scale;
                     std::string canon;
                     if (!unitScale(*kind, unit, scale, canon))
                         throw InputError(file, reader.lineNumber(),
-                                         "column '" + std::string(trim(f)) + "': unit '" + unit + "' is not a unit of " + channelKindName(*kind) + " (expected " + canonicalUnit(*kind) + ")");
+                                         "column '" + std::string(trim(f)) + "': unit '" + unit +
+                                             "' is not a unit of " + channelKindName(*kind) +
+                                             " (expected " + canonicalUnit(*kind) + ")");
                     c.role = NativeColumn::Role::Channel;
                     c.kind = *kind;
                     c.axis = axis;
@@ -321,11 +348,13 @@ Recording importNative(const std::string& file, const ProgressFn& progress) {
                         ch.name = key;
                         ch.unit = canon;
                         rec.channels.push_back(ch);
-                        it = channelOf.emplace(key, static_cast<int>(rec.channels.size()) - 1).first;
+                        it =
+                            channelOf.emplace(key, static_cast<int>(rec.channels.size()) - 1).first;
                     }
                     Channel& ch = rec.channels[static_cast<std::size_t>(it->second)];
                     if (ch.axisIndex(axis) >= 0)
-                        throw InputError(file, reader.lineNumber(), "column '" + name + "' appears twice");
+                        throw InputError(file, reader.lineNumber(),
+                                         "column '" + name + "' appears twice");
                     ch.axisNames.push_back(axis);
                     ch.axes.emplace_back();
                     c.channelIndex = it->second;
@@ -333,10 +362,13 @@ Recording importNative(const std::string& file, const ProgressFn& progress) {
                 }
                 cols.push_back(c);
             }
-            if (std::none_of(cols.begin(), cols.end(), [](const NativeColumn& c) { return c.role == NativeColumn::Role::Time; }))
+            if (std::none_of(cols.begin(), cols.end(), [](const NativeColumn& c) {
+                    return c.role == NativeColumn::Role::Time;
+                }))
                 throw InputError(file, reader.lineNumber(), "the header has no time_s column");
             if (channelOf.find("acc") == channelOf.end())
-                throw InputError(file, reader.lineNumber(), "the header has no acceleration columns (acc_x, acc_y, acc_z)");
+                throw InputError(file, reader.lineNumber(),
+                                 "the header has no acceleration columns (acc_x, acc_y, acc_z)");
             haveHeader = true;
             continue;
         }
@@ -345,8 +377,10 @@ Recording importNative(const std::string& file, const ProgressFn& progress) {
         splitFields(line, ',', fields);
         if (fields.size() != cols.size()) {
             ++badLines;
-            warn.add(reader.lastLineUnterminated() ? "truncated last line skipped"
-                                                   : "wrong number of columns (" + std::to_string(fields.size()) + " instead of " + std::to_string(cols.size()) + "), line skipped",
+            warn.add(reader.lastLineUnterminated()
+                         ? "truncated last line skipped"
+                         : "wrong number of columns (" + std::to_string(fields.size()) +
+                               " instead of " + std::to_string(cols.size()) + "), line skipped",
                      file, reader.lineNumber());
             continue;
         }
@@ -365,8 +399,9 @@ Recording importNative(const std::string& file, const ProgressFn& progress) {
         }
         if (!ok) {
             ++badLines;
-            warn.add(reader.lastLineUnterminated() ? "truncated last line skipped"
-                                                   : "a cell is empty, not a number, NaN or Inf; line skipped",
+            warn.add(reader.lastLineUnterminated()
+                         ? "truncated last line skipped"
+                         : "a cell is empty, not a number, NaN or Inf; line skipped",
                      file, reader.lineNumber());
             continue;
         }
@@ -379,7 +414,9 @@ Recording importNative(const std::string& file, const ProgressFn& progress) {
                     double scale;
                     std::string canon;
                     unitScale(c.kind, c.unit, scale, canon);
-                    rec.channels[static_cast<std::size_t>(c.channelIndex)].axes[static_cast<std::size_t>(c.axisIndex)].push_back(values[nv++] * scale);
+                    rec.channels[static_cast<std::size_t>(c.channelIndex)]
+                        .axes[static_cast<std::size_t>(c.axisIndex)]
+                        .push_back(values[nv++] * scale);
                     break;
                 }
                 case NativeColumn::Role::TruthStep: {
@@ -390,7 +427,8 @@ Recording importNative(const std::string& file, const ProgressFn& progress) {
                     for (auto ty : types) {
                         auto st = stepTypeFromName(std::string(trim(ty)));
                         if (!st) {
-                            warn.add("unknown step type in truth_step ignored", file, reader.lineNumber());
+                            warn.add("unknown step type in truth_step ignored", file,
+                                     reader.lineNumber());
                             continue;
                         }
                         rec.truth.steps.push_back({t, *st});
@@ -412,12 +450,23 @@ Recording importNative(const std::string& file, const ProgressFn& progress) {
         bool he = false, hn = false, hla = false, hlo = false, haz = false;
         for (std::size_t i = 0; i < cols.size(); ++i) {
             switch (cols[i].role) {
-                case NativeColumn::Role::TruthEast: he = parseDouble(fields[i], e); break;
-                case NativeColumn::Role::TruthNorth: hn = parseDouble(fields[i], n); break;
-                case NativeColumn::Role::TruthLat: hla = parseDouble(fields[i], la); break;
-                case NativeColumn::Role::TruthLon: hlo = parseDouble(fields[i], lo); break;
-                case NativeColumn::Role::TruthAzimuth: haz = parseDouble(fields[i], az); break;
-                default: break;
+                case NativeColumn::Role::TruthEast:
+                    he = parseDouble(fields[i], e);
+                    break;
+                case NativeColumn::Role::TruthNorth:
+                    hn = parseDouble(fields[i], n);
+                    break;
+                case NativeColumn::Role::TruthLat:
+                    hla = parseDouble(fields[i], la);
+                    break;
+                case NativeColumn::Role::TruthLon:
+                    hlo = parseDouble(fields[i], lo);
+                    break;
+                case NativeColumn::Role::TruthAzimuth:
+                    haz = parseDouble(fields[i], az);
+                    break;
+                default:
+                    break;
             }
         }
         if (he && hn) {
@@ -436,14 +485,20 @@ Recording importNative(const std::string& file, const ProgressFn& progress) {
         }
         if (haz) rec.truth.azimuths.push_back({t, az});
     }
-    if (!haveHeader) throw InputError(file, reader.lineNumber(), reader.lineNumber() == 0 ? "the file is empty" : "no header row (time_s,acc_x[m/s^2],...)");
+    if (!haveHeader)
+        throw InputError(file, reader.lineNumber(),
+                         reader.lineNumber() == 0 ? "the file is empty"
+                                                  : "no header row (time_s,acc_x[m/s^2],...)");
     if (badLines > 0 && badLines * 2 > dataLines)
-        throw InputError(file, 0, std::to_string(badLines) + " of " + std::to_string(dataLines) + " data lines are unusable; first: " + warn.summary().front());
+        throw InputError(file, 0,
+                         std::to_string(badLines) + " of " + std::to_string(dataLines) +
+                             " data lines are unusable; first: " + warn.summary().front());
     if (rec.time_s.empty()) throw InputError(file, reader.lineNumber(), "no data rows");
     rec.warnings = warn.summary();
     std::size_t dropped = dropNonIncreasing(rec);
     if (dropped > 0)
-        rec.warnings.push_back(placeMessage(file, 0, std::to_string(dropped) + " samples with non-increasing time dropped"));
+        rec.warnings.push_back(placeMessage(
+            file, 0, std::to_string(dropped) + " samples with non-increasing time dropped"));
     for (auto& ch : rec.channels) {
         if (ch.kind == ChannelKind::Acceleration && ch.axisCount() != 3)
             throw InputError(file, 0, "acceleration needs 3 axes (acc_x, acc_y, acc_z)");
@@ -456,7 +511,8 @@ namespace {
 /// The metadata lines and the column header of `rec` (the start of formatNative's text).
 void appendNativeHeader(std::string& out, const Recording& rec) {
     out += "# pednav-recording: 1\n";
-    out += "# source_format: " + (rec.meta.sourceFormat.empty() ? std::string("unknown") : rec.meta.sourceFormat) + "\n";
+    out += "# source_format: " +
+           (rec.meta.sourceFormat.empty() ? std::string("unknown") : rec.meta.sourceFormat) + "\n";
     if (!rec.meta.device.empty()) out += "# device: " + rec.meta.device + "\n";
     if (rec.meta.nominalRate_hz > 0) {
         out += "# nominal_rate_hz: ";
@@ -552,8 +608,10 @@ std::string formatNative(const Recording& rec) {
         cell += stepTypeName(s.type);
     }
     std::vector<int> posAt(hasLocal || hasGeo ? n : 0, -1), azAt(hasAz ? n : 0, -1);
-    for (std::size_t i = 0; i < T.positions.size() && n > 0; ++i) posAt[nearest(T.positions[i].time_s)] = static_cast<int>(i);
-    for (std::size_t i = 0; i < T.azimuths.size() && n > 0; ++i) azAt[nearest(T.azimuths[i].time_s)] = static_cast<int>(i);
+    for (std::size_t i = 0; i < T.positions.size() && n > 0; ++i)
+        posAt[nearest(T.positions[i].time_s)] = static_cast<int>(i);
+    for (std::size_t i = 0; i < T.azimuths.size() && n > 0; ++i)
+        azAt[nearest(T.azimuths[i].time_s)] = static_cast<int>(i);
     std::vector<const std::vector<double>*> columns;
     for (const auto& ch : rec.channels)
         for (const auto& a : ch.axes) columns.push_back(&a);
@@ -599,8 +657,7 @@ void writeNative(const Recording& rec, const std::string& file) {
 
 // NativeWriter -------------------------------------------------------------------------------
 
-NativeWriter::NativeWriter(const std::string& file, const Recording& layout,
-                           double flushInterval_s)
+NativeWriter::NativeWriter(const std::string& file, const Recording& layout, double flushInterval_s)
     : file_(file), flushInterval_s_(flushInterval_s) {
     for (const auto& ch : layout.channels) width_ += ch.axisCount();
     f_ = std::fopen(file.c_str(), "wb");

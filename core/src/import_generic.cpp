@@ -279,7 +279,7 @@ Mapping detail::loadMapping(const std::string& mappingFile) {
 }
 
 std::size_t detail::resolveColumn(const ColumnRef& ref, const std::vector<std::string>& header,
-                          const std::string& file, std::size_t headerLine) {
+                                  const std::string& file, std::size_t headerLine) {
     if (!ref.byName) return ref.index;
     for (std::size_t i = 0; i < header.size(); ++i)
         if (header[i] == ref.name) return i;
@@ -306,7 +306,6 @@ void splitLine(std::string_view line, char delim, std::vector<std::string_view>&
     else
         splitFields(line, delim, out);
 }
-
 
 FileData readFile(const FileSpec& spec, const ProgressFn& progress, WarningCounter& warnings) {
     const std::string& file = spec.path;

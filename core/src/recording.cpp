@@ -6,28 +6,38 @@ namespace pednav {
 
 const char* channelKindName(ChannelKind kind) {
     switch (kind) {
-        case ChannelKind::Acceleration: return "acc";
-        case ChannelKind::AngularRate: return "gyro";
-        case ChannelKind::MagneticField: return "mag";
-        case ChannelKind::Pressure: return "pressure";
+        case ChannelKind::Acceleration:
+            return "acc";
+        case ChannelKind::AngularRate:
+            return "gyro";
+        case ChannelKind::MagneticField:
+            return "mag";
+        case ChannelKind::Pressure:
+            return "pressure";
     }
     return "?";
 }
 
 std::optional<ChannelKind> channelKindFromName(const std::string& name) {
-    if (name == "acc" || name == "accel" || name == "accelerometer") return ChannelKind::Acceleration;
+    if (name == "acc" || name == "accel" || name == "accelerometer")
+        return ChannelKind::Acceleration;
     if (name == "gyro" || name == "gyr" || name == "gyroscope") return ChannelKind::AngularRate;
-    if (name == "mag" || name == "magnetometer" || name == "compass") return ChannelKind::MagneticField;
+    if (name == "mag" || name == "magnetometer" || name == "compass")
+        return ChannelKind::MagneticField;
     if (name == "pressure" || name == "pres" || name == "baro") return ChannelKind::Pressure;
     return std::nullopt;
 }
 
 const char* canonicalUnit(ChannelKind kind) {
     switch (kind) {
-        case ChannelKind::Acceleration: return "m/s^2";
-        case ChannelKind::AngularRate: return "rad/s";
-        case ChannelKind::MagneticField: return "uT";
-        case ChannelKind::Pressure: return "hPa";
+        case ChannelKind::Acceleration:
+            return "m/s^2";
+        case ChannelKind::AngularRate:
+            return "rad/s";
+        case ChannelKind::MagneticField:
+            return "uT";
+        case ChannelKind::Pressure:
+            return "hPa";
     }
     return "";
 }
@@ -40,13 +50,20 @@ int Channel::axisIndex(const std::string& axis) const {
 
 const char* mountingName(Mounting m) {
     switch (m) {
-        case Mounting::Auto: return "auto";
-        case Mounting::PlusX: return "+x";
-        case Mounting::MinusX: return "-x";
-        case Mounting::PlusY: return "+y";
-        case Mounting::MinusY: return "-y";
-        case Mounting::PlusZ: return "+z";
-        case Mounting::MinusZ: return "-z";
+        case Mounting::Auto:
+            return "auto";
+        case Mounting::PlusX:
+            return "+x";
+        case Mounting::MinusX:
+            return "-x";
+        case Mounting::PlusY:
+            return "+y";
+        case Mounting::MinusY:
+            return "-y";
+        case Mounting::PlusZ:
+            return "+z";
+        case Mounting::MinusZ:
+            return "-z";
     }
     return "auto";
 }
@@ -63,11 +80,16 @@ std::optional<Mounting> mountingFromName(const std::string& name) {
 
 const char* stepTypeName(StepType t) {
     switch (t) {
-        case StepType::Forward: return "forward";
-        case StepType::Backward: return "backward";
-        case StepType::Left: return "left";
-        case StepType::Right: return "right";
-        case StepType::Unknown: return "unknown";
+        case StepType::Forward:
+            return "forward";
+        case StepType::Backward:
+            return "backward";
+        case StepType::Left:
+            return "left";
+        case StepType::Right:
+            return "right";
+        case StepType::Unknown:
+            return "unknown";
     }
     return "unknown";
 }
@@ -125,7 +147,8 @@ void Recording::validate() const {
     }
     for (std::size_t i = 1; i < time_s.size(); ++i)
         if (!(time_s[i] > time_s[i - 1]))
-            throw std::runtime_error("time is not strictly increasing at sample " + std::to_string(i));
+            throw std::runtime_error("time is not strictly increasing at sample " +
+                                     std::to_string(i));
 }
 
 std::size_t dropNonIncreasing(Recording& rec) {

@@ -26,7 +26,8 @@ bool isUniformTimeBase(const std::vector<double>& t, double tolerance, double mi
 
 ResampleResult resample(const Recording& sourceIn, const ResampleSettings& settings) {
     if (!(settings.rate_hz > 0)) throw std::invalid_argument("resample: rate_hz must be positive");
-    if (!(settings.maxGap_s > 0)) throw std::invalid_argument("resample: maxGap_s must be positive");
+    if (!(settings.maxGap_s > 0))
+        throw std::invalid_argument("resample: maxGap_s must be positive");
     ResampleResult result;
     const Recording* src = &sourceIn;
     Recording cleaned;
@@ -44,7 +45,8 @@ ResampleResult resample(const Recording& sourceIn, const ResampleSettings& setti
     const double dt = 1.0 / settings.rate_hz;
     const double t0 = source.time_s.front();
     const double t1 = source.time_s.back();
-    const std::size_t n = static_cast<std::size_t>(std::floor((t1 - t0) * settings.rate_hz + 1e-9)) + 1;
+    const std::size_t n =
+        static_cast<std::size_t>(std::floor((t1 - t0) * settings.rate_hz + 1e-9)) + 1;
 
     Recording& out = result.recording;
     out.meta = source.meta;

@@ -25,7 +25,7 @@ InputError::InputError(std::string file, std::size_t line, const std::string& me
 namespace {
 constexpr std::size_t kChunk = 1 << 20;
 constexpr std::size_t kMaxLineBytes = 16u << 20;  // longer lines are not text records
-}
+}  // namespace
 
 LineReader::LineReader(const std::string& path, ProgressFn progress)
     : path_(path), progress_(std::move(progress)), buf_(kChunk) {
@@ -218,7 +218,9 @@ void writeFileAtomically(const std::string& path, const std::string& contents) {
     std::vector<char> name(tmpl.begin(), tmpl.end());
     name.push_back('\0');
     int fd = ::mkstemp(name.data());
-    if (fd < 0) throw InputError(path, 0, std::string("cannot create a temporary file: ") + std::strerror(errno));
+    if (fd < 0)
+        throw InputError(path, 0,
+                         std::string("cannot create a temporary file: ") + std::strerror(errno));
     const char* p = contents.data();
     std::size_t left = contents.size();
     while (left > 0) {

@@ -19,7 +19,11 @@ std::string sharedDataDir() {
     return d;
 }
 
-std::string sourceDir() { return env("PEDNAV_SOURCE_DIR"); }
-std::string cliPath() { return env("PEDNAV_CLI"); }
+std::string sourceDir() {
+    return env("PEDNAV_SOURCE_DIR");
+}
+std::string cliPath() {
+    return env("PEDNAV_CLI");
+}
 
 }  // namespace pednav::test

@@ -17,7 +17,7 @@ std::string cliPath();
 
 /// Skips the current test function, and only it, when ../shared/data is absent.
 /// This is the only skip allowed in the suites (DEVELOPERS.md, Standards).
-#define PEDNAV_REQUIRE_SHARED_DATA(dirVar)                                              \
-    const std::string dirVar = ::pednav::test::sharedDataDir();                         \
-    if (dirVar.empty())                                                                 \
-        QSKIP("../shared/data is absent (set PEDNAV_SHARED_DATA); data test skipped")
+#define PEDNAV_REQUIRE_SHARED_DATA(dirVar)                      \
+    const std::string dirVar = ::pednav::test::sharedDataDir(); \
+    if (dirVar.empty())                                         \
+    QSKIP("../shared/data is absent (set PEDNAV_SHARED_DATA); data test skipped")

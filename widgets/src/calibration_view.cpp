@@ -1,17 +1,17 @@
 // The calibration view (issue 5; calibration_view.hpp).
 #include "pednav/widgets/calibration_view.hpp"
 
+#include <qwt_plot.h>
+#include <qwt_plot_curve.h>
+#include <qwt_symbol.h>
+#include <Eigen/Dense>
 #include <QHBoxLayout>
 #include <QLabel>
 #include <QPainter>
 #include <QPainterPath>
 #include <QPushButton>
 #include <QVBoxLayout>
-#include <Eigen/Dense>
 #include <cmath>
-#include <qwt_plot.h>
-#include <qwt_plot_curve.h>
-#include <qwt_symbol.h>
 
 namespace pednav::widgets {
 
@@ -22,15 +22,20 @@ constexpr double kPi = 3.14159265358979323846;
 
 QColor verdictColour(Verdict v) {
     switch (v) {
-        case Verdict::Good: return QColor(30, 140, 60);
-        case Verdict::Marginal: return QColor(200, 140, 0);
-        case Verdict::Bad: return QColor(190, 30, 30);
+        case Verdict::Good:
+            return QColor(30, 140, 60);
+        case Verdict::Marginal:
+            return QColor(200, 140, 0);
+        case Verdict::Bad:
+            return QColor(190, 30, 30);
     }
     return Qt::gray;
 }
 }  // namespace
 
-CoverageRing::CoverageRing(QWidget* parent) : QWidget(parent) { setMinimumSize(120, 120); }
+CoverageRing::CoverageRing(QWidget* parent) : QWidget(parent) {
+    setMinimumSize(120, 120);
+}
 
 void CoverageRing::setBins(const std::vector<int>& counts, int minPerBin, int bands) {
     counts_ = counts;
@@ -118,7 +123,9 @@ CalibrationView::CalibrationView(QWidget* parent)
 
 CalibrationView::~CalibrationView() = default;
 
-const CalibrationResult& CalibrationView::result() const { return calibrator_->result(); }
+const CalibrationResult& CalibrationView::result() const {
+    return calibrator_->result();
+}
 
 void CalibrationView::setSettings(const CalibrationSettings& settings) {
     settings_ = settings;
@@ -176,8 +183,8 @@ void CalibrationView::rebuildPlots() {
     sampleCurves_.clear();
     fitCurves_.clear();
     const bool horizontal = isHorizontalModel(calibrator_->settings().model);
-    const QStringList titles = horizontal ? QStringList{"level x / y"}
-                                          : QStringList{"x / y", "x / z", "y / z"};
+    const QStringList titles =
+        horizontal ? QStringList{"level x / y"} : QStringList{"x / y", "x / z", "y / z"};
     for (const QString& t : titles) {
         auto* plot = new QwtPlot(plotBox_);
         plot->setTitle(t);
@@ -205,7 +212,8 @@ void CalibrationView::refresh() {
         QVector<double> xs, ys;
         for (const auto& s : samples) {
             if (!s.mag.allFinite()) continue;
-            const Eigen::Vector3d v = horizontal ? Eigen::Vector3d(r.R_level_sensor * s.mag) : s.mag;
+            const Eigen::Vector3d v =
+                horizontal ? Eigen::Vector3d(r.R_level_sensor * s.mag) : s.mag;
             xs.push_back(v[axes[p][0]]);
             ys.push_back(v[axes[p][1]]);
         }
@@ -232,18 +240,17 @@ void CalibrationView::refresh() {
     verdict_->setText(r.samples == 0 ? tr("waiting for samples")
                                      : QString(verdictName(r.verdict)).toUpper());
     verdict_->setStyleSheet(QString("color: %1").arg(verdictColour(r.verdict).name()));
-    metrics_->setText(
-        QString("model %1\nresidual %2 %\ncoverage %3 %\nfield %4 (dip %5°)\n"
-                "heading error ≈ %6°\ncondition %7\nsamples %8 (inliers %9)")
-            .arg(compassModelName(r.model))
-            .arg(r.residualPct, 0, 'f', 2)
-            .arg(r.coveragePct, 0, 'f', 0)
-            .arg(r.fieldNorm, 0, 'f', 1)
-            .arg(r.dip_deg, 0, 'f', 1)
-            .arg(r.headingError_deg, 0, 'f', 2)
-            .arg(r.condition, 0, 'g', 3)
-            .arg(static_cast<qulonglong>(r.samples))
-            .arg(static_cast<qulonglong>(r.inliers)));
+    metrics_->setText(QString("model %1\nresidual %2 %\ncoverage %3 %\nfield %4 (dip %5°)\n"
+                              "heading error ≈ %6°\ncondition %7\nsamples %8 (inliers %9)")
+                          .arg(compassModelName(r.model))
+                          .arg(r.residualPct, 0, 'f', 2)
+                          .arg(r.coveragePct, 0, 'f', 0)
+                          .arg(r.fieldNorm, 0, 'f', 1)
+                          .arg(r.dip_deg, 0, 'f', 1)
+                          .arg(r.headingError_deg, 0, 'f', 2)
+                          .arg(r.condition, 0, 'g', 3)
+                          .arg(static_cast<qulonglong>(r.samples))
+                          .arg(static_cast<qulonglong>(r.inliers)));
     QStringList why;
     for (const auto& m : r.reasons) why << QString::fromStdString("• " + m);
     reasons_->setText(why.join("\n"));

@@ -44,7 +44,7 @@ void DecimatedSeries::setRectOfInterest(const QRectF& rect) {
     const double* last = std::upper_bound(x_, x_ + n_, b);
     i0_ = static_cast<std::size_t>(first - x_);
     i1_ = static_cast<std::size_t>(last - x_);
-    if (i0_ > 0) --i0_;     // one sample outside on each side: the line reaches the edge
+    if (i0_ > 0) --i0_;  // one sample outside on each side: the line reaches the edge
     if (i1_ < n_) ++i1_;
     const int width = std::max(50, canvasWidth_ ? canvasWidth_() : 1000);
     const std::size_t visible = i1_ - i0_;
@@ -76,7 +76,8 @@ void DecimatedSeries::setRectOfInterest(const QRectF& rect) {
     points_.emplace_back(x_[i1_ - 1], y_[i1_ - 1]);
 }
 
-BandItem::BandItem(const QString& title, int lanes) : QwtPlotItem(QwtText(title)), lanes_(std::max(1, lanes)) {
+BandItem::BandItem(const QString& title, int lanes)
+    : QwtPlotItem(QwtText(title)), lanes_(std::max(1, lanes)) {
     setZ(5);
     setItemAttribute(QwtPlotItem::AutoScale, false);
 }
@@ -118,7 +119,8 @@ void BandItem::draw(QPainter* painter, const QwtScaleMap& xMap, const QwtScaleMa
     painter->save();
     painter->setPen(outline_);
     // Visible time range (the scale may be inverted).
-    const double ta = xMap.invTransform(canvasRect.left()), tb = xMap.invTransform(canvasRect.right());
+    const double ta = xMap.invTransform(canvasRect.left()),
+                 tb = xMap.invTransform(canvasRect.right());
     const double t0 = std::min(ta, tb), t1 = std::max(ta, tb);
     auto first = bands_.begin();
     if (sorted_)
@@ -168,7 +170,8 @@ void TickItem::setTimes(std::vector<double> times_s) {
 
 void TickItem::draw(QPainter* painter, const QwtScaleMap& xMap, const QwtScaleMap&,
                     const QRectF& canvasRect) const {
-    const double ta = xMap.invTransform(canvasRect.left()), tb = xMap.invTransform(canvasRect.right());
+    const double ta = xMap.invTransform(canvasRect.left()),
+                 tb = xMap.invTransform(canvasRect.right());
     auto a = std::lower_bound(times_.begin(), times_.end(), std::min(ta, tb));
     auto b = std::upper_bound(times_.begin(), times_.end(), std::max(ta, tb));
     painter->save();

@@ -1,17 +1,17 @@
 #include "pednav/widgets/recording_view.hpp"
 
-#include <QVBoxLayout>
 #include <qwt_legend.h>
 #include <qwt_plot.h>
 #include <qwt_plot_curve.h>
 #include <qwt_plot_grid.h>
+#include <qwt_plot_magnifier.h>
 #include <qwt_plot_marker.h>
 #include <qwt_plot_panner.h>
-#include <qwt_plot_magnifier.h>
 #include <qwt_plot_zoomer.h>
 #include <qwt_scale_div.h>
 #include <qwt_scale_draw.h>
 #include <qwt_scale_widget.h>
+#include <QVBoxLayout>
 
 namespace pednav::widgets {
 
@@ -21,10 +21,14 @@ const QColor kAxisColors[] = {QColor(214, 39, 40), QColor(44, 160, 44), QColor(3
 
 QString channelTitle(const Channel& c) {
     switch (c.kind) {
-        case ChannelKind::Acceleration: return QObject::tr("Acceleration [%1]").arg(QString::fromStdString(c.unit));
-        case ChannelKind::AngularRate: return QObject::tr("Angular rate [%1]").arg(QString::fromStdString(c.unit));
-        case ChannelKind::MagneticField: return QObject::tr("Magnetic field [%1]").arg(QString::fromStdString(c.unit));
-        case ChannelKind::Pressure: return QObject::tr("Pressure [%1]").arg(QString::fromStdString(c.unit));
+        case ChannelKind::Acceleration:
+            return QObject::tr("Acceleration [%1]").arg(QString::fromStdString(c.unit));
+        case ChannelKind::AngularRate:
+            return QObject::tr("Angular rate [%1]").arg(QString::fromStdString(c.unit));
+        case ChannelKind::MagneticField:
+            return QObject::tr("Magnetic field [%1]").arg(QString::fromStdString(c.unit));
+        case ChannelKind::Pressure:
+            return QObject::tr("Pressure [%1]").arg(QString::fromStdString(c.unit));
     }
     return QString::fromStdString(c.name);
 }

@@ -6,8 +6,12 @@
 
 // Q_INIT_RESOURCE declares qInitResources_pednav() where it is used, so it
 // must be used at global scope.
-static void initPednavQrc() { Q_INIT_RESOURCE(pednav); }
+static void initPednavQrc() {
+    Q_INIT_RESOURCE(pednav);
+}
 
 namespace pednav::widgets {
-void initResources() { initPednavQrc(); }
+void initResources() {
+    initPednavQrc();
+}
 }  // namespace pednav::widgets

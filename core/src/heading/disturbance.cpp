@@ -142,7 +142,8 @@ const DisturbanceFlags& DisturbanceDetector::update(const Eigen::Vector3d& field
                                                     double azimuthDiff_rad, double gyroSigma_rad) {
     fieldTests(field_level);
     // Test 4: the threshold follows the propagated gyro azimuth error.
-    const double thr = settings_.azimuthBase_deg / kRadToDeg + settings_.azimuthSigmaFactor * gyroSigma_rad;
+    const double thr =
+        settings_.azimuthBase_deg / kRadToDeg + settings_.azimuthSigmaFactor * gyroSigma_rad;
     if (!azStarted_) {
         azAvg_ = azimuthDiff_rad;
         azStarted_ = true;
@@ -169,13 +170,15 @@ const DisturbanceFlags& DisturbanceDetector::update(const Eigen::Vector3d& field
     if (rateCount_ == n) {
         const std::size_t oldest = rateHead_;  // the slot written n-1 samples ago
         const double window_s = rateWindow_s_;
-        rateDiff = ((compassUnwrapped_ - compassHist_[oldest]) - (gyroIntegrated_ - gyroHist_[oldest])) /
-                   window_s;
+        rateDiff =
+            ((compassUnwrapped_ - compassHist_[oldest]) - (gyroIntegrated_ - gyroHist_[oldest])) /
+            window_s;
     }
     state_.rateDiff_dps = rateDiff * kRadToDeg;
     if (state_.hasReference) {
         flags_.azimuth = std::abs(azAvg_) > thr;
-        flags_.rate = rateCount_ == n && std::abs(state_.rateDiff_dps) > settings_.rateThreshold_dps;
+        flags_.rate =
+            rateCount_ == n && std::abs(state_.rateDiff_dps) > settings_.rateThreshold_dps;
     }
     return flags_;
 }

@@ -55,14 +55,22 @@ bool fusionMethodFromName(const std::string& name, FusionMethod& m) {
 
 const char* fusionCellName(FusionCell c) {
     switch (c) {
-        case FusionCell::Initialising: return "initialising";
-        case FusionCell::GyroOnly: return "gyro-only";
-        case FusionCell::CompassOnly: return "compass-only";
-        case FusionCell::Combination1: return "combination1";
-        case FusionCell::GyroDisturbed: return "gyro-disturbed";
-        case FusionCell::Update: return "update";
-        case FusionCell::Combination3: return "combination3";
-        case FusionCell::GyroWarning: return "gyro-warning";
+        case FusionCell::Initialising:
+            return "initialising";
+        case FusionCell::GyroOnly:
+            return "gyro-only";
+        case FusionCell::CompassOnly:
+            return "compass-only";
+        case FusionCell::Combination1:
+            return "combination1";
+        case FusionCell::GyroDisturbed:
+            return "gyro-disturbed";
+        case FusionCell::Update:
+            return "update";
+        case FusionCell::Combination3:
+            return "combination3";
+        case FusionCell::GyroWarning:
+            return "gyro-warning";
     }
     return "?";
 }
@@ -101,7 +109,9 @@ ExponentialFusion::ExponentialFusion(const ExponentialFusionSettings& s) : s_(s)
     initialise(0.0, 0.0);
 }
 
-double ExponentialFusion::propagatedSigma2(double tau) const { return sigma0sq_ + gyroVariance(s_.gyro, tau); }
+double ExponentialFusion::propagatedSigma2(double tau) const {
+    return sigma0sq_ + gyroVariance(s_.gyro, tau);
+}
 
 void ExponentialFusion::initialise(double azimuth_rad, double bias_rps) {
     out_ = {};
@@ -136,8 +146,8 @@ const FusionOutput& ExponentialFusion::correct(double dt, bool hasCompass, doubl
     const bool smoothCleanBefore = fieldClean_s_ > 0.0;
     fieldClean_s_ = smoothClean ? fieldClean_s_ + dt : 0.0;
     clean_s_ = f.any() ? 0.0 : clean_s_ + dt;
-    smoothDiff(smooth_, smoothValid_, smoothClean, smoothCleanBefore, wrapPi(compass - out_.gyro_rad), dt,
-               s_.compassSmoothing_s);
+    smoothDiff(smooth_, smoothValid_, smoothClean, smoothCleanBefore,
+               wrapPi(compass - out_.gyro_rad), dt, s_.compassSmoothing_s);
 
     const double sc2 = (s_.compassSigma_deg * kDeg) * (s_.compassSigma_deg * kDeg);
     const double sg2 = out_.sigma_rad * out_.sigma_rad;
@@ -165,7 +175,7 @@ const FusionOutput& ExponentialFusion::correct(double dt, bool hasCompass, doubl
             // correlation, azimuth moved (1 − α) of the way: combination 2.
             const double dT = std::max(out_.sinceUpdate_s, 1e-6);
             const double delta = smooth_ - residual_;  // change of compass − change of gyro
-            const double dbMean = -delta / dT;          // Δb̄ = (Δψ_gyro − Δψ_compass) / ΔT
+            const double dbMean = -delta / dT;         // Δb̄ = (Δψ_gyro − Δψ_compass) / ΔT
             const double bNew = out_.bias_rps + dbMean;
             if (std::abs(turned_) <= s_.maxTurnForBias_deg * kDeg)
                 out_.bias_rps = (1.0 - s_.alpha) * bNew + s_.alpha * out_.bias_rps;
@@ -211,7 +221,9 @@ const FusionOutput& ExponentialFusion::correct(double dt, bool hasCompass, doubl
 // ---------------------------------------------------------------------------
 // §13 Kalman filter on the increments [δψ, δb]
 
-KalmanFusion::KalmanFusion(const KalmanFusionSettings& s) : s_(s) { initialise(0.0, 0.0); }
+KalmanFusion::KalmanFusion(const KalmanFusionSettings& s) : s_(s) {
+    initialise(0.0, 0.0);
+}
 
 void KalmanFusion::initialise(double azimuth_rad, double bias_rps) {
     out_ = {};
@@ -264,8 +276,8 @@ const FusionOutput& KalmanFusion::correct(double dt, bool hasCompass, double com
     const bool smoothCleanBefore = fieldClean_s_ > 0.0;
     fieldClean_s_ = smoothClean ? fieldClean_s_ + dt : 0.0;
     clean_s_ = f.any() ? 0.0 : clean_s_ + dt;
-    smoothDiff(smooth_, smoothValid_, smoothClean, smoothCleanBefore, wrapPi(compass - out_.gyro_rad), dt,
-               s_.compassSmoothing_s);
+    smoothDiff(smooth_, smoothValid_, smoothClean, smoothCleanBefore,
+               wrapPi(compass - out_.gyro_rad), dt, s_.compassSmoothing_s);
     sinceObs_s_ += dt;
     out_.cell = f.any() ? FusionCell::GyroDisturbed : FusionCell::Combination1;
     if (sinceObs_s_ < s_.observationInterval_s || !smoothValid_) return out_;

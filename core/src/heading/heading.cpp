@@ -30,18 +30,19 @@ struct HeadingEstimator::Impl {
     Eigen::Vector3d lp{Eigen::Vector3d::Zero()};  ///< low-pass specific force (sensor frame)
     double lpTime_s = 0.0;
     Eigen::Vector3d up_sensor{Eigen::Vector3d::UnitZ()};
-    Eigen::Vector3d gyroBias_sensor{Eigen::Vector3d::Zero()};  ///< 3-axis bias from the still period
+    Eigen::Vector3d gyroBias_sensor{
+        Eigen::Vector3d::Zero()};  ///< 3-axis bias from the still period
     double gyroOnly = 0.0, gyroOnlyBias = 0.0;
     double refNorm = 0.0, refDip = NAN;
     double lastFlag_s = -1e300;
     double turnRate = 0.0;  ///< 0.5 s mean of the azimuth rate (tilt-correction gate) [rad/s]
     // heading updates at compassRate_hz (the magnetometer side)
-    int compassEvery = 1;         ///< samples per heading update
-    int sinceCompass = 0;         ///< samples since the last heading update
-    double compassDt = 0.0;       ///< time since the last heading update [s]
-    double gyroTurn = 0.0;        ///< bias-corrected gyro turn since the last heading update [rad]
-    double compassLast = NAN;     ///< compass azimuth at the last heading update [rad]
-    double fusedOffset = 0.0;     ///< fused − gyro at the last heading update [rad]
+    int compassEvery = 1;      ///< samples per heading update
+    int sinceCompass = 0;      ///< samples since the last heading update
+    double compassDt = 0.0;    ///< time since the last heading update [s]
+    double gyroTurn = 0.0;     ///< bias-corrected gyro turn since the last heading update [rad]
+    double compassLast = NAN;  ///< compass azimuth at the last heading update [rad]
+    double fusedOffset = 0.0;  ///< fused − gyro at the last heading update [rad]
 
     void reset() {
         filter = makeAzimuthFilter(s.fusion, s.exponential, s.kalman);
@@ -138,9 +139,10 @@ struct HeadingEstimator::Impl {
         }
         const double rate_hz = n > 1.0 ? (n - 1.0) / elapsed : 100.0;
         const double sampleRate_hz = std::clamp(rate_hz, 1.0, 2000.0);
-        compassEvery = s.compassRate_hz > 0.0
-                           ? std::max(1, static_cast<int>(std::lround(sampleRate_hz / s.compassRate_hz)))
-                           : 1;
+        compassEvery =
+            s.compassRate_hz > 0.0
+                ? std::max(1, static_cast<int>(std::lround(sampleRate_hz / s.compassRate_hz)))
+                : 1;
         sinceCompass = 0;
         compassDt = gyroTurn = fusedOffset = 0.0;
         det.emplace(sampleRate_hz / compassEvery, s.disturbance);
@@ -174,7 +176,8 @@ struct HeadingEstimator::Impl {
             const double an = in.acc_sensor.norm();
             const bool moving = n > 0.0 && std::abs(an - accNormMean) > s.stillAccTolerance_ms2;
             const double elapsed = in.time_s - t0;
-            if ((elapsed >= s.referenceWindow_s || (moving && elapsed >= s.minReference_s)) && n > 0.0) {
+            if ((elapsed >= s.referenceWindow_s || (moving && elapsed >= s.minReference_s)) &&
+                n > 0.0) {
                 finishReference(in);
             } else {
                 n += 1.0;
@@ -202,7 +205,8 @@ struct HeadingEstimator::Impl {
         // Levelling (§2): gyro-tracked up vector pulled slowly to gravity, or the low-pass.
         if (in.gyroAxes >= 3 && s.gyroLevelling) {
             const Eigen::Vector3d w = in.gyro_sensor - gyroBias_sensor;
-            up_sensor -= dt * w.cross(up_sensor);  // a world-fixed vector seen from the rotating unit
+            up_sensor -=
+                dt * w.cross(up_sensor);  // a world-fixed vector seen from the rotating unit
             const double an = in.acc_sensor.norm();
             const double yawRate = -w.dot(up_sensor);
             turnRate += std::min(1.0, dt / 0.5) * (yawRate - turnRate);
@@ -239,7 +243,8 @@ struct HeadingEstimator::Impl {
             compassLast = compass;
             out.compass_rad = compass;
             if (hasGyro) {
-                out.flags = det->update(bl, compass, gyroTurn, filter->azimuthDiff(compass), filter->sigma());
+                out.flags = det->update(bl, compass, gyroTurn, filter->azimuthDiff(compass),
+                                        filter->sigma());
                 out.fusion = filter->correct(compassDt, true, compass, out.flags);
                 out.fused_rad = out.fusion.fused_rad;
                 fusedOffset = wrapPi(out.fusion.fused_rad - out.fusion.gyro_rad);
@@ -293,12 +298,26 @@ HeadingEstimator::HeadingEstimator(const HeadingSettings& settings)
 HeadingEstimator::~HeadingEstimator() = default;
 HeadingEstimator::HeadingEstimator(HeadingEstimator&&) noexcept = default;
 HeadingEstimator& HeadingEstimator::operator=(HeadingEstimator&&) noexcept = default;
-void HeadingEstimator::reset() { d_->reset(); }
-const HeadingSample& HeadingEstimator::update(const HeadingInput& in) { return d_->update(in); }
-const HeadingSample& HeadingEstimator::sample() const { return d_->out; }
-const HeadingSettings& HeadingEstimator::settings() const { return d_->s; }
-const AzimuthFilter* HeadingEstimator::filter() const { return d_->filter.get(); }
-double HeadingEstimator::referenceNorm() const { return d_->refNorm; }
-double HeadingEstimator::referenceDip_deg() const { return d_->refDip; }
+void HeadingEstimator::reset() {
+    d_->reset();
+}
+const HeadingSample& HeadingEstimator::update(const HeadingInput& in) {
+    return d_->update(in);
+}
+const HeadingSample& HeadingEstimator::sample() const {
+    return d_->out;
+}
+const HeadingSettings& HeadingEstimator::settings() const {
+    return d_->s;
+}
+const AzimuthFilter* HeadingEstimator::filter() const {
+    return d_->filter.get();
+}
+double HeadingEstimator::referenceNorm() const {
+    return d_->refNorm;
+}
+double HeadingEstimator::referenceDip_deg() const {
+    return d_->refDip;
+}
 
 }  // namespace pednav

@@ -7,8 +7,8 @@
 #include <sstream>
 
 #include "pednav/core/heading.hpp"
-#include "pednav/core/text_io.hpp"
 #include "pednav/core/resample.hpp"
+#include "pednav/core/text_io.hpp"
 
 namespace pednav {
 
@@ -72,8 +72,8 @@ void applyRecordingHints(const Recording& rec, HeadingSettings& s, bool magnetom
             double d;
             numbers(kv.first, kv.second, &d, 1);
             if (std::abs(d) > 180.0)
-                throw std::invalid_argument("recording header 'field_declination_deg: " + kv.second +
-                                            "': not a declination in degrees");
+                throw std::invalid_argument("recording header 'field_declination_deg: " +
+                                            kv.second + "': not a declination in degrees");
             s.declination_deg = d;
         } else if (kv.first == "hard_iron_uT") {
             numbers(kv.first, kv.second, hard, 3);
@@ -180,12 +180,14 @@ HeadingResult computeHeading(const Recording& recIn, const std::vector<Step>& st
             if (h.fusion.warning) ++r.warnings;
             if (!dist.empty()) {
                 while (di < dist.size() && dist[di].end_s < t) ++di;
-                const bool inDist = di < dist.size() && dist[di].start_s <= t && t <= dist[di].end_s;
+                const bool inDist =
+                    di < dist.size() && dist[di].start_s <= t && t <= dist[di].end_s;
                 // Truth-clean samples this close to a truth disturbance are a transition:
                 // neither detections nor false alarms (docs/validation-heading.md).
                 const double margin = settings.evaluationMargin_s;
-                const bool nearDist = !inDist && ((di > 0 && t - dist[di - 1].end_s < margin) ||
-                                                  (di < dist.size() && dist[di].start_s - t < margin));
+                const bool nearDist =
+                    !inDist && ((di > 0 && t - dist[di - 1].end_s < margin) ||
+                                (di < dist.size() && dist[di].start_s - t < margin));
                 if (inDist) {
                     ++nDist;
                     if (h.disturbed) ++nDistFlag;
@@ -234,8 +236,9 @@ HeadingResult computeHeading(const Recording& recIn, const std::vector<Step>& st
     {
         std::vector<std::size_t> byStart(steps.size());
         std::iota(byStart.begin(), byStart.end(), 0);
-        std::stable_sort(byStart.begin(), byStart.end(),
-                         [&](std::size_t a, std::size_t b) { return steps[a].start_s < steps[b].start_s; });
+        std::stable_sort(byStart.begin(), byStart.end(), [&](std::size_t a, std::size_t b) {
+            return steps[a].start_s < steps[b].start_s;
+        });
         std::vector<double> de(steps.size() * kAzimuthSources, 0.0), dn(de.size(), 0.0);
         for (std::size_t k = 0; k < steps.size(); ++k) {
             const StepPose& p = r.steps[k];
@@ -263,7 +266,8 @@ HeadingResult computeHeading(const Recording& recIn, const std::vector<Step>& st
                 e[s] = base_e[s];
                 nn[s] = base_n[s];
             }
-            for (std::size_t j = startPtr; j < byStart.size() && steps[byStart[j]].start_s < t; ++j) {
+            for (std::size_t j = startPtr; j < byStart.size() && steps[byStart[j]].start_s < t;
+                 ++j) {
                 const std::size_t k = byStart[j];
                 const Step& st = steps[k];
                 if (st.end_s <= t) continue;  // already in the base
@@ -290,12 +294,14 @@ HeadingResult computeHeading(const Recording& recIn, const std::vector<Step>& st
     std::vector<TruthPosition> tpos;
     for (const TruthPosition& p : rec->truth.positions)
         if (!p.geodetic) tpos.push_back(p);
-    std::stable_sort(tpos.begin(), tpos.end(),
-                     [](const TruthPosition& a, const TruthPosition& b) { return a.time_s < b.time_s; });
+    std::stable_sort(tpos.begin(), tpos.end(), [](const TruthPosition& a, const TruthPosition& b) {
+        return a.time_s < b.time_s;
+    });
     if (tpos.size() >= 2 && !steps.empty()) {
         ev.hasPositions = true;
         for (std::size_t i = 1; i < tpos.size(); ++i)
-            ev.distance_m += std::hypot(tpos[i].east_m - tpos[i - 1].east_m, tpos[i].north_m - tpos[i - 1].north_m);
+            ev.distance_m += std::hypot(tpos[i].east_m - tpos[i - 1].east_m,
+                                        tpos[i].north_m - tpos[i - 1].north_m);
         const double e0 = tpos.front().east_m, n0 = tpos.front().north_m;
         for (int s = 0; s < kAzimuthSources; ++s) {
             if (!avail[s]) continue;
@@ -316,8 +322,9 @@ HeadingResult computeHeading(const Recording& recIn, const std::vector<Step>& st
         double cnt[kAzimuthSources] = {0, 0, 0};
         for (const TrackPoint& p : r.track) {
             if (p.cell == FusionCell::Initialising) continue;
-            auto it = std::lower_bound(ta.begin(), ta.end(), p.time_s,
-                                       [](const TruthAzimuth& a, double x) { return a.time_s < x; });
+            auto it =
+                std::lower_bound(ta.begin(), ta.end(), p.time_s,
+                                 [](const TruthAzimuth& a, double x) { return a.time_s < x; });
             if (it == ta.end()) --it;
             for (int s = 0; s < kAzimuthSources; ++s) {
                 if (!std::isfinite(p.azimuth_deg[s])) continue;
@@ -335,20 +342,24 @@ HeadingResult computeHeading(const Recording& recIn, const std::vector<Step>& st
 std::string formatTrackCsv(const HeadingResult& r) {
     std::ostringstream o;
     o << "time_s,azimuth_compass_deg,azimuth_gyro_deg,azimuth_fused_deg,east_fused_m,north_fused_m,"
-         "east_compass_m,north_compass_m,east_gyro_m,north_gyro_m,disturbed,flag_norm,flag_norm_std,"
+         "east_compass_m,north_compass_m,east_gyro_m,north_gyro_m,disturbed,flag_norm,flag_norm_"
+         "std,"
          "flag_hnorm_std,flag_azimuth,flag_rate,flag_dip,sigma_gyro_deg,fusion_cell,warning\n";
     const bool field = r.hasCompass;
     const bool both = r.hasCompass && r.hasGyro;
-    auto flag = [](bool avail, bool v) { return avail ? std::string(v ? "1" : "0") : std::string(); };
+    auto flag = [](bool avail, bool v) {
+        return avail ? std::string(v ? "1" : "0") : std::string();
+    };
     for (const TrackPoint& p : r.track) {
-        o << num(p.time_s, 3) << ',' << num(p.azimuth_deg[1], 2) << ',' << num(p.azimuth_deg[2], 2) << ','
-          << num(p.azimuth_deg[0], 2) << ',' << num(p.east_m[0], 3) << ',' << num(p.north_m[0], 3) << ','
-          << num(p.east_m[1], 3) << ',' << num(p.north_m[1], 3) << ',' << num(p.east_m[2], 3) << ','
-          << num(p.north_m[2], 3) << ',' << flag(field, p.disturbed) << ',' << flag(field, p.flags.norm)
-          << ',' << flag(field, p.flags.normStd) << ',' << flag(field, p.flags.hnormStd) << ','
+        o << num(p.time_s, 3) << ',' << num(p.azimuth_deg[1], 2) << ',' << num(p.azimuth_deg[2], 2)
+          << ',' << num(p.azimuth_deg[0], 2) << ',' << num(p.east_m[0], 3) << ','
+          << num(p.north_m[0], 3) << ',' << num(p.east_m[1], 3) << ',' << num(p.north_m[1], 3)
+          << ',' << num(p.east_m[2], 3) << ',' << num(p.north_m[2], 3) << ','
+          << flag(field, p.disturbed) << ',' << flag(field, p.flags.norm) << ','
+          << flag(field, p.flags.normStd) << ',' << flag(field, p.flags.hnormStd) << ','
           << flag(both, p.flags.azimuth) << ',' << flag(both, p.flags.rate) << ','
-          << flag(field, p.flags.dip) << ',' << num(p.sigma_deg, 3) << ',' << fusionCellName(p.cell) << ','
-          << (p.warning ? 1 : 0) << '\n';
+          << flag(field, p.flags.dip) << ',' << num(p.sigma_deg, 3) << ',' << fusionCellName(p.cell)
+          << ',' << (p.warning ? 1 : 0) << '\n';
     }
     return o.str();
 }
@@ -360,20 +371,21 @@ std::string headingSummaryJsonMembers(const HeadingResult& r, const std::string&
         if (!std::isfinite(r.end_east_m[k]))
             o << "null";
         else
-            o << "{\"east_m\": " << jnum(r.end_east_m[k], 3) << ", \"north_m\": " << jnum(r.end_north_m[k], 3)
-              << "}";
+            o << "{\"east_m\": " << jnum(r.end_east_m[k], 3)
+              << ", \"north_m\": " << jnum(r.end_north_m[k], 3) << "}";
         o << ",\n";
     };
     o << ind << "\"fusion\": \"" << fusionMethodName(r.fusion) << "\",\n";
     pos("end_fused", 0);
     pos("end_compass", 1);
     pos("end_gyro", 2);
-    o << ind << "\"disturbed_fraction\": " << jnum(r.hasCompass ? r.disturbedFraction : NAN, 4) << ",\n";
+    o << ind << "\"disturbed_fraction\": " << jnum(r.hasCompass ? r.disturbedFraction : NAN, 4)
+      << ",\n";
     o << ind << "\"heading\": {\"has_compass\": " << (r.hasCompass ? "true" : "false")
       << ", \"has_gyro\": " << (r.hasGyro ? "true" : "false") << ", \"updates\": " << r.updates
       << ", \"warnings\": " << r.warnings << ", \"reference_norm\": " << jnum(r.referenceNorm, 4)
-      << ", \"reference_dip_deg\": " << jnum(r.referenceDip_deg, 2) << ", \"distance_m\": "
-      << jnum(r.distance_m, 2) << "}";
+      << ", \"reference_dip_deg\": " << jnum(r.referenceDip_deg, 2)
+      << ", \"distance_m\": " << jnum(r.distance_m, 2) << "}";
     const HeadingEvaluation& e = r.evaluation;
     if (e.hasPositions || e.hasDisturbances) {
         o << ",\n" << ind << "\"heading_errors\": {";
@@ -390,7 +402,8 @@ std::string headingSummaryJsonMembers(const HeadingResult& r, const std::string&
             kv("mean_error_fused_m", e.meanError_m[0], 3);
             kv("mean_error_compass_m", e.meanError_m[1], 3);
             kv("mean_error_gyro_m", e.meanError_m[2], 3);
-            kv("end_error_fused_pct", e.distance_m > 0 ? 100.0 * e.endError_m[0] / e.distance_m : NAN, 2);
+            kv("end_error_fused_pct",
+               e.distance_m > 0 ? 100.0 * e.endError_m[0] / e.distance_m : NAN, 2);
         }
         if (e.hasDisturbances) {
             kv("disturbance_detected_pct", e.detected_pct, 2);

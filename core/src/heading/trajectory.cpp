@@ -15,10 +15,14 @@ constexpr double kDeg = kPi / 180.0;
 
 double stepDirectionOffset_deg(StepType t) {
     switch (t) {
-        case StepType::Backward: return 180.0;
-        case StepType::Left: return -90.0;
-        case StepType::Right: return 90.0;
-        default: return 0.0;
+        case StepType::Backward:
+            return 180.0;
+        case StepType::Left:
+            return -90.0;
+        case StepType::Right:
+            return 90.0;
+        default:
+            return 0.0;
     }
 }
 

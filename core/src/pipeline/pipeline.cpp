@@ -79,7 +79,7 @@ struct HeadingTraces {
 /// Collects the per-sample plot traces from computeHeading's own pass (its
 /// observer), so the heading runs once for the result and the plots.
 class TraceCollector {
-public:
+  public:
     TraceCollector(const Recording& rec, HeadingTraces& out) : out_(out) {
         const std::size_t N = rec.size();
         const Channel* mag = rec.find(ChannelKind::MagneticField);
@@ -121,7 +121,7 @@ public:
             [](const FlagInterval& a, const FlagInterval& b) { return a.start_s < b.start_s; });
     }
 
-private:
+  private:
     HeadingTraces& out_;
     bool hasMag_ = false;
     IntervalCollector col_[kDisturbanceTests], dist_;
@@ -268,14 +268,14 @@ ProcessResult runPipeline(const Recording& recIn, const PipelineSettings& settin
     TraceCollector collect(*rec, tr);
     const double n = static_cast<double>(std::max<std::size_t>(rec->size(), 1));
     try {
-        r.heading = computeHeading(*rec, r.steps, hs,
-                                   [&](std::size_t i, double t, const HeadingSample& h) {
-                                       collect.add(i, t, h);
-                                       if ((i & 0x3fff) == 0 && progress)
-                                           return progress(stepShare + (1.0 - stepShare) * 0.9 *
-                                                                           (static_cast<double>(i) / n));
-                                       return true;
-                                   });
+        r.heading =
+            computeHeading(*rec, r.steps, hs, [&](std::size_t i, double t, const HeadingSample& h) {
+                collect.add(i, t, h);
+                if ((i & 0x3fff) == 0 && progress)
+                    return progress(stepShare +
+                                    (1.0 - stepShare) * 0.9 * (static_cast<double>(i) / n));
+                return true;
+            });
     } catch (const HeadingCancelled&) {
         throw PipelineCancelled();
     }

@@ -86,13 +86,14 @@ StepSettings stepSettingsFromJson(const std::string& text, const StepSettings& b
             s.edgeTypeCorrection = v.get<bool>();
             continue;
         }
-        bool* flag = k == "verticalPeakAnchor"     ? &s.verticalPeakAnchor
-                     : k == "phaseClassification" ? &s.phaseClassification
-                     : k == "closeBoutSteps"      ? &s.closeBoutSteps
+        bool* flag = k == "verticalPeakAnchor"          ? &s.verticalPeakAnchor
+                     : k == "phaseClassification"       ? &s.phaseClassification
+                     : k == "closeBoutSteps"            ? &s.closeBoutSteps
                      : k == "areaDensityOnlyInOverlaps" ? &s.areaDensityOnlyInOverlaps
-                                                  : nullptr;
+                                                        : nullptr;
         if (flag) {
-            if (!v.is_boolean()) throw std::invalid_argument("settings: " + k + " must be true/false");
+            if (!v.is_boolean())
+                throw std::invalid_argument("settings: " + k + " must be true/false");
             *flag = v.get<bool>();
             continue;
         }
@@ -115,14 +116,14 @@ StepSettings stepSettingsFromJson(const std::string& text, const StepSettings& b
     return s;
 }
 
-
 void validateStepSettings(const StepSettings& s) {
     auto range = [](const char* key, double v, double lo, double hi, bool loOpen) {
         const bool ok = std::isfinite(v) && (loOpen ? v > lo : v >= lo) && v <= hi;
         if (!ok) {
             char msg[200];
-            std::snprintf(msg, sizeof msg, "settings: %s = %g is outside %s%g, %g] (docs/settings.md)",
-                          key, v, loOpen ? "(" : "[", lo, hi);
+            std::snprintf(msg, sizeof msg,
+                          "settings: %s = %g is outside %s%g, %g] (docs/settings.md)", key, v,
+                          loOpen ? "(" : "[", lo, hi);
             throw std::invalid_argument(msg);
         }
     };

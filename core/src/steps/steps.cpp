@@ -67,8 +67,8 @@ struct StepDetector::Impl {
     std::int64_t lastFrontalStart = -1;
     std::int64_t lastFrontalAnchor = -1;  // reported time anchor of lastFrontalStart
     std::int64_t prevPrevAnchor = -1;     // the anchor before that (stride classification)
-    bool frontalOpen = false;          // lastFrontalStart has no step of its own yet
-    std::deque<double> recentDurations;  // frontal step durations, for the bout-final step
+    bool frontalOpen = false;             // lastFrontalStart has no step of its own yet
+    std::deque<double> recentDurations;   // frontal step durations, for the bout-final step
     double recentDensity = 0.0;
     bool haveDensity = false;
 
@@ -120,7 +120,8 @@ struct StepDetector::Impl {
         meanAbsV = 0.0;
         vPrev = 0.0;
         high = false;
-        lastUpZero = lastDownZero = windowStart = lastFrontalStart = lastFrontalAnchor = prevPrevAnchor = -1;
+        lastUpZero = lastDownZero = windowStart = lastFrontalStart = lastFrontalAnchor =
+            prevPrevAnchor = -1;
         frontalOpen = false;
         recentDurations.clear();
         recentDensity = 0.0;
@@ -277,7 +278,8 @@ struct StepDetector::Impl {
         Candidate c = makeCandidate(prev, sMin, StepAxis::Frontal);
         c.step.start_s = tCorr(prevAnchor);
         c.step.end_s = tCorr(anchor);
-        if (cfg.verticalPeakAnchor && !cfg.phaseClassification) classifyBetweenPeaks(c, prevAnchor, anchor);
+        if (cfg.verticalPeakAnchor && !cfg.phaseClassification)
+            classifyBetweenPeaks(c, prevAnchor, anchor);
         if (cfg.verticalPeakAnchor && cfg.phaseClassification) {
             // The phase over the step's own window between the two vertical peaks
             // (or over the stride that ends with it: classificationSteps = 2).
@@ -286,7 +288,8 @@ struct StepDetector::Impl {
                 at(prevAnchor).t - at(prevPrev).t <= cfg.maxStepDuration_s)
                 from = prevPrev;
             c.step.evidence.frontalLead_s = phaseLead_s(from, anchor, from == prevAnchor ? 1 : 2);
-            c.step.type = c.step.evidence.frontalLead_s > 0 ? StepType::Forward : StepType::Backward;
+            c.step.type =
+                c.step.evidence.frontalLead_s > 0 ? StepType::Forward : StepType::Backward;
         }
         const double thr = areaThreshold();
         c.step.evidence.areaThreshold_ms2 = thr;
@@ -559,7 +562,8 @@ struct StepDetector::Impl {
                     vr.push_back(p->evidence.verticalRange_ms2);
             if (!vr.empty()) {
                 std::nth_element(vr.begin(), vr.begin() + vr.size() / 2, vr.end());
-                if (s.evidence.verticalRange_ms2 < cfg.degenerateVerticalFraction * vr[vr.size() / 2])
+                if (s.evidence.verticalRange_ms2 <
+                    cfg.degenerateVerticalFraction * vr[vr.size() / 2])
                     degenerate = true;
             }
             if (na > 0 && c.ownRange < cfg.degenerateAmplitudeFraction * amp / na)

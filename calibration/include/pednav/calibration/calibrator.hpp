@@ -50,7 +50,7 @@ struct CalibrationSettings {
     bool magUnitIsMicroTesla = true;  ///< the plausible-norm test applies only in µT (default true)
 
     // Levelling (§2).
-    double gravityLowPass_hz = 0.1;   ///< low-pass of the accelerometer for gravity (default 0.1 Hz)
+    double gravityLowPass_hz = 0.1;  ///< low-pass of the accelerometer for gravity (default 0.1 Hz)
     /// Take the tilt from the stand-still periods when there are at least this many
     /// seconds of them (their mean acceleration is gravity, free of the centripetal
     /// acceleration of a walked circle); otherwise the low-passed gravity (default 1 s).
@@ -64,14 +64,16 @@ struct CalibrationSettings {
     bool levelEachSample = false;
 
     // Incremental use.
-    std::size_t refitEvery = 50;      ///< samples between automatic refits, 0: on demand only (default 50)
-    std::size_t maxFitSamples = 6000; ///< larger sets are thinned evenly for the fit (default 6000)
+    std::size_t refitEvery =
+        50;  ///< samples between automatic refits, 0: on demand only (default 50)
+    std::size_t maxFitSamples =
+        6000;  ///< larger sets are thinned evenly for the fit (default 6000)
 
     // Coverage.
-    double sectorWidth_deg = 10.0;    ///< azimuth sector width for the 2-D coverage (default 10°)
-    int sphereBands = 8;              ///< equal-area latitude bands for the sphere coverage (default 8)
-    int sphereSectors = 16;           ///< longitude sectors per band (default 16: 128 bins)
-    int minSamplesPerBin = 2;         ///< a bin counts as visited with this many inliers (default 2)
+    double sectorWidth_deg = 10.0;  ///< azimuth sector width for the 2-D coverage (default 10°)
+    int sphereBands = 8;       ///< equal-area latitude bands for the sphere coverage (default 8)
+    int sphereSectors = 16;    ///< longitude sectors per band (default 16: 128 bins)
+    int minSamplesPerBin = 2;  ///< a bin counts as visited with this many inliers (default 2)
 
     // Verdict thresholds: good if every metric passes its good limit, bad if any
     // fails its bad limit, marginal otherwise.
@@ -89,15 +91,15 @@ struct CalibrationSettings {
     /// error of the calibration itself is far smaller (averaged over the samples).
     double goodHeadingError_deg = 2.5;
     double badHeadingError_deg = 5.0;
-    double minFieldNorm_uT = 20.0;    ///< plausible Earth field (default 20 µT)
-    double maxFieldNorm_uT = 70.0;    ///< (default 70 µT)
+    double minFieldNorm_uT = 20.0;  ///< plausible Earth field (default 20 µT)
+    double maxFieldNorm_uT = 70.0;  ///< (default 70 µT)
     /// 2-D models cannot observe the vertical hard iron, so their total norm is not a
     /// field strength: they test the horizontal norm instead (defaults 5-60 µT: 0-40 µT
     /// on Earth, times the unknown overall scale 0.7-1.3 of the sensor, plus margin).
     double minHorizontalNorm_uT = 5.0;
     double maxHorizontalNorm_uT = 60.0;
-    double goodCondition = 100.0;     ///< condition of the normalised Jacobian (default 100)
-    double badCondition = 1000.0;     ///< (default 1000)
+    double goodCondition = 100.0;  ///< condition of the normalised Jacobian (default 100)
+    double badCondition = 1000.0;  ///< (default 1000)
     /// Hysteresis: an established verdict is only downgraded when a metric fails
     /// its limit relaxed by this fraction, and only upgraded after the better
     /// verdict held for `upgradeRefits` consecutive refits (defaults 0.1, 3).
@@ -105,10 +107,11 @@ struct CalibrationSettings {
     int upgradeRefits = 3;
 
     // Stand-still detection (§11: gyro bias at rest).
-    double stillWindow_s = 1.0;       ///< window of the stillness test (default 1 s)
-    double stillAccStd_mps2 = 0.15;   ///< max std of |acc| over the window (default 0.15 m/s²)
-    double stillGyroStd_rps = 0.02;   ///< max std of each gyro axis over the window (default 0.02 rad/s)
-    double stillGyroMax_rps = 0.1;    ///< max |mean rate| over the window (default 0.1 rad/s)
+    double stillWindow_s = 1.0;      ///< window of the stillness test (default 1 s)
+    double stillAccStd_mps2 = 0.15;  ///< max std of |acc| over the window (default 0.15 m/s²)
+    double stillGyroStd_rps =
+        0.02;  ///< max std of each gyro axis over the window (default 0.02 rad/s)
+    double stillGyroMax_rps = 0.1;  ///< max |mean rate| over the window (default 0.1 rad/s)
     /// Max std of each magnetometer axis over the window, relative to |m| (default 3 %):
     /// a slow, steady turn keeps the gyro and the accelerometer steady, not the field.
     double stillMagStdRel = 0.03;
@@ -122,45 +125,45 @@ struct GyroBiasEstimate {
     bool valid = false;
     double bias_rps = 0.0;
     double sigma_rps = 0.0;
-    double duration_s = 0.0;          ///< data used
+    double duration_s = 0.0;  ///< data used
 };
 
 struct CalibrationResult {
-    bool valid = false;               ///< a fit exists
+    bool valid = false;  ///< a fit exists
     CompassModel model = CompassModel::Ellipse2DRotated;
-    NormFit fit;                      ///< in the fit frame (level frame for 2-D models)
+    NormFit fit;  ///< in the fit frame (level frame for 2-D models)
     Eigen::Matrix3d R_level_sensor = Eigen::Matrix3d::Identity();  ///< levelling used
-    double tilt_deg = 0.0;            ///< angle between sensor z and the vertical
-    bool tiltFromStill = false;       ///< tilt from stand-still periods (else low-passed gravity)
+    double tilt_deg = 0.0;       ///< angle between sensor z and the vertical
+    bool tiltFromStill = false;  ///< tilt from stand-still periods (else low-passed gravity)
     /// The calibration in the sensor frame (profile form): calibrated = matrix·(raw − offset).
     Eigen::Vector3d offset_sensor = Eigen::Vector3d::Zero();
     Eigen::Matrix3d matrix_sensor = Eigen::Matrix3d::Identity();
 
     // Quality (shown with every result).
-    double fieldNorm = 0.0;           ///< mean |calibrated field| (reference norm, §10)
-    double horizontalNorm = 0.0;      ///< mean horizontal norm
-    double dip_deg = 0.0;             ///< inclination, positive down (reference dip, §10)
-    double residualPct = 0.0;         ///< std/mean of the calibrated norm (horizontal for 2-D), inliers
-    double residualAllPct = 0.0;      ///< the same over every sample
-    double coveragePct = 0.0;         ///< sectors (2-D) or sphere bins (ellipsoid) visited
-    double headingError_deg = 0.0;    ///< heading error implied by the residual
+    double fieldNorm = 0.0;       ///< mean |calibrated field| (reference norm, §10)
+    double horizontalNorm = 0.0;  ///< mean horizontal norm
+    double dip_deg = 0.0;         ///< inclination, positive down (reference dip, §10)
+    double residualPct = 0.0;     ///< std/mean of the calibrated norm (horizontal for 2-D), inliers
+    double residualAllPct = 0.0;  ///< the same over every sample
+    double coveragePct = 0.0;     ///< sectors (2-D) or sphere bins (ellipsoid) visited
+    double headingError_deg = 0.0;  ///< heading error implied by the residual
     double condition = 0.0;
     std::size_t samples = 0, inliers = 0;
-    std::vector<int> binCounts;       ///< inliers per sector (2-D: 36) or sphere bin
-    Verdict verdict = Verdict::Bad;   ///< after hysteresis
+    std::vector<int> binCounts;         ///< inliers per sector (2-D: 36) or sphere bin
+    Verdict verdict = Verdict::Bad;     ///< after hysteresis
     Verdict rawVerdict = Verdict::Bad;  ///< this refit alone
     std::vector<std::string> reasons;   ///< why not good (empty when good)
 
     // Gyro (§11-12).
-    GyroBiasEstimate gyroWalk;        ///< gyro rate vs calibrated compass azimuth rate
-    GyroBiasEstimate gyroStill;       ///< mean rate over stand-still periods
-    GyroBiasEstimate gyroBias;        ///< inverse-variance combination of the two
+    GyroBiasEstimate gyroWalk;   ///< gyro rate vs calibrated compass azimuth rate
+    GyroBiasEstimate gyroStill;  ///< mean rate over stand-still periods
+    GyroBiasEstimate gyroBias;   ///< inverse-variance combination of the two
     Eigen::Vector3d gyroStillXyz_rps = Eigen::Vector3d::Constant(NAN);  ///< 3-axis bias at rest
-    double still_s = 0.0;             ///< total stand-still time found
+    double still_s = 0.0;  ///< total stand-still time found
 };
 
 class Calibrator {
-public:
+  public:
     explicit Calibrator(CalibrationSettings settings = {});
 
     /// Adds one sample; refits when `refitEvery` new samples arrived. Returns
@@ -181,7 +184,7 @@ public:
     /// The raw magnetometer samples rotated into the level frame of the last refit.
     std::vector<Eigen::Vector3d> levelledMag() const;
 
-private:
+  private:
     Verdict applyHysteresis(const CalibrationResult& r, std::vector<std::string>& reasons);
 
     CalibrationSettings settings_;

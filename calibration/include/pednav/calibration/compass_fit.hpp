@@ -40,30 +40,31 @@ inline bool isHorizontalModel(CompassModel m) {
 }
 
 struct FitSettings {
-    int maxIterations = 60;       ///< Levenberg-Marquardt iterations per robust round (default 60)
-    int robustRounds = 4;         ///< Tukey re-weighting rounds (default 4)
-    double tukeyC = 4.685;        ///< biweight cut-off in robust sigmas (default 4.685, 95 % efficiency)
-    double trimSigma = 3.0;       ///< algebraic-stage trimming in robust sigmas (default 3)
-    double minSigmaRel = 1e-4;    ///< floor of the robust sigma, relative to the radius (default 1e-4)
+    int maxIterations = 60;  ///< Levenberg-Marquardt iterations per robust round (default 60)
+    int robustRounds = 4;    ///< Tukey re-weighting rounds (default 4)
+    double tukeyC = 4.685;   ///< biweight cut-off in robust sigmas (default 4.685, 95 % efficiency)
+    double trimSigma = 3.0;  ///< algebraic-stage trimming in robust sigmas (default 3)
+    double minSigmaRel =
+        1e-4;  ///< floor of the robust sigma, relative to the radius (default 1e-4)
 };
 
 /// A fit in its own frame: 2-D (horizontal, levelled) or 3-D (sensor frame).
 /// For 2-D models the third row/column of `matrix` is identity and offset.z() = 0.
 struct NormFit {
     bool ok = false;
-    std::string failure;               ///< why not ok (too few samples, degenerate conic, ...)
+    std::string failure;  ///< why not ok (too few samples, degenerate conic, ...)
     CompassModel model = CompassModel::Ellipsoid;
-    Eigen::Vector3d offset = Eigen::Vector3d::Zero();    ///< hard iron o, fit frame
+    Eigen::Vector3d offset = Eigen::Vector3d::Zero();      ///< hard iron o, fit frame
     Eigen::Matrix3d matrix = Eigen::Matrix3d::Identity();  ///< W, calibrated = W·(m − o)
-    double radius = 0.0;               ///< mean calibrated norm of inliers (source unit)
-    double residualStd = 0.0;          ///< std of calibrated norm over inliers (source unit)
-    double residualPct = 0.0;          ///< residualStd / radius · 100
-    double residualAllPct = 0.0;       ///< same over every sample, outliers included
-    double condition = 0.0;            ///< condition number of the column-normalised LM Jacobian
+    double radius = 0.0;          ///< mean calibrated norm of inliers (source unit)
+    double residualStd = 0.0;     ///< std of calibrated norm over inliers (source unit)
+    double residualPct = 0.0;     ///< residualStd / radius · 100
+    double residualAllPct = 0.0;  ///< same over every sample, outliers included
+    double condition = 0.0;       ///< condition number of the column-normalised LM Jacobian
     std::size_t samples = 0;
-    std::size_t inliers = 0;           ///< samples with non-zero final weight
-    int iterations = 0;                ///< LM iterations, all rounds
-    std::vector<double> weights;       ///< final robust weight per sample, in [0, 1]
+    std::size_t inliers = 0;      ///< samples with non-zero final weight
+    int iterations = 0;           ///< LM iterations, all rounds
+    std::vector<double> weights;  ///< final robust weight per sample, in [0, 1]
 
     /// Calibrated vector of a raw one (fit frame).
     Eigen::Vector3d apply(const Eigen::Vector3d& raw) const { return matrix * (raw - offset); }

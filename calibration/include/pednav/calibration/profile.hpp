@@ -25,13 +25,13 @@ inline constexpr const char* kProfileSchema = "pednav-calibration/1";
 struct Profile {
     std::string schema = kProfileSchema;
     CompassModel model = CompassModel::Ellipse2DRotated;
-    Eigen::Vector3d offset = Eigen::Vector3d::Zero();        ///< hard iron, sensor frame (unit)
-    Eigen::Matrix3d matrix = Eigen::Matrix3d::Identity();    ///< soft iron / scale
-    std::string unit = "uT";                                 ///< unit of offset and field_norm
+    Eigen::Vector3d offset = Eigen::Vector3d::Zero();      ///< hard iron, sensor frame (unit)
+    Eigen::Matrix3d matrix = Eigen::Matrix3d::Identity();  ///< soft iron / scale
+    std::string unit = "uT";                               ///< unit of offset and field_norm
     Eigen::Matrix3d R_level_sensor = Eigen::Matrix3d::Identity();  ///< levelling of the walk
     double tilt_deg = 0.0;
-    double fieldNorm = 0.0;            ///< reference norm for the disturbance tests (§10)
-    double dip_deg = 0.0;              ///< reference dip (§10); NaN when unknown
+    double fieldNorm = 0.0;  ///< reference norm for the disturbance tests (§10)
+    double dip_deg = 0.0;    ///< reference dip (§10); NaN when unknown
     double residualPct = 0.0;
     double coveragePct = 0.0;
     double headingError_deg = 0.0;
@@ -42,9 +42,9 @@ struct Profile {
     std::optional<double> gyroBiasSigma_dps;  ///< its standard error
     std::optional<double> stepK;              ///< forward step-length factor (§9)
     std::optional<double> stepKBackward, stepKLateral;
-    std::string mounting;                     ///< e.g. "+x" when estimated, empty otherwise
-    std::string created;                      ///< ISO 8601 UTC
-    std::string source;                       ///< recording it came from
+    std::string mounting;  ///< e.g. "+x" when estimated, empty otherwise
+    std::string created;   ///< ISO 8601 UTC
+    std::string source;    ///< recording it came from
 };
 
 /// The profile of a calibration result (created = now, UTC).

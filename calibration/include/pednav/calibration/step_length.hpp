@@ -68,11 +68,11 @@ StepLengthFactors factorsFromHeight(double height_m, double medianRange_mps2 = 0
 /// (near 0: undecided, check the mounting by hand).
 struct MountingEstimate {
     bool ok = false;
-    double frontalAngle_deg = 0.0;   ///< in the level frame, from level x towards level y
+    double frontalAngle_deg = 0.0;  ///< in the level frame, from level x towards level y
     Eigen::Vector3d frontal_sensor = Eigen::Vector3d::UnitX();  ///< unit vector, sensor frame
     Mounting nearestAxis = Mounting::PlusX;
-    double angleToAxis_deg = 0.0;    ///< between frontal_sensor and nearestAxis
-    double anisotropy = 1.0;         ///< λ_max / λ_min of the horizontal covariance
+    double angleToAxis_deg = 0.0;  ///< between frontal_sensor and nearestAxis
+    double anisotropy = 1.0;       ///< λ_max / λ_min of the horizontal covariance
     double signConfidence = 0.0;
 };
 MountingEstimate estimateMounting(const std::vector<double>& time_s,

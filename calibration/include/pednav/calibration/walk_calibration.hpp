@@ -34,11 +34,11 @@ struct WalkCalibrationSettings {
 
 struct WalkCalibration {
     MountingEstimate mounting;
-    bool mountingAccepted = false;   ///< confident enough to go into the profile
+    bool mountingAccepted = false;  ///< confident enough to go into the profile
     StepLengthFactors factors;
-    std::size_t steps = 0;           ///< steps detected on the walk
-    double length_m = 0.0;           ///< known length used (0 for the height rule)
-    std::string lengthSource;        ///< "option", "truth", "height"
+    std::size_t steps = 0;     ///< steps detected on the walk
+    double length_m = 0.0;     ///< known length used (0 for the height rule)
+    std::string lengthSource;  ///< "option", "truth", "height"
 };
 
 /// Detects the steps of the calibration walk and derives the mounting and the

@@ -24,15 +24,16 @@ namespace pednav {
 
 /// Thresholds of the six tests (defaults: PedNav choices, pns-method.md §10 **(default)**).
 struct DisturbanceSettings {
-    double normTolerance_pct = 2.0;       ///< 1. flag when ||B| − ref| > this % of the reference norm
-    double stdWindow_s = 1.0;             ///< 2./3. moving window of the standard deviations [s] (§10: 1 s)
-    double normStdThreshold_pct = 1.2;    ///< 2. flag when std(|B|) > this % of the reference norm
-    double hnormStdThreshold_pct = 2.5;   ///< 3. flag when std(|B_h|) > this % of the reference horizontal norm
-    double azimuthBase_deg = 4.0;         ///< 4. threshold = base + factor·σ_gyro [°]
-    double azimuthSigmaFactor = 3.0;      ///< 4. factor on the propagated gyro azimuth std
-    double rateWindow_s = 1.1;            ///< 5. derivative over this window [s]
-    double rateThreshold_dps = 4.5;       ///< 5. flag when |ψ̇_compass − ψ̇_gyro| > this [°/s]
-    double dipTolerance_deg = 2.5;        ///< 6. flag when |dip − ref dip| > this [°]
+    double normTolerance_pct = 2.0;  ///< 1. flag when ||B| − ref| > this % of the reference norm
+    double stdWindow_s = 1.0;  ///< 2./3. moving window of the standard deviations [s] (§10: 1 s)
+    double normStdThreshold_pct = 1.2;  ///< 2. flag when std(|B|) > this % of the reference norm
+    double hnormStdThreshold_pct =
+        2.5;  ///< 3. flag when std(|B_h|) > this % of the reference horizontal norm
+    double azimuthBase_deg = 4.0;     ///< 4. threshold = base + factor·σ_gyro [°]
+    double azimuthSigmaFactor = 3.0;  ///< 4. factor on the propagated gyro azimuth std
+    double rateWindow_s = 1.1;        ///< 5. derivative over this window [s]
+    double rateThreshold_dps = 4.5;   ///< 5. flag when |ψ̇_compass − ψ̇_gyro| > this [°/s]
+    double dipTolerance_deg = 2.5;    ///< 6. flag when |dip − ref dip| > this [°]
     /// The overall "disturbed" output stays raised this long after the last flag [s]
     /// (the individual flags are never held).
     double holdAfter_s = 0.5;
@@ -43,7 +44,8 @@ struct DisturbanceSettings {
 
 /// One flag per test (§10: "show them separately").
 struct DisturbanceFlags {
-    bool norm = false, normStd = false, hnormStd = false, azimuth = false, rate = false, dip = false;
+    bool norm = false, normStd = false, hnormStd = false, azimuth = false, rate = false,
+         dip = false;
     /// The tests on the field alone (1, 2, 3, 6): no gyro involved.
     bool field() const { return norm || normStd || hnormStd || dip; }
     bool any() const { return field() || azimuth || rate; }
@@ -52,13 +54,14 @@ struct DisturbanceFlags {
 /// The tested quantities and their thresholds at the last sample (for plots).
 struct DisturbanceState {
     double norm = 0.0, normStd = 0.0, hnorm = 0.0, hnormStd = 0.0;  ///< field unit (norm: averaged)
-    double sinDip = 0.0;               ///< sine of the inclination (positive downward), averaged
-    /// Averaged inclination, positive downward [°] (computed on demand: no trigonometry per sample).
+    double sinDip = 0.0;  ///< sine of the inclination (positive downward), averaged
+    /// Averaged inclination, positive downward [°] (computed on demand: no trigonometry per
+    /// sample).
     double dip_deg() const;
-    double azimuthDiff_deg = 0.0;      ///< test 4 quantity (compass − gyro change) [°]
-    double azimuthThreshold_deg = 0.0; ///< test 4 threshold, grows with σ_gyro [°]
-    double rateDiff_dps = 0.0;         ///< test 5 quantity [°/s]
-    double referenceNorm = 0.0;        ///< field unit
+    double azimuthDiff_deg = 0.0;       ///< test 4 quantity (compass − gyro change) [°]
+    double azimuthThreshold_deg = 0.0;  ///< test 4 threshold, grows with σ_gyro [°]
+    double rateDiff_dps = 0.0;          ///< test 5 quantity [°/s]
+    double referenceNorm = 0.0;         ///< field unit
     double referenceDip_deg = 0.0;
     bool hasReference = false;
 };
@@ -66,7 +69,7 @@ struct DisturbanceState {
 /// The streaming detector. Memory: two ring buffers of stdWindow_s and two of
 /// rateWindow_s at the sample rate (bounded).
 class DisturbanceDetector {
-public:
+  public:
     DisturbanceDetector(double rate_hz, const DisturbanceSettings& settings = {});
     void reset();
     /// Reference norm (field unit) and dip [°] (calibration, or the first still seconds).
@@ -87,17 +90,17 @@ public:
     const DisturbanceState& state() const { return state_; }
     const DisturbanceSettings& settings() const { return settings_; }
 
-private:
+  private:
     /// Moving mean and std over a fixed number of samples.
     class MovingStd {
-    public:
+      public:
         explicit MovingStd(std::size_t n = 1) : buf_(n < 1 ? 1 : n, 0.0) {}
         void reset();
         void push(double x);
         double stddev() const;
         bool full() const { return count_ >= buf_.size(); }
 
-    private:
+      private:
         std::vector<double> buf_;
         std::size_t head_ = 0, count_ = 0;
         double sum_ = 0.0, sumSq_ = 0.0;

@@ -59,20 +59,20 @@ bool fusionMethodFromName(const std::string& name, FusionMethod& m);
 /// Stochastic model of the gyro azimuth (§11-12): propagated std
 /// σ²(τ) = σ0² + (σ_b·τ)² + (σ_ḃ·τ²/2)² + N²·τ, τ = time since the last update.
 struct GyroErrorModel {
-    double biasSigma_dps = 0.02;             ///< σ_b: std of the bias estimate [°/s]
-    double biasDrift_dps2 = 0.001;           ///< σ_ḃ: bias drift [°/s²]
-    double rateNoise_dps_per_sqrt_hz = 0.01; ///< N: rate white noise density [°/s/√Hz]
-    double initialSigma_deg = 1.0;           ///< σ0 at the start of the walk [°]
+    double biasSigma_dps = 0.02;              ///< σ_b: std of the bias estimate [°/s]
+    double biasDrift_dps2 = 0.001;            ///< σ_ḃ: bias drift [°/s²]
+    double rateNoise_dps_per_sqrt_hz = 0.01;  ///< N: rate white noise density [°/s/√Hz]
+    double initialSigma_deg = 1.0;            ///< σ0 at the start of the walk [°]
 };
 
 /// §12 settings.
 struct ExponentialFusionSettings {
-    double alpha = 0.3;                  ///< exponential correlation α in [0, 1] (1: ignore the compass)
-    double gyroErrorTolerance_deg = 0.3; ///< update when the propagated gyro std exceeds this [°]
-    double compassSigma_deg = 1.0;       ///< std of the smoothed compass azimuth [°] (weights)
-    double compassSmoothing_s = 1.0;     ///< time constant of the compass − gyro smoothing [s]
-    double minClean_s = 0.5;             ///< all flags clear for this long before an update [s]
-    double resyncClean_s = 4.0;          ///< cell D: field clear this long before combination 3 [s]
+    double alpha = 0.3;  ///< exponential correlation α in [0, 1] (1: ignore the compass)
+    double gyroErrorTolerance_deg = 0.3;  ///< update when the propagated gyro std exceeds this [°]
+    double compassSigma_deg = 1.0;        ///< std of the smoothed compass azimuth [°] (weights)
+    double compassSmoothing_s = 1.0;      ///< time constant of the compass − gyro smoothing [s]
+    double minClean_s = 0.5;              ///< all flags clear for this long before an update [s]
+    double resyncClean_s = 4.0;  ///< cell D: field clear this long before combination 3 [s]
     /// Cell C updates the azimuth but not the bias when the gyro azimuth turned by
     /// more than this since the last update: the compass errors left by tilt and
     /// calibration depend on the heading, so they do not cancel in Δ and would be
@@ -83,14 +83,14 @@ struct ExponentialFusionSettings {
 
 /// §13 settings.
 struct KalmanFusionSettings {
-    double biasCorrelation_s = 600.0;     ///< Gauss–Markov correlation time of the bias [s]
-    double biasProcessSigma_dps = 0.02;   ///< steady-state std of the Gauss–Markov bias [°/s]
-    double observationInterval_s = 0.5;   ///< one compass observation every this [s]
-    double compassSigma_deg = 2.0;        ///< observation std (smoothed compass) [°]
-    double compassSmoothing_s = 1.0;      ///< time constant of the compass − gyro smoothing [s]
-    double minClean_s = 1.5;              ///< all flags clear for this long before an observation [s]
-    double gateSigma = 3.0;               ///< reject an innovation beyond gate·√S
-    double resyncClean_s = 4.0;           ///< field clear and gated this long: inflate P and accept [s]
+    double biasCorrelation_s = 600.0;    ///< Gauss–Markov correlation time of the bias [s]
+    double biasProcessSigma_dps = 0.02;  ///< steady-state std of the Gauss–Markov bias [°/s]
+    double observationInterval_s = 0.5;  ///< one compass observation every this [s]
+    double compassSigma_deg = 2.0;       ///< observation std (smoothed compass) [°]
+    double compassSmoothing_s = 1.0;     ///< time constant of the compass − gyro smoothing [s]
+    double minClean_s = 1.5;     ///< all flags clear for this long before an observation [s]
+    double gateSigma = 3.0;      ///< reject an innovation beyond gate·√S
+    double resyncClean_s = 4.0;  ///< field clear and gated this long: inflate P and accept [s]
     GyroErrorModel gyro;
 };
 
@@ -114,14 +114,14 @@ struct FusionOutput {
     double bias_rps = 0.0;       ///< current bias estimate [rad/s]
     double sinceUpdate_s = 0.0;  ///< time since the last update
     FusionCell cell = FusionCell::Initialising;
-    bool updated = false;        ///< an update (bias and/or azimuth) happened at this sample
-    bool warning = false;        ///< cell D with a field test raised
+    bool updated = false;  ///< an update (bias and/or azimuth) happened at this sample
+    bool warning = false;  ///< cell D with a field test raised
 };
 
 /// Common interface of the two filters (one sample: predict, then the
 /// disturbance tests, then correct).
 class AzimuthFilter {
-public:
+  public:
     virtual ~AzimuthFilter() = default;
     virtual FusionMethod method() const = 0;
     /// Starts at `azimuth_rad` with bias `bias_rps` (from the still seconds or calibration).
@@ -139,13 +139,13 @@ public:
                                         const DisturbanceFlags& flags) = 0;
     const FusionOutput& output() const { return out_; }
 
-protected:
+  protected:
     FusionOutput out_;
     double residual_ = 0.0;  ///< compass − gyro just after the last update [rad]
 };
 
 class ExponentialFusion final : public AzimuthFilter {
-public:
+  public:
     explicit ExponentialFusion(const ExponentialFusionSettings& s = {});
     FusionMethod method() const override { return FusionMethod::Exponential; }
     void initialise(double azimuth_rad, double bias_rps) override;
@@ -155,19 +155,19 @@ public:
     const ExponentialFusionSettings& settings() const { return s_; }
     double smoothedDiff_rad() const { return smooth_; }
 
-private:
+  private:
     double propagatedSigma2(double tau_s) const;
     ExponentialFusionSettings s_;
-    double sigma0sq_ = 0.0;   ///< σ0² after the last update [rad²]
-    double smooth_ = 0.0;     ///< smoothed compass − gyro [rad]
+    double sigma0sq_ = 0.0;  ///< σ0² after the last update [rad²]
+    double smooth_ = 0.0;    ///< smoothed compass − gyro [rad]
     bool smoothValid_ = false;
-    double clean_s_ = 0.0;    ///< time all flags have been clear
+    double clean_s_ = 0.0;  ///< time all flags have been clear
     double fieldClean_s_ = 0.0;
-    double turned_ = 0.0;     ///< gyro azimuth change since the last update [rad]
+    double turned_ = 0.0;  ///< gyro azimuth change since the last update [rad]
 };
 
 class KalmanFusion final : public AzimuthFilter {
-public:
+  public:
     explicit KalmanFusion(const KalmanFusionSettings& s = {});
     FusionMethod method() const override { return FusionMethod::Kalman; }
     void initialise(double azimuth_rad, double bias_rps) override;
@@ -181,10 +181,10 @@ public:
     double lastInnovation_rad() const { return innovation_; }
     int rejectedObservations() const { return rejected_; }
 
-private:
+  private:
     KalmanFusionSettings s_;
     double P_[3] = {0.0, 0.0, 0.0};  ///< symmetric 2×2: P00, P01, P11
-    double biasMean_rps_ = 0.0;      ///< bias at the start: the Gauss–Markov part is relative to it
+    double biasMean_rps_ = 0.0;  ///< bias at the start: the Gauss–Markov part is relative to it
     double smooth_ = 0.0;
     bool smoothValid_ = false;
     double clean_s_ = 0.0, fieldClean_s_ = 0.0, sinceObs_s_ = 0.0, gated_s_ = 0.0;
@@ -193,8 +193,7 @@ private:
     double phiDt_ = -1.0, phi_ = 1.0;  ///< cached e^(−dt/τ_b) and its dt
 };
 
-std::unique_ptr<AzimuthFilter> makeAzimuthFilter(FusionMethod m,
-                                                 const ExponentialFusionSettings& e,
+std::unique_ptr<AzimuthFilter> makeAzimuthFilter(FusionMethod m, const ExponentialFusionSettings& e,
                                                  const KalmanFusionSettings& k);
 
 }  // namespace pednav

@@ -35,7 +35,7 @@ namespace pednav {
 /// All heading settings (docs/heading.md). Defaults are PedNav choices.
 struct HeadingSettings {
     FusionMethod fusion = FusionMethod::Exponential;  ///< §12 (default) or §13
-    double declination_deg = 0.0;   ///< true = magnetic + declination [°]
+    double declination_deg = 0.0;                     ///< true = magnetic + declination [°]
     /// Frontal axis in the sensor frame (mounting, §2); the CLI passes the
     /// step detector's (possibly learnt) axis.
     Eigen::Vector3d frontal_sensor = Eigen::Vector3d::UnitX();
@@ -45,17 +45,18 @@ struct HeadingSettings {
     Eigen::Matrix3d magMatrix = Eigen::Matrix3d::Identity();
 
     // §10 references: from calibration when given, else from the first still seconds.
-    double referenceNorm = 0.0;                      ///< field unit; ≤ 0: from the still seconds
-    double referenceDip_deg = std::nan("");          ///< NaN: from the still seconds
-    std::optional<double> gyroBias_dps;              ///< vertical bias at the start; none: still seconds
-    double referenceWindow_s = 3.0;       ///< length of the reference (still) period at the start [s]
-    double minReference_s = 0.5;          ///< the reference period lasts at least this [s]
-    double stillAccTolerance_ms2 = 0.8;   ///< motion ends the reference period: ||a| − g| above this [m/s²]
+    double referenceNorm = 0.0;              ///< field unit; ≤ 0: from the still seconds
+    double referenceDip_deg = std::nan("");  ///< NaN: from the still seconds
+    std::optional<double> gyroBias_dps;      ///< vertical bias at the start; none: still seconds
+    double referenceWindow_s = 3.0;  ///< length of the reference (still) period at the start [s]
+    double minReference_s = 0.5;     ///< the reference period lasts at least this [s]
+    double stillAccTolerance_ms2 =
+        0.8;  ///< motion ends the reference period: ||a| − g| above this [m/s²]
 
     // levelling (§2)
-    double gravityCutoff_hz = 0.1;   ///< low-pass giving the up vector without a 3-axis gyro [Hz]
-    bool gyroLevelling = true;       ///< 3-axis gyro: track the up vector with the gyro
-    double tiltCorrection_s = 5.0;   ///< time constant pulling the gyro up vector to gravity [s]
+    double gravityCutoff_hz = 0.1;  ///< low-pass giving the up vector without a 3-axis gyro [Hz]
+    bool gyroLevelling = true;      ///< 3-axis gyro: track the up vector with the gyro
+    double tiltCorrection_s = 5.0;  ///< time constant pulling the gyro up vector to gravity [s]
     /// The pull to gravity pauses while the 0.5 s mean azimuth rate exceeds this: in
     /// turns the centripetal acceleration tilts the accelerometer's vertical, and
     /// with a dip of 60-70° each degree of tilt error costs ~2° of compass [°/s].
@@ -92,21 +93,21 @@ struct HeadingInput {
     int gyroAxes = 0;  ///< 0: none, 1: vertical gyro about sensor z (gyro_sensor.z()), 3: 3-axis
     Eigen::Vector3d gyro_sensor = Eigen::Vector3d::Zero();  ///< [rad/s]
     bool hasMag = false;
-    Eigen::Vector3d mag_sensor = Eigen::Vector3d::Zero();   ///< raw field (any unit)
+    Eigen::Vector3d mag_sensor = Eigen::Vector3d::Zero();  ///< raw field (any unit)
 };
 
 /// One sample out: the three azimuths, the flags and the internal states.
 struct HeadingSample {
     double time_s = 0.0;
-    bool initialised = false;      ///< the reference period has ended
+    bool initialised = false;  ///< the reference period has ended
     /// Tilt-compensated compass azimuth (NaN: no magnetometer). Between two heading
     /// updates (HeadingSettings::compassRate_hz): the last one plus the gyro turn since.
     double compass_rad = NAN;
-    double gyro_rad = NAN;         ///< gyro-only azimuth: integrated from the start, initial bias only
-    double fused_rad = NAN;        ///< fused azimuth (compass alone without gyro, gyro alone without mag)
-    bool compassUpdated = false;   ///< the magnetometer side ran at this sample (compassRate_hz)
-    DisturbanceFlags flags;        ///< held between two heading updates
-    bool disturbed = false;        ///< any flag
+    double gyro_rad = NAN;   ///< gyro-only azimuth: integrated from the start, initial bias only
+    double fused_rad = NAN;  ///< fused azimuth (compass alone without gyro, gyro alone without mag)
+    bool compassUpdated = false;  ///< the magnetometer side ran at this sample (compassRate_hz)
+    DisturbanceFlags flags;       ///< held between two heading updates
+    bool disturbed = false;       ///< any flag
     FusionOutput fusion;
     DisturbanceState disturbance;
     Eigen::Vector3d up_sensor = Eigen::Vector3d::UnitZ();
@@ -114,7 +115,7 @@ struct HeadingSample {
 
 /// The streaming heading pipeline.
 class HeadingEstimator {
-public:
+  public:
     explicit HeadingEstimator(const HeadingSettings& settings = {});
     ~HeadingEstimator();
     HeadingEstimator(HeadingEstimator&&) noexcept;
@@ -128,7 +129,7 @@ public:
     double referenceNorm() const;
     double referenceDip_deg() const;
 
-private:
+  private:
     struct Impl;
     std::unique_ptr<Impl> d_;
 };
@@ -149,7 +150,7 @@ struct TrackPoint {
 /// Scores against ground truth (simulator: truth positions and disturbances).
 struct HeadingEvaluation {
     bool hasPositions = false;
-    double distance_m = 0.0;                         ///< truth path length
+    double distance_m = 0.0;  ///< truth path length
     double endError_m[kAzimuthSources] = {NAN, NAN, NAN};
     double meanError_m[kAzimuthSources] = {NAN, NAN, NAN};  ///< at step ends
     bool hasDisturbances = false;
@@ -164,11 +165,11 @@ struct HeadingResult {
     double rate_hz = 0.0;
     bool resampled = false;
     std::vector<TrackPoint> track;
-    std::vector<StepPose> steps;       ///< same order as the input steps
+    std::vector<StepPose> steps;  ///< same order as the input steps
     double end_east_m[kAzimuthSources] = {0, 0, 0};
     double end_north_m[kAzimuthSources] = {0, 0, 0};
-    double distance_m = 0.0;           ///< sum of step lengths
-    double disturbedFraction = 0.0;    ///< samples flagged after the reference period
+    double distance_m = 0.0;         ///< sum of step lengths
+    double disturbedFraction = 0.0;  ///< samples flagged after the reference period
     std::size_t updates = 0, warnings = 0;
     std::size_t cellCount[8] = {0, 0, 0, 0, 0, 0, 0, 0};  ///< samples per FusionCell
     double referenceNorm = 0.0, referenceDip_deg = NAN;
@@ -185,7 +186,7 @@ using HeadingObserver =
 
 /// Thrown by computeHeading when its observer asks to cancel.
 class HeadingCancelled : public std::runtime_error {
-public:
+  public:
     HeadingCancelled() : std::runtime_error("heading computation cancelled") {}
 };
 

@@ -53,7 +53,7 @@ std::string formatNative(const Recording& rec);
 /// truncated last line with a warning). Not atomic: the file is written in place. The row
 /// text is formatNative's (same header, same number formatting); no truth columns.
 class NativeWriter {
-public:
+  public:
     /// Creates (truncates) `file` and writes the header of `layout`'s metadata and channels
     /// (its samples and truth are ignored). Throws InputError.
     NativeWriter(const std::string& file, const Recording& layout, double flushInterval_s = 1.0);
@@ -72,7 +72,7 @@ public:
     std::size_t rows() const { return rows_; }
     std::size_t width() const { return width_; }
 
-private:
+  private:
     std::string file_;
     std::FILE* f_ = nullptr;
     std::string buf_;

@@ -16,15 +16,15 @@ namespace pednav {
 /// What a channel measures. Units are fixed per kind once imported, except the
 /// magnetic field, which keeps the source's unit when it is not convertible to µT.
 enum class ChannelKind {
-    Acceleration,  ///< m/s², specific force including gravity, 3 axes
-    AngularRate,   ///< rad/s, 1 axis (vertical gyro) or 3 axes
-    MagneticField, ///< µT, or the source's normalised unit (e.g. "xsens_norm", "gauss"->µT)
-    Pressure,      ///< hPa, 1 axis
+    Acceleration,   ///< m/s², specific force including gravity, 3 axes
+    AngularRate,    ///< rad/s, 1 axis (vertical gyro) or 3 axes
+    MagneticField,  ///< µT, or the source's normalised unit (e.g. "xsens_norm", "gauss"->µT)
+    Pressure,       ///< hPa, 1 axis
 };
 
-const char* channelKindName(ChannelKind kind);       ///< "acc", "gyro", "mag", "pressure"
+const char* channelKindName(ChannelKind kind);  ///< "acc", "gyro", "mag", "pressure"
 std::optional<ChannelKind> channelKindFromName(const std::string& name);
-const char* canonicalUnit(ChannelKind kind);         ///< "m/s^2", "rad/s", "uT", "hPa"
+const char* canonicalUnit(ChannelKind kind);  ///< "m/s^2", "rad/s", "uT", "hPa"
 
 /// One named channel: `axes.size()` components, each a contiguous column.
 struct Channel {
@@ -46,13 +46,15 @@ const char* mountingName(Mounting m);  ///< "auto", "+x", "-x", ...
 std::optional<Mounting> mountingFromName(const std::string& name);
 
 struct Metadata {
-    std::string sourceFormat;         ///< "pednav", "oxford-folder", "oxford-validation", "xsens", "getsensordata", "generic-csv", "simulator"
-    std::string sourcePath;           ///< file or folder it came from
-    std::string device;               ///< free text, e.g. "BMI160 accelerometer"
-    double nominalRate_hz = 0.0;      ///< 0 when the source does not state one
+    std::string sourceFormat;     ///< "pednav", "oxford-folder", "oxford-validation", "xsens",
+                                  ///< "getsensordata", "generic-csv", "simulator"
+    std::string sourcePath;       ///< file or folder it came from
+    std::string device;           ///< free text, e.g. "BMI160 accelerometer"
+    double nominalRate_hz = 0.0;  ///< 0 when the source does not state one
     Mounting mounting = Mounting::Auto;
     std::optional<double> subjectHeight_m;
-    std::vector<std::pair<std::string, std::string>> extra;  ///< other key: value pairs, kept in order
+    std::vector<std::pair<std::string, std::string>>
+        extra;  ///< other key: value pairs, kept in order
 };
 
 enum class StepType { Forward, Backward, Left, Right, Unknown };
@@ -107,7 +109,7 @@ struct GroundTruth {
 };
 
 class Recording {
-public:
+  public:
     std::vector<double> time_s;  ///< strictly increasing after import
     std::vector<Channel> channels;
     Metadata meta;

@@ -27,9 +27,9 @@ struct Gap {
 };
 
 struct ResampleResult {
-    Recording recording;            ///< uniform; meta.nominalRate_hz = rate_hz; truth copied
-    std::vector<Gap> gaps;          ///< source gaps longer than maxGap_s
-    std::vector<std::uint8_t> inGap;  ///< per output sample: 1 inside a gap
+    Recording recording;                   ///< uniform; meta.nominalRate_hz = rate_hz; truth copied
+    std::vector<Gap> gaps;                 ///< source gaps longer than maxGap_s
+    std::vector<std::uint8_t> inGap;       ///< per output sample: 1 inside a gap
     std::size_t droppedNonIncreasing = 0;  ///< source samples dropped before resampling
 };
 

@@ -75,7 +75,7 @@ struct StepSettings {
     // §7 double detections
     double areaDensityFactor =
         0.25;  ///< frontal: keep when density >= factor × recent mean density
-    double areaDensityMin_ms2 = 0.05;    ///< frontal: absolute floor of the area density [m/s²]
+    double areaDensityMin_ms2 = 0.05;  ///< frontal: absolute floor of the area density [m/s²]
     /// frontal: a step below the area-density threshold loses every overlap
     /// with a lateral candidate but stays a step when alone (PedNav reading of
     /// §7: the test removes double detections). false: dropped outright.
@@ -96,9 +96,12 @@ struct StepSettings {
     double degenerateDurationFraction =
         0.5;  ///< degenerate: shorter than this × neighbours' median
     double degenerateAmplitudeFraction =
-        0.25;                    ///< degenerate: own-axis range below this × neighbours' mean
-    double degenerateVerticalFraction = 0.0;  ///< degenerate: vertical range below this × neighbours' median (addition; 0: off, measured to lose turn steps)
-    double degenerateNeighbourhood_s = 3.0;   ///< neighbours farther than this do not count in that median [s]
+        0.25;  ///< degenerate: own-axis range below this × neighbours' mean
+    double degenerateVerticalFraction =
+        0.0;  ///< degenerate: vertical range below this × neighbours' median (addition; 0: off,
+              ///< measured to lose turn steps)
+    double degenerateNeighbourhood_s =
+        3.0;                     ///< neighbours farther than this do not count in that median [s]
     bool typeCorrection = true;  ///< re-check a step whose type differs from its 4 neighbours
     bool edgeTypeCorrection =
         true;  ///< (addition) same check from the 2 next neighbours after a pause

@@ -20,13 +20,13 @@ namespace pednav {
 /// A fatal input problem, with the place it was found. what() reads
 /// "FILE:LINE: message" (or "FILE: message" when line is 0).
 class InputError : public std::runtime_error {
-public:
+  public:
     InputError(std::string file, std::size_t line, const std::string& message);
     const std::string& file() const { return file_; }
     std::size_t line() const { return line_; }
     const std::string& message() const { return message_; }
 
-private:
+  private:
     std::string file_;
     std::size_t line_;
     std::string message_;
@@ -40,14 +40,14 @@ std::string placeMessage(const std::string& file, std::size_t line, const std::s
 using ProgressFn = std::function<bool(double fraction)>;
 
 class ImportCancelled : public std::runtime_error {
-public:
+  public:
     ImportCancelled() : std::runtime_error("import cancelled") {}
 };
 
 /// Reads a text file line by line in chunks (1 MiB), without loading it whole.
 /// A line longer than 16 MiB is an InputError (binary data, not a recording).
 class LineReader {
-public:
+  public:
     /// Throws InputError when the file cannot be opened.
     explicit LineReader(const std::string& path, ProgressFn progress = {});
     ~LineReader();
@@ -64,7 +64,7 @@ public:
     const std::string& path() const { return path_; }
     std::uint64_t fileSize() const { return fileSize_; }
 
-private:
+  private:
     bool fill();
 
     std::string path_;
@@ -97,13 +97,13 @@ char guessDelimiter(std::string_view line);
 
 /// Collects counted warnings per kind ("text in a number field: 3 lines, first at FILE:12").
 class WarningCounter {
-public:
+  public:
     void add(const std::string& kind, const std::string& file, std::size_t line);
     /// One summary string per kind, in first-seen order.
     std::vector<std::string> summary() const;
     bool empty() const { return entries_.empty(); }
 
-private:
+  private:
     struct Entry {
         std::string kind, file;
         std::size_t firstLine = 0, count = 0;

@@ -7,8 +7,8 @@
 // fused, compass-only and gyro-only azimuths.
 #pragma once
 
-#include <cstddef>
 #include <cmath>
+#include <cstddef>
 #include <vector>
 
 #include "pednav/core/recording.hpp"
@@ -30,8 +30,9 @@ struct StepPose {
     double length_m = 0.0;
     double offset_deg = 0.0;
     StepType type = StepType::Unknown;
-    double azimuth_deg[kAzimuthSources] = {0.0, 0.0, 0.0};  ///< body azimuth over the step, [0, 360)
-    double east_m[kAzimuthSources] = {0.0, 0.0, 0.0};       ///< position after the step
+    double azimuth_deg[kAzimuthSources] = {0.0, 0.0,
+                                           0.0};       ///< body azimuth over the step, [0, 360)
+    double east_m[kAzimuthSources] = {0.0, 0.0, 0.0};  ///< position after the step
     double north_m[kAzimuthSources] = {0.0, 0.0, 0.0};
 };
 
@@ -42,7 +43,7 @@ struct StepPose {
 /// mean azimuth over any recent step is O(log n). The mean of the unwrapped
 /// angle equals the circular mean to within 10⁻⁴° for the spread of one step.
 class TrajectoryBuilder {
-public:
+  public:
     explicit TrajectoryBuilder(double history_s = 30.0);
     void reset();
     /// One sample of the three azimuths [rad]; NaN when unavailable.
@@ -54,11 +55,11 @@ public:
     double north_m(AzimuthSource s) const { return north_[static_cast<int>(s)]; }
     std::size_t historySize() const { return size_; }
 
-private:
+  private:
     struct Entry {
         double t;
-        double u[kAzimuthSources];  ///< cumulative sums of the unwrapped azimuths
-        double n[kAzimuthSources];  ///< cumulative counts
+        double u[kAzimuthSources];     ///< cumulative sums of the unwrapped azimuths
+        double n[kAzimuthSources];     ///< cumulative counts
         double last[kAzimuthSources];  ///< this sample's azimuth (NaN: none)
     };
     /// Logical entry i (0: oldest); the capacity is a power of two.

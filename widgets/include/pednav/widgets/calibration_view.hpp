@@ -19,16 +19,16 @@ namespace pednav::widgets {
 /// bands) that fill as samples arrive.
 class CoverageRing : public QWidget {
     Q_OBJECT
-public:
+  public:
     explicit CoverageRing(QWidget* parent = nullptr);
     void setBins(const std::vector<int>& counts, int minPerBin, int bands);
     int filled() const { return filled_; }
     QSize sizeHint() const override { return {160, 160}; }
 
-protected:
+  protected:
     void paintEvent(QPaintEvent*) override;
 
-private:
+  private:
     std::vector<int> counts_;
     int minPerBin_ = 2, bands_ = 1, filled_ = 0;
 };
@@ -39,7 +39,7 @@ private:
 /// the same addSamples(batch); the result refreshes every `refitEvery` samples.
 class CalibrationView : public QWidget {
     Q_OBJECT
-public:
+  public:
     explicit CalibrationView(QWidget* parent = nullptr);
     ~CalibrationView() override;
 
@@ -64,7 +64,7 @@ public:
     QLabel* metricsLabel() const { return metrics_; }
     CoverageRing* coverageRing() const { return ring_; }
 
-signals:
+  signals:
     /// The operator accepts the current result.
     void accepted(const pednav::calibration::CalibrationResult& result);
     /// The operator wants to start over (the view has already been reset).
@@ -72,7 +72,7 @@ signals:
     /// A refit refreshed the result.
     void resultChanged();
 
-private:
+  private:
     void rebuildPlots();
     void refresh();
 

@@ -3,8 +3,8 @@
 
 #include <QColor>
 #include <QPen>
-#include <QStringList>
 #include <QString>
+#include <QStringList>
 #include <QWidget>
 #include <functional>
 #include <vector>
@@ -20,9 +20,10 @@ namespace pednav::widgets {
 /// range, so that drawing cost follows the canvas width, not the sample count.
 /// The columns must outlive the series.
 class DecimatedSeries : public QwtSeriesData<QPointF> {
-public:
+  public:
     /// `canvasWidth` returns the pixel width to decimate to (the plot canvas).
-    DecimatedSeries(const double* x, const double* y, std::size_t n, std::function<int()> canvasWidth);
+    DecimatedSeries(const double* x, const double* y, std::size_t n,
+                    std::function<int()> canvasWidth);
 
     std::size_t size() const override { return decimated_ ? points_.size() : (i1_ - i0_); }
     QPointF sample(std::size_t i) const override;
@@ -32,7 +33,7 @@ public:
     std::size_t sourceSize() const { return n_; }
     bool isDecimated() const { return decimated_; }
 
-private:
+  private:
     void computeBounds();
 
     const double* x_;
@@ -50,14 +51,14 @@ struct Band {
     double start_s = 0.0;
     double end_s = 0.0;
     QColor color;
-    int lane = 0;       ///< which horizontal lane (0 = top) when lanes > 1
-    QString label;      ///< tooltip text
+    int lane = 0;   ///< which horizontal lane (0 = top) when lanes > 1
+    QString label;  ///< tooltip text
 };
 
 /// Shades time intervals across the canvas, optionally in horizontal lanes
 /// (one lane per disturbance test, for instance).
 class BandItem : public QwtPlotItem {
-public:
+  public:
     explicit BandItem(const QString& title = {}, int lanes = 1);
     int rtti() const override { return Rtti; }
     static constexpr int Rtti = QwtPlotItem::Rtti_PlotUserItem + 11;
@@ -79,9 +80,12 @@ public:
     /// Labels drawn at the left edge of each lane (one per lane, may be empty).
     void setLaneLabels(const QStringList& labels) { laneLabels_ = labels; }
     /// Restricts the bands to the vertical fraction [top, bottom] of the canvas (0 = top).
-    void setVerticalExtent(double top, double bottom) { top_ = top; bottom_ = bottom; }
+    void setVerticalExtent(double top, double bottom) {
+        top_ = top;
+        bottom_ = bottom;
+    }
 
-private:
+  private:
     std::vector<Band> bands_;
     int lanes_ = 1;
     QColor legendColor_;
@@ -95,7 +99,7 @@ private:
 /// Short vertical ticks at given instants along the bottom of the canvas
 /// (events such as the fusion's bias updates). The times must be sorted.
 class TickItem : public QwtPlotItem {
-public:
+  public:
     explicit TickItem(const QString& title = {}, const QColor& color = Qt::black);
     int rtti() const override { return Rtti; }
     static constexpr int Rtti = QwtPlotItem::Rtti_PlotUserItem + 13;
@@ -106,7 +110,7 @@ public:
               const QRectF& canvasRect) const override;
     QwtGraphic legendIcon(int index, const QSizeF& size) const override;
 
-private:
+  private:
     std::vector<double> times_;
     QColor color_;
     double height_ = 10.0;
@@ -115,7 +119,7 @@ private:
 /// Draws a scale bar (a round length in metres) in the bottom-left corner of
 /// an equal-aspect plot.
 class ScaleBarItem : public QwtPlotItem {
-public:
+  public:
     ScaleBarItem();
     int rtti() const override { return QwtPlotItem::Rtti_PlotUserItem + 12; }
     void draw(QPainter* painter, const QwtScaleMap& xMap, const QwtScaleMap& yMap,
@@ -123,7 +127,7 @@ public:
     /// The length drawn the last time (metres), for tests.
     double lastLength_m() const { return lastLength_m_; }
 
-private:
+  private:
     mutable double lastLength_m_ = 0.0;
 };
 

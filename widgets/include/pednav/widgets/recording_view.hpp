@@ -16,7 +16,7 @@ namespace pednav::widgets {
 /// columns without copying them: the view keeps the recording alive.
 class RecordingView : public QWidget {
     Q_OBJECT
-public:
+  public:
     explicit RecordingView(QWidget* parent = nullptr);
     ~RecordingView() override;
 
@@ -27,7 +27,7 @@ public:
     /// Number of curves across all plots.
     int curveCount() const;
 
-private:
+  private:
     void clearPlots();
     void syncX(QwtPlot* source);
 

@@ -209,7 +209,8 @@ struct HeadingEstimator::Impl {
                 dt * w.cross(up_sensor);  // a world-fixed vector seen from the rotating unit
             const double an = in.acc_sensor.norm();
             const double yawRate = -w.dot(up_sensor);
-            turnRate += std::min(1.0, dt / 0.5) * (yawRate - turnRate);
+            turnRate +=
+                std::min(1.0, dt / std::max(s.turnRateSmoothing_s, 1e-6)) * (yawRate - turnRate);
             if (an > 1e-6 && std::abs(turnRate) < s.tiltTurnGate_dps * kDeg) {
                 const double k = std::min(1.0, dt / std::max(s.tiltCorrection_s, 1e-6));
                 up_sensor += k * (in.acc_sensor / an - up_sensor);

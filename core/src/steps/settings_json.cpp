@@ -47,6 +47,8 @@ StepSettings stepSettingsFromJson(const std::string& text, const StepSettings& b
         PEDNAV_NUM(minStepDuration_s)
         PEDNAV_NUM(maxStepDuration_s)
         PEDNAV_NUM(defaultStepDuration_s)
+        PEDNAV_NUM(frontalHorizontalMin)
+        PEDNAV_NUM(degenerateMergeGapFraction)
         PEDNAV_NUM(areaDensityFactor)
         PEDNAV_NUM(areaDensityMin_ms2)
         PEDNAV_NUM(areaDensityMemory_steps)
@@ -68,6 +70,12 @@ StepSettings stepSettingsFromJson(const std::string& text, const StepSettings& b
         PEDNAV_NUM(processingRate_hz)
         PEDNAV_NUM(maxGap_s)
 #undef PEDNAV_NUM
+        if (k == "durationMemory_steps") {
+            if (!v.is_number_integer() || v.get<int>() < 1 || v.get<int>() > 100)
+                throw std::invalid_argument("settings: durationMemory_steps must be 1..100");
+            s.durationMemory_steps = v.get<int>();
+            continue;
+        }
         if (k == "classificationSteps") {
             if (!v.is_number_integer() || v.get<int>() < 1 || v.get<int>() > 2)
                 throw std::invalid_argument("settings: classificationSteps must be 1 or 2");
@@ -141,6 +149,10 @@ void validateStepSettings(const StepSettings& s) {
     range("minStepDuration_s", s.minStepDuration_s, 0.0, 5.0, false);
     range("maxStepDuration_s", s.maxStepDuration_s, s.minStepDuration_s, 10.0, true);
     range("defaultStepDuration_s", s.defaultStepDuration_s, 0.1, 5.0, false);
+    range("frontalHorizontalMin", s.frontalHorizontalMin, 0.0, 1.0, true);
+    range("degenerateMergeGapFraction", s.degenerateMergeGapFraction, 0.0, 2.0, false);
+    if (s.durationMemory_steps < 1 || s.durationMemory_steps > 100)
+        throw std::invalid_argument("settings: durationMemory_steps must be 1..100");
     range("areaDensityFactor", s.areaDensityFactor, 0.0, 10.0, false);
     range("areaDensityMin_ms2", s.areaDensityMin_ms2, 0.0, 10.0, false);
     range("areaDensityMemory_steps", s.areaDensityMemory_steps, 1.0, 1000.0, false);

@@ -91,8 +91,9 @@ struct StepDetector::Impl {
         dt = 1.0 / rate;
         coeffs = designButterworthLowPass(cfg.lowPassOrder, cfg.lowPassCutoff_hz, rate);
         delay_s = coeffs.dcGroupDelay_samples() * dt;
-        const double history_s =
-            2.0 * cfg.maxStepDuration_s + cfg.lateralWindow_s + cfg.mergeWait_s + 2.0;
+        const double history_s = 2.0 * cfg.maxStepDuration_s + cfg.lateralWindow_s +
+                                 cfg.mergeWait_s +
+                                 2.0;  // + 2 s of slack: a buffer size, not a threshold
         std::int64_t cap = 1;
         while (cap < static_cast<std::int64_t>(history_s * rate) + 4) cap <<= 1;
         ring.assign(static_cast<std::size_t>(cap), Sample{0, 0, 0, 0});
@@ -150,7 +151,7 @@ struct StepDetector::Impl {
         Eigen::Vector3d fr = frontalSign * frontalDir;
         fr -= fr.dot(up) * up;
         double fn = fr.norm();
-        if (fn < 0.2) {
+        if (fn < cfg.frontalHorizontalMin) {
             const Eigen::Matrix3d R = walkingFrameFromGravity(g, fr);
             fr = R.row(0).transpose();
         } else {
@@ -172,7 +173,8 @@ struct StepDetector::Impl {
             if (meanAbsV > cfg.verticalHysteresisMin_ms2) learnedWalk_s += dt;
             if (t >= nextAxisUpdate_s || k == 0) {
                 Eigen::Vector3d ax;
-                if (axisEstimator.axis(ax) && ax.cross(up).norm() > 0.2) frontalDir = ax;
+                if (axisEstimator.axis(ax) && ax.cross(up).norm() > cfg.frontalHorizontalMin)
+                    frontalDir = ax;
                 nextAxisUpdate_s = t + cfg.autoMountingUpdate_s;
             }
             if (learnedWalk_s >= cfg.autoMountingLearn_s) learning = false;
@@ -349,7 +351,8 @@ struct StepDetector::Impl {
 
     void recordDuration(double d) {
         recentDurations.push_back(d);
-        if (recentDurations.size() > 8) recentDurations.pop_front();
+        if (recentDurations.size() > static_cast<std::size_t>(cfg.durationMemory_steps))
+            recentDurations.pop_front();
     }
     double typicalDuration() const {
         if (recentDurations.empty()) return cfg.defaultStepDuration_s;
@@ -575,8 +578,9 @@ struct StepDetector::Impl {
                 const double withNext = next.end_s - s.start_s;
                 const double withPrev = emitted.empty() ? 1e300 : s.end_s - emitted.back().start_s;
                 // Merge into the neighbour it touches whose merged duration is most typical.
-                if (gapNext < 0.5 * med &&
-                    (std::abs(withNext - med) < std::abs(withPrev - med) || gapPrev > 0.5 * med)) {
+                if (gapNext < cfg.degenerateMergeGapFraction * med &&
+                    (std::abs(withNext - med) < std::abs(withPrev - med) ||
+                     gapPrev > cfg.degenerateMergeGapFraction * med)) {
                     next.start_s = s.start_s;
                     next.evidence.correction = StepCorrection::MergedDegenerate;
                 }

@@ -61,6 +61,9 @@ struct HeadingSettings {
     /// turns the centripetal acceleration tilts the accelerometer's vertical, and
     /// with a dip of 60-70° each degree of tilt error costs ~2° of compass [°/s].
     double tiltTurnGate_dps = 15.0;
+    /// Time constant of the smoothed turn rate that tiltTurnGate_dps is
+    /// compared with [s] (default 0.5 s).
+    double turnRateSmoothing_s = 0.5;
 
     /// Heading update rate: the magnetometer side (levelled field, compass azimuth,
     /// disturbance tests, fusion decision) runs every round(rate / compassRate_hz)-th

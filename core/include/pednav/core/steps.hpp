@@ -71,6 +71,11 @@ struct StepSettings {
     /// the stride cancels the left/right asymmetry of a walker's steps.
     int classificationSteps = 2;
     double defaultStepDuration_s = 0.55;  ///< bout-final step duration before any history [s]
+    int durationMemory_steps = 8;  ///< frontal step durations whose median is the typical duration
+    /// Frontal axis: the mounting axis (or the learnt one) must keep at least
+    /// this share of its length in the horizontal plane, else the most
+    /// horizontal sensor axis is used (§2; default 0.2, i.e. tilted < 78°).
+    double frontalHorizontalMin = 0.2;
 
     // §7 double detections
     double areaDensityFactor =
@@ -97,6 +102,9 @@ struct StepSettings {
         0.5;  ///< degenerate: shorter than this × neighbours' median
     double degenerateAmplitudeFraction =
         0.25;  ///< degenerate: own-axis range below this × neighbours' mean
+    /// degenerate: merged into a neighbour only when the gap to it is below
+    /// this × the neighbours' median duration (§8; default 0.5)
+    double degenerateMergeGapFraction = 0.5;
     double degenerateVerticalFraction =
         0.0;  ///< degenerate: vertical range below this × neighbours' median (addition; 0: off,
               ///< measured to lose turn steps)

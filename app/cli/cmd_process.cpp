@@ -12,6 +12,7 @@
 #include "pednav/calibration/profile.hpp"
 #include "pednav/core/evaluation.hpp"
 #include "pednav/core/heading.hpp"
+#include "pednav/core/pipeline.hpp"
 #include "pednav/core/steps.hpp"
 
 namespace pednav::cli {
@@ -126,37 +127,13 @@ int cmdProcess(int argc, char** argv) {
     if (!fs::is_directory(dir))
         throw InputError(dir.string(), 0, "cannot create the output folder");
 
-    std::ostringstream csv;
-    csv << "time_s,end_s,type,length_m,direction_offset_deg,axis,area_density_ms2,area_threshold_"
-           "ms2,"
-           "frontal_lead_s,rise_slope_ms3,fall_slope_ms3,max_position,correction,azimuth_deg,east_"
-           "m,"
-           "north_m\n";
     std::size_t counts[5] = {0, 0, 0, 0, 0};
     double distance = 0.0;
-    char buf[512];
-    for (std::size_t i = 0; i < res.steps.size(); ++i) {
-        const Step& st = res.steps[i];
-        const auto& e = st.evidence;
-        std::snprintf(
-            buf, sizeof buf, "%.4f,%.4f,%s,%.3f,%.0f,%s,%.4f,%.4f,%.4f,%.3f,%.3f,%.3f,%s,",
-            st.start_s, st.end_s, stepTypeName(st.type), st.length_m, st.directionOffset_deg,
-            stepAxisName(e.axis), e.areaDensity_ms2, e.areaThreshold_ms2, e.frontalLead_s,
-            e.riseSlope_ms3, e.fallSlope_ms3, e.maxPosition, stepCorrectionName(e.correction));
-        csv << buf;
-        const StepPose& sp = hr.steps[i];
-        if (std::isfinite(sp.azimuth_deg[0])) {
-            std::snprintf(buf, sizeof buf, "%.2f,%.3f,%.3f", sp.azimuth_deg[0], sp.east_m[0],
-                          sp.north_m[0]);
-            csv << buf;
-        } else {
-            csv << ",,";
-        }
-        csv << "\n";
+    for (const Step& st : res.steps) {
         counts[static_cast<int>(st.type)]++;
         distance += st.length_m;
     }
-    writeAtomically(dir / "steps.csv", csv.str());
+    writeAtomically(dir / "steps.csv", formatStepsCsv(res.steps, &hr));
     writeAtomically(dir / "track.csv", formatTrackCsv(hr));
 
     ordered_json j;

@@ -782,7 +782,7 @@ bool MainWindow::exportTo(ExportKind kind, const QString& path, QString* error) 
         }
         std::string text;
         if (kind == ExportKind::StepsCsv) {
-            text = formatStepsCsv(r.steps);
+            text = formatStepsCsv(r.steps, r.hasHeading ? &r.heading : nullptr);
         } else {
             if (!r.hasHeading || r.trajectories[0].size() == 0)
                 return fail(

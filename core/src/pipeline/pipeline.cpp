@@ -369,19 +369,30 @@ int ProcessResult::stepAt(double t, double slack_s) const {
     return best;
 }
 
-std::string formatStepsCsv(const std::vector<Step>& steps) {
+std::string formatStepsCsv(const std::vector<Step>& steps, const HeadingResult* heading) {
     std::ostringstream csv;
     csv << "time_s,end_s,type,length_m,direction_offset_deg,axis,area_density_ms2,area_threshold_"
-           "ms2,frontal_lead_s,rise_slope_ms3,fall_slope_ms3,max_position,correction\n";
+           "ms2,frontal_lead_s,rise_slope_ms3,fall_slope_ms3,max_position,correction,azimuth_deg,"
+           "east_m,north_m\n";
     char buf[512];
-    for (const Step& st : steps) {
+    for (std::size_t i = 0; i < steps.size(); ++i) {
+        const Step& st = steps[i];
         const auto& e = st.evidence;
         std::snprintf(
-            buf, sizeof buf, "%.4f,%.4f,%s,%.3f,%.0f,%s,%.4f,%.4f,%.4f,%.3f,%.3f,%.3f,%s\n",
+            buf, sizeof buf, "%.4f,%.4f,%s,%.3f,%.0f,%s,%.4f,%.4f,%.4f,%.3f,%.3f,%.3f,%s,",
             st.start_s, st.end_s, stepTypeName(st.type), st.length_m, st.directionOffset_deg,
             stepAxisName(e.axis), e.areaDensity_ms2, e.areaThreshold_ms2, e.frontalLead_s,
             e.riseSlope_ms3, e.fallSlope_ms3, e.maxPosition, stepCorrectionName(e.correction));
         csv << buf;
+        const StepPose* sp = heading && i < heading->steps.size() ? &heading->steps[i] : nullptr;
+        if (sp && std::isfinite(sp->azimuth_deg[0])) {
+            std::snprintf(buf, sizeof buf, "%.2f,%.3f,%.3f", sp->azimuth_deg[0], sp->east_m[0],
+                          sp->north_m[0]);
+            csv << buf;
+        } else {
+            csv << ",,";
+        }
+        csv << "\n";
     }
     return csv.str();
 }

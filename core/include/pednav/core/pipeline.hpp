@@ -135,7 +135,9 @@ ProcessResult runPipeline(const Recording& rec, const PipelineSettings& settings
 /// The settings runPipeline() actually uses after the recording's hints.
 PipelineSettings effectiveSettings(const Recording& rec, const PipelineSettings& settings);
 
-/// The steps CSV (same columns as `pednav-cli process` steps.csv).
-std::string formatStepsCsv(const std::vector<Step>& steps);
+/// The steps CSV of `pednav-cli process` (docs/cli.md): the step, its evidence
+/// and, from `heading` (same order as `steps`), the fused azimuth and position;
+/// those three cells are empty without a heading or where it is undefined.
+std::string formatStepsCsv(const std::vector<Step>& steps, const HeadingResult* heading = nullptr);
 
 }  // namespace pednav

@@ -21,6 +21,7 @@ pednav_add_test(test_steps_sim SOURCES test_steps_sim.cpp LIBS pednav_core LABEL
 pednav_add_test(test_steps_real SOURCES test_steps_real.cpp LIBS pednav_core LABELS data TIMEOUT 600)
 pednav_add_test(bench_steps SOURCES bench_steps.cpp LIBS pednav_core LABELS bench)
 pednav_add_test(test_sim SOURCES test_sim.cpp LIBS pednav_core LABELS unit)
+pednav_add_test(test_live_processor SOURCES test_live_processor.cpp LIBS pednav_core LABELS unit TIMEOUT 600)
 pednav_add_test(test_calibration_real SOURCES test_calibration_real.cpp LIBS pednav_calibration LABELS data)
 pednav_add_test(test_heading SOURCES test_heading.cpp LIBS pednav_core LABELS unit TIMEOUT 600)
 if(PEDNAV_BUILD_GUI)

@@ -1,0 +1,373 @@
+// Live processing of link samples (issue 7, core/include/pednav/core/live.hpp) on simulated
+// walks with known truth: the live steps and trajectory equal the batch pipeline's on a clean
+// stream, whatever the chunking; gaps, clock jumps, jitter and bad samples are handled and
+// counted; memory stays flat over a 30-minute stream.
+#include <QtTest>
+
+#include <cmath>
+#include <random>
+
+#include "pednav/core/evaluation.hpp"
+#include "pednav/core/live.hpp"
+#include "pednav/core/sim.hpp"
+#include "pednav/core/walking_frame.hpp"
+
+using namespace pednav;
+using namespace pednav::sim;
+
+namespace {
+
+std::vector<LinkSample> toLink(const Recording& rec, double timeOffset_s = 0.0) {
+    const Channel* a = rec.find(ChannelKind::Acceleration);
+    const Channel* g = rec.find(ChannelKind::AngularRate);
+    const Channel* m = rec.find(ChannelKind::MagneticField);
+    std::vector<LinkSample> out(rec.size());
+    for (std::size_t i = 0; i < rec.size(); ++i) {
+        LinkSample& s = out[i];
+        s.deviceTime_s = rec.time_s[i] + timeOffset_s;
+        s.hostTime_s = s.deviceTime_s;
+        for (int k = 0; k < 3; ++k) s.values[kAccX + k] = a->axes[k][i];
+        if (g && g->axisCount() == 3)
+            for (int k = 0; k < 3; ++k) s.values[kGyroX + k] = g->axes[k][i];
+        if (g && g->axisCount() == 1) s.values[kGyroZ] = g->axes[0][i];
+        if (m)
+            for (int k = 0; k < 3; ++k) s.values[kMagX + k] = m->axes[k][i];
+    }
+    return out;
+}
+
+/// The settings the batch pipeline uses for `rec` (its hints applied), without applying
+/// them a second time.
+PipelineSettings batchSettings(const Recording& rec) {
+    PipelineSettings s = effectiveSettings(rec, PipelineSettings{});
+    s.mountingFromRecording = false;
+    s.useRecordingHints = false;
+    return s;
+}
+
+SimulatedWalk walk(const std::string& name, std::uint64_t seed = 1) {
+    return simulate(scenario(name, seed));
+}
+
+}  // namespace
+
+class TestLiveProcessor : public QObject {
+    Q_OBJECT
+  private slots:
+    void cleanStreamEqualsBatch_data() {
+        QTest::addColumn<QString>("name");
+        QTest::addColumn<int>("chunk");
+        QTest::newRow("parking-loop, one by one") << "parking-loop" << 1;
+        QTest::newRow("parking-loop, chunks of 37") << "parking-loop" << 37;
+        QTest::newRow("mixed, chunks of 5") << "mixed" << 5;
+    }
+    void cleanStreamEqualsBatch() {
+        QFETCH(QString, name);
+        QFETCH(int, chunk);
+        const SimulatedWalk w = walk(name.toStdString());
+        const Recording& rec = w.recording;
+        const PipelineSettings ps = batchSettings(rec);
+        const ProcessResult batch = runPipeline(rec, ps);
+
+        LiveSettings ls;
+        ls.pipeline = ps;
+        LiveProcessor live(ls);
+        const auto samples = toLink(rec);
+        for (std::size_t i = 0; i < samples.size(); i += std::size_t(chunk)) {
+            std::vector<LinkSample> b(
+                samples.begin() + std::ptrdiff_t(i),
+                samples.begin() + std::ptrdiff_t(std::min(samples.size(), i + chunk)));
+            live.push(b);
+        }
+        live.flush();
+
+        QCOMPARE(live.stats().samplesIn, std::uint64_t(samples.size()));
+        QCOMPARE(live.stats().processed, std::uint64_t(samples.size()));
+        QCOMPARE(live.stats().gaps, std::uint64_t(0));
+        QVERIFY(std::abs(live.stats().deviceRate_hz - rec.meanRate_hz()) < 1e-6);
+        // Same steps as the batch pipeline (the grid is the input clock).
+        QCOMPARE(live.poses().size(), batch.steps.size());
+        for (std::size_t i = 0; i < batch.steps.size(); ++i) {
+            QVERIFY(std::abs(live.poses()[i].start_s - batch.steps[i].start_s) < 1e-6);
+            QCOMPARE(live.poses()[i].type, batch.steps[i].type);
+        }
+        QVERIFY(std::abs(live.distance_m() - batch.distance_m) < 1e-6);
+        // Same poses as computeHeading over the batch steps with the heading's frontal
+        // axis (runPipeline hands it the detector's final walking-frame axis, which a
+        // live stream cannot know in advance: ~0.03° apart on this walk).
+        HeadingSettings hs = ps.heading;
+        hs.frontal_sensor = mountingAxis_sensor(ps.steps.mounting);
+        const HeadingResult hr = computeHeading(rec, batch.steps, hs);
+        QCOMPARE(live.poses().size(), hr.steps.size());
+        for (std::size_t i = 0; i < hr.steps.size(); ++i)
+            for (int s = 0; s < kAzimuthSources; ++s) {
+                const double a = live.poses()[i].azimuth_deg[s], b = hr.steps[i].azimuth_deg[s];
+                QVERIFY2(
+                    (std::isnan(a) && std::isnan(b)) ||
+                        std::abs(std::remainder(a - b, 360.0)) < 1e-6,
+                    qPrintable(QString("step %1 source %2: %3 vs %4").arg(i).arg(s).arg(a).arg(b)));
+            }
+        for (int s = 0; s < kAzimuthSources; ++s) {
+            const TrackXY& a = live.trajectories()[s];
+            QCOMPARE(a.size(), batch.trajectories[s].size());
+            QVERIFY2(std::abs(a.east_m.back() - hr.end_east_m[s]) < 1e-6 &&
+                         std::abs(a.north_m.back() - hr.end_north_m[s]) < 1e-6,
+                     qPrintable(QString("source %1: live (%2, %3) batch (%4, %5)")
+                                    .arg(s)
+                                    .arg(a.east_m.back())
+                                    .arg(a.north_m.back())
+                                    .arg(hr.end_east_m[s])
+                                    .arg(hr.end_north_m[s])));
+        }
+        // The window holds the last 60 s of traces, in step with the batch ones.
+        const LiveTraces& tr = live.traces();
+        QVERIFY(tr.size() > 0);
+        QVERIFY(tr.time_s.back() - tr.time_s.front() <= ls.window_s * 4.0 / 3.0 + 1.0);
+        const std::size_t off = batch.time_s.size() - tr.size();
+        for (std::size_t i = 0; i < tr.size(); i += 97) {
+            QVERIFY(std::abs(tr.time_s[i] - batch.time_s[off + i]) < 1e-9);
+            QVERIFY(std::abs(tr.vertical_ms2[i] - batch.vertical_ms2[off + i]) < 1e-9);
+        }
+        std::size_t compared = 0;
+        for (const TrackPoint& p : hr.track) {
+            const auto it = std::lower_bound(tr.time_s.begin(), tr.time_s.end(), p.time_s - 1e-9);
+            if (it == tr.time_s.end() || std::abs(*it - p.time_s) > 1e-9) continue;
+            const std::size_t i = std::size_t(it - tr.time_s.begin());
+            for (int s = 0; s < kAzimuthSources; ++s) {
+                const double a = s == 0   ? tr.fused_deg[i]
+                                 : s == 1 ? tr.compass_deg[i]
+                                          : tr.gyro_deg[i];
+                // Before the reference period ends the live traces are NaN, as the review's.
+                if (!std::isfinite(p.azimuth_deg[s]) || std::isnan(tr.fused_deg[i])) continue;
+                QVERIFY2(std::abs(std::remainder(a - p.azimuth_deg[s], 360.0)) < 1e-6,
+                         qPrintable(QString("t %1 source %2: %3 vs %4")
+                                        .arg(p.time_s)
+                                        .arg(s)
+                                        .arg(a)
+                                        .arg(p.azimuth_deg[s])));
+                ++compared;
+            }
+        }
+        QVERIFY(compared > 1000);
+        // Steps kept for the plots: those that end in the window.
+        for (const Step& s : live.steps()) QVERIFY(s.end_s >= tr.time_s.front());
+    }
+
+    void disturbancesAreFlagged() {
+        const SimulatedWalk w = walk("parking-loop", 2);
+        QVERIFY(!w.disturbances.empty());
+        LiveSettings ls;
+        ls.pipeline = batchSettings(w.recording);
+        ls.window_s = 1e6;  // keep everything to compare with the truth
+        LiveProcessor live(ls);
+        live.push(toLink(w.recording));
+        live.flush();
+        const auto flagged = live.disturbedIntervals();
+        QVERIFY(!flagged.empty());
+        // Every true disturbance overlaps a flagged interval.
+        for (const TimeInterval& d : w.disturbances) {
+            bool hit = false;
+            for (const FlagInterval& f : flagged)
+                hit = hit || (f.start_s <= d.end_s && f.end_s >= d.start_s);
+            QVERIFY2(hit, qPrintable(QString("disturbance at %1 s not flagged").arg(d.start_s)));
+        }
+        QVERIFY(live.referenceNorm() > 0.0);
+        QVERIFY(live.hasCompass() && live.hasGyro());
+    }
+
+    void shortGapIsBridged() {
+        const SimulatedWalk w = walk("parking-loop");
+        const auto all = toLink(w.recording);
+        std::vector<LinkSample> s;
+        const double t0 = 30.0, t1 = 30.3;  // 0.3 s of lost lines mid-walk
+        for (const auto& x : all)
+            if (x.deviceTime_s < t0 || x.deviceTime_s >= t1) s.push_back(x);
+        LiveSettings ls;
+        ls.pipeline = batchSettings(w.recording);
+        LiveProcessor live(ls);
+        live.push(s);
+        live.flush();
+        QCOMPARE(live.stats().gaps, std::uint64_t(1));
+        QCOMPARE(live.stats().restarts, std::uint64_t(0));
+        QCOMPARE(live.stats().processed, std::uint64_t(all.size()));  // the grid bridges it
+        const double nTrue = double(w.recording.truth.steps.size());
+        QVERIFY2(std::abs(double(live.poses().size()) - nTrue) <= 3.0,
+                 qPrintable(QString("%1 steps for %2 true").arg(live.poses().size()).arg(nTrue)));
+    }
+
+    void longSilenceRestartsAndTrackContinues() {
+        const SimulatedWalk w = walk("parking-loop");
+        const auto all = toLink(w.recording);
+        std::vector<LinkSample> before, after;
+        for (const auto& x : all) (x.deviceTime_s < 40.0 ? before : after).push_back(x);
+        for (auto& x : after) x.deviceTime_s += 5.0;  // 5 s of silence
+        LiveSettings ls;
+        ls.pipeline = batchSettings(w.recording);
+        LiveProcessor live(ls);
+        live.push(before);
+        const std::size_t stepsBefore = live.poses().size();
+        live.push(after.front());  // ends the first segment
+        QCOMPARE(live.stats().restarts, std::uint64_t(1));
+        const TrackXY& fused = live.trajectories()[0];
+        const double e = fused.east_m.back(), n = fused.north_m.back();
+        QVERIFY(live.poses().size() >= stepsBefore);
+        std::vector<LinkSample> rest(after.begin() + 1, after.end());
+        live.push(rest);
+        live.flush();
+        // New steps were found after the restart and the track starts where it stopped:
+        // the first new step is one step length from the old end, not from the origin.
+        QVERIFY(live.poses().size() > stepsBefore + 20);
+        bool found = false;
+        for (std::size_t i = 1; i < fused.size(); ++i) {
+            if (fused.east_m[i - 1] == e && fused.north_m[i - 1] == n) {
+                const double d = std::hypot(fused.east_m[i] - e, fused.north_m[i] - n);
+                QVERIFY2(d < 1.5, qPrintable(QString("jump of %1 m after the restart").arg(d)));
+                found = true;
+                break;
+            }
+        }
+        QVERIFY(found);
+    }
+
+    void badSamplesAreCountedNotProcessed() {
+        const SimulatedWalk w = walk("parking-loop");
+        auto s = toLink(w.recording);
+        s.resize(2000);
+        std::vector<LinkSample> in;
+        for (std::size_t i = 0; i < s.size(); ++i) {
+            in.push_back(s[i]);
+            if (i == 500) {
+                LinkSample bad = s[i];
+                bad.values[kAccY] = NAN;
+                in.push_back(bad);  // rejected
+            }
+            if (i == 700) in.push_back(s[i - 3]);  // late duplicate: out of order
+        }
+        LiveSettings ls;
+        ls.pipeline = batchSettings(w.recording);
+        LiveProcessor live(ls);
+        live.push(in);
+        QCOMPARE(live.stats().rejected, std::uint64_t(1));
+        QCOMPARE(live.stats().outOfOrder, std::uint64_t(1));
+        QCOMPARE(live.stats().processed, std::uint64_t(2000));
+        for (double v : live.traces().vertical_ms2) QVERIFY(std::isfinite(v));
+    }
+
+    void jitteredArrivalTimes() {
+        // `raw` without a device rate: the time is the host's arrival time, with jitter.
+        const SimulatedWalk w = walk("parking-loop");
+        auto s = toLink(w.recording);
+        std::mt19937 rng(7);
+        std::uniform_real_distribution<double> jitter(-0.003, 0.003);
+        for (auto& x : s) x.deviceTime_s += jitter(rng);
+        // Jitter can reorder neighbours by at most 6 ms < 10 ms: still increasing.
+        LiveSettings ls;
+        ls.pipeline = batchSettings(w.recording);
+        LiveProcessor live(ls);
+        live.push(s);
+        live.flush();
+        QVERIFY2(std::abs(live.stats().deviceRate_hz - 100.0) < 15.0,
+                 qPrintable(QString::number(live.stats().deviceRate_hz)));
+        QVERIFY(live.stats().processingRate_hz >= 25.0 && live.stats().processingRate_hz <= 400.0);
+        const StepEvaluation e = evaluateSteps(
+            [&] {
+                std::vector<Step> v;
+                for (const StepPose& p : live.poses()) {
+                    Step st;
+                    st.start_s = p.start_s;
+                    st.end_s = p.end_s;
+                    st.type = p.type;
+                    v.push_back(st);
+                }
+                return v;
+            }(),
+            w.recording.truth);
+        QVERIFY2(e.f1 > 0.97, qPrintable(QString("F1 %1").arg(e.f1)));
+    }
+
+    void highRateIsProcessedAtTheProcessingRate() {
+        ScenarioSettings sc = scenario("parking-loop", 3);
+        sc.rate_hz = 1000.0;  // above the detector's 400 Hz
+        const SimulatedWalk w = simulate(sc);
+        LiveSettings ls;
+        ls.pipeline = batchSettings(w.recording);
+        LiveProcessor live(ls);
+        live.push(toLink(w.recording));
+        live.flush();
+        QVERIFY(std::abs(live.stats().deviceRate_hz - 1000.0) < 1.0);
+        QCOMPARE(live.stats().processingRate_hz, ls.pipeline.steps.processingRate_hz);
+        const double nTrue = double(w.recording.truth.steps.size());
+        QVERIFY2(std::abs(double(live.poses().size()) - nTrue) <= 0.02 * nTrue + 1,
+                 qPrintable(QString("%1 steps for %2").arg(live.poses().size()).arg(nTrue)));
+    }
+
+    void memoryIsFlatOverThirtyMinutes() {
+        const SimulatedWalk w = walk("parking-loop");
+        const double span = w.recording.duration_s() + 0.01;
+        LiveSettings ls;
+        ls.pipeline = batchSettings(w.recording);
+        LiveProcessor live(ls);
+        std::size_t maxRows = 0, maxCap = 0, maxSteps = 0, capAt10 = 0;
+        const int reps = int(std::ceil(1800.0 / span));
+        for (int r = 0; r < reps; ++r) {
+            auto chunk = toLink(w.recording, r * span);
+            live.push(chunk);
+            maxRows = std::max(maxRows, live.traces().size());
+            maxCap = std::max(maxCap, live.traces().time_s.capacity());
+            maxSteps = std::max(maxSteps, live.steps().size());
+            if (r == reps / 3) capAt10 = maxCap;
+        }
+        live.flush();
+        QVERIFY(live.stats().lastDeviceTime_s >= 1800.0);
+        const double rate = live.stats().processingRate_hz;
+        QVERIFY2(double(maxRows) <= ls.window_s * rate * 4.0 / 3.0 + 130.0,
+                 qPrintable(QString("%1 rows").arg(maxRows)));
+        QCOMPARE(maxCap, capAt10);            // no growth after the first ten minutes
+        QVERIFY(maxSteps < 300);              // steps of one minute
+        QVERIFY(live.poses().size() > 2000);  // the session's steps are all there
+        QCOMPARE(live.stats().restarts, std::uint64_t(0));
+    }
+
+    void autoMountingFindsTheFrontalAxis() {
+        // The unit worn with +y forward, mounting left to Auto: once learnt, the live
+        // azimuths are those of the body, as with the mounting given.
+        ScenarioSettings sc = scenario("parking-loop", 4);
+        sc.mountingYaw_deg = 90.0;
+        const SimulatedWalk w = simulate(sc);
+        PipelineSettings known = batchSettings(w.recording);
+        known.steps.mounting = Mounting::PlusY;
+        PipelineSettings autoM = known;
+        autoM.steps.mounting = Mounting::Auto;
+        LiveSettings a, b;
+        a.pipeline = known;
+        b.pipeline = autoM;
+        LiveProcessor withKnown(a), withAuto(b);
+        const auto s = toLink(w.recording);
+        withKnown.push(s);
+        withAuto.push(s);
+        const auto& ta = withKnown.traces();
+        const auto& tb = withAuto.traces();
+        QCOMPARE(ta.size(), tb.size());
+        double worst = 0.0;
+        for (std::size_t i = 0; i < ta.size(); ++i)
+            if (std::isfinite(ta.fused_deg[i]) && std::isfinite(tb.fused_deg[i]))
+                worst = std::max(
+                    worst, std::abs(std::remainder(ta.fused_deg[i] - tb.fused_deg[i], 360.0)));
+        QVERIFY2(worst < 5.0, qPrintable(QString("azimuths differ by up to %1°").arg(worst)));
+    }
+
+    void invalidSettingsAreRefused() {
+        LiveSettings s;
+        s.window_s = 0.0;
+        QVERIFY_EXCEPTION_THROWN(LiveProcessor{s}, std::invalid_argument);
+        LiveSettings g;
+        g.restartGap_s = 0.01;  // below the gap threshold
+        QVERIFY_EXCEPTION_THROWN(LiveProcessor{g}, std::invalid_argument);
+        LiveProcessor ok;
+        QVERIFY_EXCEPTION_THROWN(ok.setSettings(s), std::invalid_argument);
+        QCOMPARE(ok.settings().window_s, 60.0);  // unchanged
+    }
+};
+
+QTEST_GUILESS_MAIN(TestLiveProcessor)
+#include "test_live_processor.moc"

@@ -1,9 +1,16 @@
 // The Qt serial link worker with a mock port, no GUI (issue 7, docs/protocol.md §GUI link):
-// batches, an error reported once, reconnection after an unplug, bounded shutdown.
+// batches, an error reported once, reconnection after an unplug, bounded shutdown, recording
+// on the worker thread (native file, raw byte log, across a reconnection, failures), the host
+// clock shared with the GUI.
+#include <QFile>
 #include <QSignalSpy>
+#include <QTemporaryDir>
 #include <QtTest>
 
+#include <cmath>
+
 #include "mock_link_port.hpp"
+#include "pednav/core/import.hpp"
 #include "pednav/core/protocol.hpp"
 #include "serial_link.hpp"
 
@@ -24,6 +31,88 @@ QByteArray frames(int first, int count) {
     }
     return QByteArray(out.data(), int(out.size()));
 }
+
+/// A sample with every sensor, values that use the 7 significant digits of the text formats.
+LinkSample fullSample(int i) {
+    LinkSample s;
+    s.deviceTime_s = 12.5 + 0.01 * i;
+    s.values[kAccX] = 0.1234567 * i - 3.25;
+    s.values[kAccY] = -0.2 + 1e-4 * i;
+    s.values[kAccZ] = 9.80665 + 0.001 * (i % 7);
+    s.values[kGyroX] = 0.0012345 * (i % 11);
+    s.values[kGyroY] = -0.5 + 0.01 * i;
+    s.values[kGyroZ] = 1.0 / (i + 3);
+    s.values[kMagX] = 21.1 + 0.1 * i;
+    s.values[kMagY] = -1.9;
+    s.values[kMagZ] = -42.3 - 0.01 * i;
+    s.values[kPressure] = 963.2 + 0.001 * i;
+    return s;
+}
+
+QByteArray fullFrames(int first, int count) {
+    auto enc = makeEncoder({"pns-ascii", {}, {}});
+    std::string out;
+    for (int i = first; i < first + count; ++i) enc->encode(fullSample(i), out);
+    return QByteArray(out.data(), int(out.size()));
+}
+
+/// Injects `bytes` in uneven chunks (frames split anywhere).
+void injectChunked(test::MockPortState& state, const QByteArray& bytes) {
+    for (int i = 0, k = 0; i < bytes.size(); i += 17 + (k++ % 5) * 23)
+        test::injectBytes(state, bytes.mid(i, 17 + (k % 5) * 23));
+}
+
+QByteArray fileBytes(const QString& path) {
+    QFile f(path);
+    return f.open(QIODevice::ReadOnly) ? f.readAll() : QByteArray();
+}
+
+/// The native file `path` holds exactly the samples fullSample(0 .. count-1), with every
+/// channel, within the 7 significant digits of the text.
+void verifyRecorded(const QString& path, int count) {
+    const Recording rec = importNative(QFile::encodeName(path).toStdString());
+    QCOMPARE(int(rec.size()), count);
+    QVERIFY(rec.warnings.empty());
+    const Channel* acc = rec.find(ChannelKind::Acceleration);
+    const Channel* gyro = rec.find(ChannelKind::AngularRate);
+    const Channel* mag = rec.find(ChannelKind::MagneticField);
+    const Channel* pressure = rec.find(ChannelKind::Pressure);
+    QVERIFY(acc && gyro && mag && pressure);
+    QCOMPARE(int(gyro->axisCount()), 3);
+    auto meta = [&](const std::string& key) {
+        for (const auto& [k, v] : rec.meta.extra)
+            if (k == key) return QString::fromStdString(v);
+        return QString();
+    };
+    QCOMPARE(meta("original_format"), QString("live-pns-ascii"));
+    QCOMPARE(meta("link_port"), QString("mock"));
+    QCOMPARE(meta("link_protocol"), QString("pns-ascii"));
+    auto close = [](double got, double want) {
+        return std::abs(got - want) <= 1e-6 * std::abs(want) + 1e-12;
+    };
+    for (int i = 0; i < count; ++i) {
+        const LinkSample s = fullSample(i);
+        QVERIFY2(std::abs(rec.time_s[i] - s.deviceTime_s) <= 1e-9,
+                 qPrintable(QString("time of row %1").arg(i)));
+        const double got[] = {acc->axes[0][i],     acc->axes[1][i],  acc->axes[2][i],
+                              gyro->axes[0][i],    gyro->axes[1][i], gyro->axes[2][i],
+                              mag->axes[0][i],     mag->axes[1][i],  mag->axes[2][i],
+                              pressure->axes[0][i]};
+        for (std::size_t k = 0; k < kLinkChannelCount; ++k)
+            QVERIFY2(close(got[k], s.values[k]), qPrintable(QString("row %1 channel %2: %3 != %4")
+                                                                .arg(i)
+                                                                .arg(k)
+                                                                .arg(got[k], 0, 'g', 17)
+                                                                .arg(s.values[k], 0, 'g', 17)));
+    }
+}
+
+/// verifyRecorded, ending the test function at its first failure.
+#define VERIFY_RECORDED(path, count)            \
+    do {                                        \
+        verifyRecorded(path, count);            \
+        if (QTest::currentTestFailed()) return; \
+    } while (false)
 
 int total(const QSignalSpy& spy) {
     int n = 0;
@@ -116,6 +205,206 @@ class TestSerialLink : public QObject {
         QVERIFY(link->shutdown(0));  // idempotent
         link.reset();
         QVERIFY(state->port.load() == nullptr);  // the port was destroyed on its thread
+    }
+
+    void recordsNativeFileAndRawLog() {
+        QTemporaryDir dir;
+        const QString out = dir.filePath("live.csv"), raw = dir.filePath("live.bytes");
+        auto state = std::make_shared<test::MockPortState>();
+        SerialLink link(test::mockFactory(state), SerialLinkSettings{});
+        QSignalSpy connected(&link, &SerialLink::connectedChanged);
+        QSignalSpy batches(&link, &SerialLink::samplesReady);
+        QSignalSpy started(&link, &SerialLink::recordingStarted);
+        QSignalSpy stopped(&link, &SerialLink::recordingStopped);
+        link.open();
+        QTRY_COMPARE_WITH_TIMEOUT(connected.count(), 1, 20000);
+        link.startRecording(out, raw);
+        QTRY_COMPARE_WITH_TIMEOUT(started.count(), 1, 20000);
+        QCOMPARE(started.first().at(0).toString(), out);
+
+        // Garbage and a bad checksum too: the raw log keeps every byte, the file the frames.
+        QByteArray bytes = "noise\r\n" + fullFrames(0, 150);
+        bytes += "$PNS,1,2,3,4,,,,,,,*00\r\n";
+        bytes += fullFrames(150, 150);
+        injectChunked(*state, bytes);
+        QTRY_COMPARE_WITH_TIMEOUT(total(batches), 300, 20000);
+        // Flushed while recording (at least every second), not only on stop.
+        QTRY_VERIFY_WITH_TIMEOUT(fileBytes(raw) == bytes, 5000);
+        QTRY_VERIFY_WITH_TIMEOUT(fileBytes(out).count('\n') > 300, 5000);
+
+        link.stopRecording();
+        QTRY_COMPARE_WITH_TIMEOUT(stopped.count(), 1, 20000);
+        QCOMPARE(stopped.first().at(0).toString(), out);
+        QCOMPARE(stopped.first().at(1).toULongLong(), 300ull);
+        QCOMPARE(stopped.first().at(2).toString(), QString());
+        VERIFY_RECORDED(out, 300);
+        QCOMPARE(fileBytes(raw), bytes);
+
+        // Not recording any more: later frames reach the GUI, not the files.
+        test::injectBytes(*state, fullFrames(300, 5));
+        QTRY_COMPARE_WITH_TIMEOUT(total(batches), 305, 20000);
+        QTest::qWait(100);
+        VERIFY_RECORDED(out, 300);
+        QCOMPARE(fileBytes(raw), bytes);
+        QCOMPARE(stopped.count(), 1);
+        QVERIFY(link.shutdown(20000));
+    }
+
+    void recordingContinuesAcrossReconnection() {
+        QTemporaryDir dir;
+        const QString out = dir.filePath("replug.csv"), raw = dir.filePath("replug.bytes");
+        auto state = std::make_shared<test::MockPortState>();
+        SerialLinkSettings settings;
+        settings.reconnectInterval_ms = 20;
+        SerialLink link(test::mockFactory(state), settings);
+        QSignalSpy connected(&link, &SerialLink::connectedChanged);
+        QSignalSpy batches(&link, &SerialLink::samplesReady);
+        QSignalSpy started(&link, &SerialLink::recordingStarted);
+        QSignalSpy stopped(&link, &SerialLink::recordingStopped);
+        link.open();
+        QTRY_COMPARE_WITH_TIMEOUT(connected.count(), 1, 20000);
+        link.startRecording(out, raw);
+        QTRY_COMPARE_WITH_TIMEOUT(started.count(), 1, 20000);
+        const QByteArray before = fullFrames(0, 40);
+        injectChunked(*state, before);
+        QTRY_COMPARE_WITH_TIMEOUT(total(batches), 40, 20000);
+
+        QMetaObject::invokeMethod(state->port.load(), "unplug", Qt::QueuedConnection);
+        QTRY_COMPARE_WITH_TIMEOUT(connected.count(), 2, 20000);
+        QTest::qWait(100);  // a few failed reopen attempts
+        state->present = true;
+        QTRY_COMPARE_WITH_TIMEOUT(connected.count(), 3, 20000);
+        const QByteArray after = fullFrames(40, 60);
+        injectChunked(*state, after);
+        QTRY_COMPARE_WITH_TIMEOUT(total(batches), 100, 20000);
+        QCOMPARE(stopped.count(), 0);  // the unplug did not end the recording
+
+        link.close();  // stopping the link closes the recording
+        QTRY_COMPARE_WITH_TIMEOUT(stopped.count(), 1, 20000);
+        QCOMPARE(stopped.first().at(1).toULongLong(), 100ull);
+        QCOMPARE(stopped.first().at(2).toString(), QString());
+        QCOMPARE(started.count(), 1);
+        VERIFY_RECORDED(out, 100);
+        QCOMPARE(fileBytes(raw), before + after);
+        QVERIFY(link.shutdown(20000));
+    }
+
+    void shutdownClosesTheRecording() {
+        QTemporaryDir dir;
+        const QString out = dir.filePath("shutdown.csv");
+        auto state = std::make_shared<test::MockPortState>();
+        SerialLink link(test::mockFactory(state), SerialLinkSettings{});
+        QSignalSpy connected(&link, &SerialLink::connectedChanged);
+        QSignalSpy batches(&link, &SerialLink::samplesReady);
+        QSignalSpy started(&link, &SerialLink::recordingStarted);
+        QSignalSpy stopped(&link, &SerialLink::recordingStopped);
+        link.open();
+        QTRY_COMPARE_WITH_TIMEOUT(connected.count(), 1, 20000);
+        link.startRecording(out);
+        QTRY_COMPARE_WITH_TIMEOUT(started.count(), 1, 20000);
+        test::injectBytes(*state, fullFrames(0, 25));
+        QTRY_COMPARE_WITH_TIMEOUT(total(batches), 25, 20000);
+        QVERIFY(link.shutdown(20000));
+        QTRY_COMPARE_WITH_TIMEOUT(stopped.count(), 1, 20000);  // queued before the thread quit
+        QCOMPARE(stopped.first().at(1).toULongLong(), 25ull);
+        QCOMPARE(stopped.first().at(2).toString(), QString());
+        VERIFY_RECORDED(out, 25);
+        QVERIFY(!QFile::exists(dir.filePath("shutdown.bytes")));  // no raw log asked for
+    }
+
+    void emptyRecordingIsAValidFile() {
+        QTemporaryDir dir;
+        const QString out = dir.filePath("empty.csv");
+        auto state = std::make_shared<test::MockPortState>();
+        SerialLink link(test::mockFactory(state), SerialLinkSettings{});
+        QSignalSpy started(&link, &SerialLink::recordingStarted);
+        QSignalSpy stopped(&link, &SerialLink::recordingStopped);
+        link.open();
+        link.startRecording(out);
+        QTRY_COMPARE_WITH_TIMEOUT(started.count(), 1, 20000);
+        link.stopRecording();
+        QTRY_COMPARE_WITH_TIMEOUT(stopped.count(), 1, 20000);
+        QCOMPARE(stopped.first().at(1).toULongLong(), 0ull);
+        QCOMPARE(stopped.first().at(2).toString(), QString());
+        const QByteArray text = fileBytes(out);
+        QVERIFY2(text.startsWith("# pednav-recording"), text.constData());
+        QVERIFY(text.contains("link_port: mock"));
+        QVERIFY(text.contains("time_s,acc_x"));
+        QVERIFY(link.shutdown(20000));
+    }
+
+    void unwritableRecordingIsReported() {
+        QTemporaryDir dir;
+        auto state = std::make_shared<test::MockPortState>();
+        SerialLink link(test::mockFactory(state), SerialLinkSettings{});
+        QSignalSpy connected(&link, &SerialLink::connectedChanged);
+        QSignalSpy batches(&link, &SerialLink::samplesReady);
+        QSignalSpy started(&link, &SerialLink::recordingStarted);
+        QSignalSpy stopped(&link, &SerialLink::recordingStopped);
+        link.open();
+        QTRY_COMPARE_WITH_TIMEOUT(connected.count(), 1, 20000);
+
+        // A folder that does not exist: refused at once, naming the file.
+        const QString missing = dir.filePath("no-such-folder/live.csv");
+        link.startRecording(missing);
+        QTRY_COMPARE_WITH_TIMEOUT(stopped.count(), 1, 20000);
+        QCOMPARE(stopped.at(0).at(0).toString(), missing);
+        QCOMPARE(stopped.at(0).at(1).toULongLong(), 0ull);
+        QVERIFY2(stopped.at(0).at(2).toString().contains(missing),
+                 qPrintable(stopped.at(0).at(2).toString()));
+        QCOMPARE(started.count(), 0);
+
+        // The raw log cannot be created: refused, naming it; no native file left behind.
+        const QString out = dir.filePath("ok.csv"), badRaw = dir.filePath("nope/raw.bytes");
+        link.startRecording(out, badRaw);
+        QTRY_COMPARE_WITH_TIMEOUT(stopped.count(), 2, 20000);
+        QVERIFY2(stopped.at(1).at(2).toString().contains(badRaw),
+                 qPrintable(stopped.at(1).at(2).toString()));
+        QCOMPARE(started.count(), 0);
+        QVERIFY(!QFile::exists(out));
+
+        // A write failure (a full disk): the recording stops with the error, reported once,
+        // and the link goes on.
+        link.startRecording("/dev/full");
+        QTRY_COMPARE_WITH_TIMEOUT(started.count(), 1, 20000);
+        test::injectBytes(*state, fullFrames(0, 10));
+        QTRY_COMPARE_WITH_TIMEOUT(stopped.count(), 3, 20000);
+        const QString error = stopped.at(2).at(2).toString();
+        QVERIFY2(error.contains("/dev/full") && error.contains("write failed"), qPrintable(error));
+        test::injectBytes(*state, fullFrames(10, 10));
+        QTRY_COMPARE_WITH_TIMEOUT(total(batches), 20, 20000);
+        link.stopRecording();
+        QTest::qWait(200);
+        QCOMPARE(stopped.count(), 3);
+        QVERIFY(link.shutdown(20000));
+        QCOMPARE(stopped.count(), 3);  // nothing left to close
+    }
+
+    void hostTimeIsTheSamplesClock() {
+        auto state = std::make_shared<test::MockPortState>();
+        SerialLink link(test::mockFactory(state), SerialLinkSettings{});
+        QSignalSpy connected(&link, &SerialLink::connectedChanged);
+        QSignalSpy batches(&link, &SerialLink::samplesReady);
+        QTest::qWait(300);  // the origin is the SerialLink's construction, not open()
+        const double beforeOpen = link.hostTimeNow();
+        QVERIFY(beforeOpen >= 0.29);
+        link.open();
+        QTRY_COMPARE_WITH_TIMEOUT(connected.count(), 1, 20000);
+        const double sent = link.hostTimeNow();
+        test::injectBytes(*state, frames(0, 5));
+        QTRY_COMPARE_WITH_TIMEOUT(total(batches), 5, 20000);
+        const double received = link.hostTimeNow();
+        for (const auto& args : batches)
+            for (const LinkSample& s : args.at(0).value<QVector<LinkSample>>()) {
+                QVERIFY2(s.hostTime_s >= sent && s.hostTime_s <= received,
+                         qPrintable(QString("host time %1 outside [%2, %3]")
+                                        .arg(s.hostTime_s)
+                                        .arg(sent)
+                                        .arg(received)));
+                const double latency = received - s.hostTime_s;
+                QVERIFY(latency >= 0 && latency < 20);
+            }
+        QVERIFY(link.shutdown(20000));
     }
 
     void badProtocolThrowsBeforeTheThreadStarts() {

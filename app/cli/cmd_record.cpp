@@ -5,7 +5,6 @@
 #include <unistd.h>
 
 #include <cerrno>
-#include <cmath>
 #include <cstring>
 #include <iostream>
 #include <memory>
@@ -14,44 +13,12 @@
 
 #include "cli_common.hpp"
 #include "link_options.hpp"
+#include "pednav/core/link_recorder.hpp"
 #include "serial_posix.hpp"
 
 namespace pednav::cli {
 
 namespace {
-
-/// The channels of the recording, from the sensors present in its first sample.
-struct Layout {
-    Recording header;
-    std::vector<std::size_t> slots;  ///< LinkSample::values index of each column
-};
-
-Layout layoutFor(const LinkSample& s, const std::string& port, const std::string& protocol) {
-    Layout l;
-    auto has = [&](std::size_t i) { return std::isfinite(s.values[i]); };
-    l.header.meta.sourceFormat = "live-" + protocol;
-    l.header.meta.device = "serial " + port;
-    l.header.meta.extra.emplace_back("link_protocol", protocol);
-    l.header.meta.extra.emplace_back("link_port", port);
-    l.header.addChannel(ChannelKind::Acceleration, "m/s^2", {"x", "y", "z"});
-    l.slots = {kAccX, kAccY, kAccZ};
-    if (has(kGyroX) && has(kGyroY) && has(kGyroZ)) {
-        l.header.addChannel(ChannelKind::AngularRate, "rad/s", {"x", "y", "z"});
-        l.slots.insert(l.slots.end(), {kGyroX, kGyroY, kGyroZ});
-    } else if (has(kGyroZ)) {
-        l.header.addChannel(ChannelKind::AngularRate, "rad/s", {"z"});
-        l.slots.push_back(kGyroZ);
-    }
-    if (has(kMagX) && has(kMagY) && has(kMagZ)) {
-        l.header.addChannel(ChannelKind::MagneticField, "uT", {"x", "y", "z"});
-        l.slots.insert(l.slots.end(), {kMagX, kMagY, kMagZ});
-    }
-    if (has(kPressure)) {
-        l.header.addChannel(ChannelKind::Pressure, "hPa", {"p"});
-        l.slots.push_back(kPressure);
-    }
-    return l;
-}
 
 /// SIGINT/SIGTERM as a file descriptor (no global flag): blocked, then read through poll.
 class StopSignals {
@@ -98,12 +65,10 @@ int cmdRecord(int argc, char** argv) {
 
     const double start = monotonicSeconds();
     double lastTry = start;
-    std::uint64_t reconnects = 0, samples = 0;
-    std::unique_ptr<NativeWriter> writer;
-    Layout layout;
+    std::uint64_t reconnects = 0;
+    LinkRecorder recorder(out, port, proto.name);
     std::vector<LinkSample> batch;
     std::vector<std::uint8_t> buf(1 << 16);
-    std::vector<double> row;
     bool stopping = false;
     while (!stopping) {
         const double now = monotonicSeconds();
@@ -131,16 +96,7 @@ int cmdRecord(int argc, char** argv) {
                 batch.clear();
                 decoder->feed(buf.data(), static_cast<std::size_t>(r), monotonicSeconds() - start,
                               batch);
-                for (const LinkSample& s : batch) {
-                    if (!writer) {
-                        layout = layoutFor(s, port, proto.name);
-                        writer = std::make_unique<NativeWriter>(out, layout.header);
-                        row.resize(layout.slots.size());
-                    }
-                    for (std::size_t k = 0; k < row.size(); ++k) row[k] = s.values[layout.slots[k]];
-                    writer->append(s.deviceTime_s, row.data(), row.size());
-                    ++samples;
-                }
+                recorder.add(batch);
             } else if ((r == 0 && (p[1].revents & (POLLHUP | POLLERR))) ||
                        (r < 0 && errno != EAGAIN && errno != EINTR)) {
                 // A raw tty (VMIN = VTIME = 0) reads 0 bytes when idle: only a 0 with POLLHUP
@@ -153,16 +109,10 @@ int cmdRecord(int argc, char** argv) {
                 lastTry = monotonicSeconds();
             }
         }
-        if (writer) writer->flushIfDue();
+        recorder.flushIfDue();
     }
     if (fd >= 0) ::close(fd);
-    if (writer) {
-        writer->close();
-    } else {
-        Layout empty = layoutFor(LinkSample{}, port, proto.name);
-        NativeWriter(out, empty.header).close();
-        std::cerr << "pednav-cli record: " << port << ": no frame received\n";
-    }
+    if (!recorder.close()) std::cerr << "pednav-cli record: " << port << ": no frame received\n";
     const LinkCounters& c = decoder->counters();
     nlohmann::ordered_json j;
     j["port"] = port;
@@ -173,7 +123,7 @@ int cmdRecord(int argc, char** argv) {
     j["malformed_frames"] = c.malformedFrames;
     j["bytes_dropped"] = c.bytesDropped;
     j["bytes_in"] = c.bytesIn;
-    j["samples"] = samples;
+    j["samples"] = recorder.rows();
     j["reconnects"] = reconnects;
     j["duration_s"] = monotonicSeconds() - start;
     if (!decoder->lastProblem().empty()) j["last_problem"] = decoder->lastProblem();

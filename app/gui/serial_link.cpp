@@ -2,11 +2,13 @@
 #include "serial_link.hpp"
 
 #include <QElapsedTimer>
+#include <QFile>
 #include <QMetaObject>
 #include <QSerialPort>
 #include <QTimer>
 
 #include <chrono>
+#include <exception>
 
 namespace pednav {
 
@@ -67,19 +69,29 @@ void SerialPortAdapter::close() {
 
 // SerialLinkWorker ------------------------------------------------------------------------------
 
-SerialLinkWorker::SerialLinkWorker(LinkPortFactory factory, SerialLinkSettings settings)
+SerialLinkWorker::SerialLinkWorker(LinkPortFactory factory, SerialLinkSettings settings,
+                                   qint64 originNs)
     : factory_(std::move(factory)),
       settings_(std::move(settings)),
-      decoder_(makeDecoder(settings_.protocol)) {}
+      decoder_(makeDecoder(settings_.protocol)),
+      originNs_(originNs) {}
 
 SerialLinkWorker::~SerialLinkWorker() {
+    // A recording still open here (the thread was terminated) is closed quietly by the
+    // destructors of LinkRecorder and QFile.
     if (port_) port_->close();
+}
+
+void SerialLinkWorker::ensurePort() {
+    if (port_) return;
+    port_ = factory_();
+    connect(port_.get(), &LinkPort::failed, this, &SerialLinkWorker::onFailed);
+    connect(port_->device(), &QIODevice::readyRead, this, &SerialLinkWorker::onReadyRead);
 }
 
 void SerialLinkWorker::start() {
     if (running_) return;
     running_ = true;
-    startNs_ = nowNs();
     if (!batchTimer_) {
         batchTimer_ = new QTimer(this);
         batchTimer_->setTimerType(Qt::PreciseTimer);
@@ -87,11 +99,7 @@ void SerialLinkWorker::start() {
         reconnectTimer_ = new QTimer(this);
         connect(reconnectTimer_, &QTimer::timeout, this, &SerialLinkWorker::tryOpen);
     }
-    if (!port_) {
-        port_ = factory_();
-        connect(port_.get(), &LinkPort::failed, this, &SerialLinkWorker::onFailed);
-        connect(port_->device(), &QIODevice::readyRead, this, &SerialLinkWorker::onReadyRead);
-    }
+    ensurePort();
     batchTimer_->start(settings_.batchInterval_ms);
     tryOpen();
 }
@@ -108,6 +116,7 @@ void SerialLinkWorker::stop() {
         }
         emitBatch();
     }
+    endRecording({});
 }
 
 void SerialLinkWorker::finish() {
@@ -138,9 +147,84 @@ void SerialLinkWorker::onReadyRead() {
     if (bytes.isEmpty()) return;
     decoded_.clear();
     decoder_->feed(reinterpret_cast<const std::uint8_t*>(bytes.constData()),
-                   static_cast<std::size_t>(bytes.size()), double(nowNs() - startNs_) * 1e-9,
+                   static_cast<std::size_t>(bytes.size()), double(nowNs() - originNs_) * 1e-9,
                    decoded_);
+    if (recorder_) record(bytes);
     for (const auto& s : decoded_) pending_.push_back(s);
+}
+
+void SerialLinkWorker::startRecording(const QString& path, const QString& rawLogPath) {
+    endRecording({});
+    ensurePort();  // for its name in the metadata
+    auto rec = std::make_unique<LinkRecorder>(QFile::encodeName(path).toStdString(),
+                                              port_->name().toStdString(), settings_.protocol.name);
+    try {
+        rec->checkWritable();  // fail now, not with the first frame
+    } catch (const std::exception& e) {
+        emit recordingStopped(path, 0, QString::fromLocal8Bit(e.what()));
+        return;
+    }
+    std::unique_ptr<QFile> raw;
+    if (!rawLogPath.isEmpty()) {
+        raw = std::make_unique<QFile>(rawLogPath);
+        if (!raw->open(QIODevice::WriteOnly | QIODevice::Truncate)) {
+            emit recordingStopped(
+                path, 0, rawLogPath + ": cannot create the raw log: " + raw->errorString());
+            return;
+        }
+    }
+    recorder_ = std::move(rec);
+    rawLog_ = std::move(raw);
+    recordPath_ = path;
+    emit recordingStarted(path);
+}
+
+void SerialLinkWorker::stopRecording() {
+    endRecording({});
+}
+
+void SerialLinkWorker::record(const QByteArray& bytes) {
+    if (rawLog_ && rawLog_->write(bytes) != bytes.size()) {
+        endRecording(rawLog_->fileName() + ": cannot write the raw log: " + rawLog_->errorString());
+        return;
+    }
+    try {
+        recorder_->add(decoded_);
+    } catch (const std::exception& e) {
+        endRecording(QString::fromLocal8Bit(e.what()));
+    }
+}
+
+void SerialLinkWorker::flushRecording() {
+    if (!recorder_) return;
+    try {
+        recorder_->flushIfDue();  // at least every second
+    } catch (const std::exception& e) {
+        endRecording(QString::fromLocal8Bit(e.what()));
+        return;
+    }
+    // The raw log is flushed on every batch tick (a no-op when nothing was written).
+    if (rawLog_ && !rawLog_->flush())
+        endRecording(rawLog_->fileName() + ": cannot write the raw log: " + rawLog_->errorString());
+}
+
+void SerialLinkWorker::endRecording(QString error) {
+    if (!recorder_) return;
+    std::unique_ptr<LinkRecorder> rec = std::move(recorder_);
+    std::unique_ptr<QFile> raw = std::move(rawLog_);
+    const QString path = recordPath_;
+    recordPath_.clear();
+    if (raw) {
+        if (!raw->flush() && error.isEmpty())
+            error = raw->fileName() + ": cannot write the raw log: " + raw->errorString();
+        raw->close();
+    }
+    try {
+        rec->close();  // no frame: an empty but valid recording
+    } catch (const std::exception& e) {
+        if (error.isEmpty()) error = QString::fromLocal8Bit(e.what());
+    }
+    emit recordingStopped(path, qulonglong(rec->rows()), error);
 }
 
 void SerialLinkWorker::onFailed(const QString& message, bool lost) {
@@ -162,6 +246,7 @@ void SerialLinkWorker::reportOnce(const QString& message) {
 }
 
 void SerialLinkWorker::emitBatch() {
+    flushRecording();
     if (!pending_.isEmpty()) {
         QVector<LinkSample> batch;
         batch.swap(pending_);
@@ -178,15 +263,17 @@ void SerialLinkWorker::emitBatch() {
 // SerialLink ------------------------------------------------------------------------------------
 
 SerialLink::SerialLink(LinkPortFactory factory, SerialLinkSettings settings, QObject* parent)
-    : QObject(parent) {
+    : QObject(parent), originNs_(nowNs()) {
     registerTypes();
-    worker_ = new SerialLinkWorker(std::move(factory), std::move(settings));
+    worker_ = new SerialLinkWorker(std::move(factory), std::move(settings), originNs_);
     worker_->moveToThread(&thread_);
     connect(&thread_, &QThread::finished, worker_, &QObject::deleteLater);
     connect(worker_, &SerialLinkWorker::samplesReady, this, &SerialLink::samplesReady);
     connect(worker_, &SerialLinkWorker::countersChanged, this, &SerialLink::countersChanged);
     connect(worker_, &SerialLinkWorker::connectedChanged, this, &SerialLink::connectedChanged);
     connect(worker_, &SerialLinkWorker::errorOccurred, this, &SerialLink::errorOccurred);
+    connect(worker_, &SerialLinkWorker::recordingStarted, this, &SerialLink::recordingStarted);
+    connect(worker_, &SerialLinkWorker::recordingStopped, this, &SerialLink::recordingStopped);
     // Direct: QThread::quit is thread-safe, and the owner may be blocked in wait().
     connect(worker_, &SerialLinkWorker::stopped, &thread_, &QThread::quit, Qt::DirectConnection);
     thread_.setObjectName("pednav-serial-link");
@@ -211,6 +298,24 @@ void SerialLink::open() {
 
 void SerialLink::close() {
     if (thread_.isRunning()) QMetaObject::invokeMethod(worker_, "stop", Qt::QueuedConnection);
+}
+
+void SerialLink::startRecording(const QString& path, const QString& rawLogPath) {
+    if (!thread_.isRunning()) {
+        emit recordingStopped(path, 0, path + ": cannot record: the link is shut down");
+        return;
+    }
+    QMetaObject::invokeMethod(worker_, "startRecording", Qt::QueuedConnection, Q_ARG(QString, path),
+                              Q_ARG(QString, rawLogPath));
+}
+
+void SerialLink::stopRecording() {
+    if (thread_.isRunning())
+        QMetaObject::invokeMethod(worker_, "stopRecording", Qt::QueuedConnection);
+}
+
+double SerialLink::hostTimeNow() const {
+    return double(nowNs() - originNs_) * 1e-9;
 }
 
 bool SerialLink::shutdown(int timeout_ms) {

@@ -3,7 +3,9 @@
 // reaches it only through queued calls (SerialLink's methods) and signals. Samples reach the
 // GUI in batches (every batchInterval_ms); an error is reported once per episode; a vanished
 // port (QSerialPort::ResourceError, e.g. unplugged) is closed and reopened automatically when
-// it comes back; shutdown is bounded (quit + wait with a timeout).
+// it comes back; shutdown is bounded (quit + wait with a timeout). Recording (a native file
+// through LinkRecorder, optionally a raw byte log) also runs on the worker thread, so disk I/O
+// never blocks the GUI.
 #pragma once
 
 #include <QIODevice>
@@ -16,12 +18,14 @@
 #include <functional>
 #include <memory>
 
+#include "pednav/core/link_recorder.hpp"
 #include "pednav/core/protocol.hpp"
 
 Q_DECLARE_METATYPE(pednav::LinkSample)
 Q_DECLARE_METATYPE(QVector<pednav::LinkSample>)
 Q_DECLARE_METATYPE(pednav::LinkCounters)
 
+class QFile;
 class QSerialPort;
 class QTimer;
 
@@ -75,27 +79,41 @@ struct SerialLinkSettings {
 class SerialLinkWorker : public QObject {
     Q_OBJECT
   public:
-    SerialLinkWorker(LinkPortFactory factory, SerialLinkSettings settings);
+    /// `originNs`: steady-clock nanoseconds of host time 0 (LinkSample::hostTime_s).
+    SerialLinkWorker(LinkPortFactory factory, SerialLinkSettings settings, qint64 originNs);
     ~SerialLinkWorker() override;
 
   public slots:
     void start();   ///< open the port, keep reopening it while absent
-    void stop();    ///< close the port, flush the last batch
+    void stop();    ///< close the port, flush the last batch, stop a recording
     void finish();  ///< stop, destroy the port, then emit stopped() (the thread quits)
+    /// Records every decoded sample to the native file `path` and, when `rawLogPath` is not
+    /// empty, every byte read to that file. A recording in progress is stopped first.
+    void startRecording(const QString& path, const QString& rawLogPath);
+    /// Flushes and closes the files; emits recordingStopped. No-op when not recording.
+    void stopRecording();
 
   signals:
     void samplesReady(const QVector<pednav::LinkSample>& batch);
     void countersChanged(const pednav::LinkCounters& counters);
     void connectedChanged(bool connected);
     void errorOccurred(const QString& message);
+    void recordingStarted(const QString& path);
+    /// `error`: empty on success, else what failed, naming the file.
+    void recordingStopped(const QString& path, qulonglong rows, const QString& error);
     void stopped();
 
   private:
+    void ensurePort();
     void tryOpen();
     void onReadyRead();
     void onFailed(const QString& message, bool lost);
     void emitBatch();
     void reportOnce(const QString& message);
+    void record(const QByteArray& bytes);  ///< raw log + the samples in decoded_
+    void flushRecording();
+    /// Closes the files; emits recordingStopped with `error`, or the close error if any.
+    void endRecording(QString error);
 
     LinkPortFactory factory_;
     SerialLinkSettings settings_;
@@ -105,7 +123,10 @@ class SerialLinkWorker : public QObject {
     QTimer* reconnectTimer_ = nullptr;
     std::vector<LinkSample> decoded_;
     QVector<LinkSample> pending_;
-    qint64 startNs_ = 0;
+    qint64 originNs_;
+    std::unique_ptr<LinkRecorder> recorder_;
+    std::unique_ptr<QFile> rawLog_;  ///< made on the worker thread
+    QString recordPath_;
     bool connected_ = false, errorReported_ = false, running_ = false;
     std::uint64_t lastGood_ = ~0ull, lastDropped_ = ~0ull;
 };
@@ -125,16 +146,37 @@ class SerialLink : public QObject {
     void open();   ///< queued: open the port (and keep reopening it while it is absent)
     void close();  ///< queued: close the port, flush the last batch
     /// Stops the worker and the thread, waiting at most `timeout_ms`. True when it stopped.
+    /// A recording is closed first (recordingStopped).
     bool shutdown(int timeout_ms = 3000);
     bool isRunning() const { return thread_.isRunning(); }
+
+    /// Queued: records every decoded sample to the native recording `path` (the channels of
+    /// its first sample; LinkRecorder), and, when `rawLogPath` is not empty, every byte read
+    /// from the port, unmodified, to that file. Both are written on the link thread and flushed
+    /// at least every second; a reconnection keeps recording into the same files. Emits
+    /// recordingStarted(path), or recordingStopped with the error when a file cannot be
+    /// created. A recording in progress is stopped first.
+    void startRecording(const QString& path, const QString& rawLogPath = {});
+    /// Queued: closes the recording (recordingStopped). close() and shutdown() do it too.
+    void stopRecording();
+
+    /// Now, in seconds on the clock of LinkSample::hostTime_s (steady clock, origin at the
+    /// construction of this SerialLink): latency = hostTimeNow() - sample.hostTime_s.
+    /// Thread-safe.
+    double hostTimeNow() const;
 
   signals:
     void samplesReady(const QVector<pednav::LinkSample>& batch);
     void countersChanged(const pednav::LinkCounters& counters);
     void connectedChanged(bool connected);
     void errorOccurred(const QString& message);
+    void recordingStarted(const QString& path);
+    /// Once per recording: `rows` samples written to `path`; `error` empty on success, else
+    /// the failure (naming the file) that stopped it.
+    void recordingStopped(const QString& path, qulonglong rows, const QString& error);
 
   private:
+    const qint64 originNs_;  ///< steady-clock ns of host time 0
     QThread thread_;
     SerialLinkWorker* worker_;
 };

@@ -669,7 +669,13 @@ NativeWriter::NativeWriter(const std::string& file, const Recording& layout, dou
     for (auto& ch : header.channels)
         for (auto& a : ch.axes) a.clear();
     appendNativeHeader(buf_, header);
-    flush();
+    try {
+        flush();
+    } catch (...) {  // the destructor does not run for a constructor that throws
+        std::fclose(f_);
+        f_ = nullptr;
+        throw;
+    }
 }
 
 NativeWriter::~NativeWriter() {

@@ -76,15 +76,7 @@ int cmdProcess(int argc, char** argv) {
                                  ", the recording's magnetic field in " + mag->unit +
                                  ": calibrate this unit's recordings in their own unit");
         // The unit's walk calibration (issue 5): step length and mounting.
-        if (profile->stepK && *profile->stepK > 0 && s.lengthK <= 0) {
-            s.lengthK = *profile->stepK;
-            if (profile->stepKBackward && *profile->stepKBackward > 0)
-                s.backwardLengthFactor = *profile->stepKBackward / *profile->stepK;
-            if (profile->stepKLateral && *profile->stepKLateral > 0)
-                s.lateralLengthFactor = *profile->stepKLateral / *profile->stepK;
-        }
-        if (!mounting && s.mounting == Mounting::Auto && !profile->mounting.empty())
-            if (auto m = mountingFromName(profile->mounting)) s.mounting = *m;
+        calibration::applyProfile(*profile, s, !mounting && s.mounting == Mounting::Auto);
     }
     if (mounting) s.mounting = *mounting;
 
@@ -101,14 +93,7 @@ int cmdProcess(int argc, char** argv) {
     if (!(hs.trackRate_hz > 0.0) || hs.trackRate_hz > 1000.0)
         throw UsageError("--track-rate must be in (0, 1000] Hz");
     hs.declination_deg = a.getDouble("--declination", hs.declination_deg);
-    if (profile) {
-        const calibration::Profile& p = *profile;
-        hs.magOffset = p.offset;
-        hs.magMatrix = p.matrix;
-        if (p.fieldNorm > 0.0) hs.referenceNorm = p.fieldNorm;
-        if (std::isfinite(p.dip_deg)) hs.referenceDip_deg = p.dip_deg;
-        if (p.gyroBias_dps) hs.gyroBias_dps = p.gyroBias_dps;
-    }
+    if (profile) calibration::applyProfile(*profile, hs);
 
     StepDetectionResult res;
     try {

@@ -9,6 +9,8 @@
 #include <QSettings>
 #include <QVBoxLayout>
 
+#include <cmath>
+
 #include "pednav/calibration/profile.hpp"
 #include "pednav/calibration/walk_calibration.hpp"
 #include "pednav/widgets/calibration_view.hpp"
@@ -17,7 +19,15 @@ namespace pednav::app {
 
 CalibrationDialog::CalibrationDialog(std::shared_ptr<const Recording> recording, QWidget* parent)
     : QDialog(parent), recording_(std::move(recording)) {
-    setWindowTitle(tr("Calibrate compass"));
+    build();
+}
+
+CalibrationDialog::CalibrationDialog(QWidget* parent) : QDialog(parent), live_(true) {
+    build();
+}
+
+void CalibrationDialog::build() {
+    setWindowTitle(live_ ? tr("Calibrate compass (live)") : tr("Calibrate compass"));
     auto* layout = new QVBoxLayout(this);
     auto* top = new QHBoxLayout;
     top->addWidget(new QLabel(tr("Model:"), this));
@@ -49,19 +59,79 @@ void CalibrationDialog::rerun() {
         const Channel* mag = recording_->find(ChannelKind::MagneticField);
         s.magUnitIsMicroTesla = mag && mag->unit == "uT";
     }
+    if (live_) {
+        s.magUnitIsMicroTesla = true;  // docs/protocol.md: the link's field is in µT
+        liveRec_ = Recording{};        // a new walk starts with the new settings
+    }
     view_->setSettings(s);
     if (recording_ && recording_->has(ChannelKind::MagneticField)) view_->setRecording(*recording_);
 }
 
+void CalibrationDialog::addLiveSamples(const QVector<LinkSample>& batch) {
+    if (!live_ || batch.isEmpty()) return;
+    std::vector<calibration::ImuSample> imu;
+    imu.reserve(std::size_t(batch.size()));
+    for (const LinkSample& s : batch) {
+        calibration::ImuSample m;
+        m.time_s = s.deviceTime_s;
+        m.acc_mps2 = {s.values[kAccX], s.values[kAccY], s.values[kAccZ]};
+        m.mag = {s.values[kMagX], s.values[kMagY], s.values[kMagZ]};
+        const Eigen::Vector3d g(s.values[kGyroX], s.values[kGyroY], s.values[kGyroZ]);
+        if (g.allFinite()) {
+            m.gyro_rps = g;
+        } else if (std::isfinite(g.z())) {
+            m.gyro_rps = {0.0, 0.0, g.z()};
+            m.gyroVerticalOnly = true;
+        }
+        if (!m.acc_mps2.allFinite() || !m.mag.allFinite()) continue;
+        imu.push_back(m);
+    }
+    if (imu.empty()) return;
+    // The walk as a recording, for the step calibration at Accept (§9, walk_calibration.hpp).
+    if (liveRec_.channels.empty()) {
+        const bool gyro3 = imu.front().gyro_rps.allFinite() && !imu.front().gyroVerticalOnly;
+        const bool gyroZ = imu.front().gyroVerticalOnly;
+        liveRec_.meta.sourceFormat = "live";
+        liveRec_.addChannel(ChannelKind::Acceleration, "m/s^2", {"x", "y", "z"});
+        if (gyro3) liveRec_.addChannel(ChannelKind::AngularRate, "rad/s", {"x", "y", "z"});
+        if (gyroZ) liveRec_.addChannel(ChannelKind::AngularRate, "rad/s", {"z"});
+        liveRec_.addChannel(ChannelKind::MagneticField, "uT", {"x", "y", "z"});
+    }
+    const double firstT = liveRec_.time_s.empty() ? imu.front().time_s : liveRec_.time_s.front();
+    for (const calibration::ImuSample& m : imu) {
+        if (m.time_s - firstT > maxLiveSeconds) break;
+        if (!liveRec_.time_s.empty() && !(m.time_s > liveRec_.time_s.back())) continue;
+        liveRec_.time_s.push_back(m.time_s);
+        for (Channel& c : liveRec_.channels) {
+            const Eigen::Vector3d& v = c.kind == ChannelKind::Acceleration  ? m.acc_mps2
+                                       : c.kind == ChannelKind::AngularRate ? m.gyro_rps
+                                                                            : m.mag;
+            if (c.axisCount() == 1) {
+                c.axes[0].push_back(v.z());
+            } else {
+                for (int k = 0; k < 3; ++k) c.axes[std::size_t(k)].push_back(v[k]);
+            }
+        }
+    }
+    view_->addSamples(imu);
+}
+
 bool CalibrationDialog::saveTo(const QString& path, bool force, QString* message) {
-    const Channel* mag = recording_ ? recording_->find(ChannelKind::MagneticField) : nullptr;
+    const Recording* walk = live_ ? &liveRec_ : recording_.get();
+    const Channel* mag = walk ? walk->find(ChannelKind::MagneticField) : nullptr;
     calibration::Profile p = calibration::profileFromResult(
-        view_->result(), recording_ ? recording_->meta.sourcePath : std::string(),
+        view_->result(), live_ ? std::string("live link") : (walk ? walk->meta.sourcePath : ""),
         mag ? mag->unit : std::string("uT"));
     try {
-        if (recording_)  // the same walk gives the step length and the frontal axis (§2, §9)
-            calibration::applyWalkCalibration(
-                calibration::calibrateWalk(*recording_, view_->result()), p);
+        // The same walk gives the step length and the frontal axis (§2, §9).
+        if (walk && walk->size() > 1) {
+            try {
+                calibration::applyWalkCalibration(
+                    calibration::calibrateWalk(*walk, view_->result()), p);
+            } catch (const std::exception&) {
+                if (!live_) throw;  // live: a short walk simply gives no step calibration
+            }
+        }
         if (calibration::saveProfile(p, path.toStdString(), force) ==
             calibration::SaveOutcome::KeptExisting) {
             if (message)

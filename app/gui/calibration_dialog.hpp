@@ -1,12 +1,16 @@
 // Tools ▸ Calibrate compass: the calibration view (issue 5) fed by the open
-// recording; Accept saves a profile (atomically, never a bad one over a good
-// one unless the operator confirms) and hands it to the main window.
+// recording, or live by a connected unit (issue 7); Accept saves a profile
+// (atomically, never a bad one over a good one unless the operator confirms)
+// and hands it to the window that opened it.
 #pragma once
 
 #include <QDialog>
 #include <memory>
 
+#include <QVector>
+
 #include "pednav/calibration/calibrator.hpp"
+#include "pednav/core/protocol.hpp"
 #include "pednav/core/recording.hpp"
 
 class QComboBox;
@@ -21,6 +25,16 @@ class CalibrationDialog : public QDialog {
     Q_OBJECT
   public:
     CalibrationDialog(std::shared_ptr<const Recording> recording, QWidget* parent = nullptr);
+    /// Live: empty until addLiveSamples() feeds it (the field in µT, as the link gives it).
+    explicit CalibrationDialog(QWidget* parent = nullptr);
+
+    /// Live: one batch of the link. The samples are also kept (at most
+    /// maxLiveSeconds) as the recording of the walk for its step calibration.
+    void addLiveSamples(const QVector<pednav::LinkSample>& batch);
+    bool isLive() const { return live_; }
+    /// The walk kept in live mode (empty otherwise).
+    const Recording& liveRecording() const { return liveRec_; }
+    static constexpr double maxLiveSeconds = 600.0;
 
     widgets::CalibrationView* view() const { return view_; }
     QComboBox* modelBox() const { return model_; }
@@ -35,10 +49,13 @@ class CalibrationDialog : public QDialog {
     void profileSaved(const QString& path);
 
   private:
+    void build();
     void rerun();
     void onAccepted();
 
     std::shared_ptr<const Recording> recording_;
+    bool live_ = false;
+    Recording liveRec_;  ///< live: the samples received since the last (re)start
     widgets::CalibrationView* view_ = nullptr;
     QComboBox* model_ = nullptr;
     QString saved_;

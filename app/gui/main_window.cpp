@@ -34,6 +34,7 @@
 #include <qwt_plot_renderer.h>
 
 #include "calibration_dialog.hpp"
+#include "live_window.hpp"
 #include "pednav/calibration/profile.hpp"
 #include "pednav/core/import.hpp"
 #include "pednav/widgets/column_mapping_dialog.hpp"
@@ -218,6 +219,10 @@ void MainWindow::buildActions() {
     file->addAction(tr("Export track as Geo&JSON…"), this,
                     [this] { exportDialog(ExportKind::GeoJson); });
     file->addAction(tr("Set start &coordinate…"), this, [this] { askStartCoordinate(); });
+    file->addSeparator();
+    auto* liveAct = file->addAction(QIcon::fromTheme("network-connect"), tr("Connect to a &unit…"),
+                                    this, [this] { openLive(); });
+    liveAct->setShortcut(QKeySequence(tr("Ctrl+L")));
     file->addSeparator();
     file->addAction(tr("&Quit"), this, &QWidget::close, QKeySequence::Quit);
 
@@ -485,32 +490,14 @@ PipelineSettings MainWindow::currentSettings(QString* profileError) const {
             // The profile is in charge of the field correction: the recording's
             // own hints (simulator hard iron and scale) must not override it.
             s.calibrationFromProfile = true;
-            s.heading.magOffset = p.offset;
-            s.heading.magMatrix = p.matrix;
-            if (p.fieldNorm > 0) s.heading.referenceNorm = p.fieldNorm;
-            if (std::isfinite(p.dip_deg)) s.heading.referenceDip_deg = p.dip_deg;
-            if (p.gyroBias_dps) s.heading.gyroBias_dps = p.gyroBias_dps;
+            calibration::applyProfile(p, s.heading);
             // The unit's walk calibration (step length, frontal axis), as
             // `pednav-cli process --calibration` applies it.
-            if (p.stepK && *p.stepK > 0 && s.steps.lengthK <= 0) {
-                s.steps.lengthK = *p.stepK;
-                if (p.stepKBackward && *p.stepKBackward > 0)
-                    s.steps.backwardLengthFactor = *p.stepKBackward / *p.stepK;
-                if (p.stepKLateral && *p.stepKLateral > 0)
-                    s.steps.lateralLengthFactor = *p.stepKLateral / *p.stepK;
-            }
-            if (!p.mounting.empty()) {
-                const bool recordingStatesNone =
-                    !recording_ || recording_->meta.mounting == Mounting::Auto;
-                const bool automatic = s.mountingFromRecording ? recordingStatesNone
-                                                               : s.steps.mounting == Mounting::Auto;
-                if (automatic) {
-                    if (auto m = mountingFromName(p.mounting)) {
-                        s.mountingFromRecording = false;
-                        s.steps.mounting = *m;
-                    }
-                }
-            }
+            const bool recordingStatesNone =
+                !recording_ || recording_->meta.mounting == Mounting::Auto;
+            const bool automatic =
+                s.mountingFromRecording ? recordingStatesNone : s.steps.mounting == Mounting::Auto;
+            if (calibration::applyProfile(p, s.steps, automatic)) s.mountingFromRecording = false;
             if (profileError)
                 *profileError =
                     tr("%1, %2 (%3)")
@@ -850,6 +837,21 @@ CalibrationDialog* MainWindow::openCalibration(bool modal) {
     else
         dlg->show();
     return dlg;
+}
+
+LiveWindow* MainWindow::openLive() {
+    if (!live_) {
+        live_ = new LiveWindow(this);
+        live_->setWindowFlag(Qt::Window);
+        connect(live_, &LiveWindow::recordingFinished, this, [this](const QString& path) {
+            openPath(path);
+            raise();
+            activateWindow();
+        });
+    }
+    live_->show();
+    live_->raise();
+    return live_;
 }
 
 }  // namespace pednav::app

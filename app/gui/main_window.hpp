@@ -33,6 +33,7 @@ class SettingsPanel;
 
 namespace pednav::app {
 class CalibrationDialog;
+class LiveWindow;
 
 /// Result of a background load: the recording or the importer's message.
 struct LoadResult {
@@ -77,6 +78,10 @@ class MainWindow : public QMainWindow {
     /// Tools ▸ Calibrate compass on the open recording (nullptr without a
     /// magnetometer). The dialog deletes itself when closed.
     CalibrationDialog* openCalibration(bool modal = true);
+    /// File ▸ Connect to a unit: the live window (one per main window, created on
+    /// first use). A recording stopped there opens here.
+    LiveWindow* openLive();
+    LiveWindow* liveWindow() const { return live_; }
     /// Re-runs processing synchronously (tests, screenshots).
     bool reprocessBlocking();
     bool isBusy() const;
@@ -144,6 +149,7 @@ class MainWindow : public QMainWindow {
     double lastProcessing_ms_ = 0.0;
     GeoPoint start_{46.5191, 6.5668};  // EPFL, Lausanne: a visible default
     QTemporaryDir mappingDir_;
+    LiveWindow* live_ = nullptr;
 };
 
 }  // namespace pednav::app

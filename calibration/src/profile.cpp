@@ -247,4 +247,29 @@ void applyProfile(const Profile& p, Recording& rec) {
     rec.meta.extra.emplace_back("mag_calibration", p.source.empty() ? p.created : p.source);
 }
 
+void applyProfile(const Profile& p, HeadingSettings& s) {
+    s.magOffset = p.offset;
+    s.magMatrix = p.matrix;
+    if (p.fieldNorm > 0.0) s.referenceNorm = p.fieldNorm;
+    if (std::isfinite(p.dip_deg)) s.referenceDip_deg = p.dip_deg;
+    if (p.gyroBias_dps) s.gyroBias_dps = p.gyroBias_dps;
+}
+
+bool applyProfile(const Profile& p, StepSettings& s, bool mountingAutomatic) {
+    if (p.stepK && *p.stepK > 0 && s.lengthK <= 0) {
+        s.lengthK = *p.stepK;
+        if (p.stepKBackward && *p.stepKBackward > 0)
+            s.backwardLengthFactor = *p.stepKBackward / *p.stepK;
+        if (p.stepKLateral && *p.stepKLateral > 0)
+            s.lateralLengthFactor = *p.stepKLateral / *p.stepK;
+    }
+    if (mountingAutomatic && !p.mounting.empty()) {
+        if (auto m = mountingFromName(p.mounting)) {
+            s.mounting = *m;
+            return true;
+        }
+    }
+    return false;
+}
+
 }  // namespace pednav::calibration

@@ -227,4 +227,11 @@ void ScaleBarItem::draw(QPainter* painter, const QwtScaleMap& xMap, const QwtSca
     painter->restore();
 }
 
+QwtText AzimuthScaleDraw::label(double v) const {
+    double m = std::fmod(v, 360.0);
+    if (m < 0) m += 360.0;
+    if (std::abs(m - 360.0) < 1e-6) m = 0.0;
+    return QwtText(QString::number(m, 'f', 0) + QChar(0x00B0));
+}
+
 }  // namespace pednav::widgets

@@ -27,17 +27,6 @@ const QColor kFrontal(31, 119, 180), kLateral(214, 39, 40), kVertical(150, 150, 
 const QColor kFused(31, 119, 180), kCompass(255, 127, 14), kGyro(127, 127, 127);
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-/// Azimuth labels modulo 360 (the traces are unwrapped).
-class AzimuthScaleDraw : public QwtScaleDraw {
-  public:
-    QwtText label(double v) const override {
-        double m = std::fmod(v, 360.0);
-        if (m < 0) m += 360.0;
-        if (std::abs(m - 360.0) < 1e-6) m = 0.0;
-        return QwtText(QString::number(m, 'f', 0) + QChar(0x00B0));
-    }
-};
-
 /// A hidden right axis that still takes its width (aligned canvases).
 void blankRightAxis(TimePlot* p) {
     QwtScaleDraw* d = p->axisScaleDraw(QwtPlot::yRight);

@@ -95,7 +95,7 @@ struct LiveProcessor::Impl {
     std::optional<HeadingEstimator> est;
     TrajectoryBuilder traj;
     Unwrapper unwrap[kAzimuthSources];
-    double turnShift[kAzimuthSources] = {NAN, NAN, 0.0};  // compass, gyro on the fused turn
+    double turnShift[kAzimuthSources] = {0.0, NAN, NAN};  // compass, gyro on the fused turn
     double origin_east[kAzimuthSources] = {0, 0, 0}, origin_north[kAzimuthSources] = {0, 0, 0};
     // Auto mounting: the heading projects the hint axis until the detector has learnt its
     // own; from then on the azimuths carry the angle between the two (§2).
@@ -225,7 +225,7 @@ struct LiveProcessor::Impl {
             }
         }
         for (auto& u : unwrap) u = Unwrapper{};
-        turnShift[1] = turnShift[2] = NAN;
+        turnShift[1] = turnShift[2] = NAN;  // set at their first sample
         turnShift[0] = 0.0;
         // The trajectory continues where the previous segment left it.
         for (int s = 0; s < kAzimuthSources; ++s) {
@@ -337,11 +337,15 @@ struct LiveProcessor::Impl {
         tr.magNorm.push_back(norm);
         double deg[kAzimuthSources];
         for (int s = 0; s < kAzimuthSources; ++s) deg[s] = unwrap[s](az[s]);
-        // Compass and gyro on the fused trace's turn, fixed at their first common sample.
+        // Compass and gyro kept within half a turn of the fused trace (they step by 360°
+        // when they drift further, e.g. a disturbed compass): a live plot shows a minute,
+        // where turns of difference accumulated since the start would only waste the axis.
         for (int s = 1; s < kAzimuthSources; ++s) {
-            if (!std::isfinite(turnShift[s]) && std::isfinite(deg[s]) && std::isfinite(deg[0]))
-                turnShift[s] = 360.0 * std::round((deg[0] - deg[s]) / 360.0);
-            if (std::isfinite(turnShift[s])) deg[s] += turnShift[s];
+            if (!std::isfinite(deg[s])) continue;
+            if (!std::isfinite(turnShift[s])) turnShift[s] = 0.0;
+            if (std::isfinite(deg[0]))
+                turnShift[s] += 360.0 * std::round((deg[0] - (deg[s] + turnShift[s])) / 360.0);
+            deg[s] += turnShift[s];
         }
         tr.fused_deg.push_back(deg[0]);
         tr.compass_deg.push_back(deg[1]);
@@ -365,8 +369,12 @@ struct LiveProcessor::Impl {
             for (int k2 = 0; k2 < kAzimuthSources; ++k2) {
                 p.east_m[k2] += origin_east[k2];
                 p.north_m[k2] += origin_north[k2];
-                tracks[k2].east_m.push_back(p.east_m[k2]);
-                tracks[k2].north_m.push_back(p.north_m[k2]);
+                // A source not yet available (NaN) holds the previous point, as in
+                // ProcessResult::trajectories.
+                const bool ok = std::isfinite(p.east_m[k2]) && std::isfinite(p.north_m[k2]);
+                TrackXY& t = tracks[k2];
+                t.east_m.push_back(ok ? p.east_m[k2] : t.east_m.back());
+                t.north_m.push_back(ok ? p.north_m[k2] : t.north_m.back());
             }
             poses.push_back(p);
             steps.push_back(s);

@@ -15,7 +15,9 @@
 #include <vector>
 
 #include "pednav/calibration/calibrator.hpp"
+#include "pednav/core/heading.hpp"
 #include "pednav/core/recording.hpp"
+#include "pednav/core/steps.hpp"
 #include "pednav/core/text_io.hpp"
 
 namespace pednav::calibration {
@@ -64,6 +66,15 @@ SaveOutcome saveProfile(const Profile& p, const std::string& path, bool force);
 /// Calibrates the magnetic-field channel of `rec` in place (throws
 /// std::invalid_argument when there is none or it has not 3 axes).
 void applyProfile(const Profile& p, Recording& rec);
+
+/// The heading side of a profile, as every consumer applies it (CLI process,
+/// review window, live view): the §14 correction (offset, matrix), the §10
+/// references (field norm, dip) and the §12 initial gyro bias when stated.
+void applyProfile(const Profile& p, HeadingSettings& s);
+/// The walk side: the step-length factor K (§9) and the backward/lateral factors
+/// when `s.lengthK` is not set already, and the mounting when
+/// `mountingAutomatic` and the profile states one. True when the mounting was set.
+bool applyProfile(const Profile& p, StepSettings& s, bool mountingAutomatic);
 
 /// The current UTC time as "YYYY-MM-DDThh:mm:ssZ".
 std::string utcNow();

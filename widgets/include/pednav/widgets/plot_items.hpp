@@ -11,6 +11,7 @@
 
 #include <qwt_graphic.h>
 #include <qwt_plot_item.h>
+#include <qwt_scale_draw.h>
 #include <qwt_series_data.h>
 
 namespace pednav::widgets {
@@ -129,6 +130,12 @@ class ScaleBarItem : public QwtPlotItem {
 
   private:
     mutable double lastLength_m_ = 0.0;
+};
+
+/// Azimuth axis labels modulo 360 (the traces are unwrapped), in degrees.
+class AzimuthScaleDraw : public QwtScaleDraw {
+  public:
+    QwtText label(double v) const override;
 };
 
 /// A "nice" round length (1, 2 or 5 × 10^k) not above `maxLength`.

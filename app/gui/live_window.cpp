@@ -1,0 +1,391 @@
+#include "live_window.hpp"
+
+#include <QAction>
+#include <QCloseEvent>
+#include <QCoreApplication>
+#include <QDateTime>
+#include <QDir>
+#include <QFileDialog>
+#include <QFileInfo>
+#include <QLabel>
+#include <QMenuBar>
+#include <QMessageBox>
+#include <QSettings>
+#include <QStandardPaths>
+#include <QStatusBar>
+#include <QTimer>
+#include <QToolBar>
+
+#include <algorithm>
+#include <cmath>
+
+#include "calibration_dialog.hpp"
+#include "pednav/calibration/profile.hpp"
+#include "pednav/widgets/live_view.hpp"
+
+namespace pednav::app {
+
+LiveWindow::LiveWindow(QWidget* parent) : QMainWindow(parent) {
+    setWindowTitle(tr("PedNav live"));
+    view_ = new widgets::LiveView(this);
+    setCentralWidget(view_);
+    portMaker_ = [](const LinkConfig& c) { return SerialLink::serialPortFactory(c.port, c.baud); };
+    linkLabel_ = new QLabel(this);
+    rateLabel_ = new QLabel(this);
+    recordLabel_ = new QLabel(this);
+    statusBar()->addWidget(linkLabel_, 1);
+    statusBar()->addPermanentWidget(rateLabel_);
+    statusBar()->addPermanentWidget(recordLabel_);
+    refreshTimer_ = new QTimer(this);
+    refreshTimer_->setSingleShot(true);
+    connect(refreshTimer_, &QTimer::timeout, this, [this] { view_->refresh(processor_); });
+    statusTimer_ = new QTimer(this);
+    connect(statusTimer_, &QTimer::timeout, this, [this] {
+        const std::uint64_t n = processor_.stats().samplesIn;
+        samplesPerSecond_ = double(n - lastSamples_);
+        lastSamples_ = n;
+        latency_.max_ms = latencyWindowMax_ms_;
+        latencyWindowMax_ms_ = 0.0;
+        updateStatus();
+    });
+    statusTimer_->start(1000);
+    buildActions();
+    QString err;
+    processor_.setSettings(liveSettings(&err));
+    QSettings st;
+    const QString profile = st.value("live/profile").toString();
+    if (!profile.isEmpty()) setProfile(profile, &err);
+    resize(1100, 720);
+    updateActions();
+    updateStatus();
+}
+
+LiveWindow::~LiveWindow() {
+    if (link_) link_->shutdown(3000);  // bounded; also closes a recording
+}
+
+void LiveWindow::buildActions() {
+    auto* linkMenu = menuBar()->addMenu(tr("&Link"));
+    connectAct_ = linkMenu->addAction(QIcon::fromTheme("network-connect"), tr("&Connect…"), this,
+                                      &LiveWindow::connectDialog);
+    connectAct_->setShortcut(QKeySequence(tr("Ctrl+L")));
+    disconnectAct_ = linkMenu->addAction(QIcon::fromTheme("network-disconnect"), tr("&Disconnect"),
+                                         this, &LiveWindow::disconnectLink);
+    linkMenu->addSeparator();
+    linkMenu->addAction(tr("&Close window"), this, &QWidget::close, QKeySequence::Close);
+
+    auto* rec = menuBar()->addMenu(tr("&Record"));
+    recordAct_ =
+        rec->addAction(QIcon::fromTheme("media-record"), tr("&Start recording"), this, [this] {
+            QString err;
+            if (!startRecording({}, &err)) QMessageBox::warning(this, tr("Cannot record"), err);
+        });
+    recordAct_->setShortcut(QKeySequence(tr("Ctrl+R")));
+    stopAct_ = rec->addAction(QIcon::fromTheme("media-playback-stop"), tr("S&top recording"), this,
+                              &LiveWindow::stopRecording);
+    stopAct_->setShortcut(QKeySequence(tr("Ctrl+T")));
+    rec->addAction(tr("Record &folder…"), this, [this] {
+        const QString d =
+            QFileDialog::getExistingDirectory(this, tr("Record folder"), recordFolder());
+        if (!d.isEmpty()) setRecordFolder(d);
+    });
+
+    auto* tools = menuBar()->addMenu(tr("&Tools"));
+    calibrateAct_ =
+        tools->addAction(tr("&Calibrate compass (live)…"), this, [this] { openCalibration(); });
+    calibrateAct_->setShortcut(QKeySequence(tr("Ctrl+K")));
+    tools->addAction(tr("Use calibration &profile…"), this, [this] {
+        const QString f = QFileDialog::getOpenFileName(
+            this, tr("Calibration profile"), QFileInfo(profile_).absolutePath(),
+            tr("Calibration profiles (*.json);;All files (*)"));
+        if (f.isEmpty()) return;
+        QString err;
+        if (!setProfile(f, &err)) QMessageBox::warning(this, tr("Profile not used"), err);
+    });
+    tools->addAction(tr("&No calibration profile"), this, [this] { setProfile({}); });
+
+    auto* view = menuBar()->addMenu(tr("&View"));
+    followAct_ = view->addAction(tr("&Follow the newest data"));
+    followAct_->setCheckable(true);
+    followAct_->setChecked(true);
+    followAct_->setShortcut(QKeySequence(tr("F")));
+    connect(followAct_, &QAction::toggled, view_, [this](bool on) {
+        view_->setFollowing(on);
+        view_->refresh(processor_);
+    });
+    connect(view_, &widgets::LiveView::followingChanged, followAct_, &QAction::setChecked);
+    view->addAction(tr("&Reset session"), this, &LiveWindow::resetSession);
+
+    auto* tb = addToolBar(tr("Live"));
+    tb->setObjectName("liveToolbar");
+    for (QAction* a :
+         {connectAct_, disconnectAct_, recordAct_, stopAct_, calibrateAct_, followAct_})
+        tb->addAction(a);
+}
+
+LiveSettings LiveWindow::liveSettings(QString* error) const {
+    LiveSettings ls;
+    ls.pipeline.steps.mounting = Mounting::PlusX;  // §2 default, unless the profile states one
+    if (!profile_.isEmpty()) {
+        try {
+            const calibration::Profile p = calibration::loadProfile(profile_.toStdString());
+            if (p.unit != "uT")
+                throw std::invalid_argument("the profile is in " + p.unit +
+                                            "; the link's field is in uT");
+            calibration::applyProfile(p, ls.pipeline.heading);
+            calibration::applyProfile(p, ls.pipeline.steps, true);
+            ls.pipeline.calibrationFromProfile = true;
+        } catch (const std::exception& e) {
+            if (error) *error = QFileInfo(profile_).fileName() + ": " + e.what();
+        }
+    }
+    return ls;
+}
+
+bool LiveWindow::setProfile(const QString& path, QString* error) {
+    const QString old = profile_;
+    profile_ = path;
+    QString err;
+    const LiveSettings ls = liveSettings(&err);
+    if (!err.isEmpty()) {
+        profile_ = old;
+        if (error) *error = err;
+        return false;
+    }
+    processor_.setSettings(ls);
+    QSettings().setValue("live/profile", profile_);
+    profileStatus_ = profile_.isEmpty() ? tr("no calibration") : QFileInfo(profile_).fileName();
+    view_->clear();
+    updateStatus();
+    return true;
+}
+
+void LiveWindow::resetSession() {
+    processor_.reset();
+    view_->clear();
+    updateStatus();
+}
+
+void LiveWindow::connectDialog() {
+    ConnectDialog dlg(this);
+    dlg.setConfig(ConnectDialog::loadSettings());
+    if (dlg.exec() != QDialog::Accepted) return;
+    const LinkConfig c = dlg.config();
+    ConnectDialog::saveSettings(c);
+    QString err;
+    if (!connectTo(c, &err)) QMessageBox::warning(this, tr("Cannot connect"), err);
+}
+
+bool LiveWindow::connectTo(const LinkConfig& config, QString* error) {
+    disconnectLink();
+    SerialLinkSettings s;
+    s.protocol = config.protocol;
+    try {
+        link_ = std::make_unique<SerialLink>(portMaker_(config), s);
+    } catch (const std::exception& e) {
+        if (error) *error = QString::fromStdString(e.what());
+        return false;
+    }
+    config_ = config;
+    lastError_.clear();
+    counters_ = LinkCounters{};
+    SerialLink* l = link_.get();
+    connect(l, &SerialLink::samplesReady, this, &LiveWindow::onSamples);
+    connect(l, &SerialLink::countersChanged, this, &LiveWindow::onCounters);
+    connect(l, &SerialLink::connectedChanged, this, [this](bool on) {
+        connected_ = on;
+        if (on) lastError_.clear();
+        updateActions();
+        updateStatus();
+        emit connectedChanged(on);
+    });
+    connect(l, &SerialLink::errorOccurred, this, [this](const QString& m) {
+        lastError_ = m;  // the link reports an error once per episode
+        updateStatus();
+    });
+    connect(l, &SerialLink::recordingStarted, this, [this](const QString& path) {
+        recording_ = true;
+        recordPath_ = path;
+        recordRows_ = 0;
+        recordStart_s_ = processor_.stats().lastDeviceTime_s;
+        updateActions();
+        updateStatus();
+    });
+    connect(l, &SerialLink::recordingStopped, this, &LiveWindow::onRecordingStopped);
+    resetSession();
+    link_->open();
+    setWindowTitle(tr("PedNav live — %1 (%2)")
+                       .arg(config.port)
+                       .arg(QString::fromStdString(config.protocol.name)));
+    updateActions();
+    return true;
+}
+
+void LiveWindow::disconnectLink() {
+    if (!link_) return;
+    // Queued close then a bounded shutdown: a recording is closed (recordingStopped).
+    link_->shutdown(3000);
+    // The worker's last signals (batch, recordingStopped) are queued to the SerialLink.
+    QCoreApplication::sendPostedEvents(link_.get(), QEvent::MetaCall);
+    processor_.flush();
+    view_->refresh(processor_);
+    link_.reset();
+    connected_ = false;
+    recording_ = false;
+    updateActions();
+    updateStatus();
+    emit connectedChanged(false);
+}
+
+QString LiveWindow::recordFolder() const {
+    const QString def =
+        QStandardPaths::writableLocation(QStandardPaths::DocumentsLocation) + "/PedNav recordings";
+    return QSettings().value("live/recordFolder", def).toString();
+}
+
+void LiveWindow::setRecordFolder(const QString& folder) {
+    QSettings().setValue("live/recordFolder", folder);
+    updateStatus();
+}
+
+bool LiveWindow::startRecording(const QString& pathIn, QString* error) {
+    if (!link_) {
+        if (error) *error = tr("Connect to a unit first (Link ▸ Connect…).");
+        return false;
+    }
+    QString path = pathIn;
+    if (path.isEmpty()) {
+        const QString dir = recordFolder();
+        if (!QDir().mkpath(dir)) {
+            if (error) *error = tr("%1: cannot create the record folder").arg(dir);
+            return false;
+        }
+        path = QDir(dir).filePath(
+            "live-" + QDateTime::currentDateTime().toString("yyyyMMdd-HHmmss") + ".csv");
+    }
+    const QString raw =
+        config_.rawLog ? QFileInfo(path).path() + "/" + QFileInfo(path).completeBaseName() + ".raw"
+                       : QString();
+    link_->startRecording(path, raw);  // recordingStarted / recordingStopped(error) follow
+    return true;
+}
+
+void LiveWindow::stopRecording() {
+    if (link_ && recording_) link_->stopRecording();
+}
+
+void LiveWindow::onRecordingStopped(const QString& path, qulonglong rows, const QString& error) {
+    recording_ = false;
+    recordRows_ = rows;
+    updateActions();
+    if (!error.isEmpty()) {
+        lastError_ = error;
+        updateStatus();
+        QMessageBox::warning(this, tr("Recording stopped"), error);
+        return;
+    }
+    statusBar()->showMessage(tr("Recorded %1 samples to %2").arg(rows).arg(path), 10000);
+    updateStatus();
+    if (rows > 0) emit recordingFinished(path);
+}
+
+void LiveWindow::onSamples(const QVector<LinkSample>& batch) {
+    if (batch.isEmpty()) return;
+    for (const LinkSample& s : batch) processor_.push(s);
+    if (link_) {
+        // Arrival of the batch's first frame → now: the worst latency of the batch.
+        const double ms = (link_->hostTimeNow() - batch.front().hostTime_s) * 1000.0;
+        latency_.last_ms = ms;
+        latencyWindowMax_ms_ = std::max(latencyWindowMax_ms_, ms);
+        latency_.mean_ms += (ms - latency_.mean_ms) / double(++latency_.batches);
+    }
+    if (recording_) recordRows_ += qulonglong(batch.size());
+    if (calibration_) calibration_->addLiveSamples(batch);
+    if (!refreshTimer_->isActive()) refreshTimer_->start(refreshInterval_ms);
+    emit samplesProcessed(batch.size());
+}
+
+void LiveWindow::onCounters(const LinkCounters& c) {
+    counters_ = c;
+}
+
+CalibrationDialog* LiveWindow::openCalibration() {
+    if (!calibration_) {
+        calibration_ = new CalibrationDialog(this);
+        calibration_->setAttribute(Qt::WA_DeleteOnClose);
+        connect(calibration_, &CalibrationDialog::profileSaved, this, [this](const QString& p) {
+            QString err;
+            if (!setProfile(p, &err)) QMessageBox::warning(this, tr("Profile not used"), err);
+        });
+    }
+    calibration_->show();
+    calibration_->raise();
+    return calibration_;
+}
+
+void LiveWindow::updateActions() {
+    disconnectAct_->setEnabled(link_ != nullptr);
+    recordAct_->setEnabled(link_ != nullptr && !recording_);
+    stopAct_->setEnabled(recording_);
+}
+
+QString LiveWindow::statusText() const {
+    return linkLabel_->text() + " | " + rateLabel_->text() + " | " + recordLabel_->text();
+}
+
+void LiveWindow::updateStatus() {
+    const LiveStats& st = processor_.stats();
+    QString link;
+    if (!link_) {
+        link = tr("Not connected (Link ▸ Connect…)");
+    } else {
+        link = (connected_ ? tr("Connected: %1") : tr("Waiting for %1")).arg(config_.port);
+        link += tr(", %1").arg(QString::fromStdString(config_.protocol.name));
+    }
+    link += tr(" — calibration: %1").arg(profileStatus_.isEmpty() ? tr("none") : profileStatus_);
+    if (!lastError_.isEmpty()) link += " — " + lastError_;
+    linkLabel_->setText(link);
+    const std::uint64_t bad = counters_.badChecksums + counters_.malformedFrames;
+    rateLabel_->setText(tr("%1 samples/s · %2 bad frames · %3 bytes dropped · %4 gaps · "
+                           "latency %5 ms (max %6)")
+                            .arg(samplesPerSecond_, 0, 'f', 0)
+                            .arg(bad)
+                            .arg(counters_.bytesDropped)
+                            .arg(st.gaps)
+                            .arg(latency_.last_ms, 0, 'f', 0)
+                            .arg(latency_.max_ms, 0, 'f', 0));
+    rateLabel_->setToolTip(
+        tr("device rate %1 Hz, processed at %2 Hz; %3 steps, %4 m; %5 rejected, %6 out of "
+           "order, %7 restarts")
+            .arg(st.deviceRate_hz, 0, 'f', 1)
+            .arg(st.processingRate_hz, 0, 'f', 1)
+            .arg(processor_.poses().size())
+            .arg(processor_.distance_m(), 0, 'f', 1)
+            .arg(st.rejected)
+            .arg(st.outOfOrder)
+            .arg(st.restarts));
+    if (recording_) {
+        recordLabel_->setText(tr("● REC %1 · %2 samples · %3 s")
+                                  .arg(QFileInfo(recordPath_).fileName())
+                                  .arg(recordRows_)
+                                  .arg(st.lastDeviceTime_s - recordStart_s_, 0, 'f', 0));
+        recordLabel_->setStyleSheet("color: #c00; font-weight: bold");
+    } else {
+        recordLabel_->setText(tr("not recording (folder %1)").arg(recordFolder()));
+        recordLabel_->setStyleSheet({});
+    }
+}
+
+void LiveWindow::closeEvent(QCloseEvent* e) {
+    if (recording_ &&
+        QMessageBox::question(this, tr("Stop recording?"),
+                              tr("A recording is in progress. Stop it and close the window?")) !=
+            QMessageBox::Yes) {
+        e->ignore();
+        return;
+    }
+    disconnectLink();
+    e->accept();
+}
+
+}  // namespace pednav::app

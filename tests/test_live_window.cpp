@@ -1,0 +1,263 @@
+// The live window (issue 7): a sample walk streamed by `pednav-cli emulate` through a
+// pseudo-terminal at 20x, watched and recorded in the GUI through QSerialPort; the recording
+// equals the source and opens in the review window after Stop. Live calibration through a mock
+// port: the calibration view fed by the link, Accept writes the profile and the live
+// processing uses it. Every wait is bounded.
+#include <QLabel>
+#include <QProcess>
+#include <QSignalSpy>
+#include <QTemporaryDir>
+#include <QtTest>
+
+#include <cmath>
+
+#include "calibration_dialog.hpp"
+#include "live_window.hpp"
+#include "main_window.hpp"
+#include "mock_link_port.hpp"
+#include "pednav/calibration/profile.hpp"
+#include "pednav/core/import.hpp"
+#include "pednav/widgets/calibration_view.hpp"
+#include "pednav/widgets/live_view.hpp"
+#include "pednav/widgets/time_plot.hpp"
+#include "pednav/widgets/trajectory_plot.hpp"
+#include "test_support.hpp"
+
+#include <qwt_plot_curve.h>
+
+using namespace pednav;
+using namespace pednav::app;
+
+namespace {
+
+struct ProcessGuard {
+    QProcess& p;
+    ~ProcessGuard() {
+        if (p.state() != QProcess::NotRunning) {
+            p.kill();
+            p.waitForFinished(5000);
+        }
+    }
+};
+
+QByteArray encodeAll(const Recording& rec, const std::string& protocol) {
+    auto enc = makeEncoder({protocol, {}, {}});
+    const Channel* a = rec.find(ChannelKind::Acceleration);
+    const Channel* g = rec.find(ChannelKind::AngularRate);
+    const Channel* m = rec.find(ChannelKind::MagneticField);
+    std::string out = enc->preamble();
+    for (std::size_t i = 0; i < rec.size(); ++i) {
+        LinkSample s;
+        s.deviceTime_s = rec.time_s[i];
+        for (int k = 0; k < 3; ++k) s.values[kAccX + k] = a->axes[k][i];
+        if (g)
+            for (int k = 0; k < 3 && k < int(g->axisCount()); ++k)
+                s.values[kGyroX + k] = g->axes[k][i];
+        if (m)
+            for (int k = 0; k < 3; ++k) s.values[kMagX + k] = m->axes[k][i];
+        enc->encode(s, out);
+    }
+    return QByteArray(out.data(), int(out.size()));
+}
+
+Recording sample(const char* name) {
+    return importNative(test::sourceDir() + "/samples/" + name + "/recording.csv");
+}
+
+}  // namespace
+
+class TestLiveWindow : public QObject {
+    Q_OBJECT
+  private slots:
+    void initTestCase() {
+        QStandardPaths::setTestModeEnabled(true);
+        QCoreApplication::setOrganizationName("PedNavTest");
+        QCoreApplication::setApplicationName("test_live_window");
+        QSettings().clear();
+    }
+
+    void ptyWalkIsWatchedRecordedAndReviewed() {
+        const QString cli = QString::fromStdString(test::cliPath());
+        QVERIFY2(QFileInfo::exists(cli), "PEDNAV_CLI is not set to pednav-cli");
+        const QString source =
+            QString::fromStdString(test::sourceDir()) + "/samples/parking-loop/recording.csv";
+        const Recording src = importNative(source.toStdString());
+        QTemporaryDir dir;
+        QVERIFY(dir.isValid());
+        const QString link = dir.filePath("unit");
+        QProcess emulate;
+        ProcessGuard guard{emulate};
+        emulate.start(cli, {"emulate", source, "--protocol", "pns-ascii", "--pty", "--speed", "20",
+                            "--link", link, "--wait-reader", "60", "--linger", "2"});
+        QVERIFY(emulate.waitForStarted(30000));
+        for (int i = 0; i < 300 && !emulate.canReadLine(); ++i) emulate.waitForReadyRead(100);
+        QVERIFY2(emulate.canReadLine(), qPrintable(emulate.readAllStandardError()));
+        QVERIFY(emulate.readLine().trimmed().startsWith("/dev/"));
+
+        MainWindow mw;
+        LiveWindow* lw = mw.openLive();
+        QVERIFY(lw);
+        QCOMPARE(mw.openLive(), lw);  // one live window
+        lw->setRecordFolder(dir.path());
+        LinkConfig c;
+        c.port = link;
+        c.protocol.name = "pns-ascii";
+        c.rawLog = true;
+        QString err;
+        QVERIFY2(lw->connectTo(c, &err), qPrintable(err));
+        QTRY_VERIFY_WITH_TIMEOUT(lw->isConnected(), 30000);
+        const QString out = dir.filePath("walk.csv");
+        QVERIFY2(lw->startRecording(out, &err), qPrintable(err));
+        QTRY_VERIFY_WITH_TIMEOUT(lw->isRecording(), 10000);
+        QSignalSpy finished(lw, &LiveWindow::recordingFinished);
+        QSignalSpy loaded(&mw, &MainWindow::processed);
+
+        // The whole walk arrives; the live processing follows it.
+        QTRY_VERIFY_WITH_TIMEOUT(lw->processor().stats().samplesIn >= src.size(), 180000);
+        QCOMPARE(lw->processor().stats().samplesIn, std::uint64_t(src.size()));
+        QCOMPARE(lw->counters().badChecksums, std::uint64_t(0));
+        lw->stopRecording();
+        QTRY_COMPARE_WITH_TIMEOUT(finished.count(), 1, 20000);
+        QCOMPARE(finished.first().at(0).toString(), out);
+
+        // What the operator saw: steps as bands, traces, trajectory, link status.
+        lw->view()->refresh(lw->processor());
+        const std::size_t liveSteps = lw->processor().poses().size();
+        const std::size_t trueSteps = src.truth.steps.size();
+        QVERIFY2(std::abs(double(liveSteps) - double(trueSteps)) <= 0.03 * double(trueSteps),
+                 qPrintable(QString("%1 live steps, %2 true").arg(liveSteps).arg(trueSteps)));
+        QVERIFY(lw->view()->stepMarkerCount() > 0);
+        QVERIFY(lw->view()->curvePoints("frontal") > 100);
+        QVERIFY(lw->view()->curvePoints("fused") > 100);
+        QVERIFY(lw->view()->trajectoryPlot()->curve(0));
+        QCOMPARE(std::size_t(lw->view()->trajectoryPlot()->curve(0)->dataSize()), liveSteps + 1);
+        QVERIFY(lw->latency().batches > 0);
+        QVERIFY(lw->latency().last_ms >= 0.0);
+        QVERIFY2(lw->statusText().contains("0 bad frames"), qPrintable(lw->statusText()));
+        if (qEnvironmentVariableIsSet("PEDNAV_SCREENSHOT_DIR")) {  // docs/images
+            lw->resize(1280, 800);
+            mw.settle();
+            lw->view()->refresh(lw->processor());
+            QTest::qWait(300);
+            lw->grab().save(qEnvironmentVariable("PEDNAV_SCREENSHOT_DIR") + "/live-window.png");
+        }
+
+        // The recording equals the source, and the raw log holds the bytes.
+        // Recording started after connecting: the recording is the source's tail, complete.
+        const Recording got = importNative(out.toStdString());
+        QVERIFY(got.size() <= src.size());
+        const std::size_t off = src.size() - got.size();
+        QVERIFY2(double(off) < 5.0 * src.meanRate_hz(),
+                 qPrintable(QString("%1 samples missing at the start").arg(off)));
+        const Channel* ga = got.find(ChannelKind::Acceleration);
+        const Channel* sa = src.find(ChannelKind::Acceleration);
+        const Channel* gm = got.find(ChannelKind::MagneticField);
+        const Channel* sm = src.find(ChannelKind::MagneticField);
+        QVERIFY(ga && sa && gm && sm);
+        for (std::size_t i = 0; i < got.size(); ++i) {
+            QVERIFY(std::abs(got.time_s[i] - src.time_s[off + i]) < 1e-4);
+            for (int k = 0; k < 3; ++k) {
+                QVERIFY(std::abs(ga->axes[k][i] - sa->axes[k][off + i]) < 1e-4);
+                QVERIFY(std::abs(gm->axes[k][i] - sm->axes[k][off + i]) < 1e-3);
+            }
+        }
+        QVERIFY(QFileInfo(dir.filePath("walk.raw")).size() > qint64(src.size()) * 40);
+
+        // After Stop the recording opens in the review window.
+        QTRY_VERIFY_WITH_TIMEOUT(mw.result() != nullptr, 60000);
+        QCOMPARE(mw.recording()->size(), got.size());
+        QVERIFY(!mw.result()->steps.empty());
+        lw->disconnectLink();
+        QVERIFY(!lw->hasLink());
+    }
+
+    void liveCalibrationWritesTheProfileInUse() {
+        auto state = std::make_shared<test::MockPortState>();
+        LiveWindow lw;
+        lw.setPortFactoryMaker([state](const LinkConfig&) { return test::mockFactory(state); });
+        LinkConfig c;
+        c.port = "mock";
+        c.protocol.name = "pns-ascii";
+        QVERIFY(lw.connectTo(c));
+        QTRY_VERIFY_WITH_TIMEOUT(lw.isConnected(), 20000);
+        CalibrationDialog* dlg = lw.openCalibration();
+        QVERIFY(dlg && dlg->isLive());
+        const Recording circle = sample("calibration-circle");
+        const QByteArray bytes = encodeAll(circle, "pns-ascii");
+        for (int i = 0; i < bytes.size(); i += 4096) test::injectBytes(*state, bytes.mid(i, 4096));
+        QTRY_VERIFY_WITH_TIMEOUT(lw.processor().stats().samplesIn >= circle.size(), 60000);
+        QTRY_COMPARE_WITH_TIMEOUT(dlg->liveRecording().size(), circle.size(), 10000);
+        dlg->view()->refit();
+        const calibration::CalibrationResult& r = dlg->view()->result();
+        QVERIFY2(r.verdict == calibration::Verdict::Good,
+                 qPrintable(dlg->view()->verdictLabel()->text()));
+        // The live feed gives the calibration of the same walk read from its file.
+        calibration::CalibrationSettings cs;
+        cs.magUnitIsMicroTesla = true;
+        const calibration::CalibrationResult fromFile = calibration::calibrateRecording(circle, cs);
+        QVERIFY2((r.offset_sensor - fromFile.offset_sensor).norm() <
+                     1e-6 * fromFile.offset_sensor.norm() + 1e-9,
+                 qPrintable(QString("live offset differs by %1 uT")
+                                .arg((r.offset_sensor - fromFile.offset_sensor).norm())));
+        QVERIFY(r.headingError_deg < 2.5);
+        QTemporaryDir dir;
+        const QString profile = dir.filePath("unit.json");
+        QString msg;
+        QVERIFY2(dlg->saveTo(profile, false, &msg), qPrintable(msg));
+        QCOMPARE(lw.profilePath(), profile);
+        const calibration::Profile p = calibration::loadProfile(profile.toStdString());
+        QVERIFY((lw.processor().settings().pipeline.heading.magOffset - p.offset).norm() < 1e-12);
+        QVERIFY(lw.statusText().contains("unit.json"));
+        // A bad profile (wrong unit) is refused and the one in use stays.
+        calibration::Profile nT = p;
+        nT.unit = "nT";
+        const QString bad = dir.filePath("nT.json");
+        calibration::saveProfile(nT, bad.toStdString(), true);
+        QString why;
+        QVERIFY(!lw.setProfile(bad, &why));
+        QVERIFY2(why.contains("nT"), qPrintable(why));
+        QCOMPARE(lw.profilePath(), profile);
+        lw.disconnectLink();
+    }
+
+    void garbageIsCountedAndRecordingNeedsALink() {
+        LiveWindow lw;
+        QString err;
+        QVERIFY(!lw.startRecording({}, &err));  // not connected
+        QVERIFY(err.contains("Connect"));
+        auto state = std::make_shared<test::MockPortState>();
+        lw.setPortFactoryMaker([state](const LinkConfig&) { return test::mockFactory(state); });
+        LinkConfig c;
+        c.port = "mock";
+        c.protocol.name = "pns-ascii";
+        QVERIFY(lw.connectTo(c));
+        QTRY_VERIFY_WITH_TIMEOUT(lw.isConnected(), 20000);
+        const Recording walk = sample("mixed");
+        QByteArray bytes = encodeAll(walk, "pns-ascii");
+        // Corrupt one checksum every 500 lines.
+        int line = 0, corrupted = 0;
+        for (int i = 0; i < bytes.size(); ++i) {
+            if (bytes[i] == '*' && (++line % 500) == 0) {
+                bytes[i + 1] = bytes[i + 1] == '0' ? '1' : '0';
+                ++corrupted;
+            }
+        }
+        test::injectBytes(*state, bytes);
+        QTRY_VERIFY_WITH_TIMEOUT(
+            lw.processor().stats().samplesIn + std::uint64_t(corrupted) >= walk.size(), 60000);
+        QTRY_COMPARE_WITH_TIMEOUT(lw.counters().badChecksums, std::uint64_t(corrupted), 10000);
+        QCOMPARE(lw.processor().stats().samplesIn, std::uint64_t(walk.size() - corrupted));
+        QTRY_VERIFY_WITH_TIMEOUT(lw.statusText().contains(QString("%1 bad frames").arg(corrupted)),
+                                 5000);
+        // An unplug is shown and the link comes back by itself.
+        QMetaObject::invokeMethod(state->port.load(), "unplug", Qt::QueuedConnection);
+        QTRY_VERIFY_WITH_TIMEOUT(!lw.isConnected(), 10000);
+        QVERIFY(lw.statusText().contains("Waiting"));
+        state->present = true;
+        QTRY_VERIFY_WITH_TIMEOUT(lw.isConnected(), 10000);
+        lw.disconnectLink();
+    }
+};
+
+QTEST_MAIN(TestLiveWindow)
+#include "test_live_window.moc"

@@ -1,0 +1,79 @@
+// The live view of a connected unit (issue 7): the review window's plots on
+// the rolling traces of a LiveProcessor.
+//   - accelerations in the walking frame (filtered), each step as it is
+//     confirmed, as a band coloured by its type;
+//   - the field norm with its reference and the disturbance flags (one lane
+//     per test of pns-method.md §10, plus the overall "disturbed" output);
+//   - the compass, gyro and fused azimuths;
+//   - the live trajectory (fused, compass-only, gyro-only).
+// The time plots follow the last window_s seconds; panning or zooming one
+// stops following until a double click. The view wraps the processor's
+// columns (no copy of the traces) and only displays: it runs no algorithm.
+#pragma once
+
+#include <QWidget>
+#include <array>
+#include <memory>
+#include <vector>
+
+#include "pednav/core/live.hpp"
+
+class QwtPlotCurve;
+class QwtPlotMarker;
+
+namespace pednav::widgets {
+
+class BandItem;
+class TimePlot;
+class TrajectoryPlot;
+
+class LiveView : public QWidget {
+    Q_OBJECT
+  public:
+    explicit LiveView(QWidget* parent = nullptr);
+    ~LiveView() override;
+
+    /// Shows the processor's current state. The processor must outlive the view
+    /// or the next refresh()/clear(): the curves point into its columns. Cheap
+    /// (no copy of the traces, replots coalesced): call it after every batch.
+    void refresh(const LiveProcessor& processor);
+    /// Forgets the processor (empty plots).
+    void clear();
+
+    /// Follow the newest data (true) or keep the user's time range.
+    void setFollowing(bool on);
+    bool following() const { return following_; }
+
+    TimePlot* accelerationPlot() const { return accPlot_; }
+    TimePlot* magneticPlot() const { return magPlot_; }
+    TimePlot* azimuthPlot() const { return azPlot_; }
+    std::vector<TimePlot*> timePlots() const { return {accPlot_, magPlot_, azPlot_}; }
+    TrajectoryPlot* trajectoryPlot() const { return trajPlot_; }
+    /// Step bands drawn (all types) and the flag lanes (lane = DisturbanceTest; 6: disturbed).
+    int stepMarkerCount() const;
+    const BandItem* flagBands() const { return flagBands_; }
+    /// Points of the curve `name` ("frontal", "|B|", "fused", ...) as served to the plot.
+    std::size_t curvePoints(const QString& name) const;
+
+  signals:
+    void followingChanged(bool on);
+
+  private:
+    void setTimeRange(double t0, double t1);
+    QwtPlotCurve* addCurve(TimePlot* p, const QString& name, const QColor& color, double width,
+                           int z);
+
+    TimePlot* accPlot_ = nullptr;
+    TimePlot* magPlot_ = nullptr;
+    TimePlot* azPlot_ = nullptr;
+    TrajectoryPlot* trajPlot_ = nullptr;
+    std::vector<QwtPlotCurve*> curves_;  ///< frontal, lateral, vertical, |B|, gyro, compass, fused
+    QwtPlotMarker* refNorm_ = nullptr;
+    std::array<BandItem*, 5> stepBands_{};
+    BandItem* flagBands_ = nullptr;
+    bool following_ = true;
+    std::size_t trackedSteps_ = ~std::size_t(0);
+    double window_s_ = 60.0;
+};
+
+}  // namespace pednav::widgets

@@ -1,0 +1,256 @@
+#include "pednav/widgets/live_view.hpp"
+
+#include <QSplitter>
+#include <QVBoxLayout>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include <qwt_plot_curve.h>
+#include <qwt_plot_marker.h>
+#include <qwt_scale_draw.h>
+
+#include "pednav/widgets/plot_items.hpp"
+#include "pednav/widgets/review_view.hpp"
+#include "pednav/widgets/time_plot.hpp"
+#include "pednav/widgets/trajectory_plot.hpp"
+
+namespace pednav::widgets {
+
+namespace {
+
+const QColor kFrontal(31, 119, 180), kLateral(214, 39, 40), kVertical(150, 150, 150);
+const QColor kFused(31, 119, 180), kCompass(255, 127, 14), kGyro(127, 127, 127);
+const QColor kLaneColors[7] = {QColor(31, 119, 180),  QColor(214, 39, 40), QColor(255, 127, 14),
+                               QColor(148, 103, 189), QColor(140, 86, 75), QColor(23, 190, 207),
+                               QColor(0, 0, 0)};
+enum Curve { Frontal, Lateral, Vertical, Norm, Gyro, Compass, Fused, CurveCount };
+
+/// Start of the trailing finite run of `v` (after the last NaN): a restart or the
+/// reference period leaves NaN, which a polyline must not contain.
+std::size_t trailingFiniteStart(const std::vector<double>& v) {
+    std::size_t i = v.size();
+    while (i > 0 && std::isfinite(v[i - 1])) --i;
+    return i;
+}
+
+}  // namespace
+
+LiveView::LiveView(QWidget* parent) : QWidget(parent) {
+    auto* layout = new QVBoxLayout(this);
+    layout->setContentsMargins(0, 0, 0, 0);
+    auto* hsplit = new QSplitter(Qt::Horizontal, this);
+    auto* timeSplit = new QSplitter(Qt::Vertical, hsplit);
+    layout->addWidget(hsplit);
+    accPlot_ = new TimePlot(tr("acceleration [m/s²]"), timeSplit);
+    magPlot_ = new TimePlot(tr("field [µT]"), timeSplit);
+    azPlot_ = new TimePlot(tr("azimuth"), timeSplit);
+    azPlot_->setAxisScaleDraw(QwtPlot::yLeft, new AzimuthScaleDraw);
+    azPlot_->axisScaleDraw(QwtPlot::yLeft)->setMinimumExtent(44);
+    azPlot_->setAxisTitle(QwtPlot::xBottom, tr("device time [s]"));
+    for (TimePlot* p : timePlots()) {
+        p->setMinimumSize(160, 90);
+        // No right axis here: hidden, keeping its width so that the canvases align.
+        QwtScaleDraw* d = p->axisScaleDraw(QwtPlot::yRight);
+        d->enableComponent(QwtAbstractScaleDraw::Labels, false);
+        d->enableComponent(QwtAbstractScaleDraw::Ticks, false);
+        d->enableComponent(QwtAbstractScaleDraw::Backbone, false);
+    }
+    trajPlot_ = new TrajectoryPlot(hsplit);
+    trajPlot_->setMinimumSize(160, 140);
+    hsplit->setStretchFactor(0, 3);
+    hsplit->setStretchFactor(1, 2);
+    hsplit->setSizes({600, 400});
+
+    curves_.resize(CurveCount);
+    curves_[Frontal] = addCurve(accPlot_, tr("frontal"), kFrontal, 1.0, 22);
+    curves_[Lateral] = addCurve(accPlot_, tr("lateral"), kLateral, 1.0, 21);
+    curves_[Vertical] = addCurve(accPlot_, tr("vertical"), kVertical, 1.0, 20);
+    curves_[Norm] = addCurve(magPlot_, tr("|B|"), QColor(31, 119, 180), 1.0, 20);
+    curves_[Gyro] = addCurve(azPlot_, tr("gyro"), kGyro, 1.0, 20);
+    curves_[Compass] = addCurve(azPlot_, tr("compass"), kCompass, 1.0, 21);
+    curves_[Fused] = addCurve(azPlot_, tr("fused"), kFused, 1.6, 22);
+
+    const char* typeNames[5] = {"forward", "backward", "left", "right", "unknown"};
+    for (int k = 0; k < 5; ++k) {
+        auto* b = new BandItem(tr(typeNames[k]));
+        b->setLegendColor(stepTypeColor(static_cast<StepType>(k)));
+        b->setVerticalExtent(0.93, 1.0);
+        b->setZ(6);
+        b->attach(accPlot_);
+        stepBands_[std::size_t(k)] = b;
+    }
+    flagBands_ = new BandItem(tr("disturbance flags"), 7);
+    flagBands_->setLaneLabels(
+        {"norm", "norm std", "h-norm std", "azimuth", "rate", "dip", "disturbed"});
+    flagBands_->setZ(3);
+    flagBands_->attach(magPlot_);
+    refNorm_ = new QwtPlotMarker(tr("reference |B|"));
+    refNorm_->setLineStyle(QwtPlotMarker::HLine);
+    refNorm_->setLinePen(QPen(QColor(31, 119, 180), 1.0, Qt::DashLine));
+    refNorm_->setZ(15);
+    refNorm_->setVisible(false);
+    refNorm_->attach(magPlot_);
+
+    for (TimePlot* p : timePlots()) {
+        connect(p, &TimePlot::timeRangeRequested, this, [this](double t0, double t1) {
+            setFollowing(false);
+            setTimeRange(t0, t1);
+        });
+        connect(p, &TimePlot::fitRequested, this, [this] { setFollowing(true); });
+    }
+    clear();
+}
+
+LiveView::~LiveView() = default;
+
+QwtPlotCurve* LiveView::addCurve(TimePlot* p, const QString& name, const QColor& color,
+                                 double width, int z) {
+    auto* c = new QwtPlotCurve(name);
+    c->setPen(color, width);
+    c->setZ(z);
+    c->attach(p);
+    return c;
+}
+
+void LiveView::setFollowing(bool on) {
+    if (on == following_) return;
+    following_ = on;
+    emit followingChanged(on);
+}
+
+void LiveView::setTimeRange(double t0, double t1) {
+    for (TimePlot* p : timePlots()) {
+        p->setTimeRange(t0, t1);
+        p->scheduleReplot();
+    }
+}
+
+void LiveView::clear() {
+    for (QwtPlotCurve* c : curves_) c->setSamples(QVector<QPointF>{});
+    for (BandItem* b : stepBands_) b->setBands({});
+    flagBands_->setBands({});
+    refNorm_->setVisible(false);
+    trajPlot_->setResult(nullptr);
+    trackedSteps_ = ~std::size_t(0);
+    for (TimePlot* p : timePlots()) {
+        p->setTimeRange(0.0, window_s_);
+        p->scheduleReplot();
+    }
+}
+
+void LiveView::refresh(const LiveProcessor& lp) {
+    const LiveTraces& traces = lp.traces();
+    window_s_ = lp.settings().window_s;
+    const std::size_t n = traces.size();
+    auto wrap = [n](TimePlot* p, QwtPlotCurve* c, const std::vector<double>& x,
+                    const std::vector<double>& y, bool trailingOnly) {
+        const std::size_t i0 = trailingOnly ? trailingFiniteStart(y) : 0;
+        auto width = [p] { return p->canvas()->width(); };
+        c->setData(new DecimatedSeries(x.data() + i0, y.data() + i0, n - i0, width));
+    };
+    wrap(accPlot_, curves_[Frontal], traces.filteredTime_s, traces.frontal_ms2, false);
+    wrap(accPlot_, curves_[Lateral], traces.filteredTime_s, traces.lateral_ms2, false);
+    wrap(accPlot_, curves_[Vertical], traces.filteredTime_s, traces.vertical_ms2, false);
+    wrap(magPlot_, curves_[Norm], traces.time_s, traces.magNorm, true);
+    wrap(azPlot_, curves_[Gyro], traces.time_s, traces.gyro_deg, true);
+    wrap(azPlot_, curves_[Compass], traces.time_s, traces.compass_deg, true);
+    wrap(azPlot_, curves_[Fused], traces.time_s, traces.fused_deg, true);
+
+    // Azimuth ticks every 45, 90 or 180° over the shown traces (labels modulo 360).
+    double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+    for (int k : {Gyro, Compass, Fused}) {
+        if (!curves_[k]->data() || curves_[k]->dataSize() == 0) continue;
+        const QRectF b = curves_[k]->boundingRect();
+        lo = std::min(lo, b.top());
+        hi = std::max(hi, b.bottom());
+    }
+    if (lo <= hi) {
+        const double a = std::floor(lo / 90.0) * 90.0, b = std::ceil(hi / 90.0) * 90.0;
+        const double step = (b - a) > 720 ? 180.0 : ((b - a) > 360 ? 90.0 : 45.0);
+        azPlot_->setAxisScale(QwtPlot::yLeft, a, std::max(b, a + 90.0), step);
+    }
+
+    // Steps as they are confirmed (alternating shade: consecutive steps stay apart).
+    std::vector<Band> bands[5];
+    const std::size_t firstIndex = lp.poses().size() - lp.steps().size();
+    for (std::size_t i = 0; i < lp.steps().size(); ++i) {
+        const Step& s = lp.steps()[i];
+        Band b;
+        b.start_s = s.start_s;
+        b.end_s = s.end_s;
+        b.color = stepTypeColor(s.type);
+        b.color.setAlpha((firstIndex + i) % 2 ? 150 : 230);
+        b.label = tr("step %1 (%2)").arg(firstIndex + i).arg(stepTypeName(s.type));
+        bands[static_cast<int>(s.type)].push_back(b);
+    }
+    for (int k = 0; k < 5; ++k) {
+        stepBands_[std::size_t(k)]->setBands(std::move(bands[k]));
+        stepBands_[std::size_t(k)]->setLegendColor(lp.stepCounts()[std::size_t(k)] > 0
+                                                       ? stepTypeColor(static_cast<StepType>(k))
+                                                       : QColor());
+    }
+
+    // Flags: one lane per test, the overall output in the last lane.
+    std::vector<Band> flags;
+    for (const FlagInterval& f : lp.flagIntervals()) {
+        Band b;
+        b.start_s = f.start_s;
+        b.end_s = f.end_s;
+        b.lane = static_cast<int>(f.test);
+        b.color = kLaneColors[b.lane];
+        b.color.setAlpha(70);
+        b.label = QString::fromLatin1(disturbanceTestName(f.test));
+        flags.push_back(b);
+    }
+    for (const FlagInterval& f : lp.disturbedIntervals()) {
+        Band b;
+        b.start_s = f.start_s;
+        b.end_s = f.end_s;
+        b.lane = 6;
+        b.color = QColor(0, 0, 0, 60);
+        b.label = tr("disturbed: compass not used");
+        flags.push_back(b);
+    }
+    std::stable_sort(flags.begin(), flags.end(),
+                     [](const Band& a, const Band& b) { return a.start_s < b.start_s; });
+    flagBands_->setBands(std::move(flags));
+    const double ref = lp.referenceNorm();
+    refNorm_->setVisible(std::isfinite(ref) && ref > 0.0);
+    if (refNorm_->isVisible()) refNorm_->setYValue(ref);
+    magPlot_->setVisible(lp.hasCompass() || n == 0);
+
+    // The trajectory: rebuilt only when a step was added (one point per step).
+    if (lp.poses().size() != trackedSteps_) {
+        trackedSteps_ = lp.poses().size();
+        auto r = std::make_shared<ProcessResult>();
+        r->trajectories = lp.trajectories();
+        if (!lp.hasCompass()) r->trajectories[1] = TrackXY{};
+        if (!lp.hasGyro()) r->trajectories[2] = TrackXY{};
+        r->hasHeading = lp.hasCompass() || lp.hasGyro();
+        r->hasCompass = lp.hasCompass();
+        r->hasGyro = lp.hasGyro();
+        trajPlot_->setResult(std::move(r));
+    }
+
+    if (following_ && n > 0) {
+        const double t1 = std::max(traces.time_s.back(), traces.time_s.front() + window_s_);
+        setTimeRange(t1 - window_s_, t1);
+    } else {
+        for (TimePlot* p : timePlots()) p->scheduleReplot();
+    }
+}
+
+int LiveView::stepMarkerCount() const {
+    int n = 0;
+    for (const BandItem* b : stepBands_) n += static_cast<int>(b->bands().size());
+    return n;
+}
+
+std::size_t LiveView::curvePoints(const QString& name) const {
+    for (const QwtPlotCurve* c : curves_)
+        if (c->title().text() == name) return c->data() ? c->data()->size() : 0;
+    return 0;
+}
+
+}  // namespace pednav::widgets

@@ -33,6 +33,7 @@ LiveWindow::LiveWindow(QWidget* parent) : QMainWindow(parent) {
     linkLabel_ = new QLabel(this);
     rateLabel_ = new QLabel(this);
     recordLabel_ = new QLabel(this);
+    for (QLabel* l : {linkLabel_, rateLabel_, recordLabel_}) l->setContentsMargins(6, 0, 6, 0);
     statusBar()->addWidget(linkLabel_, 1);
     statusBar()->addPermanentWidget(rateLabel_);
     statusBar()->addPermanentWidget(recordLabel_);
@@ -284,7 +285,7 @@ void LiveWindow::onRecordingStopped(const QString& path, qulonglong rows, const 
         QMessageBox::warning(this, tr("Recording stopped"), error);
         return;
     }
-    statusBar()->showMessage(tr("Recorded %1 samples to %2").arg(rows).arg(path), 10000);
+    lastSaved_ = tr("saved %1 (%2)").arg(QFileInfo(path).fileName()).arg(rows);
     updateStatus();
     if (rows > 0) emit recordingFinished(path);
 }
@@ -339,15 +340,22 @@ void LiveWindow::updateStatus() {
     if (!link_) {
         link = tr("Not connected (Link ▸ Connect…)");
     } else {
-        link = (connected_ ? tr("Connected: %1") : tr("Waiting for %1")).arg(config_.port);
-        link += tr(", %1").arg(QString::fromStdString(config_.protocol.name));
+        const QString port =
+            config_.port.startsWith("/dev/") && !config_.port.startsWith("/dev/pts")
+                ? config_.port.mid(5)
+                : QFileInfo(config_.port).fileName();
+        link = (connected_ ? tr("Connected: %1") : tr("Waiting for %1")).arg(port);
+        link += tr(" (%1)").arg(QString::fromStdString(config_.protocol.name));
     }
-    link += tr(" — calibration: %1").arg(profileStatus_.isEmpty() ? tr("none") : profileStatus_);
-    if (!lastError_.isEmpty()) link += " — " + lastError_;
+    link += profileStatus_.isEmpty() || profileStatus_ == tr("no calibration")
+                ? tr(" · no calibration")
+                : tr(" · calibration %1").arg(profileStatus_);
+    if (!lastError_.isEmpty()) link += " · " + lastError_;
     linkLabel_->setText(link);
+    linkLabel_->setToolTip(link_ ? tr("%1 at %2 baud").arg(config_.port).arg(config_.baud) : link);
     const std::uint64_t bad = counters_.badChecksums + counters_.malformedFrames;
-    rateLabel_->setText(tr("%1 samples/s · %2 bad frames · %3 bytes dropped · %4 gaps · "
-                           "latency %5 ms (max %6)")
+    rateLabel_->setText(tr("%1 samples/s · %2 bad frames · %3 B dropped · %4 gaps · "
+                           "latency %5/%6 ms")
                             .arg(samplesPerSecond_, 0, 'f', 0)
                             .arg(bad)
                             .arg(counters_.bytesDropped)
@@ -355,7 +363,8 @@ void LiveWindow::updateStatus() {
                             .arg(latency_.last_ms, 0, 'f', 0)
                             .arg(latency_.max_ms, 0, 'f', 0));
     rateLabel_->setToolTip(
-        tr("device rate %1 Hz, processed at %2 Hz; %3 steps, %4 m; %5 rejected, %6 out of "
+        tr("latency: frame arrival to the live buffer, last batch (worst of the last second)\n"
+           "device rate %1 Hz, processed at %2 Hz; %3 steps, %4 m; %5 rejected, %6 out of "
            "order, %7 restarts")
             .arg(st.deviceRate_hz, 0, 'f', 1)
             .arg(st.processingRate_hz, 0, 'f', 1)
@@ -371,7 +380,8 @@ void LiveWindow::updateStatus() {
                                   .arg(st.lastDeviceTime_s - recordStart_s_, 0, 'f', 0));
         recordLabel_->setStyleSheet("color: #c00; font-weight: bold");
     } else {
-        recordLabel_->setText(tr("not recording (folder %1)").arg(recordFolder()));
+        recordLabel_->setText(lastSaved_.isEmpty() ? tr("not recording") : lastSaved_);
+        recordLabel_->setToolTip(tr("record folder: %1").arg(recordFolder()));
         recordLabel_->setStyleSheet({});
     }
 }

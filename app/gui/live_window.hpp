@@ -20,6 +20,7 @@
 #include <functional>
 #include <memory>
 
+#include "calibration_dialog.hpp"
 #include "connect_dialog.hpp"
 #include "pednav/core/live.hpp"
 #include "serial_link.hpp"
@@ -34,7 +35,6 @@ class LiveView;
 
 namespace pednav::app {
 
-class CalibrationDialog;
 
 /// Latency from a frame's arrival at the port to its sample in the live buffer.
 struct LatencyStats {
@@ -119,7 +119,7 @@ class LiveWindow : public QMainWindow {
     std::uint64_t lastSamples_ = 0;
     double samplesPerSecond_ = 0.0;
     bool connected_ = false, recording_ = false;
-    QString recordPath_, lastError_, profile_, profileStatus_;
+    QString recordPath_, lastError_, profile_, profileStatus_, lastSaved_;
     qulonglong recordRows_ = 0;
     double recordStart_s_ = 0.0;
     QLabel* linkLabel_ = nullptr;

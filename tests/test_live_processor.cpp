@@ -229,6 +229,71 @@ class TestLiveProcessor : public QObject {
         QVERIFY(found);
     }
 
+    void deviceClockRestartContinuesTheSession() {
+        // The unit resets (unplugged, powered again): its clock starts over at 0.
+        const SimulatedWalk w = walk("parking-loop");
+        auto first = toLink(w.recording, 1000.0);  // a unit that had run for a while
+        auto second = toLink(w.recording);
+        LiveSettings ls;
+        ls.pipeline = batchSettings(w.recording);
+        LiveProcessor live(ls);
+        live.push(first);
+        const double lastBefore = live.traces().time_s.back();
+        const std::size_t stepsBefore = live.poses().size();
+        live.push(second);
+        live.flush();
+        QCOMPARE(live.stats().restarts, std::uint64_t(1));
+        const LiveTraces& tr = live.traces();
+        QVERIFY(std::is_sorted(tr.time_s.begin(), tr.time_s.end()));
+        QVERIFY(tr.time_s.back() > lastBefore);
+        QVERIFY2(tr.time_s.back() - tr.time_s.front() <= ls.window_s * 4.0 / 3.0 + 1.0,
+                 "the window is trimmed after the restart");
+        QVERIFY(live.poses().size() > stepsBefore + stepsBefore / 2);
+        for (std::size_t i = 1; i < live.poses().size(); ++i)
+            QVERIFY(live.poses()[i].start_s >= live.poses()[i - 1].start_s);
+        for (std::size_t i = 1; i < live.steps().size(); ++i)
+            QVERIFY(live.steps()[i].start_s >= live.steps()[i - 1].start_s);
+    }
+
+    void slowMagnetometerIsHeld() {
+        // The field in one frame out of four (a 25 Hz magnetometer beside 100 Hz inertial
+        // sensors): the compass still runs, as with the field in every frame.
+        const SimulatedWalk w = walk("parking-loop");
+        auto s = toLink(w.recording);
+        for (std::size_t i = 0; i < s.size(); ++i)
+            if (i % 4)
+                for (std::size_t k = kMagX; k <= kMagZ; ++k) s[i].values[k] = NAN;
+        LiveSettings ls;
+        ls.pipeline = batchSettings(w.recording);
+        LiveProcessor live(ls), every(ls);
+        live.push(s);
+        every.push(toLink(w.recording));
+        live.flush();
+        every.flush();
+        QVERIFY(live.hasCompass());
+        const LiveTraces& a = live.traces();
+        const LiveTraces& b = every.traces();
+        QCOMPARE(a.size(), b.size());
+        std::size_t finite = 0;
+        double worst = 0.0;
+        for (std::size_t i = 0; i < a.size(); ++i) {
+            if (!std::isfinite(a.compass_deg[i]) || !std::isfinite(b.compass_deg[i])) continue;
+            ++finite;
+            worst =
+                std::max(worst, std::abs(std::remainder(a.fused_deg[i] - b.fused_deg[i], 360.0)));
+        }
+        QVERIFY(finite > a.size() / 2);
+        QVERIFY2(worst < 5.0, qPrintable(QString("fused differs by up to %1°").arg(worst)));
+        // Without the hold the field would be missing in three frames out of four.
+        LiveSettings noHold = ls;
+        noHold.magHold_s = 0.0;
+        LiveProcessor none(noHold);
+        none.push(s);
+        QVERIFY(!std::isfinite(none.traces().magNorm.back()) || !none.hasCompass() ||
+                std::count_if(none.traces().compass_deg.begin(), none.traces().compass_deg.end(),
+                              [](double v) { return std::isfinite(v); }) < std::ptrdiff_t(finite));
+    }
+
     void badSamplesAreCountedNotProcessed() {
         const SimulatedWalk w = walk("parking-loop");
         auto s = toLink(w.recording);

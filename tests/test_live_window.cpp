@@ -5,6 +5,7 @@
 // processing uses it. Every wait is bounded.
 #include <QLabel>
 #include <QProcess>
+#include <QRegularExpression>
 #include <QSignalSpy>
 #include <QTemporaryDir>
 #include <QtTest>
@@ -133,7 +134,8 @@ class TestLiveWindow : public QObject {
         QCOMPARE(std::size_t(lw->view()->trajectoryPlot()->curve(0)->dataSize()), liveSteps + 1);
         QVERIFY(lw->latency().batches > 0);
         QVERIFY(lw->latency().last_ms >= 0.0);
-        QVERIFY2(lw->statusText().contains("0 bad frames"), qPrintable(lw->statusText()));
+        QVERIFY2(lw->statusText().contains(QRegularExpression("(^|[^0-9])0 bad frames")),
+                 qPrintable(lw->statusText()));
         if (qEnvironmentVariableIsSet("PEDNAV_SCREENSHOT_DIR")) {  // docs/images
             lw->resize(1280, 800);
             mw.settle();
@@ -143,12 +145,15 @@ class TestLiveWindow : public QObject {
         }
 
         // The recording equals the source, and the raw log holds the bytes.
-        // Recording started after connecting: the recording is the source's tail, complete.
+        // Recording started after connecting: from its first row on, the recording is the
+        // source, complete to the end.
         const Recording got = importNative(out.toStdString());
-        QVERIFY(got.size() <= src.size());
-        const std::size_t off = src.size() - got.size();
-        QVERIFY2(double(off) < 5.0 * src.meanRate_hz(),
-                 qPrintable(QString("%1 samples missing at the start").arg(off)));
+        QVERIFY(got.size() > src.size() / 2);
+        const auto it =
+            std::lower_bound(src.time_s.begin(), src.time_s.end(), got.time_s.front() - 1e-4);
+        QVERIFY(it != src.time_s.end());
+        const std::size_t off = std::size_t(it - src.time_s.begin());
+        QCOMPARE(got.size(), src.size() - off);
         const Channel* ga = got.find(ChannelKind::Acceleration);
         const Channel* sa = src.find(ChannelKind::Acceleration);
         const Channel* gm = got.find(ChannelKind::MagneticField);
@@ -217,6 +222,16 @@ class TestLiveWindow : public QObject {
         QVERIFY(!lw.setProfile(bad, &why));
         QVERIFY2(why.contains("nT"), qPrintable(why));
         QCOMPARE(lw.profilePath(), profile);
+        // A walk calibration out of the detector's ranges (a short walk with a few odd
+        // steps) is refused with the reason, without taking the live window down.
+        calibration::Profile odd = p;
+        odd.stepK = 0.5;
+        odd.stepKBackward = 5.0;  // backward factor 10: above the detector's 2
+        const QString oddPath = dir.filePath("odd.json");
+        calibration::saveProfile(odd, oddPath.toStdString(), true);
+        QVERIFY(!lw.setProfile(oddPath, &why));
+        QVERIFY2(why.contains("odd.json") && why.contains("backward"), qPrintable(why));
+        QCOMPARE(lw.profilePath(), profile);
         lw.disconnectLink();
     }
 
@@ -247,7 +262,8 @@ class TestLiveWindow : public QObject {
             lw.processor().stats().samplesIn + std::uint64_t(corrupted) >= walk.size(), 60000);
         QTRY_COMPARE_WITH_TIMEOUT(lw.counters().badChecksums, std::uint64_t(corrupted), 10000);
         QCOMPARE(lw.processor().stats().samplesIn, std::uint64_t(walk.size() - corrupted));
-        QTRY_VERIFY_WITH_TIMEOUT(lw.statusText().contains(QString("%1 bad frames").arg(corrupted)),
+        QTRY_VERIFY_WITH_TIMEOUT(lw.statusText().contains(QRegularExpression(
+                                     QString("(^|[^0-9])%1 bad frames").arg(corrupted))),
                                  5000);
         // An unplug is shown and the link comes back by itself.
         QMetaObject::invokeMethod(state->port.load(), "unplug", Qt::QueuedConnection);

@@ -307,6 +307,40 @@ class TestProtocol : public QObject {
         QVERIFY_EXCEPTION_THROWN(makeDecoder({"csv", {}, {}}), InputError);
     }
 
+    void rawHostClockSpreadsChunks() {
+        // 100 Hz frames read 5 at a time every 50 ms, no device rate: the frames of a chunk
+        // must not share its arrival time (a live processor would drop all but one).
+        ProtocolOptions o;
+        o.name = "raw";
+        auto enc = makeEncoder(o);
+        auto dec = makeDecoder(o);
+        std::vector<LinkSample> out;
+        for (int c = 0; c < 40; ++c) {
+            std::string chunk;
+            for (int i = 0; i < 5; ++i) {
+                LinkSample s;
+                s.values[kAccX] = s.values[kAccY] = 0.0;
+                s.values[kAccZ] = 9.80665;
+                for (int k = 3; k < 9; ++k) s.values[std::size_t(k)] = 0.0;
+                enc->encode(s, chunk);
+            }
+            dec->feed(reinterpret_cast<const std::uint8_t*>(chunk.data()), chunk.size(),
+                      1.0 + 0.05 * c, out);
+        }
+        QCOMPARE(out.size(), std::size_t(200));
+        for (std::size_t i = 1; i < out.size(); ++i)
+            QVERIFY2(out[i].deviceTime_s > out[i - 1].deviceTime_s, qPrintable(QString::number(i)));
+        // After the first chunks the spacing is the frame period, and the last frame of a
+        // chunk carries its arrival time.
+        for (std::size_t i = 50; i < out.size(); ++i) {
+            const double dt = out[i].deviceTime_s - out[i - 1].deviceTime_s;
+            QVERIFY2(std::abs(dt - 0.01) < 0.003,
+                     qPrintable(QString("frame %1: %2").arg(i).arg(dt)));
+        }
+        QCOMPARE(out.back().deviceTime_s, 1.0 + 0.05 * 39);
+        QCOMPARE(out.back().hostTime_s, 1.0 + 0.05 * 39);
+    }
+
     void csvWaitsForHeaderAndResets() {
         QTemporaryDir dir;
         ProtocolOptions o;

@@ -43,7 +43,7 @@ LiveWindow::LiveWindow(QWidget* parent) : QMainWindow(parent) {
     statusTimer_ = new QTimer(this);
     connect(statusTimer_, &QTimer::timeout, this, [this] {
         const std::uint64_t n = processor_.stats().samplesIn;
-        samplesPerSecond_ = double(n - lastSamples_);
+        samplesPerSecond_ = n >= lastSamples_ ? double(n - lastSamples_) : double(n);
         lastSamples_ = n;
         latency_.max_ms = latencyWindowMax_ms_;
         latencyWindowMax_ms_ = 0.0;
@@ -55,7 +55,9 @@ LiveWindow::LiveWindow(QWidget* parent) : QMainWindow(parent) {
     processor_.setSettings(liveSettings(&err));
     QSettings st;
     const QString profile = st.value("live/profile").toString();
-    if (!profile.isEmpty()) setProfile(profile, &err);
+    // A remembered profile that no longer loads is said so, not dropped silently.
+    if (!profile.isEmpty() && !setProfile(profile, &err))
+        profileStatus_ = tr("%1 not used (%2)").arg(QFileInfo(profile).fileName(), err);
     resize(1100, 720);
     updateActions();
     updateStatus();
@@ -124,18 +126,42 @@ void LiveWindow::buildActions() {
         tb->addAction(a);
 }
 
+void LiveWindow::setBaseSettings(const PipelineSettings& s) {
+    base_ = s;
+    QString err;
+    LiveSettings ls = liveSettings(&err);
+    if (!err.isEmpty()) {  // the profile no longer applies on top: run without it
+        profileStatus_ = tr("%1 not used (%2)").arg(QFileInfo(profile_).fileName(), err);
+        profile_.clear();
+        ls = liveSettings(nullptr);
+    }
+    try {
+        processor_.setSettings(ls);
+    } catch (const std::exception& e) {
+        lastError_ = tr("settings not used: %1").arg(e.what());
+    }
+    view_->clear();
+    updateStatus();
+}
+
 LiveSettings LiveWindow::liveSettings(QString* error) const {
     LiveSettings ls;
-    ls.pipeline.steps.mounting = Mounting::PlusX;  // §2 default, unless the profile states one
+    ls.pipeline = base_;
     if (!profile_.isEmpty()) {
         try {
             const calibration::Profile p = calibration::loadProfile(profile_.toStdString());
             if (p.unit != "uT")
                 throw std::invalid_argument("the profile is in " + p.unit +
                                             "; the link's field is in uT");
-            calibration::applyProfile(p, ls.pipeline.heading);
-            calibration::applyProfile(p, ls.pipeline.steps, true);
-            ls.pipeline.calibrationFromProfile = true;
+            LiveSettings withProfile = ls;
+            calibration::applyProfile(p, withProfile.pipeline.heading);
+            calibration::applyProfile(p, withProfile.pipeline.steps,
+                                      withProfile.pipeline.steps.mounting == Mounting::Auto);
+            withProfile.pipeline.calibrationFromProfile = true;
+            // A walk calibration out of the detector's ranges (a short walk) must not
+            // take the live processing down: refuse the profile with the reason.
+            validateStepSettings(withProfile.pipeline.steps);
+            ls = withProfile;
         } catch (const std::exception& e) {
             if (error) *error = QFileInfo(profile_).fileName() + ": " + e.what();
         }
@@ -153,9 +179,26 @@ bool LiveWindow::setProfile(const QString& path, QString* error) {
         if (error) *error = err;
         return false;
     }
-    processor_.setSettings(ls);
+    try {
+        processor_.setSettings(ls);
+    } catch (const std::exception& e) {
+        profile_ = old;
+        if (error) *error = QFileInfo(path).fileName() + ": " + e.what();
+        return false;
+    }
     QSettings().setValue("live/profile", profile_);
-    profileStatus_ = profile_.isEmpty() ? tr("no calibration") : QFileInfo(profile_).fileName();
+    profileStatus_.clear();
+    if (!profile_.isEmpty()) {
+        profileStatus_ = QFileInfo(profile_).fileName();
+        try {  // the verdict in the status: a bad calibration in use must be visible
+            const calibration::Profile p = calibration::loadProfile(profile_.toStdString());
+            if (p.verdict != calibration::Verdict::Good)
+                profileStatus_ +=
+                    tr(" (%1)").arg(QString::fromLatin1(calibration::verdictName(p.verdict)));
+        } catch (const std::exception&) {
+        }
+    }
+    lastSamples_ = 0;
     view_->clear();
     updateStatus();
     return true;
@@ -163,6 +206,7 @@ bool LiveWindow::setProfile(const QString& path, QString* error) {
 
 void LiveWindow::resetSession() {
     processor_.reset();
+    lastSamples_ = 0;
     view_->clear();
     updateStatus();
 }
@@ -208,7 +252,7 @@ bool LiveWindow::connectTo(const LinkConfig& config, QString* error) {
         recording_ = true;
         recordPath_ = path;
         recordRows_ = 0;
-        recordStart_s_ = processor_.stats().lastDeviceTime_s;
+        recordStart_s_ = link_ ? link_->hostTimeNow() : 0.0;
         updateActions();
         updateStatus();
     });
@@ -261,8 +305,14 @@ bool LiveWindow::startRecording(const QString& pathIn, QString* error) {
             if (error) *error = tr("%1: cannot create the record folder").arg(dir);
             return false;
         }
-        path = QDir(dir).filePath(
-            "live-" + QDateTime::currentDateTime().toString("yyyyMMdd-HHmmss") + ".csv");
+        // Never over an existing recording (Stop then Start within a second).
+        const QString stem = "live-" + QDateTime::currentDateTime().toString("yyyyMMdd-HHmmss");
+        path = QDir(dir).filePath(stem + ".csv");
+        for (int k = 2;
+             QFileInfo::exists(path) ||
+             QFileInfo::exists(QDir(dir).filePath(QFileInfo(path).completeBaseName() + ".raw"));
+             ++k)
+            path = QDir(dir).filePath(stem + QString("-%1.csv").arg(k));
     }
     const QString raw =
         config_.rawLog ? QFileInfo(path).path() + "/" + QFileInfo(path).completeBaseName() + ".raw"
@@ -374,10 +424,11 @@ void LiveWindow::updateStatus() {
             .arg(st.outOfOrder)
             .arg(st.restarts));
     if (recording_) {
-        recordLabel_->setText(tr("● REC %1 · %2 samples · %3 s")
-                                  .arg(QFileInfo(recordPath_).fileName())
-                                  .arg(recordRows_)
-                                  .arg(st.lastDeviceTime_s - recordStart_s_, 0, 'f', 0));
+        recordLabel_->setText(
+            tr("● REC %1 · %2 samples · %3 s")
+                .arg(QFileInfo(recordPath_).fileName())
+                .arg(recordRows_)
+                .arg(link_ ? link_->hostTimeNow() - recordStart_s_ : 0.0, 0, 'f', 0));
         recordLabel_->setStyleSheet("color: #c00; font-weight: bold");
     } else {
         recordLabel_->setText(lastSaved_.isEmpty() ? tr("not recording") : lastSaved_);

@@ -35,7 +35,6 @@ class LiveView;
 
 namespace pednav::app {
 
-
 /// Latency from a frame's arrival at the port to its sample in the live buffer.
 struct LatencyStats {
     double last_ms = 0.0;
@@ -71,6 +70,10 @@ class LiveWindow : public QMainWindow {
     /// Empty: no profile. False with `error` when it cannot be used.
     bool setProfile(const QString& path, QString* error = nullptr);
     QString profilePath() const { return profile_; }
+    /// The settings a profile is applied on top of (the review window's settings panel:
+    /// mounting, walker height, declination, fusion, ...); the session restarts.
+    void setBaseSettings(const PipelineSettings& s);
+    const PipelineSettings& baseSettings() const { return base_; }
     /// Restarts the live processing (plots, steps and trajectory start over).
     void resetSession();
 
@@ -108,6 +111,7 @@ class LiveWindow : public QMainWindow {
     PortFactoryMaker portMaker_;
     std::unique_ptr<SerialLink> link_;
     LinkConfig config_;
+    PipelineSettings base_;
     LiveProcessor processor_;
     widgets::LiveView* view_ = nullptr;
     QPointer<CalibrationDialog> calibration_;

@@ -349,6 +349,11 @@ void MainWindow::restoreSettings() {
 }
 
 void MainWindow::closeEvent(QCloseEvent* e) {
+    // The live window goes with this one: it asks first when a recording is running.
+    if (live_ && live_->hasLink() && !live_->close()) {
+        e->ignore();
+        return;
+    }
     saveSettings();
     QMainWindow::closeEvent(e);
 }
@@ -849,6 +854,9 @@ LiveWindow* MainWindow::openLive() {
             activateWindow();
         });
     }
+    // The review window's settings (mounting, walker height, declination, fusion) apply
+    // live too, unless a session is running (changing them restarts it).
+    if (!live_->hasLink()) live_->setBaseSettings(settingsPanel_->settings());
     live_->show();
     live_->raise();
     return live_;

@@ -128,6 +128,7 @@ void LiveView::setTimeRange(double t0, double t1) {
 
 void LiveView::clear() {
     for (QwtPlotCurve* c : curves_) c->setSamples(QVector<QPointF>{});
+    shown_ = LiveTraces{};
     for (BandItem* b : stepBands_) b->setBands({});
     flagBands_->setBands({});
     refNorm_->setVisible(false);
@@ -140,7 +141,11 @@ void LiveView::clear() {
 }
 
 void LiveView::refresh(const LiveProcessor& lp) {
-    const LiveTraces& traces = lp.traces();
+    // A copy the curves can wrap until the next refresh: the processor's columns reallocate
+    // and shift (trimming) with every push, and Qt may repaint at any time in between.
+    // Assignment reuses the capacity: ~8,000 rows × 9 columns, a memcpy per refresh.
+    shown_ = lp.traces();
+    const LiveTraces& traces = shown_;
     window_s_ = lp.settings().window_s;
     const std::size_t n = traces.size();
     auto wrap = [n](TimePlot* p, QwtPlotCurve* c, const std::vector<double>& x,

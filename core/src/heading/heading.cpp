@@ -37,10 +37,11 @@ struct HeadingEstimator::Impl {
     double lastFlag_s = -1e300;
     double turnRate = 0.0;  ///< 0.5 s mean of the azimuth rate (tilt-correction gate) [rad/s]
     // heading updates at compassRate_hz (the magnetometer side)
-    int compassEvery = 1;      ///< samples per heading update
-    int sinceCompass = 0;      ///< samples since the last heading update
-    double compassDt = 0.0;    ///< time since the last heading update [s]
-    double gyroTurn = 0.0;     ///< bias-corrected gyro turn since the last heading update [rad]
+    int compassEvery = 1;    ///< samples per heading update
+    int sinceCompass = 0;    ///< samples since the last heading update
+    double compassDt = 0.0;  ///< time since the last heading update [s]
+    double gyroTurn = 0.0;   ///< bias-corrected gyro turn since the last heading update [rad]
+    double invTurnSmoothing = 2.0, invTiltCorrection = 0.2;  ///< reciprocals of the settings [1/s]
     double compassLast = NAN;  ///< compass azimuth at the last heading update [rad]
     double fusedOffset = 0.0;  ///< fused − gyro at the last heading update [rad]
 
@@ -67,6 +68,8 @@ struct HeadingEstimator::Impl {
         sinceCompass = 0;
         compassDt = gyroTurn = fusedOffset = 0.0;
         compassLast = NAN;
+        invTurnSmoothing = 1.0 / std::max(s.turnRateSmoothing_s, 1e-6);
+        invTiltCorrection = 1.0 / std::max(s.tiltCorrection_s, 1e-6);
     }
 
     /// Frontal (x) and left (y) horizontal unit vectors of the walking frame, sensor frame.
@@ -209,13 +212,12 @@ struct HeadingEstimator::Impl {
                 dt * w.cross(up_sensor);  // a world-fixed vector seen from the rotating unit
             const double an = in.acc_sensor.norm();
             const double yawRate = -w.dot(up_sensor);
-            turnRate +=
-                std::min(1.0, dt / std::max(s.turnRateSmoothing_s, 1e-6)) * (yawRate - turnRate);
+            turnRate += std::min(1.0, dt * invTurnSmoothing) * (yawRate - turnRate);
             if (an > 1e-6 && std::abs(turnRate) < s.tiltTurnGate_dps * kDeg) {
-                const double k = std::min(1.0, dt / std::max(s.tiltCorrection_s, 1e-6));
-                up_sensor += k * (in.acc_sensor / an - up_sensor);
+                const double k = std::min(1.0, dt * invTiltCorrection);
+                up_sensor += k * (in.acc_sensor * (1.0 / an) - up_sensor);
             }
-            up_sensor.normalize();
+            up_sensor *= 1.0 / up_sensor.norm();
         } else if (lp.norm() > 1e-9) {
             up_sensor = lp.normalized();
         }

@@ -135,6 +135,16 @@ HeadingResult computeHeading(const Recording& recIn, const std::vector<Step>& st
 
     HeadingEstimator est(settings);
     TrajectoryBuilder traj(settings.stepHistory_s);
+    // Sized once: growing a ring or a vector of this size costs page faults, not copies.
+    if (N > 1) {
+        const double rate =
+            double(N - 1) / std::max(rec->time_s.back() - rec->time_s.front(), 1e-9);
+        traj.reserve(
+            std::min<std::size_t>(N, std::size_t(settings.stepHistory_s * rate * 1.05) + 8));
+        r.track.reserve(std::size_t((rec->time_s.back() - rec->time_s.front()) *
+                                    std::max(settings.trackRate_hz, 1e-6)) +
+                        2);
+    }
     std::vector<std::size_t> byEnd(steps.size());
     std::iota(byEnd.begin(), byEnd.end(), 0);
     std::stable_sort(byEnd.begin(), byEnd.end(),

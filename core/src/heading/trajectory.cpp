@@ -38,6 +38,16 @@ void TrajectoryBuilder::reset() {
     }
 }
 
+void TrajectoryBuilder::reserve(std::size_t samples) {
+    if (size_ != 0) return;
+    std::size_t cap = 64;
+    while (cap < samples + 2) cap *= 2;
+    if (cap > ring_.size()) {
+        ring_.assign(cap, Entry{});
+        head_ = 0;
+    }
+}
+
 void TrajectoryBuilder::addAzimuths(double t, double fused, double compass, double gyro) {
     const double a[kAzimuthSources] = {fused, compass, gyro};
     // Drop what left the history; grow the ring (doubling) only while it spans less.

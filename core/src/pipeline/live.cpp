@@ -82,6 +82,10 @@ struct LiveProcessor::Impl {
     LiveStats stats;
     std::uint64_t revision = 0;
 
+    double clockOffset = 0.0;  ///< session clock − device clock (device restarts) [s]
+    Eigen::Vector3d lastMag = Eigen::Vector3d::Zero();
+    double lastMagT = NAN;
+
     // rate estimation
     std::vector<Input> pending;
     double rate_hz = 0.0;
@@ -125,11 +129,14 @@ struct LiveProcessor::Impl {
             throw std::invalid_argument("live rateEstimation_s must be > 0");
         if (!(cfg.gapThreshold_s > 0.0) || !(cfg.restartGap_s >= cfg.gapThreshold_s))
             throw std::invalid_argument("live gaps: need 0 < gapThreshold_s <= restartGap_s");
+        if (!(cfg.magHold_s >= 0.0)) throw std::invalid_argument("live magHold_s must be >= 0");
         validateStepSettings(cfg.pipeline.steps);
     }
 
     void clear() {
         stats = LiveStats{};
+        clockOffset = 0.0;
+        lastMagT = NAN;
         pending.clear();
         rate_hz = 0.0;
         inSegment = false;
@@ -166,6 +173,17 @@ struct LiveProcessor::Impl {
         if (!std::isfinite(in.t) || !in.acc.allFinite()) {
             ++stats.rejected;
             return;
+        }
+        in.t += clockOffset;
+        // A magnetometer slower than the accelerometer leaves frames without a field:
+        // they take the last one while it is recent (magHold_s).
+        if (in.hasMag) {
+            lastMag = in.mag;
+            lastMagT = in.t;
+        } else if (std::isfinite(lastMagT) && in.t >= lastMagT &&
+                   in.t - lastMagT <= cfg.magHold_s) {
+            in.mag = lastMag;
+            in.hasMag = true;
         }
         stats.lastDeviceTime_s = in.t;
         if (rate_hz <= 0.0) {
@@ -248,7 +266,7 @@ struct LiveProcessor::Impl {
         inSegment = false;
     }
 
-    void feed(const Input& in) {
+    void feed(Input in) {
         if (!inSegment) {
             startSegment(in);
             ++revision;
@@ -256,7 +274,14 @@ struct LiveProcessor::Impl {
         }
         const double dt = in.t - prev.t;
         if (dt <= 0.0) {
-            if (dt < -cfg.restartGap_s) {  // the unit restarted its clock
+            if (dt < -cfg.restartGap_s) {
+                // The unit restarted its clock: continue the session clock from where it
+                // was, so that the traces, steps and flags stay in time order.
+                const double delta = prev.t + 1.0 / rate_hz - in.t;
+                clockOffset += delta;
+                in.t += delta;
+                lastMagT = NAN;
+                stats.lastDeviceTime_s = in.t;
                 ++stats.restarts;
                 endSegment();
                 startSegment(in);

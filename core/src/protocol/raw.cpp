@@ -21,12 +21,40 @@ class RawDecoder : public FrameDecoder {
   protected:
     void decode(const std::uint8_t* data, std::size_t n, double host,
                 std::vector<LinkSample>& out) override {
+        const std::size_t first = out.size();
         framer_.feed(data, n, counters_, [&](std::string_view line) { onLine(line, host, out); });
+        if (scales_.rate_hz <= 0.0) hostClock(host, out, first);
     }
     std::size_t pendingBytes() const override { return framer_.pending(); }
     void clearPending() override { framer_.clear(); }
 
   private:
+    /// Without a device rate the time is the host's, but one read often completes several
+    /// frames (a USB serial adapter delivers 1-16 ms of bytes at once): the `k` frames of a
+    /// chunk arriving at `host` are spread back from it at the frame period (a running
+    /// estimate from the arrivals), and kept strictly increasing (docs/protocol.md §raw).
+    void hostClock(double host, std::vector<LinkSample>& out, std::size_t first) {
+        const std::size_t k = out.size() - first;
+        if (k == 0) return;
+        if (std::isfinite(lastHost_) && host > lastHost_) {
+            const double observed = (host - lastHost_) / double(k);
+            if (!(period_ > 0.0)) {
+                period_ = observed;
+            } else if (observed < 10.0 * period_) {  // a pause is not a slower unit
+                period_ += 0.05 * (observed - period_);
+            }
+        }
+        lastHost_ = host;
+        const double p = period_ > 0.0 ? period_ : 0.0;
+        for (std::size_t i = 0; i < k; ++i) {
+            double t = host - double(k - 1 - i) * p;
+            if (std::isfinite(lastTime_) && !(t > lastTime_))
+                t = lastTime_ + (p > 0.0 ? 0.25 * p : 1e-6);
+            out[first + i].deviceTime_s = t;
+            lastTime_ = t;
+        }
+    }
+
     void onLine(std::string_view line, double host, std::vector<LinkSample>& out) {
         const std::size_t at = line.find(kPrefix);
         if (at == std::string_view::npos) {  // another kind of line (e.g. "Uni:"), or garbage
@@ -69,6 +97,7 @@ class RawDecoder : public FrameDecoder {
     RawScales scales_;
     LineFramer framer_;
     std::uint64_t index_ = 0;
+    double lastHost_ = NAN, lastTime_ = NAN, period_ = 0.0;  // host clock (rate_hz = 0)
 };
 
 class RawEncoder : public FrameEncoder {

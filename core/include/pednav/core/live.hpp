@@ -36,8 +36,13 @@ struct LiveSettings {
     /// [s] (default 0.1, as StepSettings::maxGap_s).
     double gapThreshold_s = 0.1;
     /// A longer silence, or the device clock going back by more than this, ends the
-    /// segment: pending steps are decided and the detectors restart [s] (default 1).
+    /// segment: pending steps are decided and the detectors restart [s] (default 1). A
+    /// clock going back (the unit restarted) is continued: the session clock resumes one
+    /// sample after the last one, so traces, steps and flags stay in time order.
     double restartGap_s = 1.0;
+    /// Frames without a field (a magnetometer slower than the accelerometer) take the
+    /// last field received this recently [s] (default 0.5; 0: none).
+    double magHold_s = 0.5;
     /// Steps, heading, mounting and calibration (PipelineSettings::mountingFromRecording
     /// and useRecordingHints do not apply: there is no recording).
     PipelineSettings pipeline;
@@ -49,18 +54,18 @@ struct LiveStats {
     std::uint64_t processed = 0;   ///< grid samples run through the detectors
     std::uint64_t rejected = 0;    ///< no finite time or acceleration
     std::uint64_t outOfOrder = 0;  ///< device time not after the previous one (dropped)
-    std::uint64_t gaps = 0;        ///< intervals longer than gapThreshold_s
+    std::uint64_t gaps = 0;        ///< intervals longer than gapThreshold_s (restarts included)
     std::uint64_t restarts = 0;    ///< segments ended by a silence or a clock jump
     double deviceRate_hz = 0.0;    ///< estimated from the first samples (0: not yet)
     double processingRate_hz = 0.0;
-    double lastDeviceTime_s = 0.0;
-    double lastHostTime_s = 0.0;  ///< host arrival time of the last sample pushed
+    double lastDeviceTime_s = 0.0;  ///< session clock (device clock, continued across restarts)
+    double lastHostTime_s = 0.0;    ///< host arrival time of the last sample pushed
 };
 
 /// The rolling traces: one row per processed grid sample, oldest first, the
 /// last LiveSettings::window_s seconds. Columns as in ProcessResult.
 struct LiveTraces {
-    std::vector<double> time_s;          ///< grid time (device clock)
+    std::vector<double> time_s;          ///< grid time (session clock: the device's, continued)
     std::vector<double> filteredTime_s;  ///< time_s − filter delay (the step clock)
     std::vector<double> frontal_ms2, lateral_ms2, vertical_ms2;  ///< filtered, walking frame
     std::vector<double> magNorm;  ///< averaged field norm as test 1 sees it (NaN: no field)

@@ -46,6 +46,9 @@ class TrajectoryBuilder {
   public:
     explicit TrajectoryBuilder(double history_s = 30.0);
     void reset();
+    /// Sizes the history ring for `samples` entries up front (the samples in history_s at
+    /// the input rate), so that it never grows during the walk. Only before the first sample.
+    void reserve(std::size_t samples);
     /// One sample of the three azimuths [rad]; NaN when unavailable.
     void addAzimuths(double time_s, double fused_rad, double compass_rad, double gyro_rad);
     /// Adds a step: its direction from the mean azimuths over [start, end].

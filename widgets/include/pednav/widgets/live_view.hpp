@@ -7,8 +7,10 @@
 //   - the compass, gyro and fused azimuths;
 //   - the live trajectory (fused, compass-only, gyro-only).
 // The time plots follow the last window_s seconds; panning or zooming one
-// stops following until a double click. The view wraps the processor's
-// columns (no copy of the traces) and only displays: it runs no algorithm.
+// stops following until a double click. Each refresh copies the window's
+// traces (the processor's columns move with every push) and the curves wrap
+// that copy, decimated to the canvas width. It only displays: it runs no
+// algorithm.
 #pragma once
 
 #include <QWidget>
@@ -33,9 +35,9 @@ class LiveView : public QWidget {
     explicit LiveView(QWidget* parent = nullptr);
     ~LiveView() override;
 
-    /// Shows the processor's current state. The processor must outlive the view
-    /// or the next refresh()/clear(): the curves point into its columns. Cheap
-    /// (no copy of the traces, replots coalesced): call it after every batch.
+    /// Shows the processor's current state: copies its window of traces (≈ 0.1 ms for
+    /// a minute at 100 Hz), replots coalesced. The processor is not referenced after
+    /// the call.
     void refresh(const LiveProcessor& processor);
     /// Forgets the processor (empty plots).
     void clear();
@@ -72,6 +74,7 @@ class LiveView : public QWidget {
     std::array<BandItem*, 5> stepBands_{};
     BandItem* flagBands_ = nullptr;
     bool following_ = true;
+    LiveTraces shown_;  ///< what the curves wrap, until the next refresh
     std::size_t trackedSteps_ = ~std::size_t(0);
     double window_s_ = 60.0;
 };

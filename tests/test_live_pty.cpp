@@ -1,7 +1,8 @@
 // End to end on a pseudo-terminal (issue 7, docs/protocol.md): `pednav-cli emulate` streams
 // samples/mixed/recording.csv at 20x through a pty, `pednav-cli record` records it, and the
 // recording equals the source sample for sample; under injected faults every good frame arrives
-// and every bad one is counted; after a hang-up the recorder reconnects and continues.
+// and every bad one is counted; after a hang-up the recorder reconnects and continues. The
+// host arrival times go along (host_time_s), and `pednav-cli info` measures the clocks from them.
 // Every wait is bounded; the child processes are killed at the end of each test.
 #include <QJsonDocument>
 #include <QJsonObject>
@@ -20,6 +21,7 @@ namespace {
 
 struct Run {
     QJsonObject emulate, record;
+    QJsonObject info;  ///< `pednav-cli info` of the recorded file
     Recording recorded;
 };
 
@@ -81,6 +83,25 @@ void runLink(const QString& protocol, const QStringList& emulateExtra, Run& run,
     qInfo("emulate: %s", QJsonDocument(run.emulate).toJson(QJsonDocument::Compact).constData());
     qInfo("record: %s", QJsonDocument(run.record).toJson(QJsonDocument::Compact).constData());
     run.recorded = importNative(out.toStdString());
+    QProcess info;
+    ProcessGuard g3{info};
+    info.start(cli, QStringList{"info", out});
+    QVERIFY2(info.waitForFinished(60000), "info did not finish");
+    QCOMPARE(info.exitCode(), 0);
+    run.info = QJsonDocument::fromJson(info.readAllStandardOutput()).object();
+    QVERIFY2(!run.info.isEmpty(), "no JSON from info");
+    ok = true;
+}
+
+/// Every row has a host arrival time; they never go back (one read's frames share theirs).
+void checkHostTimes(const Recording& r, bool& ok) {
+    ok = false;
+    QCOMPARE(r.hostTime_s.size(), r.size());
+    for (std::size_t i = 0; i < r.size(); ++i)
+        QVERIFY2(std::isfinite(r.hostTime_s[i]) && r.hostTime_s[i] >= 0 &&
+                     (i == 0 || r.hostTime_s[i] >= r.hostTime_s[i - 1]),
+                 qPrintable(QString("host time of row %1: %2").arg(i).arg(r.hostTime_s[i])));
+    QVERIFY(r.size() < 2 || r.hostTime_s.back() > r.hostTime_s.front());
     ok = true;
 }
 
@@ -146,6 +167,25 @@ class TestLivePty : public QObject {
         const bool binary = protocol == "cobs";  // float32: ~7 digits, time to ~4 µs
         checkSubsequence(run.recorded, src, binary ? 1e-5 : 1e-9, binary ? 1e-6 : 1e-6, ok);
         QVERIFY(ok);
+        // At 20x the host clock runs at 1/20 of the device's: host − device drifts by
+        // (1/20 − 1)·10⁶ ppm, which info measures from host_time_s.
+        checkHostTimes(run.recorded, ok);
+        QVERIFY(ok);
+        const Recording& r = run.recorded;
+        const double ratio = (r.hostTime_s.back() - r.hostTime_s.front()) / r.duration_s();
+        QVERIFY2(ratio > 0.045 && ratio < 0.055, qPrintable(QString("host/device %1").arg(ratio)));
+        const QJsonObject host = run.info["host_time"].toObject();
+        QCOMPARE(host["samples"].toInt(), int(src.size()));
+        const double drift = host["drift_ppm"].toDouble();
+        QVERIFY2(std::abs(drift - (1.0 / 20 - 1) * 1e6) < 5000,
+                 qPrintable(QString("drift %1 ppm").arg(drift)));
+        // Relative to the first sample the offset falls by 0.95 s per device second.
+        const double median = host["offset_median_s"].toDouble();
+        QVERIFY2(median < -0.95 * r.duration_s() * 0.4 && median > -0.95 * r.duration_s() * 0.6,
+                 qPrintable(QString("median offset %1 s").arg(median)));
+        QVERIFY(host["offset_p5_s"].toDouble() < median &&
+                median < host["offset_p95_s"].toDouble());
+        QVERIFY(host["jitter_s"].toDouble() >= 0 && host["jitter_s"].toDouble() < 1.0);
     }
 
     void faultsAreCounted_data() {
@@ -171,6 +211,8 @@ class TestLivePty : public QObject {
         QCOMPARE(int(run.recorded.size()), sent);
         QVERIFY(run.record["bytes_dropped"].toInt() >= run.emulate["garbage_bytes"].toInt() / 2);
         checkSubsequence(run.recorded, source(), protocol == "cobs" ? 1e-5 : 1e-9, 1e-6, ok);
+        QVERIFY(ok);
+        checkHostTimes(run.recorded, ok);
         QVERIFY(ok);
     }
 
@@ -204,6 +246,8 @@ class TestLivePty : public QObject {
         QCOMPARE(r.time_s.front(), 0.0);
         for (std::size_t i = 1; i < r.size(); ++i)
             QVERIFY(std::abs(r.time_s[i] - r.time_s[i - 1] - 0.01) < 1e-6);  // no gap
+        checkHostTimes(r, ok);
+        QVERIFY(ok);
     }
 
     void hangupReconnects() {
@@ -219,6 +263,8 @@ class TestLivePty : public QObject {
                  qPrintable(QString("%1 of %2 samples").arg(run.recorded.size()).arg(src.size())));
         QVERIFY(run.recorded.time_s.back() > 60.0);  // the recording continued after 30 s
         checkSubsequence(run.recorded, src, 1e-9, 1e-6, ok);
+        QVERIFY(ok);
+        checkHostTimes(run.recorded, ok);  // the same clock across the reconnection
         QVERIFY(ok);
     }
 };

@@ -1,15 +1,35 @@
-// The native PedNav format: round trip, units, metadata, ground truth, bad input.
+// The native PedNav format: round trip, units, metadata, ground truth, bad input, the optional
+// host_time_s column (formatNative, NativeWriter, importer, rows dropped together).
 #include <QTemporaryDir>
 #include <QtTest>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 
 #include "pednav/core/import.hpp"
+#include "pednav/core/resample.hpp"
 
 using namespace pednav;
 
 namespace {
+std::string readText(const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+/// Host arrival times as a link delivers them: chunks of 1-3 frames sharing one arrival time,
+/// a latency that jitters, a host clock with an arbitrary origin and digits that need all 17.
+std::vector<double> hostTimes(const std::vector<double>& device) {
+    std::vector<double> h(device.size());
+    for (std::size_t i = 0; i < device.size(); ++i) {
+        const std::size_t chunkEnd = std::min(device.size() - 1, i - i % 3 + 2);
+        h[i] = 73421.123456789012 + (device[chunkEnd] - device.front()) * (1 + 40e-6) + 0.004 +
+               0.003 * std::sin(double(i - i % 3));
+    }
+    return h;
+}
+
 std::string writeText(const QTemporaryDir& dir, const char* name, const std::string& text) {
     std::string path = dir.filePath(name).toStdString();
     std::ofstream(path, std::ios::binary) << text;
@@ -93,6 +113,119 @@ class TestNative : public QObject {
         QCOMPARE(b.truth.references.size(), std::size_t(1));
         QCOMPARE(b.truth.references[0].times_s.size(), std::size_t(2));
         QVERIFY(b.warnings.empty());
+        QVERIFY(!b.hasHostTime());  // no host_time_s column: none invented
+        QVERIFY(readText(path).find("host_time_s") == std::string::npos);
+    }
+
+    void hostTimeRoundTrip() {
+        QTemporaryDir dir;
+        Recording a = sampleRecording();
+        a.hostTime_s = hostTimes(a.time_s);
+        QVERIFY(a.hostTime_s[0] == a.hostTime_s[1]);  // one chunk: equal arrival times
+        const std::string path = dir.filePath("host.csv").toStdString();
+        writeNative(a, path);
+        const std::string text = readText(path);
+        QVERIFY2(text.find("\ntime_s,host_time_s,acc_x[m/s^2],") != std::string::npos,
+                 text.substr(0, 600).c_str());
+        QCOMPARE(detectFormat(path), std::string("pednav"));
+        const Recording b = importRecording(path);
+        QVERIFY(b.warnings.empty());
+        QCOMPARE(b.size(), a.size());
+        QCOMPARE(b.hostTime_s.size(), a.size());
+        for (std::size_t i = 0; i < a.size(); ++i) {
+            QCOMPARE(b.time_s[i], a.time_s[i]);          // exact
+            QCOMPARE(b.hostTime_s[i], a.hostTime_s[i]);  // exact too
+        }
+        QCOMPARE(b.channels.size(), a.channels.size());
+        QCOMPARE(b.truth.steps.size(), a.truth.steps.size());
+        Recording same = a;
+        same.meta.sourceFormat = "pednav";              // what the importer calls it
+        QCOMPARE(formatNative(b), formatNative(same));  // and written back the same
+        // An inconsistent host time is refused, not written half.
+        Recording bad = a;
+        bad.hostTime_s.pop_back();
+        QVERIFY_EXCEPTION_THROWN(formatNative(bad), std::invalid_argument);
+        QVERIFY_EXCEPTION_THROWN(bad.validate(), std::runtime_error);
+        QVERIFY_EXCEPTION_THROWN(dropNonIncreasing(bad), std::invalid_argument);
+        // The resampler does not carry it over.
+        a.time_s[7] += 0.003;  // not uniform any more
+        const ResampleResult rs = resample(a);
+        QVERIFY(!rs.recording.hasHostTime());
+        rs.recording.validate();
+    }
+
+    void hostTimeBadCellsAreCountedAndRowsStayAligned() {
+        QTemporaryDir dir;
+        std::string text =
+            "# pednav-recording: 1\ntime_s,host_time_s,acc_x[m/s^2],acc_y[m/s^2],acc_z[m/s^2]\n";
+        for (int i = 0; i < 20; ++i)
+            text += std::to_string(i * 0.01) + "," + std::to_string(500 + i) + ",0,0,9.81\n";
+        text += "0.2,abc,0,0,9.81\n";   // text in the host time, line 23
+        text += "0.21,,0,0,9.81\n";     // empty host time
+        text += "0.22,nan,0,0,9.81\n";  // NaN host time (what NativeWriter writes for NaN)
+        text += "0.15,999,0,0,9.81\n";  // non-increasing device time: dropped with its host time
+        text += "0.23,523,0,0,9.81\n";
+        text += "0.24,524,0,0,9.81\n";
+        text += "0.25,525,0,0";  // truncated last line
+        const Recording r = importRecording(writeText(dir, "bad_host.csv", text));
+        QCOMPARE(r.size(), std::size_t(22));
+        QCOMPARE(r.hostTime_s.size(), r.size());
+        for (std::size_t i = 0; i < 20; ++i) QCOMPARE(r.hostTime_s[i], 500.0 + double(i));
+        QCOMPARE(r.time_s[20], 0.23);
+        QCOMPARE(r.hostTime_s[20], 523.0);
+        QCOMPARE(r.hostTime_s[21], 524.0);
+        QString all;
+        for (auto& w : r.warnings) all += QString::fromStdString(w) + "\n";
+        // Lines 23-25: one kind of warning, counted (3 lines), naming the first.
+        QVERIFY2(all.contains("bad_host.csv:23: a cell is empty, not a number, NaN or Inf; line "
+                              "skipped (3 lines, first here)"),
+                 qPrintable(all));
+        QVERIFY2(all.contains("truncated"), qPrintable(all));
+        QVERIFY2(all.contains("1 samples with non-increasing time dropped"), qPrintable(all));
+        // A second host_time_s column is an error naming the header line.
+        try {
+            importNative(writeText(dir, "twice.csv",
+                                   "# pednav-recording: 1\ntime_s,host_time_s,host_time_s,"
+                                   "acc_x[g],acc_y[g],acc_z[g]\n0,1,1,0,0,1\n"));
+            QFAIL("two host_time_s columns accepted");
+        } catch (const InputError& e) {
+            QVERIFY2(QString(e.what()).contains("twice.csv:2:"), e.what());
+        }
+    }
+
+    void nativeWriterHostTime() {
+        QTemporaryDir dir;
+        Recording layout;
+        layout.meta.sourceFormat = "live-pns-ascii";
+        layout.addChannel(ChannelKind::Acceleration, "m/s^2", {"x", "y", "z"});
+        const std::string path = dir.filePath("live.csv").toStdString();
+        Recording full = layout;
+        {
+            NativeWriter w(path, layout, 0.0, true);
+            QVERIFY(w.hasHostTime());
+            for (int i = 0; i < 50; ++i) {
+                const double t = 0.01 * i, host = 1234.5678901234567 + 0.0101 * i;
+                const double v[3] = {std::sin(t), 0.5, 9.81};
+                w.append(t, v, 3, host);
+                full.time_s.push_back(t);
+                full.hostTime_s.push_back(host);
+                for (int k = 0; k < 3; ++k) full.channels[0].axes[k].push_back(v[k]);
+            }
+        }
+        QCOMPARE(readText(path), formatNative(full));  // same text as formatNative
+        const Recording r = importNative(path);
+        QVERIFY(r.warnings.empty());
+        QCOMPARE(r.hostTime_s, full.hostTime_s);
+        // Without the flag: no column, and a host time is a caller's mistake.
+        const std::string plain = dir.filePath("plain.csv").toStdString();
+        NativeWriter w(plain, layout, 0.0);
+        QVERIFY(!w.hasHostTime());
+        const double v[3] = {0, 0, 9.81};
+        w.append(0.0, v, 3);
+        QVERIFY_EXCEPTION_THROWN(w.append(0.01, v, 3, 5.0), std::invalid_argument);
+        w.close();
+        QVERIFY(readText(plain).find("host_time_s") == std::string::npos);
+        QVERIFY(!importNative(plain).hasHostTime());
     }
     void unitsAreConverted() {
         QTemporaryDir dir;

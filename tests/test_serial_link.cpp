@@ -67,12 +67,35 @@ QByteArray fileBytes(const QString& path) {
     return f.open(QIODevice::ReadOnly) ? f.readAll() : QByteArray();
 }
 
+/// The samples of every batch of `spy` (samplesReady), in order.
+QVector<LinkSample> arrived(const QSignalSpy& spy) {
+    QVector<LinkSample> all;
+    for (const auto& args : spy) all += args.at(0).value<QVector<LinkSample>>();
+    return all;
+}
+
 /// The native file `path` holds exactly the samples fullSample(0 .. count-1), with every
-/// channel, within the 7 significant digits of the text.
-void verifyRecorded(const QString& path, int count) {
+/// channel, within the 7 significant digits of the text, and the host arrival time of each:
+/// those of `samples` (the samples the link delivered, row for row) exactly.
+void verifyRecorded(const QString& path, int count, const QVector<LinkSample>& samples) {
     const Recording rec = importNative(QFile::encodeName(path).toStdString());
     QCOMPARE(int(rec.size()), count);
     QVERIFY(rec.warnings.empty());
+    QCOMPARE(int(rec.hostTime_s.size()), count);
+    QVERIFY(samples.size() >= count);
+    for (int i = 0; i < count; ++i) {
+        // Seconds since the SerialLink's construction, never going back (one chunk's frames
+        // share their arrival time).
+        QVERIFY2(std::isfinite(rec.hostTime_s[i]) && rec.hostTime_s[i] >= 0 &&
+                     (i == 0 || rec.hostTime_s[i] >= rec.hostTime_s[i - 1]),
+                 qPrintable(QString("host time of row %1: %2").arg(i).arg(rec.hostTime_s[i])));
+        QCOMPARE(rec.time_s[i], samples[i].deviceTime_s);     // the same sample
+        QVERIFY2(rec.hostTime_s[i] == samples[i].hostTime_s,  // exact: shortest round trip
+                 qPrintable(QString("host time of row %1: %2 != %3")
+                                .arg(i)
+                                .arg(rec.hostTime_s[i], 0, 'g', 17)
+                                .arg(samples[i].hostTime_s, 0, 'g', 17)));
+    }
     const Channel* acc = rec.find(ChannelKind::Acceleration);
     const Channel* gyro = rec.find(ChannelKind::AngularRate);
     const Channel* mag = rec.find(ChannelKind::MagneticField);
@@ -108,9 +131,9 @@ void verifyRecorded(const QString& path, int count) {
 }
 
 /// verifyRecorded, ending the test function at its first failure.
-#define VERIFY_RECORDED(path, count)            \
+#define VERIFY_RECORDED(path, count, samples)   \
     do {                                        \
-        verifyRecorded(path, count);            \
+        verifyRecorded(path, count, samples);   \
         if (QTest::currentTestFailed()) return; \
     } while (false)
 
@@ -237,14 +260,14 @@ class TestSerialLink : public QObject {
         QCOMPARE(stopped.first().at(0).toString(), out);
         QCOMPARE(stopped.first().at(1).toULongLong(), 300ull);
         QCOMPARE(stopped.first().at(2).toString(), QString());
-        VERIFY_RECORDED(out, 300);
+        VERIFY_RECORDED(out, 300, arrived(batches));
         QCOMPARE(fileBytes(raw), bytes);
 
         // Not recording any more: later frames reach the GUI, not the files.
         test::injectBytes(*state, fullFrames(300, 5));
         QTRY_COMPARE_WITH_TIMEOUT(total(batches), 305, 20000);
         QTest::qWait(100);
-        VERIFY_RECORDED(out, 300);
+        VERIFY_RECORDED(out, 300, arrived(batches));
         QCOMPARE(fileBytes(raw), bytes);
         QCOMPARE(stopped.count(), 1);
         QVERIFY(link.shutdown(20000));
@@ -284,7 +307,7 @@ class TestSerialLink : public QObject {
         QCOMPARE(stopped.first().at(1).toULongLong(), 100ull);
         QCOMPARE(stopped.first().at(2).toString(), QString());
         QCOMPARE(started.count(), 1);
-        VERIFY_RECORDED(out, 100);
+        VERIFY_RECORDED(out, 100, arrived(batches));
         QCOMPARE(fileBytes(raw), before + after);
         QVERIFY(link.shutdown(20000));
     }
@@ -308,7 +331,7 @@ class TestSerialLink : public QObject {
         QTRY_COMPARE_WITH_TIMEOUT(stopped.count(), 1, 20000);  // queued before the thread quit
         QCOMPARE(stopped.first().at(1).toULongLong(), 25ull);
         QCOMPARE(stopped.first().at(2).toString(), QString());
-        VERIFY_RECORDED(out, 25);
+        VERIFY_RECORDED(out, 25, arrived(batches));
         QVERIFY(!QFile::exists(dir.filePath("shutdown.bytes")));  // no raw log asked for
     }
 
@@ -329,7 +352,7 @@ class TestSerialLink : public QObject {
         const QByteArray text = fileBytes(out);
         QVERIFY2(text.startsWith("# pednav-recording"), text.constData());
         QVERIFY(text.contains("link_port: mock"));
-        QVERIFY(text.contains("time_s,acc_x"));
+        QVERIFY(text.contains("\ntime_s,host_time_s,acc_x"));
         QVERIFY(link.shutdown(20000));
     }
 

@@ -1,6 +1,9 @@
 // pednav-cli info / convert / simulate (issue 2).
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <iostream>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -13,6 +16,63 @@ namespace pednav::cli {
 using nlohmann::ordered_json;
 
 namespace {
+
+/// The value at fraction `q` of `sorted` (linear interpolation between ranks); `sorted` is not
+/// empty.
+double quantile(const std::vector<double>& sorted, double q) {
+    const double pos = q * static_cast<double>(sorted.size() - 1);
+    const std::size_t i = static_cast<std::size_t>(pos);
+    if (i + 1 >= sorted.size()) return sorted.back();
+    return sorted[i] + (pos - static_cast<double>(i)) * (sorted[i + 1] - sorted[i]);
+}
+
+/// The host arrival time against the device time (docs/cli.md §info): the offset host − device
+/// of every sample minus that of the first one (its median and p5..p95: link latency jitter
+/// plus drift), the device clock's drift against the host's from a least-squares line
+/// host = a + b·device (ppm: (b − 1)·10⁶), and the p5..p95 width of the offsets around that
+/// line (the jitter without the drift). `rec.hostTime_s` is not empty.
+ordered_json hostTimeStats(const Recording& rec) {
+    const std::size_t n = rec.size();
+    const auto& dev = rec.time_s;
+    const auto& host = rec.hostTime_s;
+    const double first = host[0] - dev[0];
+    std::vector<double> d(n);
+    for (std::size_t i = 0; i < n; ++i) d[i] = (host[i] - dev[i]) - first;
+    ordered_json j;
+    j["samples"] = n;
+    j["offset_first_s"] = first;
+    std::vector<double> sorted = d;
+    std::sort(sorted.begin(), sorted.end());
+    const double p5 = quantile(sorted, 0.05), p95 = quantile(sorted, 0.95);
+    j["offset_median_s"] = quantile(sorted, 0.5);
+    j["offset_p5_s"] = p5;
+    j["offset_p95_s"] = p95;
+    j["offset_spread_s"] = p95 - p5;
+    // Least squares on times relative to the first sample (large clock values lose nothing).
+    double mx = 0, my = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+        mx += dev[i] - dev[0];
+        my += host[i] - host[0];
+    }
+    mx /= static_cast<double>(n);
+    my /= static_cast<double>(n);
+    double sxx = 0, sxy = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+        const double x = dev[i] - dev[0] - mx, y = host[i] - host[0] - my;
+        sxx += x * x;
+        sxy += x * y;
+    }
+    if (n >= 2 && sxx > 0) {
+        const double b = sxy / sxx;
+        j["drift_ppm"] = (b - 1.0) * 1e6;
+        std::vector<double> r(n);
+        for (std::size_t i = 0; i < n; ++i)
+            r[i] = (host[i] - host[0] - my) - b * (dev[i] - dev[0] - mx);
+        std::sort(r.begin(), r.end());
+        j["jitter_s"] = quantile(r, 0.95) - quantile(r, 0.05);
+    }
+    return j;
+}
 
 ordered_json describe(const Recording& rec, double maxGap_s) {
     ordered_json j;
@@ -43,6 +103,7 @@ ordered_json describe(const Recording& rec, double maxGap_s) {
                  {"count", gaps.size()},
                  {"longest_s", maxGap},
                  {"total_s", total}};
+    if (rec.hasHostTime() && rec.size() > 0) j["host_time"] = hostTimeStats(rec);
     j["mounting"] = mountingName(rec.meta.mounting);
     if (rec.meta.subjectHeight_m) j["subject_height_m"] = *rec.meta.subjectHeight_m;
     const auto& t = rec.truth;

@@ -7,6 +7,7 @@
 #include <QDir>
 #include <QFileDialog>
 #include <QFileInfo>
+#include <QGuiApplication>
 #include <QLabel>
 #include <QMenuBar>
 #include <QMessageBox>
@@ -268,8 +269,13 @@ bool LiveWindow::connectTo(const LinkConfig& config, QString* error) {
 
 void LiveWindow::disconnectLink() {
     if (!link_) return;
-    // Queued close then a bounded shutdown: a recording is closed (recordingStopped).
-    link_->shutdown(3000);
+    // Queued close then a bounded shutdown (at most ~3.2 s, then the thread is terminated):
+    // a recording is closed (recordingStopped).
+    QGuiApplication::setOverrideCursor(Qt::WaitCursor);
+    const bool stopped = link_->shutdown(3000);
+    QGuiApplication::restoreOverrideCursor();
+    if (!stopped)
+        lastError_ = tr("%1: the link did not stop within 3 s (driver hung)").arg(config_.port);
     // The worker's last signals (batch, recordingStopped) are queued to the SerialLink.
     QCoreApplication::sendPostedEvents(link_.get(), QEvent::MetaCall);
     processor_.flush();

@@ -285,7 +285,8 @@ LinkPortFactory SerialLink::serialPortFactory(const QString& portName, qint32 ba
 }
 
 SerialLink::~SerialLink() {
-    if (!shutdown(3000)) {
+    // After a shutdown that timed out, do not wait a second time.
+    if (shutdownTimedOut_ || !shutdown(3000)) {
         // The worker is stuck (a blocking driver call): do not wait forever on exit.
         thread_.terminate();
         thread_.wait(1000);
@@ -323,7 +324,9 @@ bool SerialLink::shutdown(int timeout_ms) {
     QMetaObject::invokeMethod(worker_, "finish", Qt::QueuedConnection);  // stopped → quit
     if (thread_.wait(static_cast<unsigned long>(std::max(0, timeout_ms)))) return true;
     thread_.quit();
-    return thread_.wait(200);
+    const bool ok = thread_.wait(200);
+    shutdownTimedOut_ = !ok;
+    return ok;
 }
 
 }  // namespace pednav

@@ -179,6 +179,7 @@ class SerialLink : public QObject {
     const qint64 originNs_;  ///< steady-clock ns of host time 0
     QThread thread_;
     SerialLinkWorker* worker_;
+    bool shutdownTimedOut_ = false;  ///< the destructor then terminates without waiting again
 };
 
 }  // namespace pednav

@@ -152,6 +152,7 @@ namespace {
 struct NativeColumn {
     enum class Role {
         Time,
+        HostTime,
         Channel,
         TruthStep,
         TruthEast,
@@ -217,6 +218,7 @@ Recording importNative(const std::string& file, const ProgressFn& progress) {
     std::string_view line;
     std::vector<NativeColumn> cols;
     bool haveHeader = false;
+    bool hasHostTime = false;
     WarningCounter warn;
     std::vector<std::string_view> fields;
     std::size_t dataLines = 0, badLines = 0;
@@ -301,6 +303,14 @@ Recording importNative(const std::string& file, const ProgressFn& progress) {
                 splitNameUnit(f, name, unit);
                 if (name == "time_s" || (name == "time" && (unit == "s" || unit.empty()))) {
                     c.role = NativeColumn::Role::Time;
+                } else if (name == "host_time_s" ||
+                           (name == "host_time" && (unit == "s" || unit.empty()))) {
+                    if (std::any_of(cols.begin(), cols.end(), [](const NativeColumn& o) {
+                            return o.role == NativeColumn::Role::HostTime;
+                        }))
+                        throw InputError(file, reader.lineNumber(),
+                                         "column 'host_time_s' appears twice");
+                    c.role = NativeColumn::Role::HostTime;
                 } else if (name == "truth_step") {
                     c.role = NativeColumn::Role::TruthStep;
                 } else if (name == "truth_east_m") {
@@ -327,8 +337,8 @@ Recording importNative(const std::string& file, const ProgressFn& progress) {
                     if (!kind)
                         throw InputError(file, reader.lineNumber(),
                                          "unknown column '" + name +
-                                             "' (expected time_s, acc_x[m/s^2], gyro_z[rad/s], "
-                                             "mag_x[uT], pressure[hPa] or truth_*)");
+                                             "' (expected time_s, host_time_s, acc_x[m/s^2], "
+                                             "gyro_z[rad/s], mag_x[uT], pressure[hPa] or truth_*)");
                     double scale;
                     std::string canon;
                     if (!unitScale(*kind, unit, scale, canon))
@@ -366,6 +376,9 @@ Recording importNative(const std::string& file, const ProgressFn& progress) {
                     return c.role == NativeColumn::Role::Time;
                 }))
                 throw InputError(file, reader.lineNumber(), "the header has no time_s column");
+            hasHostTime = std::any_of(cols.begin(), cols.end(), [](const NativeColumn& c) {
+                return c.role == NativeColumn::Role::HostTime;
+            });
             if (channelOf.find("acc") == channelOf.end())
                 throw InputError(file, reader.lineNumber(),
                                  "the header has no acceleration columns (acc_x, acc_y, acc_z)");
@@ -385,7 +398,7 @@ Recording importNative(const std::string& file, const ProgressFn& progress) {
             continue;
         }
         // Parse all numeric cells first so that a bad line changes nothing.
-        double t = 0;
+        double t = 0, host = 0;
         bool ok = true;
         double values[64];
         std::size_t nv = 0;
@@ -393,6 +406,8 @@ Recording importNative(const std::string& file, const ProgressFn& progress) {
             const auto& c = cols[i];
             if (c.role == NativeColumn::Role::Time) {
                 ok = parseDouble(fields[i], t);
+            } else if (c.role == NativeColumn::Role::HostTime) {
+                ok = parseDouble(fields[i], host);
             } else if (c.role == NativeColumn::Role::Channel) {
                 if (nv < 64) ok = parseDouble(fields[i], values[nv++]);
             }
@@ -406,6 +421,7 @@ Recording importNative(const std::string& file, const ProgressFn& progress) {
             continue;
         }
         rec.time_s.push_back(t);
+        if (hasHostTime) rec.hostTime_s.push_back(host);
         nv = 0;
         for (std::size_t i = 0; i < cols.size(); ++i) {
             const auto& c = cols[i];
@@ -441,6 +457,7 @@ Recording importNative(const std::string& file, const ProgressFn& progress) {
                 case NativeColumn::Role::TruthLon:
                 case NativeColumn::Role::TruthAzimuth:
                 case NativeColumn::Role::Time:
+                case NativeColumn::Role::HostTime:
                 case NativeColumn::Role::Ignore:
                     break;
             }
@@ -508,8 +525,9 @@ Recording importNative(const std::string& file, const ProgressFn& progress) {
 
 namespace {
 
-/// The metadata lines and the column header of `rec` (the start of formatNative's text).
-void appendNativeHeader(std::string& out, const Recording& rec) {
+/// The metadata lines and the column header of `rec` (the start of formatNative's text), with
+/// the `host_time_s` column when `hostTime`.
+void appendNativeHeader(std::string& out, const Recording& rec, bool hostTime) {
     out += "# pednav-recording: 1\n";
     out += "# source_format: " +
            (rec.meta.sourceFormat.empty() ? std::string("unknown") : rec.meta.sourceFormat) + "\n";
@@ -550,6 +568,7 @@ void appendNativeHeader(std::string& out, const Recording& rec) {
     }
     // Header
     out += "time_s";
+    if (hostTime) out += ",host_time_s";
     for (const auto& ch : rec.channels) {
         for (const auto& a : ch.axisNames) {
             out += ',';
@@ -570,10 +589,16 @@ void appendNativeHeader(std::string& out, const Recording& rec) {
     out += '\n';
 }
 
-/// The time and channel cells of one data row: `count` values from `valueAt(k)`.
+/// The time (and host time when `hostTime`) and channel cells of one data row: `count` values
+/// from `valueAt(k)`. Times are written with the shortest text that reads back exactly.
 template <typename ValueAt>
-void appendNativeCells(std::string& out, double time_s, std::size_t count, ValueAt valueAt) {
+void appendNativeCells(std::string& out, double time_s, bool hostTime, double hostTime_s,
+                       std::size_t count, ValueAt valueAt) {
     appendNumber(out, time_s, 0);
+    if (hostTime) {
+        out += ',';
+        appendNumber(out, hostTime_s, 0);
+    }
     for (std::size_t k = 0; k < count; ++k) {
         out += ',';
         appendNumber(out, valueAt(k), 7);
@@ -584,8 +609,13 @@ void appendNativeCells(std::string& out, double time_s, std::size_t count, Value
 
 std::string formatNative(const Recording& rec) {
     std::string out;
-    out.reserve(rec.size() * (16 + 10 * 11) + 1024);
-    appendNativeHeader(out, rec);
+    const bool hostTime = rec.hasHostTime();
+    if (hostTime && rec.hostTime_s.size() != rec.size())
+        throw std::invalid_argument("formatNative: host time has " +
+                                    std::to_string(rec.hostTime_s.size()) + " samples, time has " +
+                                    std::to_string(rec.size()));
+    out.reserve(rec.size() * (16 + (hostTime ? 18 : 0) + 10 * 11) + 1024);
+    appendNativeHeader(out, rec, hostTime);
     const auto& T = rec.truth;
     const bool hasSteps = !T.steps.empty();
     bool hasLocal = false, hasGeo = false;
@@ -616,8 +646,8 @@ std::string formatNative(const Recording& rec) {
     for (const auto& ch : rec.channels)
         for (const auto& a : ch.axes) columns.push_back(&a);
     for (std::size_t i = 0; i < n; ++i) {
-        appendNativeCells(out, rec.time_s[i], columns.size(),
-                          [&](std::size_t k) { return (*columns[k])[i]; });
+        appendNativeCells(out, rec.time_s[i], hostTime, hostTime ? rec.hostTime_s[i] : 0.0,
+                          columns.size(), [&](std::size_t k) { return (*columns[k])[i]; });
         if (hasSteps) {
             out += ',';
             out += stepCell[i];
@@ -657,18 +687,20 @@ void writeNative(const Recording& rec, const std::string& file) {
 
 // NativeWriter -------------------------------------------------------------------------------
 
-NativeWriter::NativeWriter(const std::string& file, const Recording& layout, double flushInterval_s)
-    : file_(file), flushInterval_s_(flushInterval_s) {
+NativeWriter::NativeWriter(const std::string& file, const Recording& layout, double flushInterval_s,
+                           bool withHostTime)
+    : file_(file), hostTime_(withHostTime), flushInterval_s_(flushInterval_s) {
     for (const auto& ch : layout.channels) width_ += ch.axisCount();
     f_ = std::fopen(file.c_str(), "wb");
     if (!f_) throw InputError(file, 0, std::string("cannot create: ") + std::strerror(errno));
     std::setvbuf(f_, nullptr, _IONBF, 0);  // our buffer holds whole lines only
     Recording header = layout;
     header.time_s.clear();
+    header.hostTime_s.clear();
     header.truth = {};
     for (auto& ch : header.channels)
         for (auto& a : ch.axes) a.clear();
-    appendNativeHeader(buf_, header);
+    appendNativeHeader(buf_, header, hostTime_);
     try {
         flush();
     } catch (...) {  // the destructor does not run for a constructor that throws
@@ -685,12 +717,17 @@ NativeWriter::~NativeWriter() {
     }
 }
 
-void NativeWriter::append(double time_s, const double* values, std::size_t count) {
+void NativeWriter::append(double time_s, const double* values, std::size_t count,
+                          double hostTime_s) {
     if (!f_) throw InputError(file_, 0, "append after close");
     if (count != width_)
         throw std::invalid_argument("NativeWriter::append: " + std::to_string(count) +
                                     " values for " + std::to_string(width_) + " columns");
-    appendNativeCells(buf_, time_s, count, [&](std::size_t k) { return values[k]; });
+    if (!hostTime_ && !std::isnan(hostTime_s))
+        throw std::invalid_argument(
+            "NativeWriter::append: a host time for a file without the host_time_s column");
+    appendNativeCells(buf_, time_s, hostTime_, hostTime_s, count,
+                      [&](std::size_t k) { return values[k]; });
     buf_ += '\n';
     ++rows_;
     flushIfDue();

@@ -145,6 +145,9 @@ void Recording::validate() const {
                 throw std::runtime_error("channel " + c.name + " has " + std::to_string(a.size()) +
                                          " samples, time has " + std::to_string(time_s.size()));
     }
+    if (!hostTime_s.empty() && hostTime_s.size() != time_s.size())
+        throw std::runtime_error("host time has " + std::to_string(hostTime_s.size()) +
+                                 " samples, time has " + std::to_string(time_s.size()));
     for (std::size_t i = 1; i < time_s.size(); ++i)
         if (!(time_s[i] > time_s[i - 1]))
             throw std::runtime_error("time is not strictly increasing at sample " +
@@ -153,6 +156,11 @@ void Recording::validate() const {
 
 std::size_t dropNonIncreasing(Recording& rec) {
     const std::size_t n = rec.time_s.size();
+    if (!rec.hostTime_s.empty() && rec.hostTime_s.size() != n)
+        throw std::invalid_argument("dropNonIncreasing: host time has " +
+                                    std::to_string(rec.hostTime_s.size()) + " samples, time has " +
+                                    std::to_string(n));
+    const bool host = !rec.hostTime_s.empty();
     std::size_t w = 0;
     std::size_t dropped = 0;
     for (std::size_t r = 0; r < n; ++r) {
@@ -162,12 +170,14 @@ std::size_t dropNonIncreasing(Recording& rec) {
         }
         if (w != r) {
             rec.time_s[w] = rec.time_s[r];
+            if (host) rec.hostTime_s[w] = rec.hostTime_s[r];
             for (auto& c : rec.channels)
                 for (auto& a : c.axes) a[w] = a[r];
         }
         ++w;
     }
     rec.time_s.resize(w);
+    if (host) rec.hostTime_s.resize(w);
     for (auto& c : rec.channels)
         for (auto& a : c.axes) a.resize(w);
     return dropped;

@@ -78,7 +78,7 @@ void LinkRecorder::checkWritable() const {
 void LinkRecorder::open(const LinkSample& first) {
     std::vector<std::size_t> slots;
     const Recording header = layoutFor(first, portName_, protocolName_, slots);
-    writer_ = std::make_unique<NativeWriter>(outFile_, header, flushInterval_s_);
+    writer_ = std::make_unique<NativeWriter>(outFile_, header, flushInterval_s_, true);
     slots_ = std::move(slots);
     row_.resize(slots_.size());
 }
@@ -87,7 +87,7 @@ void LinkRecorder::add(const LinkSample& s) {
     if (closed_) throw InputError(outFile_, 0, "recording already closed");
     if (!writer_) open(s);
     for (std::size_t k = 0; k < row_.size(); ++k) row_[k] = s.values[slots_[k]];
-    writer_->append(s.deviceTime_s, row_.data(), row_.size());
+    writer_->append(s.deviceTime_s, row_.data(), row_.size(), s.hostTime_s);
     ++rows_;
 }
 
@@ -105,7 +105,7 @@ bool LinkRecorder::close() {
     if (!writer_) {  // no frame: an empty but valid recording
         std::vector<std::size_t> slots;
         NativeWriter(outFile_, layoutFor(LinkSample{}, portName_, protocolName_, slots),
-                     flushInterval_s_)
+                     flushInterval_s_, true)
             .close();
         return false;
     }

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cstddef>
 #include <cstdio>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -43,7 +44,8 @@ Recording importGenericCsv(const std::string& path, const std::string& mappingFi
 
 /// Writes `rec` as a native PedNav recording (docs/formats.md), atomically.
 void writeNative(const Recording& rec, const std::string& file);
-/// The native text of `rec` (what writeNative writes).
+/// The native text of `rec` (what writeNative writes): with the `host_time_s` column when
+/// rec.hostTime_s is not empty (throws std::invalid_argument when its size is not rec.size()).
 std::string formatNative(const Recording& rec);
 
 /// Streams a native recording (issue 7, docs/protocol.md §Recording): the metadata and column
@@ -55,15 +57,21 @@ std::string formatNative(const Recording& rec);
 class NativeWriter {
   public:
     /// Creates (truncates) `file` and writes the header of `layout`'s metadata and channels
-    /// (its samples and truth are ignored). Throws InputError.
-    NativeWriter(const std::string& file, const Recording& layout, double flushInterval_s = 1.0);
+    /// (its samples, hostTime_s and truth are ignored). With `withHostTime`, the file has the
+    /// `host_time_s` column right after `time_s` (every row then needs a host time). Throws
+    /// InputError.
+    NativeWriter(const std::string& file, const Recording& layout, double flushInterval_s = 1.0,
+                 bool withHostTime = false);
     ~NativeWriter();
     NativeWriter(const NativeWriter&) = delete;
     NativeWriter& operator=(const NativeWriter&) = delete;
 
-    /// One row: the time and one value per axis of the layout's channels, in their order.
-    /// Throws std::invalid_argument for a wrong count, InputError when writing fails.
-    void append(double time_s, const double* values, std::size_t count);
+    /// One row: the time, one value per axis of the layout's channels, in their order, and with
+    /// withHostTime the host arrival time (NaN, the default, is written `nan`, and the importer
+    /// skips that row like any other missing number). Throws std::invalid_argument for a wrong
+    /// count or for a host time (not NaN) without withHostTime, InputError when writing fails.
+    void append(double time_s, const double* values, std::size_t count,
+                double hostTime_s = std::numeric_limits<double>::quiet_NaN());
     /// Flushes when the interval has passed since the last flush.
     void flushIfDue();
     void flush();
@@ -71,12 +79,14 @@ class NativeWriter {
     void close();
     std::size_t rows() const { return rows_; }
     std::size_t width() const { return width_; }
+    bool hasHostTime() const { return hostTime_; }
 
   private:
     std::string file_;
     std::FILE* f_ = nullptr;
     std::string buf_;
     std::size_t rows_ = 0, width_ = 0;
+    bool hostTime_ = false;
     double flushInterval_s_;
     std::chrono::steady_clock::time_point lastFlush_ = std::chrono::steady_clock::now();
 };

@@ -17,7 +17,9 @@ class NativeWriter;
 /// flushed at least every `flushInterval_s`, whole lines only). The channels of the file are
 /// those present in the first sample (acc always; gyro 3 axes or z only; mag; pressure); the
 /// file is created with that first sample. A later sample missing one of them writes `nan`
-/// there. The device time is the time column. Metadata: `source_format: live-PROTOCOL`,
+/// there. The device time is the time column; LinkSample::hostTime_s, the host arrival time,
+/// goes to the `host_time_s` column of every row (also in the header-only file of a recording
+/// without any sample). Metadata: `source_format: live-PROTOCOL`,
 /// `device: serial PORT`, `link_protocol`, `link_port`.
 ///
 /// Not thread-safe: use it from one thread (the GUI link uses it on its worker thread).

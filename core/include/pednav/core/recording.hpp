@@ -111,12 +111,19 @@ struct GroundTruth {
 class Recording {
   public:
     std::vector<double> time_s;  ///< strictly increasing after import
+    /// Optional: host arrival time of each sample's frame [s, steady clock of the recorder, any
+    /// origin] (live recordings, native column `host_time_s`; docs/formats.md). Empty when
+    /// absent, else the same length as time_s, row for row. Never used as the time base; not
+    /// required to increase (frames of one chunk share their arrival time). Functions that drop
+    /// or reorder rows keep it aligned; resample() drops it.
+    std::vector<double> hostTime_s;
     std::vector<Channel> channels;
     Metadata meta;
     GroundTruth truth;
     std::vector<std::string> warnings;  ///< counted, non-fatal import problems ("FILE:LINE: ...")
 
     std::size_t size() const { return time_s.size(); }
+    bool hasHostTime() const { return !hostTime_s.empty(); }
     double duration_s() const { return time_s.size() < 2 ? 0.0 : time_s.back() - time_s.front(); }
     /// Mean rate over the whole recording (samples-1)/duration, 0 when undefined.
     double meanRate_hz() const;
@@ -129,12 +136,14 @@ class Recording {
                         const std::vector<std::string>& axisNames);
 
     /// Throws std::runtime_error when the recording is inconsistent: no
-    /// acceleration, columns of the wrong length, non-increasing time.
+    /// acceleration, columns (or a non-empty hostTime_s) of the wrong length,
+    /// non-increasing time.
     void validate() const;
 };
 
 /// Removes the samples whose timestamp is not strictly greater than the last
-/// kept one (all channels together). Returns how many were dropped.
+/// kept one (all channels and hostTime_s together). Returns how many were dropped.
+/// Throws std::invalid_argument when a non-empty hostTime_s is not the size of time_s.
 std::size_t dropNonIncreasing(Recording& rec);
 
 }  // namespace pednav

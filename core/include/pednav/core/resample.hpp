@@ -27,7 +27,9 @@ struct Gap {
 };
 
 struct ResampleResult {
-    Recording recording;                   ///< uniform; meta.nominalRate_hz = rate_hz; truth copied
+    /// Uniform; meta.nominalRate_hz = rate_hz; truth copied. The source's hostTime_s (host
+    /// arrival times of live recordings) is not carried over: the result's is empty.
+    Recording recording;
     std::vector<Gap> gaps;                 ///< source gaps longer than maxGap_s
     std::vector<std::uint8_t> inGap;       ///< per output sample: 1 inside a gap
     std::size_t droppedNonIncreasing = 0;  ///< source samples dropped before resampling

@@ -184,12 +184,17 @@ class TestLiveProcessor : public QObject {
             if (x.deviceTime_s < t0 || x.deviceTime_s >= t1) s.push_back(x);
         LiveSettings ls;
         ls.pipeline = batchSettings(w.recording);
+        ls.window_s = 1e6;  // keep the gap in the window
         LiveProcessor live(ls);
         live.push(s);
         live.flush();
         QCOMPARE(live.stats().gaps, std::uint64_t(1));
         QCOMPARE(live.stats().restarts, std::uint64_t(0));
         QCOMPARE(live.stats().processed, std::uint64_t(all.size()));  // the grid bridges it
+        QCOMPARE(live.gaps().size(), std::size_t(1));                 // and shows where
+        QVERIFY(std::abs(live.gaps()[0].start_s - (t0 - 0.01)) < 0.011);
+        QVERIFY(std::abs(live.gaps()[0].end_s - t1) < 0.011);
+        QCOMPARE(live.gaps()[0].label, std::string("gap"));
         const double nTrue = double(w.recording.truth.steps.size());
         QVERIFY2(std::abs(double(live.poses().size()) - nTrue) <= 3.0,
                  qPrintable(QString("%1 steps for %2 true").arg(live.poses().size()).arg(nTrue)));

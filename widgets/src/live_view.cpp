@@ -85,6 +85,14 @@ LiveView::LiveView(QWidget* parent) : QWidget(parent) {
         {"norm", "norm std", "h-norm std", "azimuth", "rate", "dip", "disturbed"});
     flagBands_->setZ(3);
     flagBands_->attach(magPlot_);
+    // Dropouts of the link, on every time plot: what the plots bridge is not data.
+    for (TimePlot* p : timePlots()) {
+        auto* g = new BandItem(tr("no data"));
+        g->setLegendColor(QColor());
+        g->setZ(2);
+        g->attach(p);
+        gapBands_.push_back(g);
+    }
     refNorm_ = new QwtPlotMarker(tr("reference |B|"));
     refNorm_->setLineStyle(QwtPlotMarker::HLine);
     refNorm_->setLinePen(QPen(QColor(31, 119, 180), 1.0, Qt::DashLine));
@@ -131,6 +139,7 @@ void LiveView::clear() {
     shown_ = LiveTraces{};
     for (BandItem* b : stepBands_) b->setBands({});
     flagBands_->setBands({});
+    for (BandItem* g : gapBands_) g->setBands({});
     refNorm_->setVisible(false);
     trajPlot_->setResult(nullptr);
     trackedSteps_ = ~std::size_t(0);
@@ -220,6 +229,17 @@ void LiveView::refresh(const LiveProcessor& lp) {
     std::stable_sort(flags.begin(), flags.end(),
                      [](const Band& a, const Band& b) { return a.start_s < b.start_s; });
     flagBands_->setBands(std::move(flags));
+    std::vector<Band> gaps;
+    for (const TimeInterval& g : lp.gaps()) {
+        Band b;
+        b.start_s = g.start_s;
+        b.end_s = g.end_s;
+        b.color = QColor(120, 120, 120, 60);
+        b.label = g.label == "restart" ? tr("no data: the link was silent (processing restarted)")
+                                       : tr("no data: bridged by interpolation");
+        gaps.push_back(b);
+    }
+    for (BandItem* g : gapBands_) g->setBands(gaps);
     const double ref = lp.referenceNorm();
     refNorm_->setVisible(std::isfinite(ref) && ref > 0.0);
     if (refNorm_->isVisible()) refNorm_->setYValue(ref);

@@ -115,6 +115,7 @@ struct LiveProcessor::Impl {
     double distance = 0.0;
     std::array<TrackXY, kAzimuthSources> tracks;
     std::vector<FlagInterval> closedFlags, closedDisturbed;
+    std::vector<TimeInterval> gapIntervals;  ///< bridged gaps and restarts in the window
     FlagTrack flagTrack[kDisturbanceTests], disturbedTrack;
     bool sawCompass = false, sawGyro = false;
 
@@ -156,6 +157,7 @@ struct LiveProcessor::Impl {
         }
         closedFlags.clear();
         closedDisturbed.clear();
+        gapIntervals.clear();
         for (auto& f : flagTrack) f = FlagTrack{};
         disturbedTrack = FlagTrack{};
         sawCompass = sawGyro = false;
@@ -291,7 +293,10 @@ struct LiveProcessor::Impl {
             }
             return;
         }
-        if (dt > cfg.gapThreshold_s) ++stats.gaps;
+        if (dt > cfg.gapThreshold_s) {
+            ++stats.gaps;
+            gapIntervals.push_back({prev.t, in.t, dt > cfg.restartGap_s ? "restart" : "gap"});
+        }
         if (dt > cfg.restartGap_s) {
             ++stats.restarts;
             endSegment();
@@ -440,6 +445,10 @@ struct LiveProcessor::Impl {
         };
         dropIntervals(closedFlags);
         dropIntervals(closedDisturbed);
+        gapIntervals.erase(
+            std::remove_if(gapIntervals.begin(), gapIntervals.end(),
+                           [first](const TimeInterval& g) { return g.end_s < first; }),
+            gapIntervals.end());
     }
 
     std::vector<FlagInterval> withOpen(const std::vector<FlagInterval>& closed,
@@ -519,6 +528,9 @@ std::vector<FlagInterval> LiveProcessor::flagIntervals() const {
 }
 std::vector<FlagInterval> LiveProcessor::disturbedIntervals() const {
     return d_->withOpen(d_->closedDisturbed, &d_->disturbedTrack, 1, true);
+}
+const std::vector<TimeInterval>& LiveProcessor::gaps() const {
+    return d_->gapIntervals;
 }
 bool LiveProcessor::hasCompass() const {
     return d_->sawCompass;

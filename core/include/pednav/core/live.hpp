@@ -109,6 +109,9 @@ class LiveProcessor {
     /// overlap the window; a still raised one ends at the last processed time.
     std::vector<FlagInterval> flagIntervals() const;
     std::vector<FlagInterval> disturbedIntervals() const;
+    /// Device-time intervals without samples that overlap the window: "gap" (bridged by
+    /// interpolation) or "restart" (a silence that ended the segment).
+    const std::vector<TimeInterval>& gaps() const;
     bool hasCompass() const;  ///< the stream carries a 3-axis field
     bool hasGyro() const;
     double referenceNorm() const;  ///< field unit; 0 until the reference period ends

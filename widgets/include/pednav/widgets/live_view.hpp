@@ -54,6 +54,8 @@ class LiveView : public QWidget {
     /// Step bands drawn (all types) and the flag lanes (lane = DisturbanceTest; 6: disturbed).
     int stepMarkerCount() const;
     const BandItem* flagBands() const { return flagBands_; }
+    /// The link's dropouts drawn on the acceleration plot (the same on the others).
+    const BandItem* gapBands() const { return gapBands_.front(); }
     /// Points of the curve `name` ("frontal", "|B|", "fused", ...) as served to the plot.
     std::size_t curvePoints(const QString& name) const;
 
@@ -73,6 +75,7 @@ class LiveView : public QWidget {
     QwtPlotMarker* refNorm_ = nullptr;
     std::array<BandItem*, 5> stepBands_{};
     BandItem* flagBands_ = nullptr;
+    std::vector<BandItem*> gapBands_;  ///< one per time plot: the link's dropouts
     bool following_ = true;
     LiveTraces shown_;  ///< what the curves wrap, until the next refresh
     std::size_t trackedSteps_ = ~std::size_t(0);

@@ -12,6 +12,7 @@
 #include <ctime>
 #include <fstream>
 
+#include "bench_support.hpp"
 #include "live_window.hpp"
 #include "mock_link_port.hpp"
 #include "pednav/core/import.hpp"
@@ -21,53 +22,19 @@
 #include "test_support.hpp"
 
 using namespace pednav;
+using pednav::test::cpuSeconds;
+using pednav::test::rssKiB;
+using pednav::test::wallSeconds;
 using namespace pednav::app;
 
 namespace {
 
-double cpuSeconds() {
-    timespec ts;
-    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
-    return double(ts.tv_sec) + 1e-9 * double(ts.tv_nsec);
-}
-
-double wallSeconds() {
-    timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return double(ts.tv_sec) + 1e-9 * double(ts.tv_nsec);
-}
-
-long rssKiB() {
-    std::ifstream in("/proc/self/status");
-    std::string key;
-    long v = 0;
-    while (in >> key) {
-        if (key == "VmRSS:") {
-            in >> v;
-            return v;
-        }
-        in.ignore(1 << 16, '\n');
-    }
-    return 0;
-}
-
-/// The bundled walk as link samples (device time shifted by `offset_s`, rescaled by `dtScale`).
+/// The walk as link samples, the device time shifted by `offset_s` and rescaled by `dtScale`.
 std::vector<LinkSample> walkSamples(const Recording& rec, double offset_s = 0.0,
                                     double dtScale = 1.0) {
-    const Channel* a = rec.find(ChannelKind::Acceleration);
-    const Channel* g = rec.find(ChannelKind::AngularRate);
-    const Channel* m = rec.find(ChannelKind::MagneticField);
-    std::vector<LinkSample> out(rec.size());
-    for (std::size_t i = 0; i < rec.size(); ++i) {
-        LinkSample& s = out[i];
-        s.deviceTime_s = offset_s + (rec.time_s[i] - rec.time_s.front()) * dtScale;
-        for (int k = 0; k < 3; ++k) s.values[kAccX + k] = a->axes[k][i];
-        if (g)
-            for (int k = 0; k < 3 && k < int(g->axisCount()); ++k)
-                s.values[kGyroX + k] = g->axes[k][i];
-        if (m)
-            for (int k = 0; k < 3; ++k) s.values[kMagX + k] = m->axes[k][i];
-    }
+    std::vector<LinkSample> out = linkSamplesOf(rec);
+    for (LinkSample& s : out)
+        s.deviceTime_s = offset_s + (s.deviceTime_s - rec.time_s.front()) * dtScale;
     return out;
 }
 
@@ -94,9 +61,10 @@ class BenchLive : public QObject {
         const double cpu = cpuSeconds() - c0;
         const double perSample = cpu / double(reps * samples.size());
         QVERIFY(live.poses().size() > 100);
-        qInfo("LiveProcessor (steps + heading + traces), %zu samples x %d: %.2f us/sample, "
-              "%.2f M samples/s; at 1000 frames/s: %.2f %% of one core",
-              samples.size(), reps, 1e6 * perSample, 1e-6 / perSample, 100.0 * 1000.0 * perSample);
+        qInfo(
+            "LiveProcessor (steps + heading + traces), %zu samples x %d: %.2f us/sample, "
+            "%.2f M samples/s; at 1000 frames/s: %.2f %% of one core",
+            samples.size(), reps, 1e6 * perSample, 1e-6 / perSample, 100.0 * 1000.0 * perSample);
     }
 
     /// The live window at 1,000 frames/s for 10 s: everything a live session runs (decoder on
@@ -138,11 +106,12 @@ class BenchLive : public QObject {
         const auto pct = [&](double q) {
             return latencies[std::min(latencies.size() - 1, std::size_t(q * latencies.size()))];
         };
-        qInfo("live window, pns-ascii at %.0f frames/s for %.1f s: process CPU %.1f %% of one "
-              "core (encoder and test loop included); arrival -> live buffer latency (first "
-              "frame of each batch) median %.1f ms, p99 %.1f ms, max %.1f ms; %zu steps",
-              double(sent) / wall, wall, 100.0 * cpu / wall, pct(0.5), pct(0.99), latencies.back(),
-              lw.processor().poses().size());
+        qInfo(
+            "live window, pns-ascii at %.0f frames/s for %.1f s: process CPU %.1f %% of one "
+            "core (encoder and test loop included); arrival -> live buffer latency (first "
+            "frame of each batch) median %.1f ms, p99 %.1f ms, max %.1f ms; %zu steps",
+            double(sent) / wall, wall, 100.0 * cpu / wall, pct(0.5), pct(0.99), latencies.back(),
+            lw.processor().poses().size());
         lw.disconnectLink();
     }
 
@@ -179,10 +148,11 @@ class BenchLive : public QObject {
         }
         QTRY_COMPARE_WITH_TIMEOUT(lw.processor().stats().samplesIn, total, 60000);
         const long rssEnd = rssKiB();
-        qInfo("live window, %llu frames (%.0f min at 100 Hz) in %.1f s: RSS %ld KiB after 10 "
-              "min, %ld KiB at the end; %zu rows in the live buffer, %zu steps",
-              (unsigned long long)total, double(total) / 6000.0, wallSeconds() - w0, rss10,
-              rssEnd, lw.processor().traces().size(), lw.processor().poses().size());
+        qInfo(
+            "live window, %llu frames (%.0f min at 100 Hz) in %.1f s: RSS %ld KiB after 10 "
+            "min, %ld KiB at the end; %zu rows in the live buffer, %zu steps",
+            (unsigned long long)total, double(total) / 6000.0, wallSeconds() - w0, rss10, rssEnd,
+            lw.processor().traces().size(), lw.processor().poses().size());
         QVERIFY2(rssEnd - rss10 < 16 * 1024, "the live window's memory grows with the stream");
         lw.disconnectLink();
     }

@@ -13,40 +13,18 @@
 #include <ctime>
 #include <fstream>
 
+#include "bench_support.hpp"
 #include "mock_link_port.hpp"
 #include "pednav/core/import.hpp"
 #include "pednav/core/protocol.hpp"
 #include "serial_link.hpp"
 
 using namespace pednav;
+using pednav::test::cpuSeconds;
+using pednav::test::rssKiB;
+using pednav::test::wallSeconds;
 
 namespace {
-
-double cpuSeconds() {
-    timespec ts;
-    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
-    return double(ts.tv_sec) + 1e-9 * double(ts.tv_nsec);
-}
-
-double wallSeconds() {
-    timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return double(ts.tv_sec) + 1e-9 * double(ts.tv_nsec);
-}
-
-long rssKiB() {
-    std::ifstream in("/proc/self/status");
-    std::string key;
-    long v = 0;
-    while (in >> key) {
-        if (key == "VmRSS:") {
-            in >> v;
-            return v;
-        }
-        in.ignore(1 << 16, '\n');
-    }
-    return 0;
-}
 
 LinkSample sampleAt(std::size_t i) {
     LinkSample s;

@@ -18,21 +18,8 @@ using namespace pednav::sim;
 namespace {
 
 std::vector<LinkSample> toLink(const Recording& rec, double timeOffset_s = 0.0) {
-    const Channel* a = rec.find(ChannelKind::Acceleration);
-    const Channel* g = rec.find(ChannelKind::AngularRate);
-    const Channel* m = rec.find(ChannelKind::MagneticField);
-    std::vector<LinkSample> out(rec.size());
-    for (std::size_t i = 0; i < rec.size(); ++i) {
-        LinkSample& s = out[i];
-        s.deviceTime_s = rec.time_s[i] + timeOffset_s;
-        s.hostTime_s = s.deviceTime_s;
-        for (int k = 0; k < 3; ++k) s.values[kAccX + k] = a->axes[k][i];
-        if (g && g->axisCount() == 3)
-            for (int k = 0; k < 3; ++k) s.values[kGyroX + k] = g->axes[k][i];
-        if (g && g->axisCount() == 1) s.values[kGyroZ] = g->axes[0][i];
-        if (m)
-            for (int k = 0; k < 3; ++k) s.values[kMagX + k] = m->axes[k][i];
-    }
+    std::vector<LinkSample> out = linkSamplesOf(rec);
+    for (LinkSample& s : out) s.hostTime_s = s.deviceTime_s += timeOffset_s;
     return out;
 }
 

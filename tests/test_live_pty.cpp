@@ -25,17 +25,6 @@ struct Run {
     Recording recorded;
 };
 
-/// Kills a child process on scope exit if it is still running.
-struct ProcessGuard {
-    QProcess& p;
-    ~ProcessGuard() {
-        if (p.state() != QProcess::NotRunning) {
-            p.kill();
-            p.waitForFinished(5000);
-        }
-    }
-};
-
 QJsonObject lastJsonLine(const QByteArray& out) {
     const QList<QByteArray> lines = out.trimmed().split('\n');
     return lines.isEmpty() ? QJsonObject() : QJsonDocument::fromJson(lines.last()).object();
@@ -54,7 +43,7 @@ void runLink(const QString& protocol, const QStringList& emulateExtra, Run& run,
     const QString out = dir.filePath("recorded.csv");
 
     QProcess emulate, record;
-    ProcessGuard g1{emulate}, g2{record};
+    test::ProcessGuard g1{emulate}, g2{record};
     emulate.start(cli, QStringList{"emulate", source, "--protocol", protocol, "--pty", "--speed",
                                    "20", "--link", link, "--wait-reader", "60", "--linger", "2"} +
                            emulateExtra);
@@ -84,7 +73,7 @@ void runLink(const QString& protocol, const QStringList& emulateExtra, Run& run,
     qInfo("record: %s", QJsonDocument(run.record).toJson(QJsonDocument::Compact).constData());
     run.recorded = importNative(out.toStdString());
     QProcess info;
-    ProcessGuard g3{info};
+    test::ProcessGuard g3{info};
     info.start(cli, QStringList{"info", out});
     QVERIFY2(info.waitForFinished(60000), "info did not finish");
     QCOMPARE(info.exitCode(), 0);
@@ -225,7 +214,7 @@ class TestLivePty : public QObject {
         QTemporaryDir dir;
         const QString link = dir.filePath("unit"), out = dir.filePath("killed.csv");
         QProcess emulate, record;
-        ProcessGuard g1{emulate}, g2{record};
+        test::ProcessGuard g1{emulate}, g2{record};
         emulate.start(cli, {"emulate", src, "--protocol", "pns-ascii", "--pty", "--speed", "5",
                             "--link", link, "--wait-reader", "60"});
         QVERIFY(emulate.waitForStarted(30000));

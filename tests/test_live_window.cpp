@@ -31,33 +31,10 @@ using namespace pednav::app;
 
 namespace {
 
-struct ProcessGuard {
-    QProcess& p;
-    ~ProcessGuard() {
-        if (p.state() != QProcess::NotRunning) {
-            p.kill();
-            p.waitForFinished(5000);
-        }
-    }
-};
-
 QByteArray encodeAll(const Recording& rec, const std::string& protocol) {
     auto enc = makeEncoder({protocol, {}, {}});
-    const Channel* a = rec.find(ChannelKind::Acceleration);
-    const Channel* g = rec.find(ChannelKind::AngularRate);
-    const Channel* m = rec.find(ChannelKind::MagneticField);
     std::string out = enc->preamble();
-    for (std::size_t i = 0; i < rec.size(); ++i) {
-        LinkSample s;
-        s.deviceTime_s = rec.time_s[i];
-        for (int k = 0; k < 3; ++k) s.values[kAccX + k] = a->axes[k][i];
-        if (g)
-            for (int k = 0; k < 3 && k < int(g->axisCount()); ++k)
-                s.values[kGyroX + k] = g->axes[k][i];
-        if (m)
-            for (int k = 0; k < 3; ++k) s.values[kMagX + k] = m->axes[k][i];
-        enc->encode(s, out);
-    }
+    for (const LinkSample& s : linkSamplesOf(rec)) enc->encode(s, out);
     return QByteArray(out.data(), int(out.size()));
 }
 
@@ -87,7 +64,7 @@ class TestLiveWindow : public QObject {
         QVERIFY(dir.isValid());
         const QString link = dir.filePath("unit");
         QProcess emulate;
-        ProcessGuard guard{emulate};
+        test::ProcessGuard guard{emulate};
         emulate.start(cli, {"emulate", source, "--protocol", "pns-ascii", "--pty", "--speed", "20",
                             "--link", link, "--wait-reader", "60", "--linger", "2"});
         QVERIFY(emulate.waitForStarted(30000));

@@ -68,26 +68,6 @@ Faults parseFaults(const std::string& spec) {
     return f;
 }
 
-std::vector<LinkSample> toSamples(const Recording& rec) {
-    std::vector<LinkSample> out(rec.size());
-    auto put = [&](ChannelKind kind, const char* axis, std::size_t slot) {
-        const Channel* c = rec.find(kind);
-        if (!c) return;
-        const int k = c->axisIndex(axis);
-        if (k < 0) return;
-        for (std::size_t i = 0; i < out.size(); ++i) out[i].values[slot] = c->axes[k][i];
-    };
-    for (std::size_t i = 0; i < out.size(); ++i) out[i].deviceTime_s = rec.time_s[i];
-    const char* xyz[] = {"x", "y", "z"};
-    for (std::size_t a = 0; a < 3; ++a) {
-        put(ChannelKind::Acceleration, xyz[a], kAccX + a);
-        put(ChannelKind::AngularRate, xyz[a], kGyroX + a);
-        put(ChannelKind::MagneticField, xyz[a], kMagX + a);
-    }
-    put(ChannelKind::Pressure, "p", kPressure);
-    return out;
-}
-
 void sleepFor(double s) {
     if (s > 0) std::this_thread::sleep_for(std::chrono::duration<double>(s));
 }
@@ -198,7 +178,7 @@ int cmdEmulate(int argc, char** argv) {
     ImportOptions io;
     const Recording rec = importRecording(a.positional[0], io);
     printWarnings(rec);
-    const std::vector<LinkSample> samples = toSamples(rec);
+    const std::vector<LinkSample> samples = linkSamplesOf(rec);
     auto encoder = makeEncoder(proto);
 
     UnitLink link(a.has("--pty"), a.get("--port"), baud, a.get("--link"));

@@ -1,9 +1,21 @@
 // Shared helpers for the QTest suites.
 #pragma once
 
+#include <QProcess>
 #include <string>
 
 namespace pednav::test {
+
+/// Kills a child process on scope exit if it is still running (bounded wait).
+struct ProcessGuard {
+    QProcess& p;
+    ~ProcessGuard() {
+        if (p.state() != QProcess::NotRunning) {
+            p.kill();
+            p.waitForFinished(5000);
+        }
+    }
+};
 
 /// The folder of the shared real recordings (env PEDNAV_SHARED_DATA, set by
 /// ctest), or an empty string when it is absent.

@@ -21,9 +21,6 @@ namespace {
 
 const QColor kFrontal(31, 119, 180), kLateral(214, 39, 40), kVertical(150, 150, 150);
 const QColor kFused(31, 119, 180), kCompass(255, 127, 14), kGyro(127, 127, 127);
-const QColor kLaneColors[7] = {QColor(31, 119, 180),  QColor(214, 39, 40), QColor(255, 127, 14),
-                               QColor(148, 103, 189), QColor(140, 86, 75), QColor(23, 190, 207),
-                               QColor(0, 0, 0)};
 enum Curve { Frontal, Lateral, Vertical, Norm, Gyro, Compass, Fused, CurveCount };
 
 /// Start of the trailing finite run of `v` (after the last NaN): a restart or the
@@ -207,16 +204,7 @@ void LiveView::refresh(const LiveProcessor& lp) {
 
     // Flags: one lane per test, the overall output in the last lane.
     std::vector<Band> flags;
-    for (const FlagInterval& f : lp.flagIntervals()) {
-        Band b;
-        b.start_s = f.start_s;
-        b.end_s = f.end_s;
-        b.lane = static_cast<int>(f.test);
-        b.color = kLaneColors[b.lane];
-        b.color.setAlpha(70);
-        b.label = QString::fromLatin1(disturbanceTestName(f.test));
-        flags.push_back(b);
-    }
+    appendFlagBands(lp.flagIntervals(), flags);
     for (const FlagInterval& f : lp.disturbedIntervals()) {
         Band b;
         b.start_s = f.start_s;

@@ -64,6 +64,22 @@ QColor stepTypeColor(StepType t) {
     return QColor(150, 150, 150);
 }
 
+void appendFlagBands(const std::vector<FlagInterval>& flags, std::vector<Band>& out) {
+    const QColor kLanes[kDisturbanceTests] = {QColor(31, 119, 180), QColor(214, 39, 40),
+                                              QColor(255, 127, 14), QColor(148, 103, 189),
+                                              QColor(140, 86, 75),  QColor(23, 190, 207)};
+    for (const FlagInterval& f : flags) {
+        Band b;
+        b.start_s = f.start_s;
+        b.end_s = f.end_s;
+        b.lane = static_cast<int>(f.test);
+        b.color = kLanes[b.lane];
+        b.color.setAlpha(70);
+        b.label = QString::fromLatin1(disturbanceTestName(f.test));
+        out.push_back(b);
+    }
+}
+
 ReviewView::ReviewView(QWidget* parent)
     : QWidget(parent), cursor_(std::numeric_limits<double>::quiet_NaN()) {
     auto* layout = new QVBoxLayout(this);
@@ -334,19 +350,7 @@ void ReviewView::buildMagnetic() {
         if (r.hnormStdThreshold > 0)
             hline(r.hnormStdThreshold, QwtPlot::yRight, QColor(255, 127, 14),
                   tr("std |B_h| threshold"));
-        const QColor laneColors[6] = {QColor(31, 119, 180), QColor(214, 39, 40),
-                                      QColor(255, 127, 14), QColor(148, 103, 189),
-                                      QColor(140, 86, 75),  QColor(23, 190, 207)};
-        for (const FlagInterval& f : r.flags) {
-            Band b;
-            b.start_s = f.start_s;
-            b.end_s = f.end_s;
-            b.lane = static_cast<int>(f.test);
-            b.color = laneColors[b.lane];
-            b.color.setAlpha(70);
-            b.label = QString::fromLatin1(disturbanceTestName(f.test));
-            bands.push_back(b);
-        }
+        appendFlagBands(r.flags, bands);
         if (recording_) {
             for (const TimeInterval& d : recording_->truth.disturbances) {
                 Band b;

@@ -6,6 +6,7 @@
 #include <optional>
 #include <stdexcept>
 
+#include "interval_collector.hpp"
 #include "pednav/core/fusion.hpp"
 #include "pednav/core/walking_frame.hpp"
 
@@ -30,24 +31,7 @@ struct Unwrapper {
 };
 
 /// A raised flag as intervals (closed ones kept while they overlap the window).
-struct FlagTrack {
-    bool on = false;
-    double start = 0.0, last = 0.0;
-    void push(bool flag, double t, DisturbanceTest test, std::vector<FlagInterval>& closed) {
-        if (flag) {
-            if (!on) start = t;
-            on = true;
-            last = t;
-        } else if (on) {
-            closed.push_back({test, start, last});
-            on = false;
-        }
-    }
-    void finish(DisturbanceTest test, std::vector<FlagInterval>& closed) {
-        if (on) closed.push_back({test, start, last});
-        on = false;
-    }
-};
+using FlagTrack = detail::IntervalCollector;
 
 struct Input {
     double t = 0.0;

@@ -9,6 +9,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "interval_collector.hpp"
 #include "pednav/core/resample.hpp"
 
 namespace pednav {
@@ -47,25 +48,7 @@ void alignTurns(std::vector<double>& trace, const std::vector<double>& ref) {
     }
 }
 
-/// Collects raised intervals of a per-sample boolean.
-struct IntervalCollector {
-    bool on = false;
-    double start = 0.0, last = 0.0;
-    void push(bool flag, double t, DisturbanceTest test, std::vector<FlagInterval>& out) {
-        if (flag) {
-            if (!on) start = t;
-            on = true;
-            last = t;
-        } else if (on) {
-            out.push_back({test, start, last});
-            on = false;
-        }
-    }
-    void finish(DisturbanceTest test, std::vector<FlagInterval>& out) {
-        if (on) out.push_back({test, start, last});
-        on = false;
-    }
-};
+using detail::IntervalCollector;
 
 struct HeadingTraces {
     std::vector<double> fused, compass, gyro;  // wrapped [rad]

@@ -1,5 +1,6 @@
 // Protocol factory, checksums and COBS (docs/protocol.md).
 #include "pednav/core/protocol.hpp"
+#include "pednav/core/recording.hpp"
 
 #include <limits>
 #include <stdexcept>
@@ -99,6 +100,30 @@ bool cobsDecode(const std::uint8_t* data, std::size_t n, std::vector<std::uint8_
         if (code != 0xFF && i < n) out.push_back(0);
     }
     return true;
+}
+
+std::vector<LinkSample> linkSamplesOf(const Recording& rec) {
+    std::vector<LinkSample> out(rec.size());
+    auto put = [&](ChannelKind kind, const char* axis, std::size_t slot) {
+        const Channel* c = rec.find(kind);
+        if (!c) return;
+        const int k = c->axisIndex(axis);
+        if (k < 0) return;
+        const auto& col = c->axes[static_cast<std::size_t>(k)];
+        for (std::size_t i = 0; i < out.size(); ++i) out[i].values[slot] = col[i];
+    };
+    for (std::size_t i = 0; i < out.size(); ++i) {
+        out[i].deviceTime_s = rec.time_s[i];
+        out[i].hostTime_s = rec.hasHostTime() ? rec.hostTime_s[i] : rec.time_s[i];
+    }
+    const char* xyz[] = {"x", "y", "z"};
+    for (std::size_t a = 0; a < 3; ++a) {
+        put(ChannelKind::Acceleration, xyz[a], kAccX + a);
+        put(ChannelKind::AngularRate, xyz[a], kGyroX + a);
+        put(ChannelKind::MagneticField, xyz[a], kMagX + a);
+    }
+    put(ChannelKind::Pressure, "p", kPressure);
+    return out;
 }
 
 }  // namespace pednav

@@ -65,6 +65,11 @@ struct ProtocolOptions {
 /// "pns-ascii", "raw", "csv", "cobs".
 std::vector<std::string> protocolNames();
 
+class Recording;
+/// The samples of a recording as a unit would stream them (device time = the recording's
+/// time, channels by axis name, NaN where absent): what `pednav-cli emulate` sends.
+std::vector<LinkSample> linkSamplesOf(const Recording& rec);
+
 class FrameDecoder {
   public:
     virtual ~FrameDecoder() = default;

@@ -28,12 +28,16 @@ class QwtPlotMarker;
 namespace pednav::widgets {
 
 class BandItem;
+struct Band;
 class TickItem;
 class TimePlot;
 class TrajectoryPlot;
 
 /// Colour of a step type in every view.
 QColor stepTypeColor(StepType t);
+/// The disturbance tests' raised intervals as bands, one lane per test (lane =
+/// DisturbanceTest), coloured per test, labelled with the test's name; appended to `out`.
+void appendFlagBands(const std::vector<FlagInterval>& flags, std::vector<Band>& out);
 
 class ReviewView : public QWidget {
     Q_OBJECT

@@ -13,8 +13,8 @@
 #include <fstream>
 
 #include "bench_support.hpp"
+#include "live_test_support.hpp"
 #include "live_window.hpp"
-#include "mock_link_port.hpp"
 #include "pednav/core/import.hpp"
 #include "pednav/core/live.hpp"
 #include "pednav/core/sim.hpp"
@@ -70,15 +70,10 @@ class BenchLive : public QObject {
     /// The live window at 1,000 frames/s for 10 s: everything a live session runs (decoder on
     /// the link thread, LiveProcessor, plot refreshes at 10 Hz, status) against the wall clock.
     void liveWindowAtThousandFramesPerSecond() {
-        auto state = std::make_shared<test::MockPortState>();
         LiveWindow lw;
-        lw.setPortFactoryMaker([state](const LinkConfig&) { return test::mockFactory(state); });
         lw.show();
-        LinkConfig c;
-        c.port = "mock";
-        c.protocol.name = "pns-ascii";
-        QVERIFY(lw.connectTo(c));
-        QTRY_VERIFY_WITH_TIMEOUT(lw.isConnected(), 20000);
+        const auto state = test::connectToMock(lw);
+        QVERIFY(state);
         // A unit sampling at 1 kHz (simulated parking loop): 17x the PNS maximum.
         sim::ScenarioSettings sc = sim::scenario("parking-loop", 1);
         sc.rate_hz = 1000.0;
@@ -117,15 +112,10 @@ class BenchLive : public QObject {
 
     /// 30 minutes at 100 Hz through the live window, as fast as it goes: memory stays flat.
     void thirtyMinutesFlatMemory() {
-        auto state = std::make_shared<test::MockPortState>();
         LiveWindow lw;
-        lw.setPortFactoryMaker([state](const LinkConfig&) { return test::mockFactory(state); });
         lw.show();
-        LinkConfig c;
-        c.port = "mock";
-        c.protocol.name = "pns-ascii";
-        QVERIFY(lw.connectTo(c));
-        QTRY_VERIFY_WITH_TIMEOUT(lw.isConnected(), 20000);
+        const auto state = test::connectToMock(lw);
+        QVERIFY(state);
         const Recording rec = parkingLoop();
         auto enc = makeEncoder({"pns-ascii", {}, {}});
         // The 50 Hz walk resampled by index to 100 Hz, repeated for 30 minutes.

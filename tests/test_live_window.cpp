@@ -13,9 +13,9 @@
 #include <cmath>
 
 #include "calibration_dialog.hpp"
+#include "live_test_support.hpp"
 #include "live_window.hpp"
 #include "main_window.hpp"
-#include "mock_link_port.hpp"
 #include "pednav/calibration/profile.hpp"
 #include "pednav/core/import.hpp"
 #include "pednav/widgets/calibration_view.hpp"
@@ -154,14 +154,9 @@ class TestLiveWindow : public QObject {
     }
 
     void liveCalibrationWritesTheProfileInUse() {
-        auto state = std::make_shared<test::MockPortState>();
         LiveWindow lw;
-        lw.setPortFactoryMaker([state](const LinkConfig&) { return test::mockFactory(state); });
-        LinkConfig c;
-        c.port = "mock";
-        c.protocol.name = "pns-ascii";
-        QVERIFY(lw.connectTo(c));
-        QTRY_VERIFY_WITH_TIMEOUT(lw.isConnected(), 20000);
+        const auto state = test::connectToMock(lw);
+        QVERIFY(state);
         CalibrationDialog* dlg = lw.openCalibration();
         QVERIFY(dlg && dlg->isLive());
         const Recording circle = sample("calibration-circle");
@@ -217,13 +212,8 @@ class TestLiveWindow : public QObject {
         QString err;
         QVERIFY(!lw.startRecording({}, &err));  // not connected
         QVERIFY(err.contains("Connect"));
-        auto state = std::make_shared<test::MockPortState>();
-        lw.setPortFactoryMaker([state](const LinkConfig&) { return test::mockFactory(state); });
-        LinkConfig c;
-        c.port = "mock";
-        c.protocol.name = "pns-ascii";
-        QVERIFY(lw.connectTo(c));
-        QTRY_VERIFY_WITH_TIMEOUT(lw.isConnected(), 20000);
+        const auto state = test::connectToMock(lw);
+        QVERIFY(state);
         const Recording walk = sample("mixed");
         QByteArray bytes = encodeAll(walk, "pns-ascii");
         // Corrupt one checksum every 500 lines.

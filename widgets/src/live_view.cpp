@@ -68,15 +68,7 @@ LiveView::LiveView(QWidget* parent) : QWidget(parent) {
     curves_[Compass] = addCurve(azPlot_, tr("compass"), kCompass, 1.0, 21);
     curves_[Fused] = addCurve(azPlot_, tr("fused"), kFused, 1.6, 22);
 
-    const char* typeNames[5] = {"forward", "backward", "left", "right", "unknown"};
-    for (int k = 0; k < 5; ++k) {
-        auto* b = new BandItem(tr(typeNames[k]));
-        b->setLegendColor(stepTypeColor(static_cast<StepType>(k)));
-        b->setVerticalExtent(0.93, 1.0);
-        b->setZ(6);
-        b->attach(accPlot_);
-        stepBands_[std::size_t(k)] = b;
-    }
+    stepBands_ = attachStepBands(accPlot_);
     flagBands_ = new BandItem(tr("disturbance flags"), 7);
     flagBands_->setLaneLabels(
         {"norm", "norm std", "h-norm std", "azimuth", "rate", "dip", "disturbed"});
@@ -205,17 +197,9 @@ void LiveView::refresh(const LiveProcessor& lp) {
     // Flags: one lane per test, the overall output in the last lane.
     std::vector<Band> flags;
     appendFlagBands(lp.flagIntervals(), flags);
-    for (const FlagInterval& f : lp.disturbedIntervals()) {
-        Band b;
-        b.start_s = f.start_s;
-        b.end_s = f.end_s;
-        b.lane = 6;
-        b.color = QColor(0, 0, 0, 60);
-        b.label = tr("disturbed: compass not used");
-        flags.push_back(b);
-    }
-    std::stable_sort(flags.begin(), flags.end(),
-                     [](const Band& a, const Band& b) { return a.start_s < b.start_s; });
+    appendLaneBands(lp.disturbedIntervals(), 6, QColor(0, 0, 0, 60),
+                    tr("disturbed: compass not used"), flags);
+    sortBands(flags);
     flagBands_->setBands(std::move(flags));
     std::vector<Band> gaps;
     for (const TimeInterval& g : lp.gaps()) {

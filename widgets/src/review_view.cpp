@@ -80,6 +80,25 @@ void appendFlagBands(const std::vector<FlagInterval>& flags, std::vector<Band>& 
     }
 }
 
+void sortBands(std::vector<Band>& bands) {
+    std::stable_sort(bands.begin(), bands.end(),
+                     [](const Band& a, const Band& b) { return a.start_s < b.start_s; });
+}
+
+std::array<BandItem*, 5> attachStepBands(QwtPlot* plot) {
+    std::array<BandItem*, 5> items{};
+    for (int k = 0; k < 5; ++k) {
+        const auto t = static_cast<StepType>(k);
+        auto* b = new BandItem(QString::fromLatin1(stepTypeName(t)));
+        b->setLegendColor(stepTypeColor(t));
+        b->setVerticalExtent(0.93, 1.0);
+        b->setZ(6);
+        b->attach(plot);
+        items[static_cast<std::size_t>(k)] = b;
+    }
+    return items;
+}
+
 ReviewView::ReviewView(QWidget* parent)
     : QWidget(parent), cursor_(std::numeric_limits<double>::quiet_NaN()) {
     auto* layout = new QVBoxLayout(this);
@@ -125,15 +144,7 @@ ReviewView::ReviewView(QWidget* parent)
     summary_->setMinimumSize(120, 60);
     details_->setMinimumSize(120, 60);
     // Items that live as long as the view.
-    const char* typeNames[5] = {"forward", "backward", "left", "right", "unknown"};
-    for (int k = 0; k < 5; ++k) {
-        auto* b = new BandItem(tr(typeNames[k]));
-        b->setLegendColor(stepTypeColor(static_cast<StepType>(k)));
-        b->setVerticalExtent(0.93, 1.0);
-        b->setZ(6);
-        b->attach(accPlot_);
-        stepBands_[static_cast<std::size_t>(k)] = b;
-    }
+    stepBands_ = attachStepBands(accPlot_);
     selectedBand_ = new BandItem(tr("selected step"));
     selectedBand_->setOutline(QPen(QColor(0, 0, 0, 120), 1.0));
     selectedBand_->setZ(4);
@@ -351,19 +362,10 @@ void ReviewView::buildMagnetic() {
             hline(r.hnormStdThreshold, QwtPlot::yRight, QColor(255, 127, 14),
                   tr("std |B_h| threshold"));
         appendFlagBands(r.flags, bands);
-        if (recording_) {
-            for (const TimeInterval& d : recording_->truth.disturbances) {
-                Band b;
-                b.start_s = d.start_s;
-                b.end_s = d.end_s;
-                b.lane = 6;
-                b.color = QColor(0, 0, 0, 45);
-                b.label = tr("truth disturbance");
-                bands.push_back(b);
-            }
-        }
-        std::stable_sort(bands.begin(), bands.end(),
-                         [](const Band& a, const Band& b) { return a.start_s < b.start_s; });
+        if (recording_)
+            appendLaneBands(recording_->truth.disturbances, 6, QColor(0, 0, 0, 45),
+                            tr("truth disturbance"), bands);
+        sortBands(bands);
         p->setAxisAutoScale(QwtPlot::yLeft, true);
         p->setAxisAutoScale(QwtPlot::yRight, true);
     }

@@ -153,6 +153,30 @@ class TestLiveWindow : public QObject {
         QVERIFY(!lw->hasLink());
     }
 
+    void virtualUnitStreamsARecording() {
+        // Link ▸ Virtual unit: pednav-cli emulate on a pty, connected by the window itself.
+        const Recording src = sample("mixed");
+        LiveWindow lw;
+        QString err;
+        QVERIFY2(lw.startVirtualUnit(
+                     QString::fromStdString(test::sourceDir()) + "/samples/mixed/recording.csv",
+                     20.0, &err),
+                 qPrintable(err));
+        QVERIFY(lw.hasVirtualUnit());
+        QTRY_VERIFY_WITH_TIMEOUT(lw.isConnected(), 30000);
+        QTRY_COMPARE_WITH_TIMEOUT(lw.processor().stats().samplesIn, std::uint64_t(src.size()),
+                                  120000);
+        QVERIFY(lw.processor().poses().size() > 10);
+        lw.disconnectLink();
+        QVERIFY(!lw.hasVirtualUnit() && !lw.hasLink());
+        // A missing pednav-cli is a message, not a crash.
+        const QByteArray cliEnv = qgetenv("PEDNAV_CLI");
+        qputenv("PEDNAV_CLI", "/nonexistent/pednav-cli");
+        QVERIFY(!lw.startVirtualUnit("x.csv", 1.0, &err));
+        QVERIFY2(err.contains("not found"), qPrintable(err));
+        qputenv("PEDNAV_CLI", cliEnv);
+    }
+
     void liveCalibrationWritesTheProfileInUse() {
         LiveWindow lw;
         const auto state = test::connectToMock(lw);

@@ -11,6 +11,7 @@
 #include <QLabel>
 #include <QMenuBar>
 #include <QMessageBox>
+#include <QProcess>
 #include <QSettings>
 #include <QStandardPaths>
 #include <QStatusBar>
@@ -75,6 +76,27 @@ void LiveWindow::buildActions() {
     connectAct_->setShortcut(QKeySequence(tr("Ctrl+L")));
     disconnectAct_ = linkMenu->addAction(QIcon::fromTheme("network-disconnect"), tr("&Disconnect"),
                                          this, &LiveWindow::disconnectLink);
+    linkMenu->addAction(tr("&Virtual unit (demo)…"), this, [this] {
+        QSettings st;
+        QString start = st.value("live/virtualUnitFile").toString();
+        if (start.isEmpty()) {  // the bundled sample walk, from the build or install tree
+            for (const QString& rel :
+                 {"/../samples", "/../../samples", "/../share/pednav/samples"}) {
+                const QString d = QCoreApplication::applicationDirPath() + rel;
+                if (QFileInfo::exists(d + "/parking-loop/recording.csv")) {
+                    start = QFileInfo(d + "/parking-loop/recording.csv").absoluteFilePath();
+                    break;
+                }
+            }
+        }
+        const QString f =
+            QFileDialog::getOpenFileName(this, tr("Recording for the virtual unit"), start,
+                                         tr("Recordings (*.csv *.txt *.log);;All files (*)"));
+        if (f.isEmpty()) return;
+        st.setValue("live/virtualUnitFile", f);
+        QString err;
+        if (!startVirtualUnit(f, 1.0, &err)) QMessageBox::warning(this, tr("Virtual unit"), err);
+    });
     linkMenu->addSeparator();
     linkMenu->addAction(tr("&Close window"), this, &QWidget::close, QKeySequence::Close);
 
@@ -223,7 +245,7 @@ void LiveWindow::connectDialog() {
 }
 
 bool LiveWindow::connectTo(const LinkConfig& config, QString* error) {
-    disconnectLink();
+    closeLink();  // a virtual unit stays: this may be the connection to it
     SerialLinkSettings s;
     s.protocol = config.protocol;
     try {
@@ -267,7 +289,71 @@ bool LiveWindow::connectTo(const LinkConfig& config, QString* error) {
     return true;
 }
 
+QString LiveWindow::cliPath() {
+    const QString env = qEnvironmentVariable("PEDNAV_CLI");
+    if (!env.isEmpty()) return env;
+    return QCoreApplication::applicationDirPath() + "/pednav-cli";
+}
+
+bool LiveWindow::startVirtualUnit(const QString& recording, double speed, QString* error) {
+    disconnectLink();
+    const QString cli = cliPath();
+    if (!QFileInfo(cli).isExecutable()) {
+        if (error) *error = tr("%1: pednav-cli not found (set PEDNAV_CLI)").arg(cli);
+        return false;
+    }
+    emulator_ = new QProcess(this);
+    emulator_->setProcessChannelMode(QProcess::SeparateChannels);
+    QProcess* p = emulator_;
+    connect(p, &QProcess::readyReadStandardOutput, this, [this, p] {
+        if (p != emulator_ || link_ || !p->canReadLine()) return;
+        const QString dev = QString::fromLocal8Bit(p->readLine()).trimmed();
+        LinkConfig c;
+        c.port = dev;
+        c.protocol.name = "pns-ascii";
+        QString err;
+        if (!connectTo(c, &err)) lastError_ = err;
+        updateStatus();
+    });
+    connect(p, qOverload<int, QProcess::ExitStatus>(&QProcess::finished), this,
+            [this, p](int code, QProcess::ExitStatus) {
+                if (p != emulator_) return;
+                const QString why = QString::fromLocal8Bit(p->readAllStandardError()).trimmed();
+                lastSaved_ = code == 0 ? tr("virtual unit: end of the recording")
+                                       : tr("virtual unit stopped: %1").arg(why.section('\n', -1));
+                updateStatus();
+            });
+    // It waits for this window to open the device, then streams at the recording's rate.
+    p->start(cli, {"emulate", recording, "--protocol", "pns-ascii", "--pty", "--speed",
+                   QString::number(speed), "--wait-reader", "30", "--linger", "1"});
+    if (!p->waitForStarted(5000)) {
+        if (error) *error = tr("%1: cannot start: %2").arg(cli, p->errorString());
+        stopVirtualUnit();
+        return false;
+    }
+    return true;
+}
+
+void LiveWindow::stopVirtualUnit() {
+    if (!emulator_) return;
+    QProcess* p = emulator_;
+    emulator_ = nullptr;
+    if (p->state() != QProcess::NotRunning) {
+        p->terminate();
+        if (!p->waitForFinished(2000)) {
+            p->kill();
+            p->waitForFinished(2000);
+        }
+    }
+    p->deleteLater();
+}
+
 void LiveWindow::disconnectLink() {
+    closeLink();
+    stopVirtualUnit();
+}
+
+void LiveWindow::closeLink() {
     if (!link_) return;
     // Queued close then a bounded shutdown (at most ~3.2 s, then the thread is terminated):
     // a recording is closed (recordingStopped).

@@ -27,6 +27,7 @@
 
 class QAction;
 class QLabel;
+class QProcess;
 class QTimer;
 
 namespace pednav::widgets {
@@ -56,6 +57,14 @@ class LiveWindow : public QMainWindow {
     /// Connects without the dialog. False with `error` for bad protocol options.
     bool connectTo(const LinkConfig& config, QString* error = nullptr);
     void disconnectLink();
+    /// Link ▸ Virtual unit: `pednav-cli emulate RECORDING --pty --speed X` streams a recording
+    /// as a unit would (pns-ascii) and the window connects to it, for demos and training
+    /// without hardware. Asynchronous: connects when the emulator prints its device. False
+    /// with `error` when pednav-cli cannot be found or started.
+    bool startVirtualUnit(const QString& recording, double speed = 1.0, QString* error = nullptr);
+    bool hasVirtualUnit() const { return emulator_ != nullptr; }
+    /// pednav-cli: $PEDNAV_CLI, else beside this executable.
+    static QString cliPath();
     bool isConnected() const { return connected_; }
     bool hasLink() const { return link_ != nullptr; }
 
@@ -108,7 +117,11 @@ class LiveWindow : public QMainWindow {
     void updateActions();
     LiveSettings liveSettings(QString* error) const;
 
+    void stopVirtualUnit();
+    void closeLink();  ///< the link only (disconnectLink also stops a virtual unit)
+
     PortFactoryMaker portMaker_;
+    QProcess* emulator_ = nullptr;
     std::unique_ptr<SerialLink> link_;
     LinkConfig config_;
     PipelineSettings base_;

@@ -276,14 +276,21 @@ class TestLiveProcessor : public QObject {
         }
         QVERIFY(finite > a.size() / 2);
         QVERIFY2(worst < 5.0, qPrintable(QString("fused differs by up to %1°").arg(worst)));
-        // Without the hold the field would be missing in three frames out of four.
+        // Without the hold the field is missing in three frames out of four, and with it
+        // the compass of most grid samples.
         LiveSettings noHold = ls;
         noHold.magHold_s = 0.0;
         LiveProcessor none(noHold);
         none.push(s);
-        QVERIFY(!std::isfinite(none.traces().magNorm.back()) || !none.hasCompass() ||
-                std::count_if(none.traces().compass_deg.begin(), none.traces().compass_deg.end(),
-                              [](double v) { return std::isfinite(v); }) < std::ptrdiff_t(finite));
+        none.flush();
+        const auto finiteCompass = [](const LiveTraces& t) {
+            return std::size_t(std::count_if(t.compass_deg.begin(), t.compass_deg.end(),
+                                             [](double v) { return std::isfinite(v); }));
+        };
+        QVERIFY2(finiteCompass(none.traces()) < finite / 2,
+                 qPrintable(QString("%1 compass samples without the hold, %2 with it")
+                                .arg(finiteCompass(none.traces()))
+                                .arg(finite)));
     }
 
     void badSamplesAreCountedNotProcessed() {

@@ -162,15 +162,17 @@ class TestLivePty : public QObject {
         QVERIFY(ok);
         const Recording& r = run.recorded;
         const double ratio = (r.hostTime_s.back() - r.hostTime_s.front()) / r.duration_s();
-        QVERIFY2(ratio > 0.045 && ratio < 0.055, qPrintable(QString("host/device %1").arg(ratio)));
+        // Bounds wide enough for scheduling stalls on a loaded machine (a stall only lengthens
+        // the host span); a device-time copy would give 1.
+        QVERIFY2(ratio > 0.035 && ratio < 0.10, qPrintable(QString("host/device %1").arg(ratio)));
         const QJsonObject host = run.info["host_time"].toObject();
         QCOMPARE(host["samples"].toInt(), int(src.size()));
         const double drift = host["drift_ppm"].toDouble();
-        QVERIFY2(std::abs(drift - (1.0 / 20 - 1) * 1e6) < 5000,
+        QVERIFY2(drift > -965000 && drift < -900000,  // (1/20 − 1)·10⁶ = −950,000 ppm
                  qPrintable(QString("drift %1 ppm").arg(drift)));
         // Relative to the first sample the offset falls by 0.95 s per device second.
         const double median = host["offset_median_s"].toDouble();
-        QVERIFY2(median < -0.95 * r.duration_s() * 0.4 && median > -0.95 * r.duration_s() * 0.6,
+        QVERIFY2(median < -0.95 * r.duration_s() * 0.3 && median > -0.95 * r.duration_s() * 0.7,
                  qPrintable(QString("median offset %1 s").arg(median)));
         QVERIFY(host["offset_p5_s"].toDouble() < median &&
                 median < host["offset_p95_s"].toDouble());

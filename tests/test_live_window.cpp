@@ -154,7 +154,8 @@ class TestLiveWindow : public QObject {
     }
 
     void virtualUnitStreamsARecording() {
-        // Link ▸ Virtual unit: pednav-cli emulate on a pty, connected by the window itself.
+        // Link ▸ Virtual unit: pednav-cli emulate on a pty, connected by the window itself;
+        // at the end of the recording the link closes (the pty is gone).
         const Recording src = sample("mixed");
         LiveWindow lw;
         QString err;
@@ -167,14 +168,57 @@ class TestLiveWindow : public QObject {
         QTRY_COMPARE_WITH_TIMEOUT(lw.processor().stats().samplesIn, std::uint64_t(src.size()),
                                   120000);
         QVERIFY(lw.processor().poses().size() > 10);
+        QTRY_VERIFY_WITH_TIMEOUT(!lw.hasVirtualUnit() && !lw.hasLink(), 30000);
+        QVERIFY2(lw.statusText().contains("end of the recording"), qPrintable(lw.statusText()));
+        // Disconnect during a virtual unit stops it.
+        QVERIFY(lw.startVirtualUnit(
+            QString::fromStdString(test::sourceDir()) + "/samples/mixed/recording.csv", 1.0, &err));
+        QTRY_VERIFY_WITH_TIMEOUT(lw.isConnected(), 30000);
         lw.disconnectLink();
         QVERIFY(!lw.hasVirtualUnit() && !lw.hasLink());
-        // A missing pednav-cli is a message, not a crash.
-        const QByteArray cliEnv = qgetenv("PEDNAV_CLI");
+    }
+
+    void virtualUnitWithoutCliIsAMessage() {
+        struct EnvRestore {
+            QByteArray v = qgetenv("PEDNAV_CLI");
+            ~EnvRestore() { qputenv("PEDNAV_CLI", v); }
+        } restore;
         qputenv("PEDNAV_CLI", "/nonexistent/pednav-cli");
+        LiveWindow lw;
+        QString err;
         QVERIFY(!lw.startVirtualUnit("x.csv", 1.0, &err));
         QVERIFY2(err.contains("not found"), qPrintable(err));
-        qputenv("PEDNAV_CLI", cliEnv);
+        QVERIFY(!lw.hasVirtualUnit());
+    }
+
+    void reviewSettingsApplyLive() {
+        // "Mounting from the recording" has no recording live: learnt (auto), unless the
+        // profile states the axis.
+        LiveWindow lw;
+        PipelineSettings s;
+        s.mountingFromRecording = true;
+        s.steps.walkerHeight_m = 1.62;
+        s.heading.declination_deg = 2.5;
+        lw.setBaseSettings(s);
+        QCOMPARE(lw.processor().settings().pipeline.steps.mounting, Mounting::Auto);
+        QCOMPARE(lw.processor().settings().pipeline.steps.walkerHeight_m, 1.62);
+        QCOMPARE(lw.processor().settings().pipeline.heading.declination_deg, 2.5);
+        QTemporaryDir dir;
+        calibration::Profile p;
+        p.verdict = calibration::Verdict::Good;
+        p.mounting = "-y";
+        const QString path = dir.filePath("mounted.json");
+        calibration::saveProfile(p, path.toStdString(), true);
+        QString err;
+        QVERIFY2(lw.setProfile(path, &err), qPrintable(err));
+        QCOMPARE(lw.processor().settings().pipeline.steps.mounting, Mounting::MinusY);
+        // A mounting chosen in the settings panel wins over the profile's.
+        PipelineSettings fixed = s;
+        fixed.mountingFromRecording = false;
+        fixed.steps.mounting = Mounting::PlusX;
+        lw.setBaseSettings(fixed);
+        QCOMPARE(lw.processor().settings().pipeline.steps.mounting, Mounting::PlusX);
+        lw.setProfile({});
     }
 
     void liveCalibrationWritesTheProfileInUse() {

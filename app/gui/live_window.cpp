@@ -66,7 +66,15 @@ LiveWindow::LiveWindow(QWidget* parent) : QMainWindow(parent) {
 }
 
 LiveWindow::~LiveWindow() {
-    if (link_) link_->shutdown(3000);  // bounded; also closes a recording
+    // Bounded; closes a recording and stops a virtual unit before the members go.
+    closeLink();
+    if (emulator_) {
+        QProcess* p = emulator_;
+        emulator_ = nullptr;
+        p->disconnect(this);
+        p->kill();
+        p->waitForFinished(1000);
+    }
 }
 
 void LiveWindow::buildActions() {
@@ -149,7 +157,21 @@ void LiveWindow::buildActions() {
         tb->addAction(a);
 }
 
-void LiveWindow::setBaseSettings(const PipelineSettings& s) {
+void LiveWindow::setBaseSettings(const PipelineSettings& sIn) {
+    PipelineSettings s = sIn;
+    // "Mounting from the recording" has no recording here: the axis is learnt (auto),
+    // unless the profile states it (as the review window does for a recording without one).
+    if (s.mountingFromRecording) {
+        s.steps.mounting = Mounting::Auto;
+        s.mountingFromRecording = false;
+    }
+    try {
+        validateStepSettings(s.steps);
+    } catch (const std::exception& e) {
+        lastError_ = tr("settings not used: %1").arg(e.what());
+        updateStatus();
+        return;
+    }
     base_ = s;
     QString err;
     LiveSettings ls = liveSettings(&err);
@@ -240,6 +262,7 @@ void LiveWindow::connectDialog() {
     if (dlg.exec() != QDialog::Accepted) return;
     const LinkConfig c = dlg.config();
     ConnectDialog::saveSettings(c);
+    disconnectLink();  // a virtual unit too
     QString err;
     if (!connectTo(c, &err)) QMessageBox::warning(this, tr("Cannot connect"), err);
 }
@@ -316,36 +339,46 @@ bool LiveWindow::startVirtualUnit(const QString& recording, double speed, QStrin
         updateStatus();
     });
     connect(p, qOverload<int, QProcess::ExitStatus>(&QProcess::finished), this,
-            [this, p](int code, QProcess::ExitStatus) {
+            [this, p](int code, QProcess::ExitStatus status) {
                 if (p != emulator_) return;
                 const QString why = QString::fromLocal8Bit(p->readAllStandardError()).trimmed();
-                lastSaved_ = code == 0 ? tr("virtual unit: end of the recording")
-                                       : tr("virtual unit stopped: %1").arg(why.section('\n', -1));
+                // Its pty is gone: close the link (a recording too), or the worker would keep
+                // reopening a device number the system may give to another terminal.
+                if (link_) QCoreApplication::sendPostedEvents(link_.get(), QEvent::MetaCall);
+                closeLink();
+                emulator_ = nullptr;
+                p->deleteLater();
+                lastError_ = status == QProcess::NormalExit && code == 0
+                                 ? tr("virtual unit: end of the recording")
+                                 : tr("virtual unit stopped: %1").arg(why.section('\n', -1));
                 updateStatus();
             });
+    connect(p, &QProcess::errorOccurred, this, [this, p, cli](QProcess::ProcessError e) {
+        if (p != emulator_ || e != QProcess::FailedToStart) return;
+        emulator_ = nullptr;
+        p->deleteLater();
+        lastError_ = tr("%1: cannot start: %2").arg(cli, p->errorString());
+        updateStatus();
+    });
     // It waits for this window to open the device, then streams at the recording's rate.
     p->start(cli, {"emulate", recording, "--protocol", "pns-ascii", "--pty", "--speed",
                    QString::number(speed), "--wait-reader", "30", "--linger", "1"});
-    if (!p->waitForStarted(5000)) {
-        if (error) *error = tr("%1: cannot start: %2").arg(cli, p->errorString());
-        stopVirtualUnit();
-        return false;
-    }
-    return true;
+    return true;  // failures to start arrive through errorOccurred
 }
 
 void LiveWindow::stopVirtualUnit() {
     if (!emulator_) return;
     QProcess* p = emulator_;
     emulator_ = nullptr;
-    if (p->state() != QProcess::NotRunning) {
-        p->terminate();
-        if (!p->waitForFinished(2000)) {
-            p->kill();
-            p->waitForFinished(2000);
-        }
+    p->disconnect(this);
+    // Without waiting on the GUI thread: SIGTERM, SIGKILL after 2 s if still there.
+    connect(p, qOverload<int, QProcess::ExitStatus>(&QProcess::finished), p, &QObject::deleteLater);
+    if (p->state() == QProcess::NotRunning) {
+        p->deleteLater();
+        return;
     }
-    p->deleteLater();
+    p->terminate();
+    QTimer::singleShot(2000, p, [p] { p->kill(); });
 }
 
 void LiveWindow::disconnectLink() {

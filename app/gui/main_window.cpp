@@ -350,9 +350,15 @@ void MainWindow::restoreSettings() {
 
 void MainWindow::closeEvent(QCloseEvent* e) {
     // The live window goes with this one: it asks first when a recording is running.
-    if (live_ && live_->hasLink() && !live_->close()) {
-        e->ignore();
-        return;
+    if (live_ && (live_->hasLink() || live_->hasVirtualUnit())) {
+        // Quitting: a recording stopped now is not opened for review.
+        disconnect(live_, &LiveWindow::recordingFinished, this, nullptr);
+        if (!live_->close()) {
+            connect(live_, &LiveWindow::recordingFinished, this,
+                    [this](const QString& path) { openRecordingFromLive(path); });
+            e->ignore();
+            return;
+        }
     }
     saveSettings();
     QMainWindow::closeEvent(e);
@@ -844,15 +850,18 @@ CalibrationDialog* MainWindow::openCalibration(bool modal) {
     return dlg;
 }
 
+void MainWindow::openRecordingFromLive(const QString& path) {
+    openPath(path);
+    raise();
+    activateWindow();
+}
+
 LiveWindow* MainWindow::openLive() {
     if (!live_) {
         live_ = new LiveWindow(this);
         live_->setWindowFlag(Qt::Window);
-        connect(live_, &LiveWindow::recordingFinished, this, [this](const QString& path) {
-            openPath(path);
-            raise();
-            activateWindow();
-        });
+        connect(live_, &LiveWindow::recordingFinished, this,
+                [this](const QString& path) { openRecordingFromLive(path); });
     }
     // The review window's settings (mounting, walker height, declination, fusion) apply
     // live too, unless a session is running (changing them restarts it).

@@ -82,6 +82,8 @@ class MainWindow : public QMainWindow {
     /// first use). A recording stopped there opens here.
     LiveWindow* openLive();
     LiveWindow* liveWindow() const { return live_; }
+    /// A recording stopped in the live window: open it here and come to the front.
+    void openRecordingFromLive(const QString& path);
     /// Re-runs processing synchronously (tests, screenshots).
     bool reprocessBlocking();
     bool isBusy() const;

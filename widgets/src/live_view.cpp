@@ -211,7 +211,14 @@ void LiveView::refresh(const LiveProcessor& lp) {
                                        : tr("no data: bridged by interpolation");
         gaps.push_back(b);
     }
-    for (BandItem* g : gapBands_) g->setBands(gaps);
+    // The acceleration traces are on the step clock (filter delay removed): so is their gap.
+    std::vector<Band> accGaps = gaps;
+    for (Band& b : accGaps) {
+        b.start_s -= lp.filterDelay_s();
+        b.end_s -= lp.filterDelay_s();
+    }
+    gapBands_[0]->setBands(std::move(accGaps));
+    for (std::size_t i = 1; i < gapBands_.size(); ++i) gapBands_[i]->setBands(gaps);
     const double ref = lp.referenceNorm();
     refNorm_->setVisible(std::isfinite(ref) && ref > 0.0);
     if (refNorm_->isVisible()) refNorm_->setYValue(ref);

@@ -217,7 +217,8 @@ struct HeadingEstimator::Impl {
                 const double k = std::min(1.0, dt * invTiltCorrection);
                 up_sensor += k * (in.acc_sensor * (1.0 / an) - up_sensor);
             }
-            up_sensor *= 1.0 / up_sensor.norm();
+            const double upNorm = up_sensor.norm();
+            if (upNorm > 0.0) up_sensor *= 1.0 / upNorm;
         } else if (lp.norm() > 1e-9) {
             up_sensor = lp.normalized();
         }

@@ -266,7 +266,7 @@ struct LiveProcessor::Impl {
                 const double delta = prev.t + 1.0 / rate_hz - in.t;
                 clockOffset += delta;
                 in.t += delta;
-                lastMagT = NAN;
+                lastMagT = in.hasMag ? in.t : NAN;  // this frame's field holds on the new clock
                 stats.lastDeviceTime_s = in.t;
                 ++stats.restarts;
                 endSegment();

@@ -39,17 +39,20 @@ class RawDecoder : public FrameDecoder {
         if (std::isfinite(lastHost_) && host > lastHost_) {
             const double observed = (host - lastHost_) / double(k);
             if (!(period_ > 0.0)) {
-                period_ = observed;
-            } else if (observed < 10.0 * period_) {  // a pause is not a slower unit
+                if (observed < kMaxPeriod_s) period_ = observed;  // not from a start-up pause
+            } else if (observed < 10.0 * period_) {               // a pause is not a slower unit
                 period_ += 0.05 * (observed - period_);
             }
         }
         lastHost_ = host;
         const double p = period_ > 0.0 ? period_ : 0.0;
+        // Spread back from the arrival; when that would reach the previous chunk's frames,
+        // spread evenly over the time since them instead: never after the arrival.
+        const bool room = !std::isfinite(lastTime_) || host - double(k - 1) * p > lastTime_;
         for (std::size_t i = 0; i < k; ++i) {
-            double t = host - double(k - 1 - i) * p;
-            if (std::isfinite(lastTime_) && !(t > lastTime_))
-                t = lastTime_ + (p > 0.0 ? 0.25 * p : 1e-6);
+            double t = room ? host - double(k - 1 - i) * p
+                            : lastTime_ + double(i + 1) * (host - lastTime_) / double(k);
+            if (std::isfinite(lastTime_) && !(t > lastTime_)) t = lastTime_ + 1e-6;  // same arrival
             out[first + i].deviceTime_s = t;
             lastTime_ = t;
         }
@@ -98,6 +101,7 @@ class RawDecoder : public FrameDecoder {
     LineFramer framer_;
     std::uint64_t index_ = 0;
     double lastHost_ = NAN, lastTime_ = NAN, period_ = 0.0;  // host clock (rate_hz = 0)
+    static constexpr double kMaxPeriod_s = 1.0;  ///< a first interval above this is a pause
 };
 
 class RawEncoder : public FrameEncoder {

@@ -54,7 +54,9 @@ struct LiveStats {
     std::uint64_t processed = 0;   ///< grid samples run through the detectors
     std::uint64_t rejected = 0;    ///< no finite time or acceleration
     std::uint64_t outOfOrder = 0;  ///< device time not after the previous one (dropped)
-    std::uint64_t gaps = 0;        ///< intervals longer than gapThreshold_s (restarts included)
+    /// Intervals longer than gapThreshold_s, the silences that restarted the processing
+    /// included (a clock going back counts in restarts only).
+    std::uint64_t gaps = 0;
     std::uint64_t restarts = 0;    ///< segments ended by a silence or a clock jump
     double deviceRate_hz = 0.0;    ///< estimated from the first samples (0: not yet)
     double processingRate_hz = 0.0;

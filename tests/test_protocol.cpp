@@ -9,6 +9,7 @@
 #include <random>
 
 #include "pednav/core/import.hpp"
+#include "pednav/core/link_recorder.hpp"
 #include "pednav/core/protocol.hpp"
 
 using namespace pednav;
@@ -339,6 +340,42 @@ class TestProtocol : public QObject {
         }
         QCOMPARE(out.back().deviceTime_s, 1.0 + 0.05 * 39);
         QCOMPARE(out.back().hostTime_s, 1.0 + 0.05 * 39);
+    }
+
+    void recorderKeepsASlowMagnetometer() {
+        // A 25 Hz magnetometer beside 100 Hz inertial sensors, absent from the first frames:
+        // the file still has its columns, and every row is complete (held values).
+        QTemporaryDir dir;
+        const std::string path = dir.filePath("slow-mag.csv").toStdString();
+        LinkRecorder rec(path, "test", "pns-ascii");
+        const int n = 1000;
+        for (int i = 0; i < n; ++i) {
+            LinkSample s;
+            s.deviceTime_s = 0.01 * i;
+            s.hostTime_s = 5.0 + 0.01 * i;
+            s.values[kAccX] = 0.1 * i;
+            s.values[kAccY] = 0.0;
+            s.values[kAccZ] = 9.81;
+            if (i >= 3 && i % 4 == 3) {
+                s.values[kMagX] = 20.0 + i;
+                s.values[kMagY] = -3.0;
+                s.values[kMagZ] = -40.0;
+            }
+            rec.add(s);
+        }
+        QVERIFY(rec.close());
+        QCOMPARE(rec.rows(), std::size_t(n));
+        const Recording r = importNative(path);
+        QCOMPARE(r.size(), std::size_t(n));
+        QVERIFY(r.warnings.empty());
+        const Channel* m = r.find(ChannelKind::MagneticField);
+        QVERIFY(m);
+        QCOMPARE(m->axes[0][0], 23.0);   // before the first field: its first value
+        QCOMPARE(m->axes[0][6], 23.0);   // held until the next one
+        QCOMPARE(m->axes[0][8], 27.0);
+        QCOMPARE(m->axes[0][11], 31.0);  // a new value
+        QCOMPARE(m->axes[0][999], 1019.0);
+        QCOMPARE(r.hostTime_s[10], 5.1);
     }
 
     void csvWaitsForHeaderAndResets() {

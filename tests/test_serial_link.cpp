@@ -390,12 +390,13 @@ class TestSerialLink : public QObject {
         // and the link goes on.
         link.startRecording("/dev/full");
         QTRY_COMPARE_WITH_TIMEOUT(started.count(), 1, 20000);
-        test::injectBytes(*state, fullFrames(0, 10));
+        // (The file is written once LinkRecorder::layoutWindow_s of frames has arrived: 1.2 s.)
+        test::injectBytes(*state, fullFrames(0, 120));
         QTRY_COMPARE_WITH_TIMEOUT(stopped.count(), 3, 20000);
         const QString error = stopped.at(2).at(2).toString();
         QVERIFY2(error.contains("/dev/full") && error.contains("write failed"), qPrintable(error));
-        test::injectBytes(*state, fullFrames(10, 10));
-        QTRY_COMPARE_WITH_TIMEOUT(total(batches), 20, 20000);
+        test::injectBytes(*state, fullFrames(120, 10));
+        QTRY_COMPARE_WITH_TIMEOUT(total(batches), 130, 20000);
         link.stopRecording();
         QTest::qWait(200);
         QCOMPARE(stopped.count(), 3);

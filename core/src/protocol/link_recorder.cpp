@@ -75,20 +75,55 @@ void LinkRecorder::checkWritable() const {
     std::remove(outFile_.c_str());  // created with the first sample
 }
 
-void LinkRecorder::open(const LinkSample& first) {
+void LinkRecorder::openFromPending() {
+    // The sensors present in the window, and each slot's first value (for the frames before
+    // it: a sensor that starts a few frames late is held back to the start).
+    LinkSample present;
+    lastT_.fill(NAN);
+    for (const LinkSample& s : pending_)
+        for (std::size_t k = 0; k < kLinkChannelCount; ++k)
+            if (!std::isfinite(present.values[k]) && std::isfinite(s.values[k])) {
+                present.values[k] = s.values[k];
+                last_.values[k] = s.values[k];
+                lastT_[k] = s.deviceTime_s;
+            }
     std::vector<std::size_t> slots;
-    const Recording header = layoutFor(first, portName_, protocolName_, slots);
+    const Recording header = layoutFor(present, portName_, protocolName_, slots);
     writer_ = std::make_unique<NativeWriter>(outFile_, header, flushInterval_s_, true);
     slots_ = std::move(slots);
     row_.resize(slots_.size());
+    std::vector<LinkSample> frames;
+    frames.swap(pending_);
+    for (const LinkSample& s : frames) writeRow(s);
+}
+
+void LinkRecorder::writeRow(const LinkSample& s) {
+    for (std::size_t k = 0; k < row_.size(); ++k) {
+        const std::size_t slot = slots_[k];
+        double v = s.values[slot];
+        if (std::isfinite(v)) {
+            last_.values[slot] = v;
+            lastT_[slot] = s.deviceTime_s;
+        } else if (std::isfinite(lastT_[slot]) &&
+                   std::abs(s.deviceTime_s - lastT_[slot]) <= hold_s) {
+            v = last_.values[slot];  // a slower sensor: its last value
+        }
+        row_[k] = v;
+    }
+    writer_->append(s.deviceTime_s, row_.data(), row_.size(), s.hostTime_s);
+    ++rows_;
 }
 
 void LinkRecorder::add(const LinkSample& s) {
     if (closed_) throw InputError(outFile_, 0, "recording already closed");
-    if (!writer_) open(s);
-    for (std::size_t k = 0; k < row_.size(); ++k) row_[k] = s.values[slots_[k]];
-    writer_->append(s.deviceTime_s, row_.data(), row_.size(), s.hostTime_s);
-    ++rows_;
+    if (writer_) {
+        writeRow(s);
+        return;
+    }
+    pending_.push_back(s);
+    const double span = pending_.back().deviceTime_s - pending_.front().deviceTime_s;
+    if (span >= layoutWindow_s || !(span >= 0.0) || pending_.size() >= layoutMaxFrames)
+        openFromPending();
 }
 
 void LinkRecorder::add(const std::vector<LinkSample>& samples) {
@@ -101,6 +136,7 @@ void LinkRecorder::flushIfDue() {
 
 bool LinkRecorder::close() {
     if (closed_) return rows_ > 0;
+    if (!writer_ && !pending_.empty()) openFromPending();  // a stream shorter than the window
     closed_ = true;
     if (!writer_) {  // no frame: an empty but valid recording
         std::vector<std::size_t> slots;

@@ -2,6 +2,7 @@
 // §`pednav-cli record`), shared by `pednav-cli record` and the GUI link. Pure C++17, no Qt.
 #pragma once
 
+#include <array>
 #include <cstddef>
 #include <memory>
 #include <string>
@@ -15,12 +16,16 @@ class NativeWriter;
 
 /// Writes LinkSamples to a native recording through NativeWriter (crash-safe: rows appended,
 /// flushed at least every `flushInterval_s`, whole lines only). The channels of the file are
-/// those present in the first sample (acc always; gyro 3 axes or z only; mag; pressure); the
-/// file is created with that first sample. A later sample missing one of them writes `nan`
-/// there. The device time is the time column; LinkSample::hostTime_s, the host arrival time,
-/// goes to the `host_time_s` column of every row (also in the header-only file of a recording
-/// without any sample). Metadata: `source_format: live-PROTOCOL`,
-/// `device: serial PORT`, `link_protocol`, `link_port`.
+/// those present in the frames of the first `layoutWindow_s` of device time (acc always; gyro
+/// 3 axes or z only; mag; pressure): a magnetometer slower than the accelerometer, absent
+/// from the very first frame, still gets its columns. The file is created when that window
+/// is complete (or at close()). A frame without one of the file's sensors repeats its last
+/// value received within `hold_s` (the first one, for the frames before it), as the live
+/// processing does (LiveSettings::magHold_s); older than that it writes `nan`, and the
+/// importer skips that row with a counted warning. The device time is the time column;
+/// LinkSample::hostTime_s, the host arrival time, goes to the `host_time_s` column of every row
+/// (also in the header-only file of a recording without any sample). Metadata: `source_format:
+/// live-PROTOCOL`, `device: serial PORT`, `link_protocol`, `link_port`.
 ///
 /// Not thread-safe: use it from one thread (the GUI link uses it on its worker thread).
 class LinkRecorder {
@@ -28,6 +33,9 @@ class LinkRecorder {
     /// Does not touch the file yet (see checkWritable()).
     LinkRecorder(std::string outFile, std::string portName, std::string protocolName,
                  double flushInterval_s = 1.0);
+    static constexpr double layoutWindow_s = 1.0;  ///< device time that fixes the channels [s]
+    static constexpr std::size_t layoutMaxFrames = 512;  ///< or this many frames, first
+    static constexpr double hold_s = 0.5;  ///< a missing sensor repeats a value this recent [s]
     /// Closes a file already created, quietly (errors are lost, and no empty file is written
     /// when no sample arrived: call close() for both).
     ~LinkRecorder();
@@ -52,18 +60,22 @@ class LinkRecorder {
     bool close();
 
     /// Rows written (one per sample added).
-    std::size_t rows() const { return rows_; }
+    std::size_t rows() const { return rows_ + pending_.size(); }
     const std::string& path() const { return outFile_; }
     bool isClosed() const { return closed_; }
 
   private:
-    void open(const LinkSample& first);
+    void openFromPending();
+    void writeRow(const LinkSample& s);
 
     std::string outFile_, portName_, protocolName_;
     double flushInterval_s_;
     std::unique_ptr<NativeWriter> writer_;
     std::vector<std::size_t> slots_;  ///< LinkSample::values index of each column
     std::vector<double> row_;
+    std::vector<LinkSample> pending_;  ///< frames of the layout window, before the file
+    LinkSample last_;                  ///< last finite value of each slot and its time
+    std::array<double, kLinkChannelCount> lastT_{};
     std::size_t rows_ = 0;
     bool closed_ = false;
 };

@@ -76,7 +76,12 @@ void setRawTerminal(int fd, long baud, const std::string& path) {
 int openPort(const std::string& path, long baud, std::string& error) {
     const int fd = ::open(path.c_str(), O_RDWR | O_NOCTTY | O_NONBLOCK | O_CLOEXEC);
     if (fd < 0) {
-        error = std::strerror(errno);
+        const int e = errno;
+        error = std::strerror(e);
+        // The usual first-time trap on Linux: serial ports belong to the dialout group.
+        if (e == EACCES)
+            error += " (add yourself to the dialout group: sudo usermod -aG dialout $USER, then "
+                     "log in again)";
         return -1;
     }
     try {

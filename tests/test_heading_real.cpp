@@ -122,9 +122,11 @@ class TestHeadingReal : public QObject {
                     median(closure[2]));
                 QVERIFY(std::abs(median(turn[0]) - 180.0) <= 5.0);
                 // Closure: the 5 % target is NOT met (measured 6.0 % with truth steps,
-                // 9.0 % with the detected steps, whose lengths overshoot the 20 m;
-                // docs/validation-heading.md). Regression bounds:
-                QVERIFY(median(closure[0]) <= (useTruth ? 6.5 : 10.0));
+                // 10.3 % with the detected steps, whose lengths overshoot the 20 m by ~6 %;
+                // it was 8.4 % while the starting and stopping steps were typed backward,
+                // their 180° offset hiding part of that overshoot: boutEdgeTypes types them
+                // forward, as they are; docs/validation-heading.md). Regression bounds:
+                QVERIFY(median(closure[0]) <= (useTruth ? 6.5 : 11.0));
                 QVERIFY(median(closure[0]) < median(closure[1]));  // fused beats compass-only
             }
     }

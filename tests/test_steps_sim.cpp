@@ -52,10 +52,10 @@ class TestStepsSim : public QObject {
         QTest::addColumn<QString>("name");
         QTest::addColumn<double>("minF1");
         QTest::addColumn<double>("minForward");
-        QTest::newRow("parking-loop") << "parking-loop" << 0.99 << 0.98;
-        QTest::newRow("backward") << "backward" << 0.96 << 0.84;
-        QTest::newRow("lateral") << "lateral" << 0.95 << 0.84;
-        QTest::newRow("mixed") << "mixed" << 0.945 << 0.80;
+        QTest::newRow("parking-loop") << "parking-loop" << 0.99 << 0.99;
+        QTest::newRow("backward") << "backward" << 0.96 << 0.90;
+        QTest::newRow("lateral") << "lateral" << 0.95 << 0.93;
+        QTest::newRow("mixed") << "mixed" << 0.945 << 0.87;
     }
     void scenarios() {
         QFETCH(QString, name);

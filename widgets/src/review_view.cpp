@@ -336,7 +336,9 @@ void ReviewView::buildMagnetic() {
             curves_.push_back(c);
         }
         // Reference norm and the std thresholds: what the tests compare with.
-        auto hline = [&](double y, int axis, const QColor& color, const QString& label) {
+        // Labels at three places along the line: the three lines are often close.
+        auto hline = [&](double y, int axis, const QColor& color, const QString& label,
+                         Qt::Alignment align) {
             if (!(std::isfinite(y) && y > 0)) return;
             auto* m = new QwtPlotMarker(label);
             m->setLineStyle(QwtPlotMarker::HLine);
@@ -349,18 +351,19 @@ void ReviewView::buildMagnetic() {
             t.setFont(f);
             t.setColor(color);
             m->setLabel(t);
-            m->setLabelAlignment(Qt::AlignRight | Qt::AlignTop);
+            m->setLabelAlignment(align);
             m->setZ(15);
             m->attach(p);
             markers_.push_back(m);
         };
-        hline(r.referenceNorm, QwtPlot::yLeft, QColor(31, 119, 180), tr("reference |B|"));
+        hline(r.referenceNorm, QwtPlot::yLeft, QColor(31, 119, 180), tr("reference |B|"),
+              Qt::AlignRight | Qt::AlignBottom);
         if (r.normStdThreshold > 0)
-            hline(r.normStdThreshold, QwtPlot::yRight, QColor(214, 39, 40),
-                  tr("std |B| threshold"));
+            hline(r.normStdThreshold, QwtPlot::yRight, QColor(214, 39, 40), tr("std |B| threshold"),
+                  Qt::AlignRight | Qt::AlignTop);
         if (r.hnormStdThreshold > 0)
             hline(r.hnormStdThreshold, QwtPlot::yRight, QColor(255, 127, 14),
-                  tr("std |B_h| threshold"));
+                  tr("std |B_h| threshold"), Qt::AlignHCenter | Qt::AlignTop);
         appendFlagBands(r.flags, bands);
         if (recording_)
             appendLaneBands(recording_->truth.disturbances, 6, QColor(0, 0, 0, 45),

@@ -98,6 +98,7 @@ StepSettings stepSettingsFromJson(const std::string& text, const StepSettings& b
                      : k == "phaseClassification"       ? &s.phaseClassification
                      : k == "closeBoutSteps"            ? &s.closeBoutSteps
                      : k == "areaDensityOnlyInOverlaps" ? &s.areaDensityOnlyInOverlaps
+                     : k == "boutEdgeTypes"             ? &s.boutEdgeTypes
                                                         : nullptr;
         if (flag) {
             if (!v.is_boolean())

@@ -617,11 +617,41 @@ struct StepDetector::Impl {
                 }
             }
         }
+        if (cfg.boutEdgeTypes && s.evidence.axis == StepAxis::Frontal) boutEdgeType(s);
         finishStep(s);
         out.push_back(s);
         emitted.push_back(s);
         if (emitted.size() > 2) emitted.pop_front();
         lastEmittedEnd = s.end_s;
+    }
+
+    /// StepSettings::boutEdgeTypes: a frontal step at the start of a bout (after a pause or a
+    /// lateral step) takes the type of the next two when they are frontal, close and agree;
+    /// at its end (before a pause or a lateral step), that of the previous two.
+    void boutEdgeType(Step& s) const {
+        const double pause = cfg.maxStepDuration_s;
+        auto frontal = [](const Step& x) { return x.evidence.axis == StepAxis::Frontal; };
+        const bool start = emitted.empty() || s.start_s - emitted.back().end_s >= pause ||
+                           !frontal(emitted.back());
+        const bool end = pending.empty() || pending.front().step.start_s - s.end_s >= pause ||
+                         !frontal(pending.front().step);
+        StepType t0 = StepType::Unknown;
+        if (start && !end && pending.size() >= 2) {
+            const Step& a = pending[0].step;
+            const Step& b = pending[1].step;
+            if (frontal(a) && frontal(b) && a.type == b.type && b.start_s - a.end_s < pause)
+                t0 = a.type;
+        } else if (end && !start && emitted.size() >= 2) {
+            const Step& a = emitted[emitted.size() - 1];
+            const Step& b = emitted[emitted.size() - 2];
+            if (frontal(a) && frontal(b) && a.type == b.type && a.start_s - b.end_s < pause)
+                t0 = a.type;
+        }
+        if (t0 != StepType::Unknown && t0 != s.type &&
+            (t0 == StepType::Forward || t0 == StepType::Backward)) {
+            s.type = t0;
+            s.evidence.correction = StepCorrection::Reclassified;
+        }
     }
 
     void finishStep(Step& s) const {

@@ -113,6 +113,12 @@ struct StepSettings {
     bool typeCorrection = true;  ///< re-check a step whose type differs from its 4 neighbours
     bool edgeTypeCorrection =
         true;  ///< (addition) same check from the 2 next neighbours after a pause
+    /// (addition) Gait initiation and termination: the first frontal step after a pause or
+    /// a lateral step, and the last before one, take the type of the two frontal steps
+    /// beside them in the bout when those agree. Starting and stopping steps have the
+    /// frontal shape and phase of the opposite direction (the trunk is accelerated from,
+    /// or braked to, rest), so their own evidence is not asked (docs/validation.md).
+    bool boutEdgeTypes = true;
 
     // §9 length
     double walkerHeight_m = 1.75;      ///< used when lengthK is 0

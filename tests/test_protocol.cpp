@@ -370,8 +370,8 @@ class TestProtocol : public QObject {
         QVERIFY(r.warnings.empty());
         const Channel* m = r.find(ChannelKind::MagneticField);
         QVERIFY(m);
-        QCOMPARE(m->axes[0][0], 23.0);   // before the first field: its first value
-        QCOMPARE(m->axes[0][6], 23.0);   // held until the next one
+        QCOMPARE(m->axes[0][0], 23.0);  // before the first field: its first value
+        QCOMPARE(m->axes[0][6], 23.0);  // held until the next one
         QCOMPARE(m->axes[0][8], 27.0);
         QCOMPARE(m->axes[0][11], 31.0);  // a new value
         QCOMPARE(m->axes[0][999], 1019.0);

@@ -80,8 +80,9 @@ int openPort(const std::string& path, long baud, std::string& error) {
         error = std::strerror(e);
         // The usual first-time trap on Linux: serial ports belong to the dialout group.
         if (e == EACCES)
-            error += " (add yourself to the dialout group: sudo usermod -aG dialout $USER, then "
-                     "log in again)";
+            error +=
+                " (add yourself to the dialout group: sudo usermod -aG dialout $USER, then "
+                "log in again)";
         return -1;
     }
     try {

@@ -294,8 +294,9 @@ bool LiveWindow::connectTo(const LinkConfig& config, QString* error) {
         lastError_ = m;  // the link reports an error once per episode
         // The usual first-time trap on Linux: serial ports belong to the dialout group.
         if (m.contains("ermission denied", Qt::CaseInsensitive))
-            lastError_ += tr(" (add yourself to the dialout group: sudo usermod -aG dialout "
-                             "$USER, then log in again)");
+            lastError_ +=
+                tr(" (add yourself to the dialout group: sudo usermod -aG dialout "
+                   "$USER, then log in again)");
         updateStatus();
     });
     connect(l, &SerialLink::recordingStarted, this, [this](const QString& path) {

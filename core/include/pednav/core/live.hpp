@@ -57,8 +57,8 @@ struct LiveStats {
     /// Intervals longer than gapThreshold_s, the silences that restarted the processing
     /// included (a clock going back counts in restarts only).
     std::uint64_t gaps = 0;
-    std::uint64_t restarts = 0;    ///< segments ended by a silence or a clock jump
-    double deviceRate_hz = 0.0;    ///< estimated from the first samples (0: not yet)
+    std::uint64_t restarts = 0;  ///< segments ended by a silence or a clock jump
+    double deviceRate_hz = 0.0;  ///< estimated from the first samples (0: not yet)
     double processingRate_hz = 0.0;
     double lastDeviceTime_s = 0.0;  ///< session clock (device clock, continued across restarts)
     double lastHostTime_s = 0.0;    ///< host arrival time of the last sample pushed

@@ -275,6 +275,37 @@ class TestLiveWindow : public QObject {
         lw.disconnectLink();
     }
 
+    void automaticRecordNamesNeverOverwrite() {
+        // Record ▸ Start twice within a second: two files in the record folder, the first
+        // one intact (names are to the second; a taken name gets -2, -3, ...).
+        QTemporaryDir dir;
+        LiveWindow lw;
+        lw.setRecordFolder(dir.path());
+        const auto state = test::connectToMock(lw);
+        QVERIFY(state);
+        QSignalSpy finished(&lw, &LiveWindow::recordingFinished);
+        const QByteArray bytes = encodeAll(sample("mixed"), "pns-ascii");
+        QStringList paths;
+        for (int r = 0; r < 2; ++r) {
+            QString err;
+            QVERIFY2(lw.startRecording({}, &err), qPrintable(err));
+            QTRY_VERIFY_WITH_TIMEOUT(lw.isRecording(), 10000);
+            test::injectBytes(*state, bytes.left(bytes.size() / 4));  // > 1 s of frames
+            QTRY_VERIFY_WITH_TIMEOUT(
+                lw.processor().stats().samplesIn >= std::uint64_t(200 * (r + 1)), 20000);
+            lw.stopRecording();
+            QTRY_COMPARE_WITH_TIMEOUT(finished.count(), r + 1, 20000);
+            paths << finished.last().at(0).toString();
+        }
+        QVERIFY2(paths[0] != paths[1], qPrintable(paths.join(", ")));
+        for (const QString& p : paths) {
+            QCOMPARE(QFileInfo(p).absolutePath(), QFileInfo(dir.path()).absoluteFilePath());
+            QVERIFY(QFileInfo(p).fileName().startsWith("live-"));
+            QVERIFY2(importNative(p.toStdString()).size() > 100, qPrintable(p));
+        }
+        lw.disconnectLink();
+    }
+
     void garbageIsCountedAndRecordingNeedsALink() {
         LiveWindow lw;
         QString err;

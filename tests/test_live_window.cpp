@@ -275,6 +275,19 @@ class TestLiveWindow : public QObject {
         lw.disconnectLink();
     }
 
+    void wrongProtocolIsSaidInWords() {
+        // The unit sends `raw` lines, the operator chose pns-ascii: no frame, and the status
+        // says what to check instead of showing zeros.
+        LiveWindow lw;
+        const auto state = test::connectToMock(lw, "pns-ascii");
+        QVERIFY(state);
+        test::injectBytes(*state, encodeAll(sample("mixed"), "raw").left(20000));
+        QTRY_VERIFY_WITH_TIMEOUT(lw.counters().bytesIn >= 20000, 20000);
+        QTRY_VERIFY_WITH_TIMEOUT(lw.statusText().contains("check the protocol"), 5000);
+        QCOMPARE(lw.processor().stats().samplesIn, std::uint64_t(0));
+        lw.disconnectLink();
+    }
+
     void automaticRecordNamesNeverOverwrite() {
         // Record ▸ Start twice within a second: two files in the record folder, the first
         // one intact (names are to the second; a taken name gets -2, -3, ...).

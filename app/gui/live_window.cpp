@@ -531,6 +531,11 @@ void LiveWindow::updateStatus() {
                 ? tr(" · no calibration")
                 : tr(" · calibration %1").arg(profileStatus_);
     if (!lastError_.isEmpty()) link += " · " + lastError_;
+    // Bytes but never a frame: the usual wrong protocol or baud rate, said in words.
+    if (link_ && connected_ && counters_.goodFrames == 0 && counters_.bytesIn >= kNoFrameBytes)
+        link += tr(" · %1 bytes received but no %2 frame: check the protocol and the baud rate")
+                    .arg(counters_.bytesIn)
+                    .arg(QString::fromStdString(config_.protocol.name));
     linkLabel_->setText(link);
     linkLabel_->setToolTip(link_ ? tr("%1 at %2 baud").arg(config_.port).arg(config_.baud) : link);
     const std::uint64_t bad = counters_.badChecksums + counters_.malformedFrames;

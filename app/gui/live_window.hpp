@@ -96,6 +96,9 @@ class LiveWindow : public QMainWindow {
     CalibrationDialog* openCalibration();
     QString statusText() const;
     int refreshInterval_ms = 100;  ///< plots refresh at most this often [ms] (default 100)
+    /// Bytes without a single good frame after which the status suggests checking the
+    /// protocol and the baud rate (default 2,000: a few seconds of any unit's output).
+    static constexpr std::uint64_t kNoFrameBytes = 2000;
 
   signals:
     /// A recording was stopped and closed cleanly: the review window opens it.

@@ -52,15 +52,17 @@ class TestStepsSim : public QObject {
         QTest::addColumn<QString>("name");
         QTest::addColumn<double>("minF1");
         QTest::addColumn<double>("minForward");
-        QTest::newRow("parking-loop") << "parking-loop" << 0.99 << 0.99;
-        QTest::newRow("backward") << "backward" << 0.96 << 0.90;
-        QTest::newRow("lateral") << "lateral" << 0.95 << 0.93;
-        QTest::newRow("mixed") << "mixed" << 0.945 << 0.87;
+        QTest::addColumn<double>("minLeft");  ///< type accuracy of the left steps (-1: none)
+        QTest::newRow("parking-loop") << "parking-loop" << 0.99 << 0.99 << -1.0;
+        QTest::newRow("backward") << "backward" << 0.96 << 0.90 << -1.0;
+        QTest::newRow("lateral") << "lateral" << 0.965 << 0.93 << 0.85;
+        QTest::newRow("mixed") << "mixed" << 0.965 << 0.87 << 0.92;
     }
     void scenarios() {
         QFETCH(QString, name);
         QFETCH(double, minF1);
         QFETCH(double, minForward);
+        QFETCH(double, minLeft);
         double f1 = 0;
         std::size_t ok[5] = {}, tot[5] = {};
         for (std::uint64_t seed = 1; seed <= 10; ++seed) {
@@ -81,6 +83,10 @@ class TestStepsSim : public QObject {
         if (f1 < 0.995) QWARN("issue target F1 >= 0.995 not reached (docs/validation.md)");
         QVERIFY2(f1 >= minF1, qPrintable(QString("F1 %1").arg(f1)));
         QVERIFY2(fwd >= minForward, qPrintable(QString("forward %1").arg(fwd)));
+        if (minLeft >= 0.0) {
+            const double left = tot[2] ? double(ok[2]) / tot[2] : 0.0;
+            QVERIFY2(left >= minLeft, qPrintable(QString("left %1").arg(left)));
+        }
     }
     void batchEqualsStreaming() {
         const auto walk = sim::simulate(sim::scenario("mixed", 3));

@@ -56,6 +56,7 @@ StepSettings stepSettingsFromJson(const std::string& text, const StepSettings& b
         PEDNAV_NUM(lateralMaxFrontalRatio)
         PEDNAV_NUM(lateralMaxVerticalRatio)
         PEDNAV_NUM(lateralCentralHalfWidth)
+        PEDNAV_NUM(lateralContinuationMaxFrontalRatio)
         PEDNAV_NUM(overlapFraction)
         PEDNAV_NUM(mergeWait_s)
         PEDNAV_NUM(degenerateDurationFraction)
@@ -99,6 +100,7 @@ StepSettings stepSettingsFromJson(const std::string& text, const StepSettings& b
                      : k == "closeBoutSteps"            ? &s.closeBoutSteps
                      : k == "areaDensityOnlyInOverlaps" ? &s.areaDensityOnlyInOverlaps
                      : k == "boutEdgeTypes"             ? &s.boutEdgeTypes
+                     : k == "lateralBoutContinuation"   ? &s.lateralBoutContinuation
                                                         : nullptr;
         if (flag) {
             if (!v.is_boolean())
@@ -161,6 +163,8 @@ void validateStepSettings(const StepSettings& s) {
     range("lateralMaxFrontalRatio", s.lateralMaxFrontalRatio, 0.0, 100.0, true);
     range("lateralMaxVerticalRatio", s.lateralMaxVerticalRatio, 0.0, 100.0, true);
     range("lateralCentralHalfWidth", s.lateralCentralHalfWidth, 0.0, 0.5, false);
+    range("lateralContinuationMaxFrontalRatio", s.lateralContinuationMaxFrontalRatio, 0.0, 10.0,
+          false);
     range("overlapFraction", s.overlapFraction, 0.0, 1.0, true);
     range("mergeWait_s", s.mergeWait_s, 0.0, 5.0, false);
     range("degenerateDurationFraction", s.degenerateDurationFraction, 0.0, 1.0, false);

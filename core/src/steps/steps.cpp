@@ -77,6 +77,8 @@ struct StepDetector::Impl {
     std::vector<std::int64_t> dq;  // ring of indices
     std::size_t dqHead = 0, dqSize = 0;
     std::int64_t lastLateralStart = -1;
+    std::int64_t lastLateralKeptEnd = -1;  // end (sample) of the last lateral candidate kept
+    StepType lastLateralType = StepType::Unknown;
 
     // §7-8 merge and corrections
     std::deque<Candidate> pending;  // chronological, not yet final
@@ -129,6 +131,8 @@ struct StepDetector::Impl {
         haveDensity = false;
         dqHead = dqSize = 0;
         lastLateralStart = -1;
+        lastLateralKeptEnd = -1;
+        lastLateralType = StepType::Unknown;
         pending.clear();
         emitted.clear();
         lastEmittedEnd = -1e300;
@@ -412,14 +416,25 @@ struct StepDetector::Impl {
         ++st.lateralCandidates;
         Candidate c = makeCandidate(prev, centre, StepAxis::Lateral);
         const StepEvidence& e = c.step.evidence;
+        // A step that continues a lateral bout (it starts where the last kept lateral step
+        // ended) may have its maximum near the centre, e.g. the last sidestep before walking
+        // on: it keeps the bout's type instead of being dropped (lateralBoutContinuation).
+        const bool central = std::abs(e.maxPosition - 0.5) < cfg.lateralCentralHalfWidth;
+        const bool continues =
+            cfg.lateralBoutContinuation && prev == lastLateralKeptEnd &&
+            lastLateralType != StepType::Unknown &&
+            e.frontalRange_ms2 <= cfg.lateralContinuationMaxFrontalRatio * e.lateralRange_ms2;
         const bool keep = e.lateralRange_ms2 >= cfg.lateralMinRange_ms2 &&
                           e.frontalRange_ms2 <= cfg.lateralMaxFrontalRatio * e.lateralRange_ms2 &&
                           e.verticalRange_ms2 <= cfg.lateralMaxVerticalRatio * e.lateralRange_ms2 &&
-                          std::abs(e.maxPosition - 0.5) >= cfg.lateralCentralHalfWidth;
+                          (!central || continues);
         if (!keep) {
             ++st.lateralRejected;
             return;
         }
+        if (central) c.step.type = lastLateralType;
+        lastLateralKeptEnd = centre;
+        lastLateralType = c.step.type;
         accept(std::move(c));
     }
 

@@ -93,6 +93,12 @@ struct StepSettings {
         2.5;  ///< lateral: drop when vertical range > ratio × lateral range
     double lateralCentralHalfWidth =
         0.1;  ///< lateral: drop when the maximum lies within 0.5 ± this (three lobes)
+    /// (addition) A lateral candidate that continues a lateral bout (it starts where the
+    /// last kept lateral step ended) is kept despite a central maximum, with the bout's type.
+    bool lateralBoutContinuation = true;
+    /// lateralBoutContinuation only for a clearly lateral step: frontal range at most this ×
+    /// lateral range (the trunk's sway in forward walking stays out).
+    double lateralContinuationMaxFrontalRatio = 0.5;
     double overlapFraction =
         0.5;  ///< merge: two steps overlap when they share this fraction of the shorter
     double mergeWait_s = 0.7;  ///< merge: how long after its end a step may still be challenged [s]

@@ -79,6 +79,18 @@ class TestFilters : public QObject {
         QVERIFY_EXCEPTION_THROWN(stepSettingsFromJson(R"({"lateralWindow_s": "x"})"),
                                  std::invalid_argument);
         QVERIFY_EXCEPTION_THROWN(stepSettingsFromJson("[1,2"), std::invalid_argument);
+        // The additions of this release, as documented in docs/settings.md.
+        const StepSettings a = stepSettingsFromJson(
+            R"({"boutEdgeTypes": false, "lateralBoutContinuation": false,
+                "lateralContinuationMaxFrontalRatio": 0.7})");
+        QVERIFY(!a.boutEdgeTypes && !a.lateralBoutContinuation);
+        QCOMPARE(a.lateralContinuationMaxFrontalRatio, 0.7);
+        QVERIFY(StepSettings{}.boutEdgeTypes && StepSettings{}.lateralBoutContinuation);
+        QVERIFY_EXCEPTION_THROWN(stepSettingsFromJson(R"({"boutEdgeTypes": 1})"),
+                                 std::invalid_argument);
+        QVERIFY_EXCEPTION_THROWN(validateStepSettings(stepSettingsFromJson(
+                                     R"({"lateralContinuationMaxFrontalRatio": -1})")),
+                                 std::invalid_argument);
     }
 };
 

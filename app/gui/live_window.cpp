@@ -88,9 +88,8 @@ void LiveWindow::buildActions() {
         QSettings st;
         QString start = st.value("live/virtualUnitFile").toString();
         if (start.isEmpty()) {  // the bundled sample walk, from the build or install tree
-            for (const QString& rel :
-                 {"/../samples", "/../../samples", "/../share/pednav/samples"}) {
-                const QString d = QCoreApplication::applicationDirPath() + rel;
+            for (const char* rel : {"/../samples", "/../../samples", "/../share/pednav/samples"}) {
+                const QString d = QCoreApplication::applicationDirPath() + QLatin1String(rel);
                 if (QFileInfo::exists(d + "/parking-loop/recording.csv")) {
                     start = QFileInfo(d + "/parking-loop/recording.csv").absoluteFilePath();
                     break;
@@ -478,7 +477,7 @@ void LiveWindow::onSamples(const QVector<LinkSample>& batch) {
         const double ms = (link_->hostTimeNow() - batch.front().hostTime_s) * 1000.0;
         latency_.last_ms = ms;
         latencyWindowMax_ms_ = std::max(latencyWindowMax_ms_, ms);
-        latency_.mean_ms += (ms - latency_.mean_ms) / double(++latency_.batches);
+        ++latency_.batches;
     }
     if (recording_) recordRows_ += qulonglong(batch.size());
     if (calibration_) calibration_->addLiveSamples(batch);

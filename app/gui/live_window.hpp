@@ -40,7 +40,6 @@ namespace pednav::app {
 struct LatencyStats {
     double last_ms = 0.0;
     double max_ms = 0.0;  ///< over the last second
-    double mean_ms = 0.0;
     std::uint64_t batches = 0;
 };
 

@@ -64,11 +64,9 @@ Input inputFrom(const LinkSample& s) {
 struct LiveProcessor::Impl {
     LiveSettings cfg;
     LiveStats stats;
-    std::uint64_t revision = 0;
 
     double clockOffset = 0.0;  ///< session clock − device clock (device restarts) [s]
-    Eigen::Vector3d lastMag = Eigen::Vector3d::Zero();
-    double lastMagT = NAN;
+    ChannelHold magHold;       ///< the field of a slower magnetometer (magHold_s)
 
     // rate estimation
     std::vector<Input> pending;
@@ -121,7 +119,7 @@ struct LiveProcessor::Impl {
     void clear() {
         stats = LiveStats{};
         clockOffset = 0.0;
-        lastMagT = NAN;
+        magHold = ChannelHold(cfg.magHold_s);
         pending.clear();
         rate_hz = 0.0;
         inSegment = false;
@@ -149,12 +147,10 @@ struct LiveProcessor::Impl {
         headingFrontal_sensor = mountingAxis_sensor(cfg.pipeline.steps.mounting);
         mountingOffsetKnown = !autoMounting;
         mountingOffset_rad = 0.0;
-        ++revision;
     }
 
     void push(const LinkSample& s) {
         ++stats.samplesIn;
-        stats.lastHostTime_s = s.hostTime_s;
         Input in = inputFrom(s);
         if (!std::isfinite(in.t) || !in.acc.allFinite()) {
             ++stats.rejected;
@@ -163,14 +159,11 @@ struct LiveProcessor::Impl {
         in.t += clockOffset;
         // A magnetometer slower than the accelerometer leaves frames without a field:
         // they take the last one while it is recent (magHold_s).
-        if (in.hasMag) {
-            lastMag = in.mag;
-            lastMagT = in.t;
-        } else if (std::isfinite(lastMagT) && in.t >= lastMagT &&
-                   in.t - lastMagT <= cfg.magHold_s) {
-            in.mag = lastMag;
-            in.hasMag = true;
-        }
+        LinkSample held = s;
+        magHold.apply(held, in.t, kMagX, kMagZ + 1);
+        in.mag = {held.values[kMagX], held.values[kMagY], held.values[kMagZ]};
+        in.hasMag = in.mag.allFinite();
+        if (!in.hasMag) in.mag.setZero();
         stats.lastDeviceTime_s = in.t;
         if (rate_hz <= 0.0) {
             collectForRate(in);
@@ -255,7 +248,6 @@ struct LiveProcessor::Impl {
     void feed(Input in) {
         if (!inSegment) {
             startSegment(in);
-            ++revision;
             return;
         }
         const double dt = in.t - prev.t;
@@ -266,12 +258,13 @@ struct LiveProcessor::Impl {
                 const double delta = prev.t + 1.0 / rate_hz - in.t;
                 clockOffset += delta;
                 in.t += delta;
-                lastMagT = in.hasMag ? in.t : NAN;  // this frame's field holds on the new clock
+                magHold.reset();  // this frame's field holds on the new clock
+                if (in.hasMag)
+                    for (int k = 0; k < 3; ++k) magHold.remember(kMagX + k, in.mag[k], in.t);
                 stats.lastDeviceTime_s = in.t;
                 ++stats.restarts;
                 endSegment();
                 startSegment(in);
-                ++revision;
             } else {
                 ++stats.outOfOrder;
             }
@@ -285,7 +278,6 @@ struct LiveProcessor::Impl {
             ++stats.restarts;
             endSegment();
             startSegment(in);
-            ++revision;
             return;
         }
         const double step = 1.0 / rate_hz;
@@ -304,7 +296,6 @@ struct LiveProcessor::Impl {
             processGrid(g);
         }
         prev = in;
-        ++revision;
     }
 
     void processGrid(const Input& g) {
@@ -483,10 +474,7 @@ void LiveProcessor::push(const std::vector<LinkSample>& batch) {
 }
 
 void LiveProcessor::flush() {
-    if (d_->inSegment) {
-        d_->endSegment();
-        ++d_->revision;
-    }
+    if (d_->inSegment) d_->endSegment();
 }
 
 const LiveTraces& LiveProcessor::traces() const {
@@ -536,9 +524,6 @@ const HeadingSample* LiveProcessor::headingSample() const {
 }
 const LiveStats& LiveProcessor::stats() const {
     return d_->stats;
-}
-std::uint64_t LiveProcessor::revision() const {
-    return d_->revision;
 }
 
 }  // namespace pednav

@@ -79,13 +79,12 @@ void LinkRecorder::openFromPending() {
     // The sensors present in the window, and each slot's first value (for the frames before
     // it: a sensor that starts a few frames late is held back to the start).
     LinkSample present;
-    lastT_.fill(NAN);
+    hold_.reset();
     for (const LinkSample& s : pending_)
         for (std::size_t k = 0; k < kLinkChannelCount; ++k)
             if (!std::isfinite(present.values[k]) && std::isfinite(s.values[k])) {
                 present.values[k] = s.values[k];
-                last_.values[k] = s.values[k];
-                lastT_[k] = s.deviceTime_s;
+                hold_.remember(k, s.values[k], s.deviceTime_s);
             }
     std::vector<std::size_t> slots;
     const Recording header = layoutFor(present, portName_, protocolName_, slots);
@@ -97,19 +96,10 @@ void LinkRecorder::openFromPending() {
     for (const LinkSample& s : frames) writeRow(s);
 }
 
-void LinkRecorder::writeRow(const LinkSample& s) {
-    for (std::size_t k = 0; k < row_.size(); ++k) {
-        const std::size_t slot = slots_[k];
-        double v = s.values[slot];
-        if (std::isfinite(v)) {
-            last_.values[slot] = v;
-            lastT_[slot] = s.deviceTime_s;
-        } else if (std::isfinite(lastT_[slot]) &&
-                   std::abs(s.deviceTime_s - lastT_[slot]) <= hold_s) {
-            v = last_.values[slot];  // a slower sensor: its last value
-        }
-        row_[k] = v;
-    }
+void LinkRecorder::writeRow(const LinkSample& in) {
+    LinkSample s = in;
+    hold_.apply(s, s.deviceTime_s);  // a slower sensor: its last value
+    for (std::size_t k = 0; k < row_.size(); ++k) row_[k] = s.values[slots_[k]];
     writer_->append(s.deviceTime_s, row_.data(), row_.size(), s.hostTime_s);
     ++rows_;
 }

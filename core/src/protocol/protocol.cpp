@@ -2,6 +2,7 @@
 #include "pednav/core/protocol.hpp"
 #include "pednav/core/recording.hpp"
 
+#include <cmath>
 #include <limits>
 #include <stdexcept>
 
@@ -124,6 +125,26 @@ std::vector<LinkSample> linkSamplesOf(const Recording& rec) {
     }
     put(ChannelKind::Pressure, "p", kPressure);
     return out;
+}
+
+void ChannelHold::reset() {
+    value_.fill(std::numeric_limits<double>::quiet_NaN());
+    time_.fill(std::numeric_limits<double>::quiet_NaN());
+}
+
+void ChannelHold::remember(std::size_t k, double value, double t) {
+    value_[k] = value;
+    time_[k] = t;
+}
+
+void ChannelHold::apply(LinkSample& s, double t, std::size_t first, std::size_t last) {
+    for (std::size_t k = first; k < last && k < kLinkChannelCount; ++k) {
+        if (std::isfinite(s.values[k])) {
+            remember(k, s.values[k], t);
+        } else if (std::isfinite(time_[k]) && std::abs(t - time_[k]) <= hold_s_) {
+            s.values[k] = value_[k];
+        }
+    }
 }
 
 }  // namespace pednav

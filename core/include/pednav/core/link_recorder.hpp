@@ -74,8 +74,7 @@ class LinkRecorder {
     std::vector<std::size_t> slots_;  ///< LinkSample::values index of each column
     std::vector<double> row_;
     std::vector<LinkSample> pending_;  ///< frames of the layout window, before the file
-    LinkSample last_;                  ///< last finite value of each slot and its time
-    std::array<double, kLinkChannelCount> lastT_{};
+    ChannelHold hold_{hold_s};         ///< a slower sensor's last value
     std::size_t rows_ = 0;
     bool closed_ = false;
 };

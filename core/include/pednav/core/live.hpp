@@ -61,7 +61,6 @@ struct LiveStats {
     double deviceRate_hz = 0.0;  ///< estimated from the first samples (0: not yet)
     double processingRate_hz = 0.0;
     double lastDeviceTime_s = 0.0;  ///< session clock (device clock, continued across restarts)
-    double lastHostTime_s = 0.0;    ///< host arrival time of the last sample pushed
 };
 
 /// The rolling traces: one row per processed grid sample, oldest first, the
@@ -122,8 +121,6 @@ class LiveProcessor {
     const StepDetectorState* stepState() const;
     const HeadingSample* headingSample() const;
     const LiveStats& stats() const;
-    /// Increments whenever a push or flush changed the traces, steps or tracks.
-    std::uint64_t revision() const;
 
   private:
     struct Impl;

@@ -65,6 +65,26 @@ struct ProtocolOptions {
 /// "pns-ascii", "raw", "csv", "cobs".
 std::vector<std::string> protocolNames();
 
+/// Sample-and-hold for sensors slower than the frame rate (a 25 Hz magnetometer beside 100 Hz
+/// inertial sensors): a channel absent (NaN) from a frame takes the last value received at most
+/// `hold_s` away in device time. Used by the recorder (LinkRecorder) and the live processing
+/// (LiveProcessor), so that a file and the live view see the same field.
+class ChannelHold {
+  public:
+    explicit ChannelHold(double hold_s = 0.5) : hold_s_(hold_s) { reset(); }
+    void reset();
+    /// Remembers `value` of channel `k` at time `t` (a later remember() replaces it).
+    void remember(std::size_t k, double value, double t);
+    /// Fills the absent channels in [first, last) of `s` (its time: `t`) from values held
+    /// within hold_s; remembers the present ones.
+    void apply(LinkSample& s, double t, std::size_t first = 0,
+               std::size_t last = kLinkChannelCount);
+
+  private:
+    double hold_s_;
+    std::array<double, kLinkChannelCount> value_{}, time_{};
+};
+
 class Recording;
 /// The samples of a recording as a unit would stream them (device time = the recording's
 /// time, channels by axis name, NaN where absent): what `pednav-cli emulate` sends.

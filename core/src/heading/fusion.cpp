@@ -85,18 +85,25 @@ double gyroVariance(const GyroErrorModel& g, double tau) {
     return a * a + b * b + n * n * tau;
 }
 
-/// The smoothed compass − gyro difference: an exponential mean over the clean
-/// samples, restarted when a clean stretch begins (no stale pre-disturbance data).
-void smoothDiff(double& smooth, bool& valid, bool cleanNow, bool cleanBefore, double d, double dt,
-                double tau) {
-    if (!cleanNow) return;
+/// What both filters track at a compass sample (§12, §13): how long all flags, and the
+/// field and rate flags, have been clear, and the smoothed compass − gyro difference `d`
+/// (an exponential mean over the clean samples, restarted when a clean stretch begins: no
+/// stale pre-disturbance data). Returns whether the field and rate tests are clear now.
+bool trackAgreement(const DisturbanceFlags& f, double d, double dt, double tau,
+                    double& fieldClean_s, double& clean_s, double& smooth, bool& valid) {
+    const bool cleanNow = !f.field() && !f.rate;
+    const bool cleanBefore = fieldClean_s > 0.0;
+    fieldClean_s = cleanNow ? fieldClean_s + dt : 0.0;
+    clean_s = f.any() ? 0.0 : clean_s + dt;
+    if (!cleanNow) return false;
     if (!valid || !cleanBefore) {
         smooth = d;
         valid = true;
-        return;
+        return true;
     }
     const double k = std::min(1.0, dt / std::max(tau, 1e-9));
     smooth += k * wrapPi(d - smooth);
+    return true;
 }
 
 }  // namespace
@@ -142,12 +149,9 @@ const FusionOutput& ExponentialFusion::correct(double dt, bool hasCompass, doubl
         out_.fused_rad = out_.gyro_rad;
         return out_;
     }
-    const bool smoothClean = !f.field() && !f.rate;
-    const bool smoothCleanBefore = fieldClean_s_ > 0.0;
-    fieldClean_s_ = smoothClean ? fieldClean_s_ + dt : 0.0;
-    clean_s_ = f.any() ? 0.0 : clean_s_ + dt;
-    smoothDiff(smooth_, smoothValid_, smoothClean, smoothCleanBefore,
-               wrapPi(compass - out_.gyro_rad), dt, s_.compassSmoothing_s);
+    const bool smoothClean =
+        trackAgreement(f, wrapPi(compass - out_.gyro_rad), dt, s_.compassSmoothing_s, fieldClean_s_,
+                       clean_s_, smooth_, smoothValid_);
 
     const double sc2 = (s_.compassSigma_deg * kDeg) * (s_.compassSigma_deg * kDeg);
     const double sg2 = out_.sigma_rad * out_.sigma_rad;
@@ -272,12 +276,9 @@ const FusionOutput& KalmanFusion::correct(double dt, bool hasCompass, double com
         out_.cell = FusionCell::GyroOnly;
         return out_;
     }
-    const bool smoothClean = !f.field() && !f.rate;
-    const bool smoothCleanBefore = fieldClean_s_ > 0.0;
-    fieldClean_s_ = smoothClean ? fieldClean_s_ + dt : 0.0;
-    clean_s_ = f.any() ? 0.0 : clean_s_ + dt;
-    smoothDiff(smooth_, smoothValid_, smoothClean, smoothCleanBefore,
-               wrapPi(compass - out_.gyro_rad), dt, s_.compassSmoothing_s);
+    const bool smoothClean =
+        trackAgreement(f, wrapPi(compass - out_.gyro_rad), dt, s_.compassSmoothing_s, fieldClean_s_,
+                       clean_s_, smooth_, smoothValid_);
     sinceObs_s_ += dt;
     out_.cell = f.any() ? FusionCell::GyroDisturbed : FusionCell::Combination1;
     if (sinceObs_s_ < s_.observationInterval_s || !smoothValid_) return out_;

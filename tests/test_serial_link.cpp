@@ -143,6 +143,20 @@ int total(const QSignalSpy& spy) {
     return n;
 }
 
+/// A link on a mock port with spies on its signals (the recording tests).
+struct SpiedLink {
+    explicit SpiedLink(const SerialLinkSettings& settings = {})
+        : state(std::make_shared<test::MockPortState>()),
+          link(test::mockFactory(state), settings),
+          connected(&link, &SerialLink::connectedChanged),
+          batches(&link, &SerialLink::samplesReady),
+          started(&link, &SerialLink::recordingStarted),
+          stopped(&link, &SerialLink::recordingStopped) {}
+    std::shared_ptr<test::MockPortState> state;
+    SerialLink link;
+    QSignalSpy connected, batches, started, stopped;
+};
+
 }  // namespace
 
 class TestSerialLink : public QObject {
@@ -233,12 +247,8 @@ class TestSerialLink : public QObject {
     void recordsNativeFileAndRawLog() {
         QTemporaryDir dir;
         const QString out = dir.filePath("live.csv"), raw = dir.filePath("live.bytes");
-        auto state = std::make_shared<test::MockPortState>();
-        SerialLink link(test::mockFactory(state), SerialLinkSettings{});
-        QSignalSpy connected(&link, &SerialLink::connectedChanged);
-        QSignalSpy batches(&link, &SerialLink::samplesReady);
-        QSignalSpy started(&link, &SerialLink::recordingStarted);
-        QSignalSpy stopped(&link, &SerialLink::recordingStopped);
+        SpiedLink spied;
+        auto& [state, link, connected, batches, started, stopped] = spied;
         link.open();
         QTRY_COMPARE_WITH_TIMEOUT(connected.count(), 1, 20000);
         link.startRecording(out, raw);
@@ -276,14 +286,10 @@ class TestSerialLink : public QObject {
     void recordingContinuesAcrossReconnection() {
         QTemporaryDir dir;
         const QString out = dir.filePath("replug.csv"), raw = dir.filePath("replug.bytes");
-        auto state = std::make_shared<test::MockPortState>();
         SerialLinkSettings settings;
         settings.reconnectInterval_ms = 20;
-        SerialLink link(test::mockFactory(state), settings);
-        QSignalSpy connected(&link, &SerialLink::connectedChanged);
-        QSignalSpy batches(&link, &SerialLink::samplesReady);
-        QSignalSpy started(&link, &SerialLink::recordingStarted);
-        QSignalSpy stopped(&link, &SerialLink::recordingStopped);
+        SpiedLink spied(settings);
+        auto& [state, link, connected, batches, started, stopped] = spied;
         link.open();
         QTRY_COMPARE_WITH_TIMEOUT(connected.count(), 1, 20000);
         link.startRecording(out, raw);
@@ -315,12 +321,8 @@ class TestSerialLink : public QObject {
     void shutdownClosesTheRecording() {
         QTemporaryDir dir;
         const QString out = dir.filePath("shutdown.csv");
-        auto state = std::make_shared<test::MockPortState>();
-        SerialLink link(test::mockFactory(state), SerialLinkSettings{});
-        QSignalSpy connected(&link, &SerialLink::connectedChanged);
-        QSignalSpy batches(&link, &SerialLink::samplesReady);
-        QSignalSpy started(&link, &SerialLink::recordingStarted);
-        QSignalSpy stopped(&link, &SerialLink::recordingStopped);
+        SpiedLink spied;
+        auto& [state, link, connected, batches, started, stopped] = spied;
         link.open();
         QTRY_COMPARE_WITH_TIMEOUT(connected.count(), 1, 20000);
         link.startRecording(out);
@@ -358,12 +360,8 @@ class TestSerialLink : public QObject {
 
     void unwritableRecordingIsReported() {
         QTemporaryDir dir;
-        auto state = std::make_shared<test::MockPortState>();
-        SerialLink link(test::mockFactory(state), SerialLinkSettings{});
-        QSignalSpy connected(&link, &SerialLink::connectedChanged);
-        QSignalSpy batches(&link, &SerialLink::samplesReady);
-        QSignalSpy started(&link, &SerialLink::recordingStarted);
-        QSignalSpy stopped(&link, &SerialLink::recordingStopped);
+        SpiedLink spied;
+        auto& [state, link, connected, batches, started, stopped] = spied;
         link.open();
         QTRY_COMPARE_WITH_TIMEOUT(connected.count(), 1, 20000);
 

@@ -217,8 +217,13 @@ struct HeadingEstimator::Impl {
                 const double k = std::min(1.0, dt * invTiltCorrection);
                 up_sensor += k * (in.acc_sensor * (1.0 / an) - up_sensor);
             }
-            const double upNorm = up_sensor.norm();
-            if (upNorm > 0.0) up_sensor *= 1.0 / upNorm;
+            // Back to unit length: one Newton step of 1/√n² when it is close (every
+            // sample of a walk: no square root or division on the per-sample chain).
+            const double n2 = up_sensor.squaredNorm();
+            if (std::abs(n2 - 1.0) < 1e-3)
+                up_sensor *= 0.5 * (3.0 - n2);
+            else if (n2 > 0.0)
+                up_sensor *= 1.0 / std::sqrt(n2);
         } else if (lp.norm() > 1e-9) {
             up_sensor = lp.normalized();
         }

@@ -91,6 +91,7 @@ class TestStepsReal : public QObject {
         PEDNAV_REQUIRE_SHARED_DATA(dir);
         const fs::path folder = fs::path(dir) / "ipol-lowerback-gait" / "GaitData";
         double f1 = 0, cnt = 0, minF1 = 1, fwdOk = 0, matched = 0;
+        double fwdOkNoVote = 0, matchedNoVote = 0;  // ablation: phaseVoteAmbiguity_deg 0
         int n = 0;
         for (const auto& e : fs::directory_iterator(folder)) {
             const std::string name = e.path().filename().string();
@@ -104,6 +105,11 @@ class TestStepsReal : public QObject {
             minF1 = std::min(minF1, ev.f1);
             fwdOk += ev.typeAccuracy * ev.matched;
             matched += ev.matched;
+            StepSettings noVote = autoSettings();
+            noVote.phaseVoteAmbiguity_deg = 0.0;
+            const auto ev0 = evaluateSteps(detectSteps(rec, noVote).steps, rec.truth);
+            fwdOkNoVote += ev0.typeAccuracy * ev0.matched;
+            matchedNoVote += ev0.matched;
             ++n;
             checkBatchEqualsStreaming(rec);
         }
@@ -111,14 +117,19 @@ class TestStepsReal : public QObject {
         f1 /= n;
         cnt /= n;
         const double fwd = fwdOk / matched;
-        qInfo("IPOL: mean F1 %.4f, min %.4f, mean count error %.2f %%, forward %.3f", f1, minF1,
-              cnt, fwd);
+        const double fwdNoVote = fwdOkNoVote / matchedNoVote;
+        qInfo("IPOL: mean F1 %.4f, min %.4f, mean count error %.2f %%, forward %.3f (%.3f "
+              "without the phase vote)",
+              f1, minF1, cnt, fwd, fwdNoVote);
+        // The phase vote (docs/validation.md) is what takes the antiphase walkers' steps
+        // off the forward/backward boundary: 0.950 without it, 0.966 with it.
+        QVERIFY(fwd >= fwdNoVote + 0.01);
         if (f1 < 0.98 || minF1 < 0.93 || cnt > 2.0 || fwd < 0.98)
             QWARN("issue IPOL targets not reached");
         QVERIFY(f1 >= 0.945);
         QVERIFY(minF1 >= 0.85);
         QVERIFY(cnt <= 3.5);
-        QVERIFY(fwd >= 0.94);
+        QVERIFY(fwd >= 0.96);
     }
     void cliProcess() {
         PEDNAV_REQUIRE_SHARED_DATA(dir);

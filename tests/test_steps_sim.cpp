@@ -55,7 +55,7 @@ class TestStepsSim : public QObject {
         QTest::addColumn<double>("minLeft");  ///< type accuracy of the left steps (-1: none)
         QTest::newRow("parking-loop") << "parking-loop" << 0.99 << 0.99 << -1.0;
         QTest::newRow("backward") << "backward" << 0.96 << 0.90 << -1.0;
-        QTest::newRow("lateral") << "lateral" << 0.965 << 0.93 << 0.85;
+        QTest::newRow("lateral") << "lateral" << 0.965 << 0.96 << 0.85;
         QTest::newRow("mixed") << "mixed" << 0.965 << 0.87 << 0.92;
     }
     void scenarios() {
@@ -169,7 +169,7 @@ class TestStepsSim : public QObject {
         }
         qInfo("frontal steps %d, swapped by reversal %d", frontal, swapped);
         QVERIFY(frontal > 50);
-        QVERIFY(swapped >= 0.93 * frontal);
+        QVERIFY(swapped >= 0.96 * frontal);
     }
     void rateIndependence() {
         for (double rate : {25.0, 60.0, 200.0, 400.0}) {

@@ -636,6 +636,7 @@ void ReviewView::updateStepDetails() {
                                 .arg(e.areaDensity_ms2, 0, 'f', 3)
                                 .arg(e.areaThreshold_ms2, 0, 'f', 3));
     row(tr("frontal lead"), tr("%1 s").arg(e.frontalLead_s, 0, 'f', 3));
+    if (std::isfinite(e.phase_deg)) row(tr("frontal phase"), tr("%1°").arg(e.phase_deg, 0, 'f', 1));
     row(tr("slopes"), tr("rise %1, fall %2 m/s³")
                           .arg(e.riseSlope_ms3, 0, 'f', 2)
                           .arg(e.fallSlope_ms3, 0, 'f', 2));

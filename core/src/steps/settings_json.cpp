@@ -57,6 +57,7 @@ StepSettings stepSettingsFromJson(const std::string& text, const StepSettings& b
         PEDNAV_NUM(lateralMaxVerticalRatio)
         PEDNAV_NUM(lateralCentralHalfWidth)
         PEDNAV_NUM(lateralContinuationMaxFrontalRatio)
+        PEDNAV_NUM(phaseVoteAmbiguity_deg)
         PEDNAV_NUM(overlapFraction)
         PEDNAV_NUM(mergeWait_s)
         PEDNAV_NUM(degenerateDurationFraction)
@@ -165,6 +166,7 @@ void validateStepSettings(const StepSettings& s) {
     range("lateralCentralHalfWidth", s.lateralCentralHalfWidth, 0.0, 0.5, false);
     range("lateralContinuationMaxFrontalRatio", s.lateralContinuationMaxFrontalRatio, 0.0, 10.0,
           false);
+    range("phaseVoteAmbiguity_deg", s.phaseVoteAmbiguity_deg, 0.0, 90.0, false);
     range("overlapFraction", s.overlapFraction, 0.0, 1.0, true);
     range("mergeWait_s", s.mergeWait_s, 0.0, 5.0, false);
     range("degenerateDurationFraction", s.degenerateDurationFraction, 0.0, 1.0, false);

@@ -293,7 +293,8 @@ struct StepDetector::Impl {
             if (cfg.classificationSteps >= 2 && prevPrev >= 0 && prevPrev < prevAnchor &&
                 at(prevAnchor).t - at(prevPrev).t <= cfg.maxStepDuration_s)
                 from = prevPrev;
-            c.step.evidence.frontalLead_s = phaseLead_s(from, anchor, from == prevAnchor ? 1 : 2);
+            c.step.evidence.frontalLead_s = phaseLead_s(from, anchor, from == prevAnchor ? 1 : 2,
+                                                        &c.step.evidence.phase_deg);
             c.step.type =
                 c.step.evidence.frontalLead_s > 0 ? StepType::Forward : StepType::Backward;
         }
@@ -320,7 +321,8 @@ struct StepDetector::Impl {
     /// Phase lead [s] of the frontal fundamental over the vertical one over the
     /// window [s, e] taken as one step period (§6, phaseClassification):
     /// f = cos(ωt − φf) leads v = cos(ωt − φv) by (φv − φf)/ω = (arg Cf − arg Cv)/ω.
-    double phaseLead_s(std::int64_t s, std::int64_t e, int periods = 1) const {
+    double phaseLead_s(std::int64_t s, std::int64_t e, int periods = 1,
+                       double* phase_deg = nullptr) const {
         const double ts = at(s).t, T = at(e).t - ts;
         if (!(T > 0) || e <= s + 2) return 0.0;
         const double w = 2.0 * M_PI * periods / T;
@@ -335,6 +337,7 @@ struct StepDetector::Impl {
         }
         double d = std::atan2(cfi, cfr) - std::atan2(cvi, cvr);
         d -= 2.0 * M_PI * std::round(d / (2.0 * M_PI));
+        if (phase_deg) *phase_deg = d * (180.0 / M_PI);
         return d / w;
     }
 
@@ -476,7 +479,7 @@ struct StepDetector::Impl {
         if (T > 0) lead -= T * std::round(lead / T);
         ev.frontalLead_s = lead;
         if (frontal && cfg.phaseClassification && T > 0 && e > s + 2) {
-            ev.frontalLead_s = phaseLead_s(s, e);
+            ev.frontalLead_s = phaseLead_s(s, e, 1, &ev.phase_deg);
             lead = ev.frontalLead_s;
         }
         if (frontal) {
@@ -602,6 +605,7 @@ struct StepDetector::Impl {
             }
         }
         if (degenerate) return;
+        if (s.evidence.axis == StepAxis::Frontal) phaseVote(s);
         // Type verification (§8): differs from its two previous and its two next.
         // At the edge of a walking segment (after a pause), the next two alone decide.
         std::vector<const Step*> nbType;
@@ -638,6 +642,44 @@ struct StepDetector::Impl {
         emitted.push_back(s);
         if (emitted.size() > 2) emitted.pop_front();
         lastEmittedEnd = s.end_s;
+    }
+
+    /// StepSettings::phaseVoteAmbiguity_deg: a frontal step whose phase is within the
+    /// ambiguity of 0° or ±180° takes the sign of Σ sin(phase) over itself and the frontal
+    /// steps of its bout among its two previous (final) and two next (pending) neighbours.
+    void phaseVote(Step& s) const {
+        const double amb = cfg.phaseVoteAmbiguity_deg;
+        const double ph = s.evidence.phase_deg;
+        if (!(amb > 0.0) || !std::isfinite(ph)) return;
+        if (std::abs(ph) >= amb && std::abs(ph) <= 180.0 - amb) return;  // clear on its own
+        const double pause = cfg.maxStepDuration_s;
+        constexpr double kRad = M_PI / 180.0;
+        double vote = std::sin(ph * kRad);
+        int voters = 0;
+        auto add = [&](const Step& x) {
+            if (x.evidence.axis != StepAxis::Frontal || !std::isfinite(x.evidence.phase_deg))
+                return false;
+            vote += std::sin(x.evidence.phase_deg * kRad);
+            ++voters;
+            return true;
+        };
+        double edge = s.start_s;  // walk back through the bout: contiguous frontal steps only
+        for (auto it = emitted.rbegin(); it != emitted.rend(); ++it) {
+            if (edge - it->end_s >= pause || !add(*it)) break;
+            edge = it->start_s;
+        }
+        edge = s.end_s;
+        for (std::size_t i = 0; i < pending.size() && i < 2; ++i) {
+            const Step& x = pending[i].step;
+            if (x.start_s - edge >= pause || !add(x)) break;
+            edge = x.end_s;
+        }
+        if (voters == 0) return;
+        const StepType t = vote > 0.0 ? StepType::Forward : StepType::Backward;
+        if (t != s.type) {
+            s.type = t;
+            s.evidence.correction = StepCorrection::Reclassified;
+        }
     }
 
     /// StepSettings::boutEdgeTypes: a frontal step at the start of a bout (after a pause or a

@@ -14,6 +14,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <deque>
+#include <limits>
 #include <memory>
 #include <string>
 #include <vector>
@@ -125,6 +126,11 @@ struct StepSettings {
     /// frontal shape and phase of the opposite direction (the trunk is accelerated from,
     /// or braked to, rest), so their own evidence is not asked (docs/validation.md).
     bool boutEdgeTypes = true;
+    /// (addition) phaseClassification: a frontal step whose phase lies within this of a
+    /// forward/backward boundary (0° or ±180°) is ambiguous; its type is then the sign of
+    /// Σ sin(phase) over itself and the frontal steps beside it in the bout (two before,
+    /// two after), so each step votes with the weight of its own certainty. 0: off [°].
+    double phaseVoteAmbiguity_deg = 30.0;
 
     // §9 length
     double walkerHeight_m = 1.75;      ///< used when lengthK is 0
@@ -150,6 +156,9 @@ struct StepEvidence {
     double areaDensity_ms2 = 0.0;       ///< triangle area / base duration on its axis (§7)
     double areaThreshold_ms2 = 0.0;     ///< the adaptive threshold it was compared with (frontal)
     double frontalLead_s = 0.0;  ///< vertical-max time − frontal-max time, wrapped to ±T/2 (§6)
+    /// phaseClassification: phase of the frontal fundamental ahead of the vertical one at the
+    /// step frequency, (−180, 180] (> 0: forward, §6); NaN when not measured [°]
+    double phase_deg = std::numeric_limits<double>::quiet_NaN();
     double riseSlope_ms3 = 0.0;  ///< mean slope start→max on its axis (§6)
     double fallSlope_ms3 = 0.0;  ///< mean slope max→end on its axis, as a positive number
     double maxPosition = 0.0;    ///< position of the axis maximum in the step, 0..1 (§7)

@@ -118,9 +118,10 @@ class TestStepsReal : public QObject {
         cnt /= n;
         const double fwd = fwdOk / matched;
         const double fwdNoVote = fwdOkNoVote / matchedNoVote;
-        qInfo("IPOL: mean F1 %.4f, min %.4f, mean count error %.2f %%, forward %.3f (%.3f "
-              "without the phase vote)",
-              f1, minF1, cnt, fwd, fwdNoVote);
+        qInfo(
+            "IPOL: mean F1 %.4f, min %.4f, mean count error %.2f %%, forward %.3f (%.3f "
+            "without the phase vote)",
+            f1, minF1, cnt, fwd, fwdNoVote);
         // The phase vote (docs/validation.md) is what takes the antiphase walkers' steps
         // off the forward/backward boundary: 0.950 without it, 0.966 with it.
         QVERIFY(fwd >= fwdNoVote + 0.01);

@@ -293,8 +293,8 @@ struct StepDetector::Impl {
             if (cfg.classificationSteps >= 2 && prevPrev >= 0 && prevPrev < prevAnchor &&
                 at(prevAnchor).t - at(prevPrev).t <= cfg.maxStepDuration_s)
                 from = prevPrev;
-            c.step.evidence.frontalLead_s = phaseLead_s(from, anchor, from == prevAnchor ? 1 : 2,
-                                                        &c.step.evidence.phase_deg);
+            c.step.evidence.frontalLead_s =
+                phaseLead_s(from, anchor, from == prevAnchor ? 1 : 2, &c.step.evidence.phase_deg);
             c.step.type =
                 c.step.evidence.frontalLead_s > 0 ? StepType::Forward : StepType::Backward;
         }

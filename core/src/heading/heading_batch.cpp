@@ -134,13 +134,18 @@ HeadingResult computeHeading(const Recording& recIn, const std::vector<Step>& st
     }
 
     HeadingEstimator est(settings);
-    TrajectoryBuilder traj(settings.stepHistory_s);
+    // Each step is added as soon as the clock passes its end (the steps are all known), so
+    // the azimuth history needs to span the longest step only, not stepHistory_s: a ring of
+    // a few hundred entries that stays in cache instead of megabytes paged in at every call.
+    double longestStep_s = 0.0;
+    for (const Step& s : steps) longestStep_s = std::max(longestStep_s, s.end_s - s.start_s);
+    const double history_s = std::min(settings.stepHistory_s, longestStep_s + 1.0);
+    TrajectoryBuilder traj(history_s);
     // Sized once: growing a ring or a vector of this size costs page faults, not copies.
     if (N > 1) {
         const double rate =
             double(N - 1) / std::max(rec->time_s.back() - rec->time_s.front(), 1e-9);
-        traj.reserve(
-            std::min<std::size_t>(N, std::size_t(settings.stepHistory_s * rate * 1.05) + 8));
+        traj.reserve(std::min<std::size_t>(N, std::size_t(history_s * rate * 1.05) + 8));
         r.track.reserve(std::size_t((rec->time_s.back() - rec->time_s.front()) *
                                     std::max(settings.trackRate_hz, 1e-6)) +
                         2);

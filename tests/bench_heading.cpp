@@ -46,11 +46,10 @@ class BenchHeading : public QObject {
             "ns/sample (ratio %.2f)",
             rec.size(), stepNs, headNs[0], headNs[0] / stepNs, headNs[1], headNs[1] / stepNs);
         // Target (issue 4): heading ≤ 0.5 × the step pipeline. NOT met: measured
-        // ≈ 1.45× (1.9× before the ring and track were sized once; 2.8× with the
-        // magnetometer side at every sample, 5× before the first pass;
-        // docs/validation-heading.md). Regression bound:
-        QVERIFY(headNs[0] <= 2.75 * stepNs);
-        QVERIFY(headNs[1] <= 2.75 * stepNs);
+        // ≈ 0.73× (0.97× before the heading epochs, 1.44× before the batch history ring
+        // was sized to the longest step; docs/validation-heading.md). Regression bound:
+        QVERIFY(headNs[0] <= 1.0 * stepNs);
+        QVERIFY(headNs[1] <= 1.0 * stepNs);
     }
 };
 

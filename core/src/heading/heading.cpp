@@ -37,13 +37,18 @@ struct HeadingEstimator::Impl {
     double lastFlag_s = -1e300;
     double turnRate = 0.0;  ///< 0.5 s mean of the azimuth rate (tilt-correction gate) [rad/s]
     // heading updates at compassRate_hz (the magnetometer side)
-    int compassEvery = 1;    ///< samples per heading update
-    int sinceCompass = 0;    ///< samples since the last heading update
-    double compassDt = 0.0;  ///< time since the last heading update [s]
-    double gyroTurn = 0.0;   ///< bias-corrected gyro turn since the last heading update [rad]
+    int compassEvery = 1;   ///< samples per heading update
+    double gyroTurn = 0.0;  ///< bias-corrected gyro turn since the last heading update [rad]
     double invTurnSmoothing = 2.0, invTiltCorrection = 0.2;  ///< reciprocals of the settings [1/s]
     double compassLast = NAN;  ///< compass azimuth at the last heading update [rad]
     double fusedOffset = 0.0;  ///< fused − gyro at the last heading update [rad]
+    // Since the last epoch (docs/heading.md §Heading epochs)
+    int sinceEpoch = 0;      ///< samples since the last epoch
+    int epochSamples = 0;    ///< samples accumulated
+    double epochDt = 0.0;    ///< time since the last epoch [s]
+    double epochTurn = 0.0;  ///< ∫ measured azimuth rate (bias included) [rad]
+    double epochYaw = 0.0;   ///< ∫ bias-corrected yaw rate of the 3-axis gyro [rad]
+    Eigen::Vector3d epochAcc{Eigen::Vector3d::Zero()};  ///< Σ specific force [m/s²]
 
     void reset() {
         filter = makeAzimuthFilter(s.fusion, s.exponential, s.kalman);
@@ -65,9 +70,9 @@ struct HeadingEstimator::Impl {
         lastFlag_s = -1e300;
         turnRate = 0.0;
         compassEvery = 1;
-        sinceCompass = 0;
-        compassDt = gyroTurn = fusedOffset = 0.0;
+        gyroTurn = fusedOffset = 0.0;
         compassLast = NAN;
+        resetEpoch();
         invTurnSmoothing = 1.0 / std::max(s.turnRateSmoothing_s, 1e-6);
         invTiltCorrection = 1.0 / std::max(s.tiltCorrection_s, 1e-6);
     }
@@ -105,15 +110,16 @@ struct HeadingEstimator::Impl {
         return -in.gyro_sensor.z() / uz;
     }
 
+    void resetEpoch() {
+        sinceEpoch = epochSamples = 0;
+        epochDt = epochTurn = epochYaw = 0.0;
+        epochAcc.setZero();
+    }
+
+    /// Low-pass of the specific force over dt (the running time lpTime_s is kept by update):
+    /// a running mean over the first time constant, then exponential (as SlowLowPass).
     void lowPass(const Eigen::Vector3d& acc, double dt) {
-        // First time constant: running mean; then exponential (as SlowLowPass, any dt).
         const double tau = 1.0 / (2.0 * kPi * std::max(s.gravityCutoff_hz, 1e-6));
-        if (lpTime_s <= 0.0) {
-            lp = acc;
-            lpTime_s = 1e-9;
-            return;
-        }
-        lpTime_s += dt;
         const double k = std::max(dt / (tau + dt), dt / std::max(lpTime_s, dt));
         lp += std::min(1.0, k) * (acc - lp);
     }
@@ -146,8 +152,8 @@ struct HeadingEstimator::Impl {
             s.compassRate_hz > 0.0
                 ? std::max(1, static_cast<int>(std::lround(sampleRate_hz / s.compassRate_hz)))
                 : 1;
-        sinceCompass = 0;
-        compassDt = gyroTurn = fusedOffset = 0.0;
+        gyroTurn = fusedOffset = 0.0;
+        resetEpoch();
         det.emplace(sampleRate_hz / compassEvery, s.disturbance);
         det->setReference(refNorm, refDip);
         filter->initialise(az, bias);
@@ -164,13 +170,8 @@ struct HeadingEstimator::Impl {
             started = true;
         }
         lastT = in.time_s;
-        // The low-pass is the up vector only without gyro levelling (and is reset to
-        // the reference mean when the reference period ends): its clock runs always.
-        if (init && !(in.gyroAxes >= 3 && s.gyroLevelling)) {
-            lowPass(in.acc_sensor, dt);
-        } else {
-            lpTime_s = lpTime_s <= 0.0 ? 1e-9 : lpTime_s + dt;
-        }
+        // The low-pass clock (its running-mean phase) runs from the first sample.
+        lpTime_s = lpTime_s <= 0.0 ? 1e-9 : lpTime_s + dt;
         out.time_s = in.time_s;
         const bool hasGyro = in.gyroAxes > 0;
 
@@ -193,6 +194,7 @@ struct HeadingEstimator::Impl {
                 accNormMean += (an - accNormMean) / n;
                 up_sensor = (accSum / n).normalized();
                 out.initialised = false;
+                out.epoch = true;
                 out.up_sensor = up_sensor;
                 out.compass_rad = in.hasMag ? compassOf(levelField(in.mag_sensor, up_sensor)) : NAN;
                 out.gyro_rad = hasGyro ? (in.hasMag ? out.compass_rad : 0.0) : NAN;
@@ -205,48 +207,85 @@ struct HeadingEstimator::Impl {
             }
         }
 
-        // Levelling (§2): gyro-tracked up vector pulled slowly to gravity, or the low-pass.
-        if (in.gyroAxes >= 3 && s.gyroLevelling) {
+        // At every sample (docs/heading.md §Heading epochs): the gyro propagates the up
+        // vector (§2) and the measured azimuth rate is integrated; both are cheap.
+        const bool gyroLevel = in.gyroAxes >= 3 && s.gyroLevelling;
+        if (gyroLevel) {
             const Eigen::Vector3d w = in.gyro_sensor - gyroBias_sensor;
-            up_sensor -=
-                dt * w.cross(up_sensor);  // a world-fixed vector seen from the rotating unit
-            const double an = in.acc_sensor.norm();
-            const double yawRate = -w.dot(up_sensor);
-            turnRate += std::min(1.0, dt * invTurnSmoothing) * (yawRate - turnRate);
-            if (an > 1e-6 && std::abs(turnRate) < s.tiltTurnGate_dps * kDeg) {
-                const double k = std::min(1.0, dt * invTiltCorrection);
-                up_sensor += k * (in.acc_sensor * (1.0 / an) - up_sensor);
-            }
-            // Back to unit length: one Newton step of 1/√n² when it is close (every
-            // sample of a walk: no square root or division on the per-sample chain).
-            const double n2 = up_sensor.squaredNorm();
-            if (std::abs(n2 - 1.0) < 1e-3)
-                up_sensor *= 0.5 * (3.0 - n2);
-            else if (n2 > 0.0)
-                up_sensor *= 1.0 / std::sqrt(n2);
-        } else if (lp.norm() > 1e-9) {
-            up_sensor = lp.normalized();
+            up_sensor -= dt * w.cross(up_sensor);  // a world-fixed vector seen from the unit
+            epochYaw -= dt * w.dot(up_sensor);
         }
+        epochAcc += in.acc_sensor;
+        ++epochSamples;
+        epochDt += dt;
+        if (hasGyro) epochTurn += azimuthRate(in, up_sensor) * dt;
         out.initialised = true;
         out.up_sensor = up_sensor;
 
-        // The gyro side at every sample.
-        double rate = 0.0;
+        if (sinceEpoch != 0 && sinceEpoch < compassEvery) {
+            // Between two epochs: flags, cell and filter states held; the azimuths follow
+            // the gyro from their values at the last epoch.
+            ++sinceEpoch;
+            out.epoch = false;
+            out.compassUpdated = false;
+            if (hasGyro) {
+                out.gyro_rad = wrapTwoPi(gyroOnly + epochTurn - gyroOnlyBias * epochDt);
+                const double turn = epochTurn - filter->bias() * epochDt;
+                out.fusion.gyro_rad = wrapTwoPi(filter->output().gyro_rad + turn);
+                out.fusion.updated = false;
+                if (in.hasMag) {
+                    out.compass_rad = wrapTwoPi(compassLast + gyroTurn + turn);
+                    out.fusion.fused_rad = wrapTwoPi(out.fusion.gyro_rad + fusedOffset);
+                } else {
+                    out.fusion.fused_rad = out.fusion.gyro_rad;
+                }
+                out.fused_rad = out.fusion.fused_rad;
+            }
+            return holdDisturbed(in.time_s);
+        }
+        sinceEpoch = 1;
+        out.epoch = true;
+        runEpoch(in, gyroLevel);
+        return holdDisturbed(in.time_s);
+    }
+
+    /// One heading epoch (compassRate_hz): tilt correction of the up vector with the mean
+    /// acceleration since the last epoch, the filter prediction over that interval, then
+    /// the magnetometer side (levelled field, compass, disturbance tests, fusion decision).
+    void runEpoch(const HeadingInput& in, bool gyroLevel) {
+        const bool hasGyro = in.gyroAxes > 0;
+        const double D = epochDt;
+        const Eigen::Vector3d meanAcc = epochAcc * (1.0 / std::max(epochSamples, 1));
+        if (gyroLevel) {
+            const double an = meanAcc.norm();
+            const double yawRate = D > 0.0 ? epochYaw / D : 0.0;
+            turnRate += std::min(1.0, D * invTurnSmoothing) * (yawRate - turnRate);
+            if (an > 1e-6 && std::abs(turnRate) < s.tiltTurnGate_dps * kDeg) {
+                const double k = std::min(1.0, D * invTiltCorrection);
+                up_sensor += k * (meanAcc * (1.0 / an) - up_sensor);
+            }
+            const double upNorm = up_sensor.norm();
+            if (upNorm > 0.0) up_sensor *= 1.0 / upNorm;
+        } else {
+            lowPass(meanAcc, D);
+            if (lp.norm() > 1e-9) up_sensor = lp.normalized();
+        }
+        out.up_sensor = up_sensor;
+
         if (hasGyro) {
-            rate = azimuthRate(in, up_sensor);
-            filter->predict(dt, rate);
-            gyroOnly = wrapTwoPi(gyroOnly + (rate - gyroOnlyBias) * dt);
-            gyroTurn += (rate - filter->bias()) * dt;
+            filter->predict(D, D > 0.0 ? epochTurn / D : 0.0);
+            gyroOnly = wrapTwoPi(gyroOnly + epochTurn - gyroOnlyBias * D);
+            gyroTurn += epochTurn - filter->bias() * D;
             out.gyro_rad = gyroOnly;
         } else {
             out.gyro_rad = NAN;
         }
-        compassDt += dt;
-        // The magnetometer side at compassRate_hz (docs/heading.md).
-        const bool compassNow = in.hasMag && (sinceCompass == 0 || sinceCompass >= compassEvery);
-        out.compassUpdated = compassNow;
-        if (compassNow) {
-            sinceCompass = 1;
+        epochAcc.setZero();
+        epochSamples = 0;
+        epochDt = epochTurn = epochYaw = 0.0;
+
+        out.compassUpdated = in.hasMag;
+        if (in.hasMag) {
             const Eigen::Vector3d bl = levelField(in.mag_sensor, up_sensor);
             const double compass = compassOf(bl);
             compassLast = compass;
@@ -254,7 +293,7 @@ struct HeadingEstimator::Impl {
             if (hasGyro) {
                 out.flags = det->update(bl, compass, gyroTurn, filter->azimuthDiff(compass),
                                         filter->sigma());
-                out.fusion = filter->correct(compassDt, true, compass, out.flags);
+                out.fusion = filter->correct(D, true, compass, out.flags);
                 out.fused_rad = out.fusion.fused_rad;
                 fusedOffset = wrapPi(out.fusion.fused_rad - out.fusion.gyro_rad);
             } else {
@@ -264,40 +303,24 @@ struct HeadingEstimator::Impl {
                 out.fused_rad = compass;
             }
             out.disturbance = det->state();
-            compassDt = gyroTurn = 0.0;
-        } else if (in.hasMag) {
-            // Between two heading updates: flags, cell and states held; the compass and
-            // fused azimuths follow the gyro from their last value.
-            ++sinceCompass;
-            if (hasGyro) {
-                out.compass_rad = wrapTwoPi(compassLast + gyroTurn);
-                const bool warning = out.fusion.warning;
-                const FusionCell cell = out.fusion.cell;
-                out.fusion = filter->output();
-                out.fusion.cell = cell;
-                out.fusion.warning = warning;
-                out.fusion.updated = false;
-                out.fusion.fused_rad = wrapTwoPi(out.fusion.gyro_rad + fusedOffset);
-                out.fused_rad = out.fusion.fused_rad;
-            } else {
-                out.compass_rad = compassLast;
-                out.fused_rad = compassLast;
-            }
         } else {
             out.compass_rad = NAN;
             out.flags = {};
             if (hasGyro) {
-                out.fusion = filter->correct(dt, false, NAN, out.flags);
+                out.fusion = filter->correct(D, false, NAN, out.flags);
                 out.fused_rad = out.fusion.fused_rad;
             } else {
                 out.fusion = {};
                 out.fusion.cell = FusionCell::CompassOnly;
                 out.fused_rad = NAN;
             }
-            compassDt = gyroTurn = 0.0;
         }
-        if (out.flags.any()) lastFlag_s = in.time_s;
-        out.disturbed = out.flags.any() || in.time_s - lastFlag_s < s.disturbance.holdAfter_s;
+        gyroTurn = 0.0;
+    }
+
+    const HeadingSample& holdDisturbed(double t) {
+        if (out.flags.any()) lastFlag_s = t;
+        out.disturbed = out.flags.any() || t - lastFlag_s < s.disturbance.holdAfter_s;
         return out;
     }
 };

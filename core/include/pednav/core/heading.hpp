@@ -65,12 +65,15 @@ struct HeadingSettings {
     /// compared with [s] (default 0.5 s).
     double turnRateSmoothing_s = 0.5;
 
-    /// Heading update rate: the magnetometer side (levelled field, compass azimuth,
-    /// disturbance tests, fusion decision) runs every round(rate / compassRate_hz)-th
-    /// sample, the gyro azimuth at every sample. Between two updates the flags are
-    /// held and the compass and fused azimuths follow the gyro from their last
-    /// value. ≤ 0 or above the sample rate: every sample [Hz] (default 25: the PNS
-    /// method was tuned at 30 Hz, magnetometers often run at 10-75 Hz).
+    /// Heading epoch rate (docs/heading.md §Heading epochs): every round(rate /
+    /// compassRate_hz)-th sample the pull of the up vector to gravity (with the mean
+    /// specific force since the last epoch), the filter prediction over that interval and
+    /// the magnetometer side (levelled field, compass azimuth, disturbance tests, fusion
+    /// decision) run; at every sample the gyro propagates the up vector and the azimuth
+    /// rate is integrated. Between two epochs the flags and filter states are held and the
+    /// three azimuths follow the integrated gyro from their last value. ≤ 0 or above the
+    /// sample rate: every sample [Hz] (default 25: the PNS method was tuned at 30 Hz,
+    /// magnetometers often run at 10-75 Hz).
     double compassRate_hz = 25.0;
 
     DisturbanceSettings disturbance;
@@ -109,8 +112,11 @@ struct HeadingSample {
     double gyro_rad = NAN;   ///< gyro-only azimuth: integrated from the start, initial bias only
     double fused_rad = NAN;  ///< fused azimuth (compass alone without gyro, gyro alone without mag)
     bool compassUpdated = false;  ///< the magnetometer side ran at this sample (compassRate_hz)
-    DisturbanceFlags flags;       ///< held between two heading updates
-    bool disturbed = false;       ///< any flag
+    /// A heading epoch ran at this sample (every compassRate_hz; every sample before the
+    /// reference period ends): the states are new, not extrapolated from the last epoch.
+    bool epoch = false;
+    DisturbanceFlags flags;  ///< held between two heading updates
+    bool disturbed = false;  ///< any flag
     FusionOutput fusion;
     DisturbanceState disturbance;
     Eigen::Vector3d up_sensor = Eigen::Vector3d::UnitZ();

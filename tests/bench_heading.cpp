@@ -46,7 +46,7 @@ class BenchHeading : public QObject {
             "ns/sample (ratio %.2f)",
             rec.size(), stepNs, headNs[0], headNs[0] / stepNs, headNs[1], headNs[1] / stepNs);
         // Target (issue 4): heading ≤ 0.5 × the step pipeline. NOT met: measured
-        // ≈ 0.73× (0.97× before the heading epochs, 1.44× before the batch history ring
+        // ≈ 0.71× (0.97× before the heading epochs, 1.44× before the batch history ring
         // was sized to the longest step; docs/validation-heading.md). Regression bound:
         QVERIFY(headNs[0] <= 1.0 * stepNs);
         QVERIFY(headNs[1] <= 1.0 * stepNs);

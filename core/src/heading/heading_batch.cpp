@@ -182,7 +182,8 @@ HeadingResult computeHeading(const Recording& recIn, const std::vector<Step>& st
         if (mag) in.mag_sensor = {mag->axes[0][i], mag->axes[1][i], mag->axes[2][i]};
         const HeadingSample& h = est.update(in);
         if (observer && !observer(i, t, h)) throw HeadingCancelled();
-        traj.addAzimuths(t, h.fused_rad, h.compass_rad, h.gyro_rad);
+        // The step azimuths are means over the epochs (compassRate_hz) inside each step.
+        if (h.epoch) traj.addAzimuths(t, h.fused_rad, h.compass_rad, h.gyro_rad);
         while (nextStep < byEnd.size() && steps[byEnd[nextStep]].end_s <= t) {
             const std::size_t k = byEnd[nextStep++];
             r.steps[k] = traj.addStep(steps[k]);

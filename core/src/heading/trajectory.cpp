@@ -100,10 +100,27 @@ double TrajectoryBuilder::meanAzimuth(int k, double start_s, double end_s) const
         }
         return lo;
     };
-    // Samples with start < t <= end: cumulative sums at end minus at start.
-    std::size_t lo = lowerBound(start_s), hi = lowerBound(end_s);
-    if (hi == size_) --hi;
+    // First logical index with time > t.
+    auto upperBound = [&](double t) {
+        std::size_t lo = 0, hi = size_;
+        while (lo < hi) {
+            const std::size_t mid = (lo + hi) / 2;
+            if (at(mid).t <= t)
+                lo = mid + 1;
+            else
+                hi = mid;
+        }
+        return lo;
+    };
+    // Samples with start <= t <= end: cumulative sums at the last one minus at the one
+    // before the first. Only entries up to the step's end count, however many came after
+    // it (the batch adds a step at its end, the live processor when it is final).
+    const std::size_t afterEnd = upperBound(end_s);
+    if (afterEnd == 0) return at(0).last[k];  // the whole history is after the step
+    const std::size_t hi = afterEnd - 1;
+    std::size_t lo = lowerBound(start_s);
     if (lo != 0) --lo;
+    if (lo > hi) lo = hi;
     const Entry& H = at(hi);
     const Entry& L = at(lo);
     const double dn = H.n[k] - L.n[k];

@@ -324,7 +324,7 @@ struct LiveProcessor::Impl {
             az[0] = h.initialised ? h.fused_rad + off : NAN;
             az[1] = std::isfinite(h.compass_rad) ? h.compass_rad + off : NAN;
             az[2] = h.initialised && std::isfinite(h.gyro_rad) ? h.gyro_rad + off : NAN;
-            traj.addAzimuths(g.t, az[0], az[1], az[2]);
+            if (h.epoch) traj.addAzimuths(g.t, az[0], az[1], az[2]);  // as computeHeading
             if (g.hasMag) norm = h.disturbance.norm;
             const bool f[kDisturbanceTests] = {h.flags.norm,    h.flags.normStd, h.flags.hnormStd,
                                                h.flags.azimuth, h.flags.rate,    h.flags.dip};

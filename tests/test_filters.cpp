@@ -91,6 +91,18 @@ class TestFilters : public QObject {
         QVERIFY_EXCEPTION_THROWN(validateStepSettings(stepSettingsFromJson(
                                      R"({"lateralContinuationMaxFrontalRatio": -1})")),
                                  std::invalid_argument);
+        const StepSettings b = stepSettingsFromJson(
+            R"({"phaseVoteAmbiguity_deg": 20, "degenerateLowDensityFraction": 0})");
+        QCOMPARE(b.phaseVoteAmbiguity_deg, 20.0);
+        QCOMPARE(b.degenerateLowDensityFraction, 0.0);
+        QCOMPARE(StepSettings{}.phaseVoteAmbiguity_deg, 30.0);
+        QCOMPARE(StepSettings{}.degenerateLowDensityFraction, 0.6);
+        QVERIFY_EXCEPTION_THROWN(
+            validateStepSettings(stepSettingsFromJson(R"({"phaseVoteAmbiguity_deg": 95})")),
+            std::invalid_argument);
+        QVERIFY_EXCEPTION_THROWN(
+            validateStepSettings(stepSettingsFromJson(R"({"degenerateLowDensityFraction": 1.5})")),
+            std::invalid_argument);
     }
 };
 

@@ -80,6 +80,9 @@ class TestStepsReal : public QObject {
                 r.times_s, std::vector<StepType>(r.times_s.size(), StepType::Forward), rec.truth);
             qInfo("  reference %s: count error %.2f %% F1 %.4f", r.name.c_str(), er.countError_pct,
                   er.f1);
+            // Issue target on the neck-pouch validation file: a smaller count error than the
+            // Oxford algorithm's own count stored in it (the armband file is reported only).
+            if (rel.contains("neckpouch")) QVERIFY(ev.countError_pct < er.countError_pct);
         }
         if (ev.countError_pct > 1.0 || ev.f1 < 0.99)
             QWARN("issue target (count error <= 1 %, F1 >= 0.99) not reached");
@@ -129,7 +132,7 @@ class TestStepsReal : public QObject {
             QWARN("issue IPOL targets not reached");
         QVERIFY(f1 >= 0.945);
         QVERIFY(minF1 >= 0.85);
-        QVERIFY(cnt <= 3.5);
+        QVERIFY(cnt <= 3.0);
         QVERIFY(fwd >= 0.96);
     }
     void cliProcess() {

@@ -575,6 +575,10 @@ struct StepDetector::Impl {
             std::nth_element(d.begin(), d.begin() + d.size() / 2, d.end());
             const double med = d[d.size() / 2];
             if (dur < cfg.degenerateDurationFraction * med) degenerate = true;
+            if (s.evidence.axis == StepAxis::Frontal &&
+                s.evidence.areaDensity_ms2 < s.evidence.areaThreshold_ms2 &&
+                dur < cfg.degenerateLowDensityFraction * med)
+                degenerate = true;
             // Too small against the vertical swing of the steps around it, e.g.
             // the weight shift before the first step of a walk (PedNav addition).
             std::vector<double> vr;

@@ -115,6 +115,10 @@ struct StepSettings {
     double degenerateVerticalFraction =
         0.0;  ///< degenerate: vertical range below this × neighbours' median (addition; 0: off,
               ///< measured to lose turn steps)
+    /// degenerate (addition): a frontal step below the §7 area-density threshold and shorter
+    /// than this × the neighbours' median duration is half of a step (a slow or stopping
+    /// walker's vertical signal crosses its mean twice per step). 0: off.
+    double degenerateLowDensityFraction = 0.6;
     double degenerateNeighbourhood_s =
         3.0;                     ///< neighbours farther than this do not count in that median [s]
     bool typeCorrection = true;  ///< re-check a step whose type differs from its 4 neighbours

@@ -16,40 +16,53 @@ class BenchHeading : public QObject {
     void perSample() {
         const auto sc = sim::scenario("parking-loop", 1);
         const sim::SimulatedWalk w = sim::simulate(sc);
-        const Recording& rec = w.recording;
+        Recording bare = w.recording;  // the same walk without ground truth: nothing to score
+        bare.truth = {};
         HeadingSettings hs;
-        applyRecordingHints(rec, hs);
-        const int reps = 5;
+        applyRecordingHints(w.recording, hs);
         using clk = std::chrono::steady_clock;
-        double stepNs = 1e300, headNs[2] = {1e300, 1e300};
-        std::vector<Step> steps;
-        for (int r = 0; r < reps; ++r) {
-            const auto t0 = clk::now();
-            steps = detectSteps(rec).steps;
-            const auto t1 = clk::now();
-            stepNs = std::min(
-                stepNs, std::chrono::duration<double, std::nano>(t1 - t0).count() / rec.size());
-            for (int m = 0; m < 2; ++m) {
-                hs.fusion = m ? FusionMethod::Kalman : FusionMethod::Exponential;
-                const auto a = clk::now();
-                const HeadingResult h = computeHeading(rec, steps, hs);
-                const auto b = clk::now();
-                QVERIFY(!h.track.empty());
-                headNs[m] =
-                    std::min(headNs[m],
-                             std::chrono::duration<double, std::nano>(b - a).count() / rec.size());
+        auto nsPerSample = [](clk::time_point a, clk::time_point b, std::size_t n) {
+            return std::chrono::duration<double, std::nano>(b - a).count() / double(n);
+        };
+        // Best of 5 of the step pipeline and of both filters, all on the same recording
+        // (each one's samples warm in the cache alike).
+        struct Costs {
+            double steps = 1e300, heading[2] = {1e300, 1e300};
+        };
+        auto measure = [&](const Recording& rec) {
+            Costs c;
+            std::vector<Step> steps;
+            for (int r = 0; r < 5; ++r) {
+                const auto t0 = clk::now();
+                steps = detectSteps(rec).steps;
+                c.steps = std::min(c.steps, nsPerSample(t0, clk::now(), rec.size()));
+                for (int m = 0; m < 2; ++m) {
+                    hs.fusion = m ? FusionMethod::Kalman : FusionMethod::Exponential;
+                    const auto a = clk::now();
+                    const HeadingResult h = computeHeading(rec, steps, hs);
+                    c.heading[m] = std::min(c.heading[m], nsPerSample(a, clk::now(), rec.size()));
+                    if (h.track.empty()) c.heading[m] = NAN;
+                }
             }
-        }
+            return c;
+        };
+        const Costs scored = measure(w.recording), plain = measure(bare);
         qInfo(
-            "samples %zu: steps %.0f ns/sample, heading exponential %.0f ns/sample (ratio %.2f), "
-            "kalman %.0f "
-            "ns/sample (ratio %.2f)",
-            rec.size(), stepNs, headNs[0], headNs[0] / stepNs, headNs[1], headNs[1] / stepNs);
-        // Target (issue 4): heading ≤ 0.5 × the step pipeline. NOT met: measured
-        // ≈ 0.71× (0.97× before the heading epochs, 1.44× before the batch history ring
-        // was sized to the longest step; docs/validation-heading.md). Regression bound:
-        QVERIFY(headNs[0] <= 1.0 * stepNs);
-        QVERIFY(headNs[1] <= 1.0 * stepNs);
+            "samples %zu, with ground truth scored: steps %.0f ns/sample, heading exponential "
+            "%.0f ns/sample (ratio %.2f), kalman %.0f ns/sample (ratio %.2f)",
+            w.recording.size(), scored.steps, scored.heading[0], scored.heading[0] / scored.steps,
+            scored.heading[1], scored.heading[1] / scored.steps);
+        qInfo(
+            "without ground truth: steps %.0f ns/sample, heading exponential %.0f ns/sample "
+            "(ratio %.2f), kalman %.0f ns/sample (ratio %.2f)",
+            plain.steps, plain.heading[0], plain.heading[0] / plain.steps, plain.heading[1],
+            plain.heading[1] / plain.steps);
+        // Target (issue 4): heading ≤ 0.5 × the step pipeline. NOT met: measured ≈ 0.65×
+        // scored, ≈ 0.60× without ground truth (0.97× before the heading epochs, 1.44× before
+        // the batch history ring was sized to the longest step; docs/validation-heading.md).
+        // Regression bound:
+        for (const Costs& c : {scored, plain})
+            for (double h : c.heading) QVERIFY(h <= 1.0 * c.steps);
     }
 };
 

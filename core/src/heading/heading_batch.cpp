@@ -336,12 +336,12 @@ HeadingResult computeHeading(const Recording& recIn, const std::vector<Step>& st
         const auto& ta = rec->truth.azimuths;
         double sum[kAzimuthSources] = {0, 0, 0};
         double cnt[kAzimuthSources] = {0, 0, 0};
+        // The track's times increase: one pass over the truth, not a search per row.
+        std::size_t ti = 0;
         for (const TrackPoint& p : r.track) {
             if (p.cell == FusionCell::Initialising) continue;
-            auto it =
-                std::lower_bound(ta.begin(), ta.end(), p.time_s,
-                                 [](const TruthAzimuth& a, double x) { return a.time_s < x; });
-            if (it == ta.end()) --it;
+            while (ti < ta.size() && ta[ti].time_s < p.time_s) ++ti;
+            const TruthAzimuth* it = ti < ta.size() ? &ta[ti] : &ta.back();
             for (int s = 0; s < kAzimuthSources; ++s) {
                 if (!std::isfinite(p.azimuth_deg[s])) continue;
                 const double d = wrapPi((p.azimuth_deg[s] - it->azimuth_deg) * kDeg) / kDeg;

@@ -54,9 +54,9 @@ class TestStepsSim : public QObject {
         QTest::addColumn<double>("minForward");
         QTest::addColumn<double>("minLeft");  ///< type accuracy of the left steps (-1: none)
         QTest::newRow("parking-loop") << "parking-loop" << 0.99 << 0.99 << -1.0;
-        QTest::newRow("backward") << "backward" << 0.96 << 0.90 << -1.0;
-        QTest::newRow("lateral") << "lateral" << 0.965 << 0.96 << 0.85;
-        QTest::newRow("mixed") << "mixed" << 0.965 << 0.87 << 0.92;
+        QTest::newRow("backward") << "backward" << 0.975 << 0.90 << -1.0;
+        QTest::newRow("lateral") << "lateral" << 0.968 << 0.96 << 0.85;
+        QTest::newRow("mixed") << "mixed" << 0.968 << 0.87 << 0.92;
     }
     void scenarios() {
         QFETCH(QString, name);
@@ -68,6 +68,13 @@ class TestStepsSim : public QObject {
         for (std::uint64_t seed = 1; seed <= 10; ++seed) {
             const auto walk = sim::simulate(sim::scenario(name.toStdString(), seed));
             const auto res = detectSteps(walk.recording, simSettings(walk.recording));
+            // One step per start: a bout's last step, closed when no boundary followed it
+            // within maxStepDuration_s, is not emitted again when its boundary comes late.
+            for (std::size_t i = 1; i < res.steps.size(); ++i)
+                QVERIFY2(res.steps[i].start_s > res.steps[i - 1].start_s + 1e-9,
+                         qPrintable(QString("seed %1: two steps start at %2 s")
+                                        .arg(seed)
+                                        .arg(res.steps[i].start_s)));
             const auto ev = evaluateSteps(res.steps, walk.recording.truth);
             f1 += ev.f1 / 10.0;
             for (int t = 0; t < 5; ++t)

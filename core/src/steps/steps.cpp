@@ -65,6 +65,9 @@ struct StepDetector::Impl {
     bool high = false;
     std::int64_t lastUpZero = -1, lastDownZero = -1, windowStart = -1;
     std::int64_t lastFrontalStart = -1;
+    /// The start of the step closeBoutStep emitted last (its bout's final step): a boundary
+    /// that completes late after it must not emit that step a second time.
+    std::int64_t closedBoutStart = -1;
     std::int64_t lastFrontalAnchor = -1;  // reported time anchor of lastFrontalStart
     std::int64_t prevPrevAnchor = -1;     // the anchor before that (stride classification)
     bool frontalOpen = false;             // lastFrontalStart has no step of its own yet
@@ -124,7 +127,7 @@ struct StepDetector::Impl {
         vPrev = 0.0;
         high = false;
         lastUpZero = lastDownZero = windowStart = lastFrontalStart = lastFrontalAnchor =
-            prevPrevAnchor = -1;
+            prevPrevAnchor = closedBoutStart = -1;
         frontalOpen = false;
         recentDurations.clear();
         recentDensity = 0.0;
@@ -274,6 +277,7 @@ struct StepDetector::Impl {
         const bool prevOpen = frontalOpen;
         frontalOpen = true;  // the new boundary starts a step that is not closed yet
         if (prev < 0) return;
+        if (prev == closedBoutStart) return;  // emitted already, as its bout's last step
         const double dur = at(sMin).t - at(prev).t;
         if (dur > cfg.maxStepDuration_s) {
             if (prevOpen) closeBoutStep(prev, prevAnchor, now);  // last step of the previous bout
@@ -376,6 +380,7 @@ struct StepDetector::Impl {
         const std::int64_t len = std::max<std::int64_t>(2, std::llround(typicalDuration() * rate));
         const std::int64_t e = std::min(s + len, now);
         if (e - s < 2) return;
+        closedBoutStart = s;
         ++st.frontalCandidates;
         Candidate c = makeCandidate(s, e, StepAxis::Frontal);
         c.step.start_s = tCorr(anchor);

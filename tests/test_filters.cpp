@@ -97,6 +97,13 @@ class TestFilters : public QObject {
         QCOMPARE(b.degenerateLowDensityFraction, 0.0);
         QCOMPARE(StepSettings{}.phaseVoteAmbiguity_deg, 30.0);
         QCOMPARE(StepSettings{}.degenerateLowDensityFraction, 0.6);
+        QCOMPARE(StepSettings{}.lateralMaxDurationFactor, 1.3);
+        QCOMPARE(
+            stepSettingsFromJson(R"({"lateralMaxDurationFactor": 0})").lateralMaxDurationFactor,
+            0.0);
+        QVERIFY_EXCEPTION_THROWN(
+            validateStepSettings(stepSettingsFromJson(R"({"lateralMaxDurationFactor": -1})")),
+            std::invalid_argument);
         QVERIFY_EXCEPTION_THROWN(
             validateStepSettings(stepSettingsFromJson(R"({"phaseVoteAmbiguity_deg": 95})")),
             std::invalid_argument);

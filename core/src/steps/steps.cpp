@@ -421,6 +421,12 @@ struct StepDetector::Impl {
         if (prev < 0) return;
         const double dur = at(centre).t - at(prev).t;
         if (dur > cfg.maxStepDuration_s || dur <= 0) return;
+        if (cfg.lateralMaxDurationFactor > 0.0 &&
+            dur > cfg.lateralMaxDurationFactor * cfg.lateralWindow_s) {
+            ++st.lateralCandidates;
+            ++st.lateralRejected;
+            return;
+        }
         ++st.lateralCandidates;
         Candidate c = makeCandidate(prev, centre, StepAxis::Lateral);
         const StepEvidence& e = c.step.evidence;

@@ -88,6 +88,10 @@ struct StepSettings {
     bool areaDensityOnlyInOverlaps = true;
     double areaDensityMemory_steps = 8;  ///< frontal: steps averaged into the recent density
     double lateralMinRange_ms2 = 0.6;    ///< lateral: minimum lateral range of a step [m/s²]
+    /// (addition) lateral: a candidate longer than this × lateralWindow_s is not a sidestep
+    /// (lateral steps are regular in duration, §5: two minima that far apart are the trunk's
+    /// sway between other steps); 0: off
+    double lateralMaxDurationFactor = 1.3;
     double lateralMaxFrontalRatio =
         0.8;  ///< lateral: drop when frontal range > ratio × lateral range
     double lateralMaxVerticalRatio =

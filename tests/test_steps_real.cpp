@@ -137,10 +137,10 @@ class TestStepsReal : public QObject {
         QVERIFY(fwd >= fwdNoVote + 0.01);
         if (f1 < 0.98 || minF1 < 0.93 || cnt > 2.0 || fwd < 0.98)
             QWARN("issue IPOL targets not reached");
-        QVERIFY(f1 >= 0.945);
-        QVERIFY(minF1 >= 0.85);
-        QVERIFY(cnt <= 3.0);
-        QVERIFY(fwd >= 0.96);
+        QVERIFY(f1 >= 0.95);
+        QVERIFY(minF1 >= 0.86);
+        QVERIFY(cnt <= 2.6);
+        QVERIFY(fwd >= 0.97);
     }
     void cliProcess() {
         PEDNAV_REQUIRE_SHARED_DATA(dir);

@@ -146,6 +146,51 @@ class TestHeading : public QObject {
         }
     }
 
+    void headingEpochs() {
+        // docs/heading.md §Heading epochs: at 100 Hz and compassRate_hz 25 the epoch (tests,
+        // fusion, pull to gravity) runs at every 4th sample once the reference period has
+        // ended; in between, the gyro azimuth follows the integrated rate at every sample.
+        const Eigen::Vector3d B = earthField(47.5, 63.0, 0.0);
+        for (double compassRate : {25.0, 0.0}) {
+            HeadingSettings s;
+            s.compassRate_hz = compassRate;
+            HeadingEstimator est(s);
+            const double rate = 20.0, dt = 0.01;
+            double psi = 40.0;
+            int firstInit = -1, epochs = 0, compassUpdates = 0;
+            double gyro0 = 0.0;
+            for (int i = 0; i < 800; ++i) {
+                if (i >= 400) psi += rate * dt;
+                HeadingInput in = staticInput(i * dt, psi, 10.0, 0.0, B, 3);
+                if (i >= 400)
+                    in.gyro_sensor =
+                        R_sensor_world(psi, 10.0) * Eigen::Vector3d(0, 0, -rate * kDeg);
+                const HeadingSample& h = est.update(in);
+                if (!h.initialised) {
+                    QVERIFY(h.epoch);  // every sample of the reference period
+                    continue;
+                }
+                if (firstInit < 0) {
+                    firstInit = i;
+                    gyro0 = h.gyro_rad;
+                }
+                const int k = i - firstInit;
+                QCOMPARE(h.epoch, compassRate > 0.0 ? k % 4 == 0 : true);
+                QCOMPARE(h.compassUpdated, h.epoch);
+                epochs += h.epoch;
+                compassUpdates += h.compassUpdated;
+                // The gyro azimuth: the integrated rate at every sample, epoch or not.
+                const double turned = i >= 400 ? rate * dt * (i - 399) : 0.0;
+                QVERIFY2(
+                    std::abs(angDiffDeg(azimuthDeg(h.gyro_rad), azimuthDeg(gyro0) + turned)) < 0.05,
+                    qPrintable(QString("rate %1, sample %2").arg(compassRate).arg(i)));
+            }
+            QVERIFY(firstInit > 0 && firstInit < 400);
+            QCOMPARE(epochs, compassRate > 0.0 ? (800 - firstInit + 3) / 4 : 800 - firstInit);
+            QCOMPARE(compassUpdates, epochs);
+        }
+    }
+
     void noMagnetometer() {
         HeadingEstimator est;
         HeadingInput in;

@@ -98,6 +98,9 @@ class TestFilters : public QObject {
         QCOMPARE(StepSettings{}.phaseVoteAmbiguity_deg, 30.0);
         QCOMPARE(StepSettings{}.degenerateLowDensityFraction, 0.6);
         QCOMPARE(StepSettings{}.lateralMaxDurationFactor, 1.3);
+        QCOMPARE(StepSettings{}.maxStepDurationFactor, 2.5);
+        QCOMPARE(stepSettingsFromJson(R"({"maxStepDurationFactor": 0})").maxStepDurationFactor,
+                 0.0);
         QCOMPARE(
             stepSettingsFromJson(R"({"lateralMaxDurationFactor": 0})").lateralMaxDurationFactor,
             0.0);

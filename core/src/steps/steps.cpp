@@ -288,6 +288,11 @@ struct StepDetector::Impl {
         Candidate c = makeCandidate(prev, sMin, StepAxis::Frontal);
         c.step.start_s = tCorr(prevAnchor);
         c.step.end_s = tCorr(anchor);
+        if (cfg.maxStepDurationFactor > 0.0 &&
+            c.step.end_s - c.step.start_s > cfg.maxStepDurationFactor * typicalDuration()) {
+            ++st.frontalRejected;
+            return;
+        }
         if (cfg.verticalPeakAnchor && !cfg.phaseClassification)
             classifyBetweenPeaks(c, prevAnchor, anchor);
         if (cfg.verticalPeakAnchor && cfg.phaseClassification) {

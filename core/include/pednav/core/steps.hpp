@@ -53,6 +53,10 @@ struct StepSettings {
         0.9;  ///< centred sliding-minimum window (typical lateral step duration)
     double minStepDuration_s = 0.25;  ///< shorter steps are degenerate (§8) [s]
     double maxStepDuration_s = 2.0;   ///< longer "steps" are pauses, discarded [s]
+    /// (addition) frontal: a step longer (heel strike to heel strike) than this × the median
+    /// duration of the recent frontal candidates spans a pause or a turn on the spot, not a
+    /// step; 0: off
+    double maxStepDurationFactor = 2.5;
     /// Step start at the vertical peak of its mean-crossing window (the heel
     /// strike) instead of the published frontal minimum (§5). PedNav addition:
     /// the frontal minimum wanders on a swinging unit; see docs/validation.md.

@@ -54,9 +54,9 @@ class TestStepsSim : public QObject {
         QTest::addColumn<double>("minForward");
         QTest::addColumn<double>("minLeft");  ///< type accuracy of the left steps (-1: none)
         QTest::newRow("parking-loop") << "parking-loop" << 0.99 << 0.99 << -1.0;
-        QTest::newRow("backward") << "backward" << 0.975 << 0.90 << -1.0;
-        QTest::newRow("lateral") << "lateral" << 0.968 << 0.96 << 0.85;
-        QTest::newRow("mixed") << "mixed" << 0.968 << 0.87 << 0.92;
+        QTest::newRow("backward") << "backward" << 0.98 << 0.90 << -1.0;
+        QTest::newRow("lateral") << "lateral" << 0.972 << 0.96 << 0.85;
+        QTest::newRow("mixed") << "mixed" << 0.975 << 0.87 << 0.92;
     }
     void scenarios() {
         QFETCH(QString, name);

@@ -99,6 +99,10 @@ class TestFilters : public QObject {
         QCOMPARE(StepSettings{}.degenerateLowDensityFraction, 0.6);
         QCOMPARE(StepSettings{}.lateralMaxDurationFactor, 1.3);
         QCOMPARE(StepSettings{}.maxStepDurationFactor, 2.5);
+        QCOMPARE(StepSettings{}.boutEdgeSteps, 2);
+        QCOMPARE(stepSettingsFromJson(R"({"boutEdgeSteps": 1})").boutEdgeSteps, 1);
+        QVERIFY_EXCEPTION_THROWN(stepSettingsFromJson(R"({"boutEdgeSteps": 3})"),
+                                 std::invalid_argument);
         QCOMPARE(stepSettingsFromJson(R"({"maxStepDurationFactor": 0})").maxStepDurationFactor,
                  0.0);
         QCOMPARE(

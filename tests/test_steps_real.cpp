@@ -133,14 +133,15 @@ class TestStepsReal : public QObject {
             "without the phase vote)",
             f1, minF1, cnt, fwd, fwdNoVote);
         // The phase vote (docs/validation.md) is what takes the antiphase walkers' steps
-        // off the forward/backward boundary: 0.950 without it, 0.966 with it.
-        QVERIFY(fwd >= fwdNoVote + 0.01);
+        // off the forward/backward boundary: 0.968 without it, 0.978 with it (today's
+        // other defaults).
+        QVERIFY(fwd >= fwdNoVote + 0.005);
         if (f1 < 0.98 || minF1 < 0.93 || cnt > 2.0 || fwd < 0.98)
             QWARN("issue IPOL targets not reached");
         QVERIFY(f1 >= 0.95);
         QVERIFY(minF1 >= 0.86);
         QVERIFY(cnt <= 2.6);
-        QVERIFY(fwd >= 0.97);
+        QVERIFY(fwd >= 0.975);
     }
     void cliProcess() {
         PEDNAV_REQUIRE_SHARED_DATA(dir);

@@ -81,6 +81,12 @@ StepSettings stepSettingsFromJson(const std::string& text, const StepSettings& b
             s.durationMemory_steps = v.get<int>();
             continue;
         }
+        if (k == "boutEdgeSteps") {
+            if (!v.is_number_integer() || v.get<int>() < 1 || v.get<int>() > 2)
+                throw std::invalid_argument("settings: boutEdgeSteps must be 1 or 2");
+            s.boutEdgeSteps = v.get<int>();
+            continue;
+        }
         if (k == "classificationSteps") {
             if (!v.is_number_integer() || v.get<int>() < 1 || v.get<int>() > 2)
                 throw std::invalid_argument("settings: classificationSteps must be 1 or 2");
@@ -158,6 +164,8 @@ void validateStepSettings(const StepSettings& s) {
     range("defaultStepDuration_s", s.defaultStepDuration_s, 0.1, 5.0, false);
     range("frontalHorizontalMin", s.frontalHorizontalMin, 0.0, 1.0, true);
     range("degenerateMergeGapFraction", s.degenerateMergeGapFraction, 0.0, 2.0, false);
+    if (s.boutEdgeSteps < 1 || s.boutEdgeSteps > 2)
+        throw std::invalid_argument("settings: boutEdgeSteps must be 1 or 2");
     if (s.durationMemory_steps < 1 || s.durationMemory_steps > 100)
         throw std::invalid_argument("settings: durationMemory_steps must be 1..100");
     range("areaDensityFactor", s.areaDensityFactor, 0.0, 10.0, false);

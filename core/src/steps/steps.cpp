@@ -84,8 +84,10 @@ struct StepDetector::Impl {
     StepType lastLateralType = StepType::Unknown;
 
     // §7-8 merge and corrections
-    std::deque<Candidate> pending;  // chronological, not yet final
-    std::deque<Step> emitted;       // last two final steps (corrections look back)
+    std::deque<Candidate> pending;      // chronological, not yet final
+    std::deque<Step> emitted;           // last two final steps (corrections look back)
+    std::deque<Step> recentFinal;       // last three final steps (boutEdgeType, two-step edges)
+    bool lastFinalStartedBout = false;  // the last final step was the first of its bout
     double lastEmittedEnd = -1e300;
     std::vector<Step> out;
     double kLength = 0.47;
@@ -138,6 +140,8 @@ struct StepDetector::Impl {
         lastLateralType = StepType::Unknown;
         pending.clear();
         emitted.clear();
+        recentFinal.clear();
+        lastFinalStartedBout = false;
         lastEmittedEnd = -1e300;
         out.clear();
     }
@@ -656,11 +660,15 @@ struct StepDetector::Impl {
                 }
             }
         }
+        const bool startsBout = boutStart(s);
         if (cfg.boutEdgeTypes && s.evidence.axis == StepAxis::Frontal) boutEdgeType(s);
         finishStep(s);
         out.push_back(s);
         emitted.push_back(s);
         if (emitted.size() > 2) emitted.pop_front();
+        recentFinal.push_back(s);
+        if (recentFinal.size() > 3) recentFinal.pop_front();
+        lastFinalStartedBout = startsBout;
         lastEmittedEnd = s.end_s;
     }
 
@@ -705,30 +713,64 @@ struct StepDetector::Impl {
     /// StepSettings::boutEdgeTypes: a frontal step at the start of a bout (after a pause or a
     /// lateral step) takes the type of the next two when they are frontal, close and agree;
     /// at its end (before a pause or a lateral step), that of the previous two.
+    static bool frontalStep(const Step& x) { return x.evidence.axis == StepAxis::Frontal; }
+    /// s (about to be final) starts a bout: after a pause, a lateral step or nothing.
+    bool boutStart(const Step& s) const {
+        return emitted.empty() || s.start_s - emitted.back().end_s >= cfg.maxStepDuration_s ||
+               !frontalStep(emitted.back());
+    }
+    /// Pending step i ends a bout: nothing, a pause or a lateral step follows it.
+    bool pendingEndsBout(std::size_t i) const {
+        return i + 1 >= pending.size() ||
+               pending[i + 1].step.start_s - pending[i].step.end_s >= cfg.maxStepDuration_s ||
+               !frontalStep(pending[i + 1].step);
+    }
+    /// Two frontal steps, close together, of one type: that type; else Unknown.
+    StepType agreeing(const Step& a, const Step& b) const {
+        const bool close = std::abs(b.start_s - a.end_s) < cfg.maxStepDuration_s ||
+                           std::abs(a.start_s - b.end_s) < cfg.maxStepDuration_s;
+        return frontalStep(a) && frontalStep(b) && a.type == b.type && close ? a.type
+                                                                             : StepType::Unknown;
+    }
+
+    /// StepSettings::boutEdgeTypes: a frontal step at the start of a bout (after a pause or a
+    /// lateral step) takes the type of the next frontal steps when they are close and agree;
+    /// at its end (before a pause or a lateral step), that of the previous ones.
+    /// boutEdgeSteps 2: the first two steps take the type of the 3rd and 4th, the last two
+    /// that of the two before them.
     void boutEdgeType(Step& s) const {
-        const double pause = cfg.maxStepDuration_s;
-        auto frontal = [](const Step& x) { return x.evidence.axis == StepAxis::Frontal; };
-        const bool start = emitted.empty() || s.start_s - emitted.back().end_s >= pause ||
-                           !frontal(emitted.back());
-        const bool end = pending.empty() || pending.front().step.start_s - s.end_s >= pause ||
-                         !frontal(pending.front().step);
+        const bool start = boutStart(s);
+        const bool end = pending.empty() || pendingEndsBoutAfter(s);
+        const bool two = cfg.boutEdgeSteps >= 2;
         StepType t0 = StepType::Unknown;
-        if (start && !end && pending.size() >= 2) {
-            const Step& a = pending[0].step;
-            const Step& b = pending[1].step;
-            if (frontal(a) && frontal(b) && a.type == b.type && b.start_s - a.end_s < pause)
-                t0 = a.type;
-        } else if (end && !start && emitted.size() >= 2) {
-            const Step& a = emitted[emitted.size() - 1];
-            const Step& b = emitted[emitted.size() - 2];
-            if (frontal(a) && frontal(b) && a.type == b.type && a.start_s - b.end_s < pause)
-                t0 = a.type;
+        const std::size_t nf = recentFinal.size();
+        if (start && !end) {
+            if (two && pending.size() >= 3 && !pendingEndsBout(0) && !pendingEndsBout(1))
+                t0 = agreeing(pending[1].step, pending[2].step);
+            else if (pending.size() >= 2 && !pendingEndsBout(0))
+                t0 = agreeing(pending[0].step, pending[1].step);
+        } else if (two && !start && !end && lastFinalStartedBout && pending.size() >= 2 &&
+                   !pendingEndsBout(0)) {
+            t0 = agreeing(pending[0].step, pending[1].step);  // the second step of the bout
+        } else if (end && !start) {
+            // The last step: the two before the second-to-last (two) or before it (one).
+            if (two && nf >= 3 && frontalStep(recentFinal[nf - 1]))
+                t0 = agreeing(recentFinal[nf - 2], recentFinal[nf - 3]);
+            else if (nf >= 2)
+                t0 = agreeing(recentFinal[nf - 1], recentFinal[nf - 2]);
+        } else if (two && !start && !end && pendingEndsBout(0) && nf >= 2) {
+            t0 = agreeing(recentFinal[nf - 1], recentFinal[nf - 2]);  // the second-to-last
         }
         if (t0 != StepType::Unknown && t0 != s.type &&
             (t0 == StepType::Forward || t0 == StepType::Backward)) {
             s.type = t0;
             s.evidence.correction = StepCorrection::Reclassified;
         }
+    }
+    /// s ends its bout: the next pending step is far, lateral, or there is none.
+    bool pendingEndsBoutAfter(const Step& s) const {
+        return pending.empty() || pending.front().step.start_s - s.end_s >= cfg.maxStepDuration_s ||
+               !frontalStep(pending.front().step);
     }
 
     void finishStep(Step& s) const {

@@ -138,6 +138,10 @@ struct StepSettings {
     /// frontal shape and phase of the opposite direction (the trunk is accelerated from,
     /// or braked to, rest), so their own evidence is not asked (docs/validation.md).
     bool boutEdgeTypes = true;
+    /// boutEdgeTypes: how many frontal steps at each end of a bout it may retype (1 or 2).
+    /// With 2, the first two take the type of the 3rd and 4th when those agree, the last two
+    /// that of the two before them (a start or a stop can take two steps).
+    int boutEdgeSteps = 2;
     /// (addition) phaseClassification: a frontal step whose phase lies within this of a
     /// forward/backward boundary (0° or ±180°) is ambiguous; its type is then the sign of
     /// Σ sin(phase) over itself and the frontal steps beside it in the bout (two before,

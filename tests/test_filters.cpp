@@ -100,6 +100,10 @@ class TestFilters : public QObject {
         QCOMPARE(StepSettings{}.lateralMaxDurationFactor, 1.3);
         QCOMPARE(StepSettings{}.maxStepDurationFactor, 2.5);
         QCOMPARE(StepSettings{}.boutEdgeSteps, 2);
+        QCOMPARE(StepSettings{}.boutEdgeLengthFactor, 0.6);
+        QVERIFY_EXCEPTION_THROWN(
+            validateStepSettings(stepSettingsFromJson(R"({"boutEdgeLengthFactor": 0})")),
+            std::invalid_argument);
         QCOMPARE(stepSettingsFromJson(R"({"boutEdgeSteps": 1})").boutEdgeSteps, 1);
         QVERIFY_EXCEPTION_THROWN(stepSettingsFromJson(R"({"boutEdgeSteps": 3})"),
                                  std::invalid_argument);

@@ -95,6 +95,43 @@ class TestStepsSim : public QObject {
             QVERIFY2(left >= minLeft, qPrintable(QString("left %1").arg(left)));
         }
     }
+    void boutEdgeStepsAreShorter() {
+        // §9 + boutEdgeLengthFactor: the first and last frontal step of each bout are 0.6 ×
+        // their §9 length, and the walk's detected distance gets closer to the truth.
+        double errOn = 0.0, errOff = 0.0;
+        int edges = 0;
+        for (std::uint64_t seed = 1; seed <= 3; ++seed) {
+            const auto walk = sim::simulate(sim::scenario("mixed", seed));
+            StepSettings on = simSettings(walk.recording), off = on;
+            off.boutEdgeLengthFactor = 1.0;
+            const auto a = detectSteps(walk.recording, on).steps;
+            const auto b = detectSteps(walk.recording, off).steps;
+            QCOMPARE(a.size(), b.size());
+            double da = 0.0, db = 0.0, truth = 0.0;
+            for (std::size_t i = 0; i < a.size(); ++i) {
+                da += a[i].length_m;
+                db += b[i].length_m;
+                const bool frontalEdge = a[i].evidence.boutEdge;
+                if (frontalEdge) {
+                    ++edges;
+                    QCOMPARE(a[i].evidence.axis, StepAxis::Frontal);
+                    QVERIFY(std::abs(a[i].length_m - 0.6 * b[i].length_m) < 1e-9);
+                } else {
+                    QCOMPARE(a[i].length_m, b[i].length_m);
+                }
+            }
+            QVERIFY(a.front().evidence.boutEdge);  // the walk's first frontal step
+            for (std::size_t k = 1; k < walk.track.size(); ++k)
+                truth += std::hypot(walk.track[k].east_m - walk.track[k - 1].east_m,
+                                    walk.track[k].north_m - walk.track[k - 1].north_m);
+            errOn += std::abs(da / truth - 1.0);
+            errOff += std::abs(db / truth - 1.0);
+        }
+        qInfo("bout-edge steps %d; distance error %.1f %% with the factor, %.1f %% without", edges,
+              100.0 * errOn / 3.0, 100.0 * errOff / 3.0);
+        QVERIFY(edges >= 12);
+        QVERIFY(errOn < errOff);
+    }
     void batchEqualsStreaming() {
         const auto walk = sim::simulate(sim::scenario("mixed", 3));
         const StepSettings s = simSettings(walk.recording);

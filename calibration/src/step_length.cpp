@@ -40,7 +40,7 @@ double StepLengthFactors::factor(StepType t) const {
 }
 
 double StepLengthFactors::length_m(const StepAmplitude& s) const {
-    return factor(s.type) * root4(s.verticalRange_mps2);
+    return factor(s.type) * s.lengthWeight * root4(s.verticalRange_mps2);
 }
 
 StepLengthFactors fitStepFactors(const KnownWalk& walk, const StepLengthSettings& s) {
@@ -58,7 +58,7 @@ StepLengthFactors fitStepFactors(const std::vector<KnownWalk>& walks, const Step
             throw std::invalid_argument("fitStepFactors: each walk needs steps and a length > 0");
         Eigen::Vector3d sums = Eigen::Vector3d::Zero();
         for (const auto& st : walks[w].steps)
-            sums[typeIndex(st.type)] += root4(st.verticalRange_mps2);
+            sums[typeIndex(st.type)] += st.lengthWeight * root4(st.verticalRange_mps2);
         A.row(static_cast<Eigen::Index>(w)) = sums.transpose();
         L[static_cast<Eigen::Index>(w)] = walks[w].length_m;
         total += sums[0] * ratio[0] + sums[1] * ratio[1] + sums[2] * ratio[2];

@@ -58,6 +58,7 @@ StepSettings stepSettingsFromJson(const std::string& text, const StepSettings& b
         PEDNAV_NUM(lateralCentralHalfWidth)
         PEDNAV_NUM(lateralContinuationMaxFrontalRatio)
         PEDNAV_NUM(phaseVoteAmbiguity_deg)
+        PEDNAV_NUM(boutEdgeLengthFactor)
         PEDNAV_NUM(maxStepDurationFactor)
         PEDNAV_NUM(lateralMaxDurationFactor)
         PEDNAV_NUM(degenerateLowDensityFraction)
@@ -184,6 +185,7 @@ void validateStepSettings(const StepSettings& s) {
     range("degenerateAmplitudeFraction", s.degenerateAmplitudeFraction, 0.0, 1.0, false);
     range("degenerateVerticalFraction", s.degenerateVerticalFraction, 0.0, 1.0, false);
     range("degenerateLowDensityFraction", s.degenerateLowDensityFraction, 0.0, 1.0, false);
+    range("boutEdgeLengthFactor", s.boutEdgeLengthFactor, 0.1, 1.0, true);
     range("maxStepDurationFactor", s.maxStepDurationFactor, 0.0, 20.0, false);
     range("lateralMaxDurationFactor", s.lateralMaxDurationFactor, 0.0, 10.0, false);
     range("degenerateNeighbourhood_s", s.degenerateNeighbourhood_s, 0.0, 60.0, true);

@@ -663,6 +663,10 @@ struct StepDetector::Impl {
         const bool startsBout = boutStart(s);
         if (cfg.boutEdgeTypes && s.evidence.axis == StepAxis::Frontal) boutEdgeType(s);
         finishStep(s);
+        if (frontalStep(s) && (startsBout || pendingEndsBoutAfter(s))) {
+            s.evidence.boutEdge = true;
+            s.length_m *= cfg.boutEdgeLengthFactor;
+        }
         out.push_back(s);
         emitted.push_back(s);
         if (emitted.size() > 2) emitted.pop_front();

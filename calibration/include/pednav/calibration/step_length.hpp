@@ -15,6 +15,9 @@ namespace pednav::calibration {
 struct StepAmplitude {
     StepType type = StepType::Forward;
     double verticalRange_mps2 = 0.0;
+    /// the detector's factor on this step's length besides K (StepSettings::
+    /// boutEdgeLengthFactor for the first and last step of a bout, else 1)
+    double lengthWeight = 1.0;
 };
 
 /// L = K_type · (a_max − a_min)^(1/4) (§9), K in m / (m/s²)^(1/4).

@@ -154,6 +154,10 @@ struct StepSettings {
     double lengthK = 0.0;  ///< calibrated K of L = K·(a_max − a_min)^¼; 0: from the height
     double backwardLengthFactor = 0.7;  ///< backward steps: L × factor
     double lateralLengthFactor = 0.6;   ///< lateral steps: L × factor
+    /// (addition) the first and the last frontal step of a bout: L × factor. Starting and
+    /// stopping take the body from rest to walking speed and back within a step, so those
+    /// steps cover less ground than their vertical swing says; 1: off
+    double boutEdgeLengthFactor = 0.6;
 
     // batch
     double processingRate_hz = 100.0;  ///< non-uniform input is resampled to this rate [Hz]
@@ -182,6 +186,8 @@ struct StepEvidence {
     double strength = 0.0;  ///< own-axis range / other horizontal range (merge, §7)
     StepType slopeType = StepType::Unknown;  ///< what the slope method says (§6, §8)
     StepCorrection correction = StepCorrection::None;
+    /// the first or the last frontal step of its bout (its length × boutEdgeLengthFactor)
+    bool boutEdge = false;
 };
 
 struct Step {

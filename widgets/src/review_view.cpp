@@ -631,6 +631,7 @@ void ReviewView::updateStepDetails() {
     row(tr("length"), tr("%1 m, direction offset %2°")
                           .arg(s.length_m, 0, 'f', 3)
                           .arg(s.directionOffset_deg, 0, 'f', 0));
+    if (e.boutEdge) row(tr("bout edge"), tr("first or last step of its bout (shorter, §9)"));
     row(tr("segmented on"), stepAxisName(e.axis));
     row(tr("area density"), tr("%1 m/s² (threshold %2)")
                                 .arg(e.areaDensity_ms2, 0, 'f', 3)

@@ -232,6 +232,10 @@ class TestReviewWindow : public QObject {
         QVERIFY(w.exportTo(app::ExportKind::StepsCsv, dir.filePath("steps.csv"), &err));
         const QList<QByteArray> rows = readAll(dir.filePath("steps.csv")).trimmed().split('\n');
         QCOMPARE(std::size_t(rows.size()), r->steps.size() + 1);
+        // The evidence columns end with the frontal phase and the bout-edge flag; the walk's
+        // first step starts its bout.
+        QVERIFY(rows[0].endsWith(",phase_deg,bout_edge"));
+        QVERIFY(r->steps.front().evidence.boutEdge == rows[1].trimmed().endsWith(",1"));
         QVERIFY(w.exportTo(app::ExportKind::TrackCsv, dir.filePath("track.csv"), &err));
         QVERIFY(readAll(dir.filePath("track.csv")).size() > 100);
 

@@ -356,7 +356,7 @@ std::string formatStepsCsv(const std::vector<Step>& steps, const HeadingResult* 
     std::ostringstream csv;
     csv << "time_s,end_s,type,length_m,direction_offset_deg,axis,area_density_ms2,area_threshold_"
            "ms2,frontal_lead_s,rise_slope_ms3,fall_slope_ms3,max_position,correction,azimuth_deg,"
-           "east_m,north_m,phase_deg\n";
+           "east_m,north_m,phase_deg,bout_edge\n";
     char buf[512];
     for (std::size_t i = 0; i < steps.size(); ++i) {
         const Step& st = steps[i];
@@ -381,6 +381,7 @@ std::string formatStepsCsv(const std::vector<Step>& steps, const HeadingResult* 
         } else {
             csv << ',';
         }
+        csv << (e.boutEdge ? ",1" : ",0");
         csv << "\n";
     }
     return csv.str();

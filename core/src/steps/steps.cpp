@@ -84,9 +84,9 @@ struct StepDetector::Impl {
     StepType lastLateralType = StepType::Unknown;
 
     // §7-8 merge and corrections
-    std::deque<Candidate> pending;      // chronological, not yet final
-    std::deque<Step> emitted;           // last two final steps (corrections look back)
-    std::deque<Step> recentFinal;       // last three final steps (boutEdgeType, two-step edges)
+    std::deque<Candidate> pending;  // chronological, not yet final
+    std::deque<Step> emitted;       // last three final steps (corrections look back over two; the
+                                    // two-step bout edges over three)
     bool lastFinalStartedBout = false;  // the last final step was the first of its bout
     double lastEmittedEnd = -1e300;
     std::vector<Step> out;
@@ -140,7 +140,6 @@ struct StepDetector::Impl {
         lastLateralType = StepType::Unknown;
         pending.clear();
         emitted.clear();
-        recentFinal.clear();
         lastFinalStartedBout = false;
         lastEmittedEnd = -1e300;
         out.clear();
@@ -289,14 +288,14 @@ struct StepDetector::Impl {
         }
         recordDuration(dur);
         ++st.frontalCandidates;
+        if (cfg.maxStepDurationFactor > 0.0 &&
+            at(anchor).t - at(prevAnchor).t > cfg.maxStepDurationFactor * typicalDuration()) {
+            ++st.frontalRejected;  // spans a pause or a turn on the spot
+            return;
+        }
         Candidate c = makeCandidate(prev, sMin, StepAxis::Frontal);
         c.step.start_s = tCorr(prevAnchor);
         c.step.end_s = tCorr(anchor);
-        if (cfg.maxStepDurationFactor > 0.0 &&
-            c.step.end_s - c.step.start_s > cfg.maxStepDurationFactor * typicalDuration()) {
-            ++st.frontalRejected;
-            return;
-        }
         if (cfg.verticalPeakAnchor && !cfg.phaseClassification)
             classifyBetweenPeaks(c, prevAnchor, anchor);
         if (cfg.verticalPeakAnchor && cfg.phaseClassification) {
@@ -430,13 +429,12 @@ struct StepDetector::Impl {
         if (prev < 0) return;
         const double dur = at(centre).t - at(prev).t;
         if (dur > cfg.maxStepDuration_s || dur <= 0) return;
+        ++st.lateralCandidates;
         if (cfg.lateralMaxDurationFactor > 0.0 &&
             dur > cfg.lateralMaxDurationFactor * cfg.lateralWindow_s) {
-            ++st.lateralCandidates;
-            ++st.lateralRejected;
+            ++st.lateralRejected;  // not a sidestep: lateral steps are regular in duration
             return;
         }
-        ++st.lateralCandidates;
         Candidate c = makeCandidate(prev, centre, StepAxis::Lateral);
         const StepEvidence& e = c.step.evidence;
         // A step that continues a lateral bout (it starts where the last kept lateral step
@@ -575,7 +573,8 @@ struct StepDetector::Impl {
         Step& s = c.step;
         // Neighbours: the two previous (final) and the two next (pending).
         std::vector<const Step*> nb;
-        for (const auto& e : emitted) nb.push_back(&e);
+        for (std::size_t i = emitted.size() > 2 ? emitted.size() - 2 : 0; i < emitted.size(); ++i)
+            nb.push_back(&emitted[i]);
         for (std::size_t i = 0; i < pending.size() && i < 2; ++i) nb.push_back(&pending[i].step);
         const double dur = s.end_s - s.start_s;
         // Degenerate (too short or too small): part of a neighbour (§8).
@@ -635,7 +634,7 @@ struct StepDetector::Impl {
         std::vector<const Step*> nbType;
         if (cfg.typeCorrection) {
             const double pause = cfg.maxStepDuration_s;
-            const bool prevOk = emitted.size() == 2 && s.start_s - emitted.back().end_s < pause;
+            const bool prevOk = emitted.size() >= 2 && s.start_s - emitted.back().end_s < pause;
             const bool edge = cfg.edgeTypeCorrection &&
                               (emitted.empty() || s.start_s - emitted.back().end_s >= pause);
             if (prevOk || edge)
@@ -660,18 +659,16 @@ struct StepDetector::Impl {
                 }
             }
         }
-        const bool startsBout = boutStart(s);
-        if (cfg.boutEdgeTypes && s.evidence.axis == StepAxis::Frontal) boutEdgeType(s);
+        const bool startsBout = boutStart(s), endsBout = boutEnd(s);
+        if (cfg.boutEdgeTypes && frontalStep(s)) boutEdgeType(s, startsBout, endsBout);
         finishStep(s);
-        if (frontalStep(s) && (startsBout || pendingEndsBoutAfter(s))) {
+        if (frontalStep(s) && (startsBout || endsBout)) {
             s.evidence.boutEdge = true;
             s.length_m *= cfg.boutEdgeLengthFactor;
         }
         out.push_back(s);
         emitted.push_back(s);
-        if (emitted.size() > 2) emitted.pop_front();
-        recentFinal.push_back(s);
-        if (recentFinal.size() > 3) recentFinal.pop_front();
+        if (emitted.size() > 3) emitted.pop_front();
         lastFinalStartedBout = startsBout;
         lastEmittedEnd = s.end_s;
     }
@@ -696,7 +693,8 @@ struct StepDetector::Impl {
             return true;
         };
         double edge = s.start_s;  // walk back through the bout: contiguous frontal steps only
-        for (auto it = emitted.rbegin(); it != emitted.rend(); ++it) {
+        int back = 0;
+        for (auto it = emitted.rbegin(); it != emitted.rend() && back < 2; ++it, ++back) {
             if (edge - it->end_s >= pause || !add(*it)) break;
             edge = it->start_s;
         }
@@ -714,9 +712,6 @@ struct StepDetector::Impl {
         }
     }
 
-    /// StepSettings::boutEdgeTypes: a frontal step at the start of a bout (after a pause or a
-    /// lateral step) takes the type of the next two when they are frontal, close and agree;
-    /// at its end (before a pause or a lateral step), that of the previous two.
     static bool frontalStep(const Step& x) { return x.evidence.axis == StepAxis::Frontal; }
     /// s (about to be final) starts a bout: after a pause, a lateral step or nothing.
     bool boutStart(const Step& s) const {
@@ -729,12 +724,12 @@ struct StepDetector::Impl {
                pending[i + 1].step.start_s - pending[i].step.end_s >= cfg.maxStepDuration_s ||
                !frontalStep(pending[i + 1].step);
     }
-    /// Two frontal steps, close together, of one type: that type; else Unknown.
+    /// Two frontal steps of one type, less than a pause apart: that type; else Unknown.
     StepType agreeing(const Step& a, const Step& b) const {
-        const bool close = std::abs(b.start_s - a.end_s) < cfg.maxStepDuration_s ||
-                           std::abs(a.start_s - b.end_s) < cfg.maxStepDuration_s;
-        return frontalStep(a) && frontalStep(b) && a.type == b.type && close ? a.type
-                                                                             : StepType::Unknown;
+        const double gap = std::max(a.start_s, b.start_s) - std::min(a.end_s, b.end_s);
+        return frontalStep(a) && frontalStep(b) && a.type == b.type && gap < cfg.maxStepDuration_s
+                   ? a.type
+                   : StepType::Unknown;
     }
 
     /// StepSettings::boutEdgeTypes: a frontal step at the start of a bout (after a pause or a
@@ -742,12 +737,10 @@ struct StepDetector::Impl {
     /// at its end (before a pause or a lateral step), that of the previous ones.
     /// boutEdgeSteps 2: the first two steps take the type of the 3rd and 4th, the last two
     /// that of the two before them.
-    void boutEdgeType(Step& s) const {
-        const bool start = boutStart(s);
-        const bool end = pending.empty() || pendingEndsBoutAfter(s);
+    void boutEdgeType(Step& s, bool start, bool end) const {
         const bool two = cfg.boutEdgeSteps >= 2;
         StepType t0 = StepType::Unknown;
-        const std::size_t nf = recentFinal.size();
+        const std::size_t nf = emitted.size();
         if (start && !end) {
             if (two && pending.size() >= 3 && !pendingEndsBout(0) && !pendingEndsBout(1))
                 t0 = agreeing(pending[1].step, pending[2].step);
@@ -758,12 +751,12 @@ struct StepDetector::Impl {
             t0 = agreeing(pending[0].step, pending[1].step);  // the second step of the bout
         } else if (end && !start) {
             // The last step: the two before the second-to-last (two) or before it (one).
-            if (two && nf >= 3 && frontalStep(recentFinal[nf - 1]))
-                t0 = agreeing(recentFinal[nf - 2], recentFinal[nf - 3]);
+            if (two && nf >= 3 && frontalStep(emitted[nf - 1]))
+                t0 = agreeing(emitted[nf - 2], emitted[nf - 3]);
             else if (nf >= 2)
-                t0 = agreeing(recentFinal[nf - 1], recentFinal[nf - 2]);
+                t0 = agreeing(emitted[nf - 1], emitted[nf - 2]);
         } else if (two && !start && !end && pendingEndsBout(0) && nf >= 2) {
-            t0 = agreeing(recentFinal[nf - 1], recentFinal[nf - 2]);  // the second-to-last
+            t0 = agreeing(emitted[nf - 1], emitted[nf - 2]);  // the second-to-last
         }
         if (t0 != StepType::Unknown && t0 != s.type &&
             (t0 == StepType::Forward || t0 == StepType::Backward)) {
@@ -771,8 +764,8 @@ struct StepDetector::Impl {
             s.evidence.correction = StepCorrection::Reclassified;
         }
     }
-    /// s ends its bout: the next pending step is far, lateral, or there is none.
-    bool pendingEndsBoutAfter(const Step& s) const {
+    /// s (about to be final) ends its bout: the next step is far, lateral, or there is none.
+    bool boutEnd(const Step& s) const {
         return pending.empty() || pending.front().step.start_s - s.end_s >= cfg.maxStepDuration_s ||
                !frontalStep(pending.front().step);
     }

@@ -23,6 +23,7 @@
 
 using namespace pednav;
 using pednav::test::cpuSeconds;
+using pednav::test::Quantiles;
 using pednav::test::rssKiB;
 using pednav::test::wallSeconds;
 using namespace pednav::app;
@@ -96,16 +97,13 @@ class BenchLive : public QObject {
         }
         QTRY_COMPARE_WITH_TIMEOUT(lw.processor().stats().samplesIn, std::uint64_t(sent), 20000);
         const double cpu = cpuSeconds() - c0, wall = wallSeconds() - w0;
-        std::sort(latencies.begin(), latencies.end());
         QVERIFY(!latencies.empty());
-        const auto pct = [&](double q) {
-            return latencies[std::min(latencies.size() - 1, std::size_t(q * latencies.size()))];
-        };
+        const Quantiles pct(latencies);
         qInfo(
             "live window, pns-ascii at %.0f frames/s for %.1f s: process CPU %.1f %% of one "
             "core (encoder and test loop included); arrival -> live buffer latency (first "
             "frame of each batch) median %.1f ms, p99 %.1f ms, max %.1f ms; %zu steps",
-            double(sent) / wall, wall, 100.0 * cpu / wall, pct(0.5), pct(0.99), latencies.back(),
+            double(sent) / wall, wall, 100.0 * cpu / wall, pct(0.5), pct(0.99), pct.max(),
             lw.processor().poses().size());
         lw.disconnectLink();
     }

@@ -21,6 +21,7 @@
 
 using namespace pednav;
 using pednav::test::cpuSeconds;
+using pednav::test::Quantiles;
 using pednav::test::rssKiB;
 using pednav::test::wallSeconds;
 
@@ -109,15 +110,12 @@ class BenchProtocol : public QObject {
         }
         QTRY_COMPARE_WITH_TIMEOUT(received, sent, 20000);
         const double cpu = cpuSeconds() - c0, wall = wallSeconds() - w0;
-        std::sort(latency_ms.begin(), latency_ms.end());
-        const auto pct = [&](double q) {
-            return latency_ms[std::min(latency_ms.size() - 1, std::size_t(q * latency_ms.size()))];
-        };
+        const Quantiles pct(latency_ms);
         qInfo(
             "Qt link, pns-ascii at %.0f frames/s for %.1f s: process CPU %.1f %% of one core "
             "(encoder + test loop included); arrival -> GUI batch latency median %.1f ms, "
             "p99 %.1f ms, max %.1f ms (batch interval %d ms)",
-            double(sent) / wall, wall, 100.0 * cpu / wall, pct(0.5), pct(0.99), latency_ms.back(),
+            double(sent) / wall, wall, 100.0 * cpu / wall, pct(0.5), pct(0.99), pct.max(),
             SerialLinkSettings{}.batchInterval_ms);
         QVERIFY(link.shutdown(20000));
     }

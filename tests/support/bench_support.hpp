@@ -1,9 +1,11 @@
 // Clocks and memory for the benchmarks (per-process CPU, wall clock, resident set).
 #pragma once
 
+#include <algorithm>
 #include <ctime>
 #include <fstream>
 #include <string>
+#include <vector>
 
 namespace pednav::test {
 
@@ -35,5 +37,18 @@ inline long rssKiB() {
     }
     return 0;
 }
+
+/// Quantiles of a sample: sorted once, q in [0, 1] (the nearest rank at or below q·n).
+struct Quantiles {
+    explicit Quantiles(std::vector<double> v) : sorted(std::move(v)) {
+        std::sort(sorted.begin(), sorted.end());
+    }
+    double operator()(double q) const {
+        if (sorted.empty()) return 0.0;
+        return sorted[std::min(sorted.size() - 1, std::size_t(q * double(sorted.size())))];
+    }
+    double max() const { return sorted.empty() ? 0.0 : sorted.back(); }
+    std::vector<double> sorted;
+};
 
 }  // namespace pednav::test

@@ -4,13 +4,10 @@
 // to its sample in the live buffer), and a 30-minute 100 Hz stream run faster through the live
 // window with flat memory. Prints figures; asserts only what does not depend on the machine's
 // speed (every sample arrives, memory does not grow with the stream).
-#include <QSignalSpy>
 #include <QtTest>
 
 #include <algorithm>
 #include <cmath>
-#include <ctime>
-#include <fstream>
 
 #include "bench_support.hpp"
 #include "live_test_support.hpp"
@@ -18,7 +15,6 @@
 #include "pednav/core/import.hpp"
 #include "pednav/core/live.hpp"
 #include "pednav/core/sim.hpp"
-#include "pednav/widgets/live_view.hpp"
 #include "test_support.hpp"
 
 using namespace pednav;

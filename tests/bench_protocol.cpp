@@ -10,8 +10,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <ctime>
-#include <fstream>
 
 #include "bench_support.hpp"
 #include "mock_link_port.hpp"

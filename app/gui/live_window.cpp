@@ -256,11 +256,9 @@ void LiveWindow::resetSession() {
 }
 
 void LiveWindow::connectDialog() {
-    ConnectDialog dlg(this);
-    dlg.setConfig(ConnectDialog::loadSettings());
+    ConnectDialog dlg(this);  // shows the remembered settings, saves them when accepted
     if (dlg.exec() != QDialog::Accepted) return;
     const LinkConfig c = dlg.config();
-    ConnectDialog::saveSettings(c);
     disconnectLink();  // a virtual unit too
     QString err;
     if (!connectTo(c, &err)) QMessageBox::warning(this, tr("Cannot connect"), err);
@@ -348,8 +346,7 @@ bool LiveWindow::startVirtualUnit(const QString& recording, double speed, QStrin
                 const QString why = QString::fromLocal8Bit(p->readAllStandardError()).trimmed();
                 // Its pty is gone: close the link (a recording too), or the worker would keep
                 // reopening a device number the system may give to another terminal.
-                if (link_) QCoreApplication::sendPostedEvents(link_.get(), QEvent::MetaCall);
-                closeLink();
+                closeLink();  // delivers the worker's last queued signals after its shutdown
                 emulator_ = nullptr;
                 p->deleteLater();
                 lastError_ = status == QProcess::NormalExit && code == 0
@@ -526,8 +523,7 @@ void LiveWindow::updateStatus() {
         link = (connected_ ? tr("Connected: %1") : tr("Waiting for %1")).arg(port);
         link += tr(" (%1)").arg(QString::fromStdString(config_.protocol.name));
     }
-    link += profileStatus_.isEmpty() || profileStatus_ == tr("no calibration")
-                ? tr(" · no calibration")
+    link += profileStatus_.isEmpty() ? tr(" · no calibration")
                 : tr(" · calibration %1").arg(profileStatus_);
     if (!lastError_.isEmpty()) link += " · " + lastError_;
     // Bytes but never a frame: the usual wrong protocol or baud rate, said in words.

@@ -81,7 +81,6 @@ class MainWindow : public QMainWindow {
     /// File ▸ Connect to a unit: the live window (one per main window, created on
     /// first use). A recording stopped there opens here.
     LiveWindow* openLive();
-    LiveWindow* liveWindow() const { return live_; }
     /// A recording stopped in the live window: open it here and come to the front.
     void openRecordingFromLive(const QString& path);
     /// Re-runs processing synchronously (tests, screenshots).

@@ -61,8 +61,6 @@ class LinkRecorder {
 
     /// Rows written (one per sample added).
     std::size_t rows() const { return rows_ + pending_.size(); }
-    const std::string& path() const { return outFile_; }
-    bool isClosed() const { return closed_; }
 
   private:
     void openFromPending();

@@ -54,8 +54,6 @@ class LiveView : public QWidget {
     /// Step bands drawn (all types) and the flag lanes (lane = DisturbanceTest; 6: disturbed).
     int stepMarkerCount() const;
     const BandItem* flagBands() const { return flagBands_; }
-    /// The link's dropouts drawn on the acceleration plot (the same on the others).
-    const BandItem* gapBands() const { return gapBands_.front(); }
     /// Points of the curve `name` ("frontal", "|B|", "fused", ...) as served to the plot.
     std::size_t curvePoints(const QString& name) const;
 

@@ -199,7 +199,6 @@ void LiveView::refresh(const LiveProcessor& lp) {
     appendFlagBands(lp.flagIntervals(), flags);
     appendLaneBands(lp.disturbedIntervals(), 6, QColor(0, 0, 0, 60),
                     tr("disturbed: compass not used"), flags);
-    sortBands(flags);
     flagBands_->setBands(std::move(flags));
     std::vector<Band> gaps;
     for (const TimeInterval& g : lp.gaps()) {

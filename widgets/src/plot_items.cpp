@@ -84,12 +84,15 @@ BandItem::BandItem(const QString& title, int lanes)
 
 void BandItem::setBands(std::vector<Band> bands) {
     bands_ = std::move(bands);
-    sorted_ = true;
+    bool sorted = true;
     maxLength_ = 0.0;
     for (std::size_t i = 0; i < bands_.size(); ++i) {
         maxLength_ = std::max(maxLength_, bands_[i].end_s - bands_[i].start_s);
-        if (i > 0 && bands_[i].start_s < bands_[i - 1].start_s) sorted_ = false;
+        if (i > 0 && bands_[i].start_s < bands_[i - 1].start_s) sorted = false;
     }
+    if (!sorted)  // draw() bisects the visible range
+        std::stable_sort(bands_.begin(), bands_.end(),
+                         [](const Band& a, const Band& b) { return a.start_s < b.start_s; });
     itemChanged();
 }
 
@@ -122,13 +125,11 @@ void BandItem::draw(QPainter* painter, const QwtScaleMap& xMap, const QwtScaleMa
     const double ta = xMap.invTransform(canvasRect.left()),
                  tb = xMap.invTransform(canvasRect.right());
     const double t0 = std::min(ta, tb), t1 = std::max(ta, tb);
-    auto first = bands_.begin();
-    if (sorted_)
-        first = std::lower_bound(bands_.begin(), bands_.end(), t0 - maxLength_,
-                                 [](const Band& b, double t) { return b.start_s < t; });
+    const auto first = std::lower_bound(bands_.begin(), bands_.end(), t0 - maxLength_,
+                                        [](const Band& b, double t) { return b.start_s < t; });
     for (auto it = first; it != bands_.end(); ++it) {
         const Band& b = *it;
-        if (sorted_ && b.start_s > t1) break;
+        if (b.start_s > t1) break;
         if (b.end_s < t0 || b.start_s > t1) continue;
         double x0 = xMap.transform(b.start_s), x1 = xMap.transform(b.end_s);
         if (x1 - x0 < 1.0) x1 = x0 + 1.0;  // always visible

@@ -80,11 +80,6 @@ void appendFlagBands(const std::vector<FlagInterval>& flags, std::vector<Band>& 
     }
 }
 
-void sortBands(std::vector<Band>& bands) {
-    std::stable_sort(bands.begin(), bands.end(),
-                     [](const Band& a, const Band& b) { return a.start_s < b.start_s; });
-}
-
 std::array<BandItem*, 5> attachStepBands(QwtPlot* plot) {
     std::array<BandItem*, 5> items{};
     for (int k = 0; k < 5; ++k) {
@@ -368,7 +363,6 @@ void ReviewView::buildMagnetic() {
         if (recording_)
             appendLaneBands(recording_->truth.disturbances, 6, QColor(0, 0, 0, 45),
                             tr("truth disturbance"), bands);
-        sortBands(bands);
         p->setAxisAutoScale(QwtPlot::yLeft, true);
         p->setAxisAutoScale(QwtPlot::yRight, true);
     }

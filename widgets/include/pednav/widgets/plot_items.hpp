@@ -64,6 +64,7 @@ class BandItem : public QwtPlotItem {
     int rtti() const override { return Rtti; }
     static constexpr int Rtti = QwtPlotItem::Rtti_PlotUserItem + 11;
 
+    /// The bands, in any order (kept sorted by start: drawing bisects the visible range).
     void setBands(std::vector<Band> bands);
     const std::vector<Band>& bands() const { return bands_; }
     void setLanes(int lanes) { lanes_ = std::max(1, lanes); }
@@ -93,7 +94,6 @@ class BandItem : public QwtPlotItem {
     QPen outline_ = QPen(Qt::NoPen);
     QStringList laneLabels_;
     double top_ = 0.0, bottom_ = 1.0;
-    bool sorted_ = true;  ///< bands sorted by start: draw() bisects the visible range
     double maxLength_ = 0.0;
 };
 

@@ -40,7 +40,7 @@ QColor stepTypeColor(StepType t);
 /// DisturbanceTest), coloured per test, labelled with the test's name; appended to `out`.
 void appendFlagBands(const std::vector<FlagInterval>& flags, std::vector<Band>& out);
 /// Bands of `intervals` (anything with start_s and end_s) in one lane, one colour and label,
-/// appended to `out`; then sortBands() before BandItem::setBands.
+/// appended to `out` (BandItem::setBands sorts them by start).
 template <class Interval>
 void appendLaneBands(const std::vector<Interval>& intervals, int lane, const QColor& color,
                      const QString& label, std::vector<Band>& out) {
@@ -54,8 +54,6 @@ void appendLaneBands(const std::vector<Interval>& intervals, int lane, const QCo
         out.push_back(b);
     }
 }
-/// Sorts bands by start (BandItem draws sorted bands by bisection).
-void sortBands(std::vector<Band>& bands);
 /// One band item per step type (index: StepType) along the top of `plot`'s canvas, with
 /// the type's colour in the legend: the step markers of the review and live views.
 std::array<BandItem*, 5> attachStepBands(QwtPlot* plot);

@@ -4,7 +4,6 @@
 #include <QVBoxLayout>
 #include <algorithm>
 #include <cmath>
-#include <limits>
 
 #include <qwt_plot_curve.h>
 #include <qwt_plot_marker.h>
@@ -19,8 +18,6 @@ namespace pednav::widgets {
 
 namespace {
 
-const QColor kFrontal(31, 119, 180), kLateral(214, 39, 40), kVertical(150, 150, 150);
-const QColor kFused(31, 119, 180), kCompass(255, 127, 14), kGyro(127, 127, 127);
 enum Curve { Frontal, Lateral, Vertical, Norm, Gyro, Compass, Fused, CurveCount };
 
 /// Start of the trailing finite run of `v` (after the last NaN): a restart or the
@@ -47,11 +44,7 @@ LiveView::LiveView(QWidget* parent) : QWidget(parent) {
     azPlot_->setAxisTitle(QwtPlot::xBottom, tr("device time [s]"));
     for (TimePlot* p : timePlots()) {
         p->setMinimumSize(160, 90);
-        // No right axis here: hidden, keeping its width so that the canvases align.
-        QwtScaleDraw* d = p->axisScaleDraw(QwtPlot::yRight);
-        d->enableComponent(QwtAbstractScaleDraw::Labels, false);
-        d->enableComponent(QwtAbstractScaleDraw::Ticks, false);
-        d->enableComponent(QwtAbstractScaleDraw::Backbone, false);
+        blankRightAxis(p);  // no right axis here
     }
     trajPlot_ = new TrajectoryPlot(hsplit);
     trajPlot_->setMinimumSize(160, 140);
@@ -60,13 +53,13 @@ LiveView::LiveView(QWidget* parent) : QWidget(parent) {
     hsplit->setSizes({600, 400});
 
     curves_.resize(CurveCount);
-    curves_[Frontal] = addCurve(accPlot_, tr("frontal"), kFrontal, 1.0, 22);
-    curves_[Lateral] = addCurve(accPlot_, tr("lateral"), kLateral, 1.0, 21);
-    curves_[Vertical] = addCurve(accPlot_, tr("vertical"), kVertical, 1.0, 20);
+    curves_[Frontal] = addCurve(accPlot_, tr("frontal"), kFrontalColor, 1.0, 22);
+    curves_[Lateral] = addCurve(accPlot_, tr("lateral"), kLateralColor, 1.0, 21);
+    curves_[Vertical] = addCurve(accPlot_, tr("vertical"), kVerticalColor, 1.0, 20);
     curves_[Norm] = addCurve(magPlot_, tr("|B|"), QColor(31, 119, 180), 1.0, 20);
-    curves_[Gyro] = addCurve(azPlot_, tr("gyro"), kGyro, 1.0, 20);
-    curves_[Compass] = addCurve(azPlot_, tr("compass"), kCompass, 1.0, 21);
-    curves_[Fused] = addCurve(azPlot_, tr("fused"), kFused, 1.6, 22);
+    curves_[Gyro] = addCurve(azPlot_, tr("gyro"), kGyroColor, 1.0, 20);
+    curves_[Compass] = addCurve(azPlot_, tr("compass"), kCompassColor, 1.0, 21);
+    curves_[Fused] = addCurve(azPlot_, tr("fused"), kFusedColor, 1.6, 22);
 
     stepBands_ = attachStepBands(accPlot_);
     flagBands_ = new BandItem(tr("disturbance flags"), 7);
@@ -160,39 +153,13 @@ void LiveView::refresh(const LiveProcessor& lp) {
     wrap(azPlot_, curves_[Compass], traces.time_s, traces.compass_deg, true);
     wrap(azPlot_, curves_[Fused], traces.time_s, traces.fused_deg, true);
 
-    // Azimuth ticks every 45, 90 or 180° over the shown traces (labels modulo 360).
-    double lo = std::numeric_limits<double>::infinity(), hi = -lo;
-    for (int k : {Gyro, Compass, Fused}) {
-        if (!curves_[k]->data() || curves_[k]->dataSize() == 0) continue;
-        const QRectF b = curves_[k]->boundingRect();
-        lo = std::min(lo, b.top());
-        hi = std::max(hi, b.bottom());
-    }
-    if (lo <= hi) {
-        const double a = std::floor(lo / 90.0) * 90.0, b = std::ceil(hi / 90.0) * 90.0;
-        const double step = (b - a) > 720 ? 180.0 : ((b - a) > 360 ? 90.0 : 45.0);
-        azPlot_->setAxisScale(QwtPlot::yLeft, a, std::max(b, a + 90.0), step);
-    }
+    fitAzimuthAxis(azPlot_, {curves_[Gyro], curves_[Compass], curves_[Fused]});
 
-    // Steps as they are confirmed (alternating shade: consecutive steps stay apart).
-    std::vector<Band> bands[5];
-    const std::size_t firstIndex = lp.poses().size() - lp.steps().size();
-    for (std::size_t i = 0; i < lp.steps().size(); ++i) {
-        const Step& s = lp.steps()[i];
-        Band b;
-        b.start_s = s.start_s;
-        b.end_s = s.end_s;
-        b.color = stepTypeColor(s.type);
-        b.color.setAlpha((firstIndex + i) % 2 ? 150 : 230);
-        b.label = tr("step %1 (%2)").arg(firstIndex + i).arg(stepTypeName(s.type));
-        bands[static_cast<int>(s.type)].push_back(b);
-    }
-    for (int k = 0; k < 5; ++k) {
-        stepBands_[std::size_t(k)]->setBands(std::move(bands[k]));
-        stepBands_[std::size_t(k)]->setLegendColor(lp.stepCounts()[std::size_t(k)] > 0
-                                                       ? stepTypeColor(static_cast<StepType>(k))
-                                                       : QColor());
-    }
+    // Steps as they are confirmed (numbered over the whole session).
+    setStepBands(stepBands_, lp.steps(), lp.poses().size() - lp.steps().size(), lp.stepCounts(),
+                 [this](std::size_t i, const Step& s) {
+                     return tr("step %1 (%2)").arg(i).arg(stepTypeName(s.type));
+                 });
 
     // Flags: one lane per test, the overall output in the last lane.
     std::vector<Band> flags;
@@ -245,9 +212,7 @@ void LiveView::refresh(const LiveProcessor& lp) {
 }
 
 int LiveView::stepMarkerCount() const {
-    int n = 0;
-    for (const BandItem* b : stepBands_) n += static_cast<int>(b->bands().size());
-    return n;
+    return stepBandCount(stepBands_);
 }
 
 std::size_t LiveView::curvePoints(const QString& name) const {

@@ -23,17 +23,7 @@ namespace pednav::widgets {
 
 namespace {
 
-const QColor kFrontal(31, 119, 180), kLateral(214, 39, 40), kVertical(150, 150, 150);
-const QColor kFused(31, 119, 180), kCompass(255, 127, 14), kGyro(127, 127, 127);
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-
-/// A hidden right axis that still takes its width (aligned canvases).
-void blankRightAxis(TimePlot* p) {
-    QwtScaleDraw* d = p->axisScaleDraw(QwtPlot::yRight);
-    d->enableComponent(QwtAbstractScaleDraw::Labels, false);
-    d->enableComponent(QwtAbstractScaleDraw::Ticks, false);
-    d->enableComponent(QwtAbstractScaleDraw::Backbone, false);
-}
 
 /// First index with a finite value (traces are NaN before the heading is initialised).
 std::size_t firstFinite(const std::vector<double>& v) {
@@ -47,52 +37,6 @@ QString num(double v, int prec) {
 }
 
 }  // namespace
-
-QColor stepTypeColor(StepType t) {
-    switch (t) {
-        case StepType::Forward:
-            return QColor(44, 160, 44);
-        case StepType::Backward:
-            return QColor(214, 39, 40);
-        case StepType::Left:
-            return QColor(148, 103, 189);
-        case StepType::Right:
-            return QColor(255, 127, 14);
-        case StepType::Unknown:
-            break;
-    }
-    return QColor(150, 150, 150);
-}
-
-void appendFlagBands(const std::vector<FlagInterval>& flags, std::vector<Band>& out) {
-    const QColor kLanes[kDisturbanceTests] = {QColor(31, 119, 180), QColor(214, 39, 40),
-                                              QColor(255, 127, 14), QColor(148, 103, 189),
-                                              QColor(140, 86, 75),  QColor(23, 190, 207)};
-    for (const FlagInterval& f : flags) {
-        Band b;
-        b.start_s = f.start_s;
-        b.end_s = f.end_s;
-        b.lane = static_cast<int>(f.test);
-        b.color = kLanes[b.lane];
-        b.color.setAlpha(70);
-        b.label = QString::fromLatin1(disturbanceTestName(f.test));
-        out.push_back(b);
-    }
-}
-
-std::array<BandItem*, 5> attachStepBands(QwtPlot* plot) {
-    std::array<BandItem*, 5> items{};
-    for (int k = 0; k < 5; ++k) {
-        const auto t = static_cast<StepType>(k);
-        auto* b = new BandItem(QString::fromLatin1(stepTypeName(t)));
-        b->setLegendColor(stepTypeColor(t));
-        b->setVerticalExtent(0.93, 1.0);
-        b->setZ(6);
-        b->attach(plot);
-        items[static_cast<std::size_t>(k)] = b;
-    }
-    return items;
-}
 
 ReviewView::ReviewView(QWidget* parent)
     : QWidget(parent), cursor_(std::numeric_limits<double>::quiet_NaN()) {
@@ -247,7 +191,7 @@ void ReviewView::buildAcceleration() {
     const std::vector<double>* filtered[3] = {&r.frontal_ms2, &r.lateral_ms2, &r.vertical_ms2};
     const std::vector<double>* raw[3] = {&r.rawFrontal_ms2, &r.rawLateral_ms2, &r.rawVertical_ms2};
     const QString names[3] = {tr("frontal"), tr("lateral"), tr("vertical")};
-    const QColor colors[3] = {kFrontal, kLateral, kVertical};
+    const QColor colors[3] = {kFrontalColor, kLateralColor, kVerticalColor};
     for (int k = 0; k < 3; ++k) {
         auto* c = new QwtPlotCurve(names[k]);
         c->setPen(colors[k], 1.0);
@@ -265,24 +209,9 @@ void ReviewView::buildAcceleration() {
         if (showRaw_) rc->attach(p);
         rawCurves_.push_back(rc);
     }
-    // Step bands, alternating shade so that consecutive steps of one type stay apart.
-    std::vector<Band> bands[5];
-    for (std::size_t i = 0; i < r.steps.size(); ++i) {
-        const Step& s = r.steps[i];
-        Band b;
-        b.start_s = s.start_s;
-        b.end_s = s.end_s;
-        b.color = stepTypeColor(s.type);
-        b.color.setAlpha(i % 2 ? 150 : 230);
-        b.label = QString::number(i);
-        bands[static_cast<int>(s.type)].push_back(b);
-    }
-    for (int k = 0; k < 5; ++k) {
-        stepBands_[std::size_t(k)]->setBands(std::move(bands[k]));
-        // Only the types that occur get a legend entry.
-        stepBands_[std::size_t(k)]->setLegendColor(
-            r.stepCounts[std::size_t(k)] > 0 ? stepTypeColor(static_cast<StepType>(k)) : QColor());
-    }
+    // Step bands, labelled with the step's index (the selection reads it back).
+    setStepBands(stepBands_, r.steps, 0, r.stepCounts,
+                 [](std::size_t i, const Step&) { return QString::number(i); });
     selectedBand_->setBands({});
     p->setAxisAutoScale(QwtPlot::yLeft, true);
     p->scheduleReplot();
@@ -381,9 +310,9 @@ void ReviewView::buildAzimuth() {
             QColor color;
             double w;
         };
-        const Def defs[3] = {{&r.gyro_deg, tr("gyro"), kGyro, 1.0},
-                             {&r.compass_deg, tr("compass"), kCompass, 1.0},
-                             {&r.fused_deg, tr("fused"), kFused, 1.6}};
+        const Def defs[3] = {{&r.gyro_deg, tr("gyro"), kGyroColor, 1.0},
+                             {&r.compass_deg, tr("compass"), kCompassColor, 1.0},
+                             {&r.fused_deg, tr("fused"), kFusedColor, 1.6}};
         int z = 20;
         for (const Def& d : defs) {
             const std::size_t i0 = firstFinite(*d.v);
@@ -396,27 +325,17 @@ void ReviewView::buildAzimuth() {
             c->attach(p);
             curves_.push_back(c);
         }
-        // Ticks every 90° (labels modulo 360).
-        double lo = std::numeric_limits<double>::infinity(), hi = -lo;
-        for (QwtPlotCurve* c : curves_)
-            if (c->plot() == p) {
-                lo = std::min(lo, c->boundingRect().top());
-                hi = std::max(hi, c->boundingRect().bottom());
-            }
-        if (lo <= hi) {
-            const double a = std::floor(lo / 90.0) * 90.0, b = std::ceil(hi / 90.0) * 90.0;
-            const double step = (b - a) > 720 ? 180.0 : ((b - a) > 360 ? 90.0 : 45.0);
-            p->setAxisScale(QwtPlot::yLeft, a, std::max(b, a + 90.0), step);
-        }
+        std::vector<const QwtPlotCurve*> shown;
+        for (const QwtPlotCurve* c : curves_)
+            if (c->plot() == p) shown.push_back(c);
+        fitAzimuthAxis(p, shown);
     }
     updateTicks_->setTimes(r.hasHeading ? r.biasUpdates_s : std::vector<double>{});
     p->scheduleReplot();
 }
 
 int ReviewView::stepMarkerCount() const {
-    int n = 0;
-    for (const BandItem* b : stepBands_) n += int(b->bands().size());
-    return n;
+    return stepBandCount(stepBands_);
 }
 
 void ReviewView::setShowRaw(bool on) {

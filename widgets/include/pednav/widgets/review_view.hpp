@@ -19,6 +19,7 @@
 #include "pednav/core/pipeline.hpp"
 #include "pednav/core/recording.hpp"
 #include "pednav/widgets/plot_items.hpp"
+#include "pednav/widgets/view_items.hpp"
 
 class QLabel;
 class QTextBrowser;
@@ -33,30 +34,6 @@ class BandItem;
 class TickItem;
 class TimePlot;
 class TrajectoryPlot;
-
-/// Colour of a step type in every view.
-QColor stepTypeColor(StepType t);
-/// The disturbance tests' raised intervals as bands, one lane per test (lane =
-/// DisturbanceTest), coloured per test, labelled with the test's name; appended to `out`.
-void appendFlagBands(const std::vector<FlagInterval>& flags, std::vector<Band>& out);
-/// Bands of `intervals` (anything with start_s and end_s) in one lane, one colour and label,
-/// appended to `out` (BandItem::setBands sorts them by start).
-template <class Interval>
-void appendLaneBands(const std::vector<Interval>& intervals, int lane, const QColor& color,
-                     const QString& label, std::vector<Band>& out) {
-    for (const Interval& i : intervals) {
-        Band b;
-        b.start_s = i.start_s;
-        b.end_s = i.end_s;
-        b.lane = lane;
-        b.color = color;
-        b.label = label;
-        out.push_back(b);
-    }
-}
-/// One band item per step type (index: StepType) along the top of `plot`'s canvas, with
-/// the type's colour in the legend: the step markers of the review and live views.
-std::array<BandItem*, 5> attachStepBands(QwtPlot* plot);
 
 class ReviewView : public QWidget {
     Q_OBJECT

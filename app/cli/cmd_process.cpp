@@ -70,11 +70,10 @@ int cmdProcess(int argc, char** argv) {
     if (a.has("--calibration")) profile = calibration::loadProfile(a.get("--calibration"));
     if (profile) {
         const Channel* mag = rec.find(ChannelKind::MagneticField);
-        if (mag && !profile->unit.empty() && profile->unit != mag->unit)
-            throw InputError(a.get("--calibration"), 0,
-                             "the profile is in " + profile->unit +
-                                 ", the recording's magnetic field in " + mag->unit +
-                                 ": calibrate this unit's recordings in their own unit");
+        if (const std::string why =
+                mag ? calibration::profileUnitMismatch(*profile, mag->unit) : std::string();
+            !why.empty())
+            throw InputError(a.get("--calibration"), 0, why);
         // The unit's walk calibration (issue 5): step length and mounting.
         calibration::applyProfile(*profile, s, !mounting && s.mounting == Mounting::Auto);
     }

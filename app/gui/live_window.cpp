@@ -177,6 +177,7 @@ void LiveWindow::setBaseSettings(const PipelineSettings& sIn) {
     if (!err.isEmpty()) {  // the profile no longer applies on top: run without it
         profileStatus_ = tr("%1 not used (%2)").arg(QFileInfo(profile_).fileName(), err);
         profile_.clear();
+        profileData_.reset();
         ls = liveSettings(nullptr);
     }
     try {
@@ -191,17 +192,14 @@ void LiveWindow::setBaseSettings(const PipelineSettings& sIn) {
 LiveSettings LiveWindow::liveSettings(QString* error) const {
     LiveSettings ls;
     ls.pipeline = base_;
-    if (!profile_.isEmpty()) {
+    if (profileData_) {
         try {
-            const calibration::Profile p = calibration::loadProfile(profile_.toStdString());
-            if (p.unit != "uT")
-                throw std::invalid_argument("the profile is in " + p.unit +
-                                            "; the link's field is in uT");
+            const calibration::Profile& p = *profileData_;
+            if (const std::string why = calibration::profileUnitMismatch(p, "uT"); !why.empty())
+                throw std::invalid_argument(why);  // the link's field is in uT
             LiveSettings withProfile = ls;
-            calibration::applyProfile(p, withProfile.pipeline.heading);
-            calibration::applyProfile(p, withProfile.pipeline.steps,
+            calibration::applyProfile(p, withProfile.pipeline,
                                       withProfile.pipeline.steps.mounting == Mounting::Auto);
-            withProfile.pipeline.calibrationFromProfile = true;
             // A walk calibration out of the detector's ranges (a short walk) must not
             // take the live processing down: refuse the profile with the reason.
             validateStepSettings(withProfile.pipeline.steps);
@@ -215,32 +213,44 @@ LiveSettings LiveWindow::liveSettings(QString* error) const {
 
 bool LiveWindow::setProfile(const QString& path, QString* error) {
     const QString old = profile_;
+    std::optional<calibration::Profile> oldData = std::move(profileData_);
+    auto restore = [&] {
+        profile_ = old;
+        profileData_ = std::move(oldData);
+    };
     profile_ = path;
+    profileData_.reset();
+    if (!path.isEmpty()) {
+        try {  // read once: the live settings and the status use it from here
+            profileData_ = calibration::loadProfile(path.toStdString());
+        } catch (const std::exception& e) {
+            restore();
+            if (error) *error = QFileInfo(path).fileName() + ": " + e.what();
+            return false;
+        }
+    }
     QString err;
     const LiveSettings ls = liveSettings(&err);
     if (!err.isEmpty()) {
-        profile_ = old;
+        restore();
         if (error) *error = err;
         return false;
     }
     try {
         processor_.setSettings(ls);
     } catch (const std::exception& e) {
-        profile_ = old;
+        restore();
         if (error) *error = QFileInfo(path).fileName() + ": " + e.what();
         return false;
     }
     QSettings().setValue("live/profile", profile_);
     profileStatus_.clear();
-    if (!profile_.isEmpty()) {
+    if (profileData_) {
         profileStatus_ = QFileInfo(profile_).fileName();
-        try {  // the verdict in the status: a bad calibration in use must be visible
-            const calibration::Profile p = calibration::loadProfile(profile_.toStdString());
-            if (p.verdict != calibration::Verdict::Good)
-                profileStatus_ +=
-                    tr(" (%1)").arg(QString::fromLatin1(calibration::verdictName(p.verdict)));
-        } catch (const std::exception&) {
-        }
+        // The verdict in the status: a bad calibration in use must be visible.
+        if (profileData_->verdict != calibration::Verdict::Good)
+            profileStatus_ += tr(" (%1)").arg(
+                QString::fromLatin1(calibration::verdictName(profileData_->verdict)));
     }
     lastSamples_ = 0;
     view_->clear();
@@ -524,7 +534,7 @@ void LiveWindow::updateStatus() {
         link += tr(" (%1)").arg(QString::fromStdString(config_.protocol.name));
     }
     link += profileStatus_.isEmpty() ? tr(" · no calibration")
-                : tr(" · calibration %1").arg(profileStatus_);
+                                     : tr(" · calibration %1").arg(profileStatus_);
     if (!lastError_.isEmpty()) link += " · " + lastError_;
     // Bytes but never a frame: the usual wrong protocol or baud rate, said in words.
     if (link_ && connected_ && counters_.goodFrames == 0 && counters_.bytesIn >= kNoFrameBytes)

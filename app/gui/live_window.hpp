@@ -19,9 +19,11 @@
 
 #include <functional>
 #include <memory>
+#include <optional>
 
 #include "calibration_dialog.hpp"
 #include "connect_dialog.hpp"
+#include "pednav/calibration/profile.hpp"
 #include "pednav/core/live.hpp"
 #include "serial_link.hpp"
 
@@ -139,6 +141,7 @@ class LiveWindow : public QMainWindow {
     double samplesPerSecond_ = 0.0;
     bool connected_ = false, recording_ = false;
     QString recordPath_, lastError_, profile_, profileStatus_, lastSaved_;
+    std::optional<calibration::Profile> profileData_;  ///< profile_ as read by setProfile
     qulonglong recordRows_ = 0;
     double recordStart_s_ = 0.0;
     QLabel* linkLabel_ = nullptr;

@@ -490,7 +490,7 @@ PipelineSettings MainWindow::currentSettings(QString* profileError) const {
             // correct the field with the wrong scale: refuse it, apply nothing.
             const Channel* mag =
                 recording_ ? recording_->find(ChannelKind::MagneticField) : nullptr;
-            if (mag && mag->unit != p.unit) {
+            if (mag && !calibration::profileUnitMismatch(p, mag->unit).empty()) {
                 if (profileError)
                     *profileError = tr("%1: unit %2 does not match the recording's %3")
                                         .arg(QFileInfo(profile).fileName())
@@ -498,17 +498,15 @@ PipelineSettings MainWindow::currentSettings(QString* profileError) const {
                                         .arg(QString::fromStdString(mag->unit));
                 return s;
             }
-            // The profile is in charge of the field correction: the recording's
-            // own hints (simulator hard iron and scale) must not override it.
-            s.calibrationFromProfile = true;
-            calibration::applyProfile(p, s.heading);
-            // The unit's walk calibration (step length, frontal axis), as
-            // `pednav-cli process --calibration` applies it.
+            // The profile is in charge of the field correction (the recording's own hints,
+            // simulator hard iron and scale, must not override it) and of the unit's walk
+            // calibration (step length, frontal axis), as `pednav-cli process
+            // --calibration` applies it.
             const bool recordingStatesNone =
                 !recording_ || recording_->meta.mounting == Mounting::Auto;
             const bool automatic =
                 s.mountingFromRecording ? recordingStatesNone : s.steps.mounting == Mounting::Auto;
-            if (calibration::applyProfile(p, s.steps, automatic)) s.mountingFromRecording = false;
+            if (calibration::applyProfile(p, s, automatic)) s.mountingFromRecording = false;
             if (profileError)
                 *profileError =
                     tr("%1, %2 (%3)")

@@ -272,4 +272,16 @@ bool applyProfile(const Profile& p, StepSettings& s, bool mountingAutomatic) {
     return false;
 }
 
+bool applyProfile(const Profile& p, PipelineSettings& s, bool mountingAutomatic) {
+    s.calibrationFromProfile = true;
+    applyProfile(p, s.heading);
+    return applyProfile(p, s.steps, mountingAutomatic);
+}
+
+std::string profileUnitMismatch(const Profile& p, const std::string& fieldUnit) {
+    if (p.unit.empty() || p.unit == fieldUnit) return {};
+    return "the profile is in " + p.unit + ", the magnetic field in " + fieldUnit +
+           ": calibrate this unit's recordings in their own unit";
+}
+
 }  // namespace pednav::calibration

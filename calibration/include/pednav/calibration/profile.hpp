@@ -16,6 +16,7 @@
 
 #include "pednav/calibration/calibrator.hpp"
 #include "pednav/core/heading.hpp"
+#include "pednav/core/pipeline.hpp"
 #include "pednav/core/recording.hpp"
 #include "pednav/core/steps.hpp"
 #include "pednav/core/text_io.hpp"
@@ -75,6 +76,13 @@ void applyProfile(const Profile& p, HeadingSettings& s);
 /// when `s.lengthK` is not set already, and the mounting when
 /// `mountingAutomatic` and the profile states one. True when the mounting was set.
 bool applyProfile(const Profile& p, StepSettings& s, bool mountingAutomatic);
+/// Both sides on a pipeline's settings (review window, live view): heading, walk, and
+/// calibrationFromProfile (the recording's own field hints no longer apply). True when
+/// the mounting was set.
+bool applyProfile(const Profile& p, PipelineSettings& s, bool mountingAutomatic);
+/// Why a profile cannot correct a field recorded in `fieldUnit` ("" when it can: same
+/// unit, or the profile states none): every consumer refuses such a profile.
+std::string profileUnitMismatch(const Profile& p, const std::string& fieldUnit);
 
 /// The current UTC time as "YYYY-MM-DDThh:mm:ssZ".
 std::string utcNow();

@@ -14,6 +14,7 @@
 #include "pednav/calibration/profile.hpp"
 #include "pednav/core/import.hpp"
 #include "pednav/core/pipeline.hpp"
+#include "pednav/core/sim.hpp"
 #include "pednav/widgets/calibration_view.hpp"
 #include "pednav/widgets/settings_panel.hpp"
 #include "test_support.hpp"
@@ -121,6 +122,28 @@ class TestCalibrationDialog : public QObject {
             QFAIL("an ellipsoid from a level circle should be judged bad");
         }
         dlg->close();
+    }
+    void liveWalkKeepsTheUnitRateWithASlowMagnetometer() {
+        // A 100 Hz unit whose magnetometer sends every 4th frame: the compass fit gets the
+        // frames with a field, the walk kept for the step calibration every frame (the
+        // field held within 0.5 s, as the recorder and the live processing do).
+        const auto walk = sim::simulate(sim::scenario("calibration-circle", 1));
+        std::vector<LinkSample> all = linkSamplesOf(walk.recording);
+        QVector<LinkSample> batch;
+        for (std::size_t i = 0; i < all.size(); ++i) {
+            LinkSample s = all[i];
+            if (i % 4)
+                for (int k = kMagX; k <= kMagZ; ++k) s.values[std::size_t(k)] = NAN;
+            batch.push_back(s);
+        }
+        app::CalibrationDialog dlg;
+        dlg.addLiveSamples(batch);
+        const Recording& rec = dlg.liveRecording();
+        QCOMPARE(rec.size(), all.size());
+        const Channel* mag = rec.find(ChannelKind::MagneticField);
+        QVERIFY(mag);
+        for (std::size_t i = 0; i < rec.size(); ++i)  // the last field, not a new one
+            QCOMPARE(mag->axes[0][i], all[i - i % 4].values[kMagX]);
     }
     void noMagnetometerNoDialog() {
         QTemporaryDir dir;

@@ -62,6 +62,7 @@ void CalibrationDialog::rerun() {
     if (live_) {
         s.magUnitIsMicroTesla = true;  // docs/protocol.md: the link's field is in µT
         liveRec_ = Recording{};        // a new walk starts with the new settings
+        magHold_.reset();
     }
     view_->setSettings(s);
     if (recording_ && recording_->has(ChannelKind::MagneticField)) view_->setRecording(*recording_);
@@ -69,9 +70,15 @@ void CalibrationDialog::rerun() {
 
 void CalibrationDialog::addLiveSamples(const QVector<LinkSample>& batch) {
     if (!live_ || batch.isEmpty()) return;
-    std::vector<calibration::ImuSample> imu;
+    // imu: the frames with a field of their own (the compass fit); walk: every frame with
+    // an acceleration, a slower magnetometer's last field held within 0.5 s (ChannelHold,
+    // as the recorder and the live processing do), so that the walk keeps the unit's rate.
+    std::vector<calibration::ImuSample> imu, walk;
     imu.reserve(std::size_t(batch.size()));
-    for (const LinkSample& s : batch) {
+    walk.reserve(std::size_t(batch.size()));
+    for (const LinkSample& raw : batch) {
+        LinkSample s = raw;
+        magHold_.apply(s, s.deviceTime_s, kMagX, kMagZ + 1);
         calibration::ImuSample m;
         m.time_s = s.deviceTime_s;
         m.acc_mps2 = {s.values[kAccX], s.values[kAccY], s.values[kAccZ]};
@@ -84,21 +91,24 @@ void CalibrationDialog::addLiveSamples(const QVector<LinkSample>& batch) {
             m.gyroVerticalOnly = true;
         }
         if (!m.acc_mps2.allFinite() || !m.mag.allFinite()) continue;
-        imu.push_back(m);
+        walk.push_back(m);
+        if (std::isfinite(raw.values[kMagX]) && std::isfinite(raw.values[kMagY]) &&
+            std::isfinite(raw.values[kMagZ]))
+            imu.push_back(m);
     }
-    if (imu.empty()) return;
+    if (walk.empty()) return;
     // The walk as a recording, for the step calibration at Accept (§9, walk_calibration.hpp).
     if (liveRec_.channels.empty()) {
-        const bool gyro3 = imu.front().gyro_rps.allFinite() && !imu.front().gyroVerticalOnly;
-        const bool gyroZ = imu.front().gyroVerticalOnly;
+        const bool gyro3 = walk.front().gyro_rps.allFinite() && !walk.front().gyroVerticalOnly;
+        const bool gyroZ = walk.front().gyroVerticalOnly;
         liveRec_.meta.sourceFormat = "live";
         liveRec_.addChannel(ChannelKind::Acceleration, "m/s^2", {"x", "y", "z"});
         if (gyro3) liveRec_.addChannel(ChannelKind::AngularRate, "rad/s", {"x", "y", "z"});
         if (gyroZ) liveRec_.addChannel(ChannelKind::AngularRate, "rad/s", {"z"});
         liveRec_.addChannel(ChannelKind::MagneticField, "uT", {"x", "y", "z"});
     }
-    const double firstT = liveRec_.time_s.empty() ? imu.front().time_s : liveRec_.time_s.front();
-    for (const calibration::ImuSample& m : imu) {
+    const double firstT = liveRec_.time_s.empty() ? walk.front().time_s : liveRec_.time_s.front();
+    for (const calibration::ImuSample& m : walk) {
         if (m.time_s - firstT > maxLiveSeconds) break;
         if (!liveRec_.time_s.empty() && !(m.time_s > liveRec_.time_s.back())) continue;
         liveRec_.time_s.push_back(m.time_s);
@@ -113,7 +123,7 @@ void CalibrationDialog::addLiveSamples(const QVector<LinkSample>& batch) {
             }
         }
     }
-    view_->addSamples(imu);
+    if (!imu.empty()) view_->addSamples(imu);
 }
 
 bool CalibrationDialog::saveTo(const QString& path, bool force, QString* message) {

@@ -55,7 +55,8 @@ class CalibrationDialog : public QDialog {
 
     std::shared_ptr<const Recording> recording_;
     bool live_ = false;
-    Recording liveRec_;  ///< live: the samples received since the last (re)start
+    Recording liveRec_;    ///< live: the samples received since the last (re)start
+    ChannelHold magHold_;  ///< live: a slower magnetometer's last field, for liveRec_
     widgets::CalibrationView* view_ = nullptr;
     QComboBox* model_ = nullptr;
     QString saved_;

@@ -9,6 +9,7 @@
 #include <chrono>
 #include <cstring>
 
+#include "pednav/core/protocol.hpp"
 #include "pednav/core/text_io.hpp"
 
 namespace pednav::cli {
@@ -78,11 +79,7 @@ int openPort(const std::string& path, long baud, std::string& error) {
     if (fd < 0) {
         const int e = errno;
         error = std::strerror(e);
-        // The usual first-time trap on Linux: serial ports belong to the dialout group.
-        if (e == EACCES)
-            error +=
-                " (add yourself to the dialout group: sudo usermod -aG dialout $USER, then "
-                "log in again)";
+        if (e == EACCES) error += kSerialPermissionHint;
         return -1;
     }
     try {

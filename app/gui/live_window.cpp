@@ -298,12 +298,7 @@ bool LiveWindow::connectTo(const LinkConfig& config, QString* error) {
         emit connectedChanged(on);
     });
     connect(l, &SerialLink::errorOccurred, this, [this](const QString& m) {
-        lastError_ = m;  // the link reports an error once per episode
-        // The usual first-time trap on Linux: serial ports belong to the dialout group.
-        if (m.contains("ermission denied", Qt::CaseInsensitive))
-            lastError_ +=
-                tr(" (add yourself to the dialout group: sudo usermod -aG dialout "
-                   "$USER, then log in again)");
+        lastError_ = m;  // the link reports an error once per episode (with its hints)
         updateStatus();
     });
     connect(l, &SerialLink::recordingStarted, this, [this](const QString& path) {

@@ -355,7 +355,7 @@ void MainWindow::closeEvent(QCloseEvent* e) {
         disconnect(live_, &LiveWindow::recordingFinished, this, nullptr);
         if (!live_->close()) {
             connect(live_, &LiveWindow::recordingFinished, this,
-                    [this](const QString& path) { openRecordingFromLive(path); });
+                    &MainWindow::openRecordingFromLive);
             e->ignore();
             return;
         }
@@ -858,8 +858,7 @@ LiveWindow* MainWindow::openLive() {
     if (!live_) {
         live_ = new LiveWindow(this);
         live_->setWindowFlag(Qt::Window);
-        connect(live_, &LiveWindow::recordingFinished, this,
-                [this](const QString& path) { openRecordingFromLive(path); });
+        connect(live_, &LiveWindow::recordingFinished, this, &MainWindow::openRecordingFromLive);
     }
     // The review window's settings (mounting, walker height, declination, fusion) apply
     // live too, unless a session is running (changing them restarts it).

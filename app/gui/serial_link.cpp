@@ -48,6 +48,8 @@ bool SerialPortAdapter::open(QString& error) {
     port_->setPortName(portName_);
     if (!port_->open(QIODevice::ReadWrite)) {
         error = portName_ + ": " + port_->errorString();
+        if (port_->error() == QSerialPort::PermissionError)
+            error += QString::fromLatin1(kSerialPermissionHint);
         port_->clearError();
         return false;
     }

@@ -305,11 +305,10 @@ Recording importNative(const std::string& file, const ProgressFn& progress) {
                     c.role = NativeColumn::Role::Time;
                 } else if (name == "host_time_s" ||
                            (name == "host_time" && (unit == "s" || unit.empty()))) {
-                    if (std::any_of(cols.begin(), cols.end(), [](const NativeColumn& o) {
-                            return o.role == NativeColumn::Role::HostTime;
-                        }))
+                    if (hasHostTime)
                         throw InputError(file, reader.lineNumber(),
                                          "column 'host_time_s' appears twice");
+                    hasHostTime = true;
                     c.role = NativeColumn::Role::HostTime;
                 } else if (name == "truth_step") {
                     c.role = NativeColumn::Role::TruthStep;
@@ -376,9 +375,6 @@ Recording importNative(const std::string& file, const ProgressFn& progress) {
                     return c.role == NativeColumn::Role::Time;
                 }))
                 throw InputError(file, reader.lineNumber(), "the header has no time_s column");
-            hasHostTime = std::any_of(cols.begin(), cols.end(), [](const NativeColumn& c) {
-                return c.role == NativeColumn::Role::HostTime;
-            });
             if (channelOf.find("acc") == channelOf.end())
                 throw InputError(file, reader.lineNumber(),
                                  "the header has no acceleration columns (acc_x, acc_y, acc_z)");

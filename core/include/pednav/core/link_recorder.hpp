@@ -35,7 +35,8 @@ class LinkRecorder {
                  double flushInterval_s = 1.0);
     static constexpr double layoutWindow_s = 1.0;  ///< device time that fixes the channels [s]
     static constexpr std::size_t layoutMaxFrames = 512;  ///< or this many frames, first
-    static constexpr double hold_s = 0.5;  ///< a missing sensor repeats a value this recent [s]
+    /// a missing sensor repeats a value this recent [s]
+    static constexpr double hold_s = ChannelHold::kDefaultHold_s;
     /// Closes a file already created, quietly (errors are lost, and no empty file is written
     /// when no sample arrived: call close() for both).
     ~LinkRecorder();

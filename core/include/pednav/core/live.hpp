@@ -42,7 +42,7 @@ struct LiveSettings {
     double restartGap_s = 1.0;
     /// Frames without a field (a magnetometer slower than the accelerometer) take the
     /// last field received this recently [s] (default 0.5; 0: none).
-    double magHold_s = 0.5;
+    double magHold_s = ChannelHold::kDefaultHold_s;
     /// Steps, heading, mounting and calibration (PipelineSettings::mountingFromRecording
     /// and useRecordingHints do not apply: there is no recording).
     PipelineSettings pipeline;

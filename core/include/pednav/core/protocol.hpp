@@ -69,9 +69,18 @@ std::vector<std::string> protocolNames();
 /// inertial sensors): a channel absent (NaN) from a frame takes the last value received at most
 /// `hold_s` away in device time. Used by the recorder (LinkRecorder) and the live processing
 /// (LiveProcessor), so that a file and the live view see the same field.
+/// Appended to the error of a serial port that cannot be opened for lack of permission (the
+/// usual first-time trap on Linux: serial ports belong to the dialout group); the CLI and
+/// the GUI link say the same.
+inline constexpr const char* kSerialPermissionHint =
+    " (add yourself to the dialout group: sudo usermod -aG dialout $USER, then log in again)";
+
 class ChannelHold {
   public:
-    explicit ChannelHold(double hold_s = 0.5) : hold_s_(hold_s) { reset(); }
+    /// How recent a held value may be by default [s]: the recorder, the live processing and
+    /// the live calibration all use it.
+    static constexpr double kDefaultHold_s = 0.5;
+    explicit ChannelHold(double hold_s = kDefaultHold_s) : hold_s_(hold_s) { reset(); }
     void reset();
     /// Remembers `value` of channel `k` at time `t` (a later remember() replaces it).
     void remember(std::size_t k, double value, double t);

@@ -145,7 +145,11 @@ HeadingResult computeHeading(const Recording& recIn, const std::vector<Step>& st
     if (N > 1) {
         const double rate =
             double(N - 1) / std::max(rec->time_s.back() - rec->time_s.front(), 1e-9);
-        traj.reserve(std::min<std::size_t>(N, std::size_t(history_s * rate * 1.05) + 8));
+        // The trajectory takes the heading epochs (compassRate_hz), the reference period's
+        // samples all (the ring grows for those if it must).
+        const double entryRate =
+            settings.compassRate_hz > 0.0 ? std::min(rate, settings.compassRate_hz) : rate;
+        traj.reserve(std::min<std::size_t>(N, std::size_t(history_s * entryRate * 1.05) + 8));
         r.track.reserve(std::size_t((rec->time_s.back() - rec->time_s.front()) *
                                     std::max(settings.trackRate_hz, 1e-6)) +
                         2);

@@ -57,8 +57,8 @@ class BenchHeading : public QObject {
             "(ratio %.2f), kalman %.0f ns/sample (ratio %.2f)",
             plain.steps, plain.heading[0], plain.heading[0] / plain.steps, plain.heading[1],
             plain.heading[1] / plain.steps);
-        // Target (issue 4): heading ≤ 0.5 × the step pipeline. NOT met: measured ≈ 0.65×
-        // scored, ≈ 0.60× without ground truth (0.97× before the heading epochs, 1.44× before
+        // Target (issue 4): heading ≤ 0.5 × the step pipeline. NOT met: measured ≈ 0.60×
+        // scored, ≈ 0.56× without ground truth (0.97× before the heading epochs, 1.44× before
         // the batch history ring was sized to the longest step; docs/validation-heading.md).
         // Regression bound:
         for (const Costs& c : {scored, plain})

@@ -191,6 +191,39 @@ class TestHeading : public QObject {
         }
     }
 
+    void advanceThenExtrapolate() {
+        // advance() leaves the azimuths of the last epoch between two epochs; extrapolate()
+        // brings them to the sample, and the pair equals update() at every sample.
+        const Eigen::Vector3d B = earthField(47.5, 63.0, 0.0);
+        HeadingEstimator full, lazy;
+        const double rate = 30.0, dt = 0.01;
+        double psi = 10.0;
+        int between = 0;
+        for (int i = 0; i < 700; ++i) {
+            if (i >= 350) psi += rate * dt;
+            HeadingInput in = staticInput(i * dt, psi, 8.0, 0.0, B, 3);
+            if (i >= 350)
+                in.gyro_sensor = R_sensor_world(psi, 8.0) * Eigen::Vector3d(0, 0, -rate * kDeg);
+            const HeadingSample f = full.update(in);
+            const HeadingSample held = lazy.advance(in);
+            const HeadingSample& l = lazy.extrapolate();
+            if (f.initialised && !f.epoch && i > 360) {
+                ++between;
+                // Turning at 30 °/s: the held azimuth lags by 0.3° per sample since the epoch.
+                QVERIFY(std::abs(angDiffDeg(azimuthDeg(held.gyro_rad), azimuthDeg(f.gyro_rad))) >
+                        0.25);
+                QCOMPARE(held.flags.any(), f.flags.any());
+                QCOMPARE(held.fusion.cell, f.fusion.cell);
+                QVERIFY(!held.fusion.updated);
+            }
+            QCOMPARE(l.epoch, f.epoch);
+            for (double a : {l.gyro_rad - f.gyro_rad, l.compass_rad - f.compass_rad,
+                             l.fused_rad - f.fused_rad})
+                QVERIFY2(std::abs(wrapPi(a)) < 1e-12, qPrintable(QString("sample %1").arg(i)));
+        }
+        QVERIFY(between > 200);
+    }
+
     void noMagnetometer() {
         HeadingEstimator est;
         HeadingInput in;

@@ -49,6 +49,8 @@ struct HeadingEstimator::Impl {
     double epochTurn = 0.0;  ///< ∫ measured azimuth rate (bias included) [rad]
     double epochYaw = 0.0;   ///< ∫ bias-corrected yaw rate of the 3-axis gyro [rad]
     Eigen::Vector3d epochAcc{Eigen::Vector3d::Zero()};  ///< Σ specific force [m/s²]
+    bool pendingExtrapolation = false;  ///< out's azimuths are those of the last epoch
+    bool pendingMag = false;            ///< the sample waiting for extrapolate() had a field
 
     void reset() {
         filter = makeAzimuthFilter(s.fusion, s.exponential, s.kalman);
@@ -73,6 +75,7 @@ struct HeadingEstimator::Impl {
         gyroTurn = fusedOffset = 0.0;
         compassLast = NAN;
         resetEpoch();
+        pendingExtrapolation = pendingMag = false;
         invTurnSmoothing = 1.0 / std::max(s.turnRateSmoothing_s, 1e-6);
         invTiltCorrection = 1.0 / std::max(s.tiltCorrection_s, 1e-6);
     }
@@ -80,13 +83,16 @@ struct HeadingEstimator::Impl {
     /// Frontal (x) and left (y) horizontal unit vectors of the walking frame, sensor frame.
     void walkingAxes(const Eigen::Vector3d& up, Eigen::Vector3d& x, Eigen::Vector3d& y) const {
         x = s.frontal_sensor - s.frontal_sensor.dot(up) * up;
-        if (x.norm() < 0.2) {  // hint (nearly) vertical: the most horizontal sensor axis
+        double x2 = x.squaredNorm();
+        if (x2 < 0.04) {  // hint within 11.5° of vertical: the most horizontal sensor axis
             int k = 0;
             up.cwiseAbs().minCoeff(&k);
             const Eigen::Vector3d e = Eigen::Vector3d::Unit(k);
             x = e - e.dot(up) * up;
+            x2 = x.squaredNorm();
         }
-        x.normalize();
+        x *= 1.0 / std::sqrt(x2);  // one square root and one division (normalize() after
+                                   // norm() took two of each)
         y = up.cross(x);
     }
 
@@ -162,7 +168,7 @@ struct HeadingEstimator::Impl {
         init = true;
     }
 
-    const HeadingSample& update(const HeadingInput& in) {
+    const HeadingSample& advance(const HeadingInput& in) {
         double dt = started ? in.time_s - lastT : 0.0;
         if (!(dt > 0.0)) dt = 0.0;
         if (!started) {
@@ -195,6 +201,7 @@ struct HeadingEstimator::Impl {
                 up_sensor = (accSum / n).normalized();
                 out.initialised = false;
                 out.epoch = true;
+                pendingExtrapolation = false;
                 out.up_sensor = up_sensor;
                 out.compass_rad = in.hasMag ? compassOf(levelField(in.mag_sensor, up_sensor)) : NAN;
                 out.gyro_rad = hasGyro ? (in.hasMag ? out.compass_rad : 0.0) : NAN;
@@ -213,40 +220,53 @@ struct HeadingEstimator::Impl {
         if (gyroLevel) {
             const Eigen::Vector3d w = in.gyro_sensor - gyroBias_sensor;
             up_sensor -= dt * w.cross(up_sensor);  // a world-fixed vector seen from the unit
-            epochYaw -= dt * w.dot(up_sensor);
+            // −ω·up (bias included, §11) and −(ω − b)·up from one dot product each.
+            const double rate = -in.gyro_sensor.dot(up_sensor);
+            epochTurn += rate * dt;
+            epochYaw += (rate + gyroBias_sensor.dot(up_sensor)) * dt;
+        } else if (hasGyro) {
+            epochTurn += azimuthRate(in, up_sensor) * dt;
         }
         epochAcc += in.acc_sensor;
         ++epochSamples;
         epochDt += dt;
-        if (hasGyro) epochTurn += azimuthRate(in, up_sensor) * dt;
         out.initialised = true;
         out.up_sensor = up_sensor;
 
         if (sinceEpoch != 0 && sinceEpoch < compassEvery) {
-            // Between two epochs: flags, cell and filter states held; the azimuths follow
-            // the gyro from their values at the last epoch.
+            // Between two epochs: flags, cell and filter states held (the azimuths follow
+            // the gyro once extrapolate() is asked for them).
             ++sinceEpoch;
             out.epoch = false;
             out.compassUpdated = false;
-            if (hasGyro) {
-                out.gyro_rad = wrapTwoPi(gyroOnly + epochTurn - gyroOnlyBias * epochDt);
-                const double turn = epochTurn - filter->bias() * epochDt;
-                out.fusion.gyro_rad = wrapTwoPi(filter->output().gyro_rad + turn);
-                out.fusion.updated = false;
-                if (in.hasMag) {
-                    out.compass_rad = wrapTwoPi(compassLast + gyroTurn + turn);
-                    out.fusion.fused_rad = wrapTwoPi(out.fusion.gyro_rad + fusedOffset);
-                } else {
-                    out.fusion.fused_rad = out.fusion.gyro_rad;
-                }
-                out.fused_rad = out.fusion.fused_rad;
-            }
+            out.fusion.updated = false;
+            pendingExtrapolation = hasGyro;
+            pendingMag = in.hasMag;
             return holdDisturbed(in.time_s);
         }
         sinceEpoch = 1;
         out.epoch = true;
+        pendingExtrapolation = false;
         runEpoch(in, gyroLevel);
         return holdDisturbed(in.time_s);
+    }
+
+    /// Between two epochs the three azimuths follow the gyro from their values at the
+    /// last epoch (docs/heading.md §Heading epochs).
+    const HeadingSample& extrapolate() {
+        if (!pendingExtrapolation) return out;
+        pendingExtrapolation = false;
+        out.gyro_rad = wrapTwoPi(gyroOnly + epochTurn - gyroOnlyBias * epochDt);
+        const double turn = epochTurn - filter->bias() * epochDt;
+        out.fusion.gyro_rad = wrapTwoPi(filter->output().gyro_rad + turn);
+        if (pendingMag) {
+            out.compass_rad = wrapTwoPi(compassLast + gyroTurn + turn);
+            out.fusion.fused_rad = wrapTwoPi(out.fusion.gyro_rad + fusedOffset);
+        } else {
+            out.fusion.fused_rad = out.fusion.gyro_rad;
+        }
+        out.fused_rad = out.fusion.fused_rad;
+        return out;
     }
 
     /// One heading epoch (compassRate_hz): tilt correction of the up vector with the mean
@@ -257,15 +277,21 @@ struct HeadingEstimator::Impl {
         const double D = epochDt;
         const Eigen::Vector3d meanAcc = epochAcc * (1.0 / std::max(epochSamples, 1));
         if (gyroLevel) {
-            const double an = meanAcc.norm();
             const double yawRate = D > 0.0 ? epochYaw / D : 0.0;
             turnRate += std::min(1.0, D * invTurnSmoothing) * (yawRate - turnRate);
-            if (an > 1e-6 && std::abs(turnRate) < s.tiltTurnGate_dps * kDeg) {
+            const double an2 = meanAcc.squaredNorm();
+            if (an2 > 1e-12 && std::abs(turnRate) < s.tiltTurnGate_dps * kDeg) {
                 const double k = std::min(1.0, D * invTiltCorrection);
-                up_sensor += k * (meanAcc * (1.0 / an) - up_sensor);
+                up_sensor += k * (meanAcc * (1.0 / std::sqrt(an2)) - up_sensor);
             }
-            const double upNorm = up_sensor.norm();
-            if (upNorm > 0.0) up_sensor *= 1.0 / upNorm;
+            // Back to unit length. Over one epoch the gyro propagation and the pull move
+            // |up|² by far less than 10⁻³, so one Newton step of 1/√n² (relative error
+            // (3/8)(n² − 1)², below 4·10⁻⁷) does it without a square root or a division.
+            const double n2 = up_sensor.squaredNorm();
+            if (std::abs(n2 - 1.0) < 1e-3)
+                up_sensor *= 0.5 * (3.0 - n2);
+            else if (n2 > 0.0)
+                up_sensor *= 1.0 / std::sqrt(n2);
         } else {
             lowPass(meanAcc, D);
             if (lp.norm() > 1e-9) up_sensor = lp.normalized();
@@ -334,7 +360,14 @@ void HeadingEstimator::reset() {
     d_->reset();
 }
 const HeadingSample& HeadingEstimator::update(const HeadingInput& in) {
-    return d_->update(in);
+    d_->advance(in);
+    return d_->extrapolate();
+}
+const HeadingSample& HeadingEstimator::advance(const HeadingInput& in) {
+    return d_->advance(in);
+}
+const HeadingSample& HeadingEstimator::extrapolate() {
+    return d_->extrapolate();
 }
 const HeadingSample& HeadingEstimator::sample() const {
     return d_->out;

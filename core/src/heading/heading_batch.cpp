@@ -184,7 +184,11 @@ HeadingResult computeHeading(const Recording& recIn, const std::vector<Step>& st
             in.gyro_sensor = {0.0, 0.0, gyr->axes[static_cast<std::size_t>(gz)][i]};
         }
         if (mag) in.mag_sensor = {mag->axes[0][i], mag->axes[1][i], mag->axes[2][i]};
-        const HeadingSample& h = est.update(in);
+        // The azimuths between two epochs are extrapolated only where someone reads them:
+        // an observer, a track row.
+        const bool trackRow = t + 1e-9 >= nextTrack;
+        const HeadingSample& h =
+            observer || trackRow ? (est.advance(in), est.extrapolate()) : est.advance(in);
         if (observer && !observer(i, t, h)) throw HeadingCancelled();
         // The step azimuths are means over the epochs (compassRate_hz) inside each step.
         if (h.epoch) traj.addAzimuths(t, h.fused_rad, h.compass_rad, h.gyro_rad);
@@ -219,7 +223,7 @@ HeadingResult computeHeading(const Recording& recIn, const std::vector<Step>& st
         } else {
             r.cellCount[0]++;
         }
-        if (t + 1e-9 >= nextTrack) {
+        if (trackRow) {
             TrackPoint p;
             p.time_s = t;
             p.azimuth_deg[0] = std::isfinite(h.fused_rad) ? azimuthDeg(h.fused_rad) : NAN;
@@ -314,14 +318,20 @@ HeadingResult computeHeading(const Recording& recIn, const std::vector<Step>& st
     std::vector<TruthPosition> tpos;
     for (const TruthPosition& p : rec->truth.positions)
         if (!p.geodetic) tpos.push_back(p);
-    std::stable_sort(tpos.begin(), tpos.end(), [](const TruthPosition& a, const TruthPosition& b) {
+    auto byTime = [](const TruthPosition& a, const TruthPosition& b) {
         return a.time_s < b.time_s;
-    });
+    };
+    if (!std::is_sorted(tpos.begin(), tpos.end(), byTime))
+        std::stable_sort(tpos.begin(), tpos.end(), byTime);
     if (tpos.size() >= 2 && !steps.empty()) {
         ev.hasPositions = true;
-        for (std::size_t i = 1; i < tpos.size(); ++i)
-            ev.distance_m += std::hypot(tpos[i].east_m - tpos[i - 1].east_m,
-                                        tpos[i].north_m - tpos[i - 1].north_m);
+        // Metres: no overflow for std::hypot to guard against, and a sample's worth of
+        // truth positions makes its cost show.
+        for (std::size_t i = 1; i < tpos.size(); ++i) {
+            const double de = tpos[i].east_m - tpos[i - 1].east_m;
+            const double dn = tpos[i].north_m - tpos[i - 1].north_m;
+            ev.distance_m += std::sqrt(de * de + dn * dn);
+        }
         const double e0 = tpos.front().east_m, n0 = tpos.front().north_m;
         for (int s = 0; s < kAzimuthSources; ++s) {
             if (!avail[s]) continue;

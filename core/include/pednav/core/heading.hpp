@@ -130,8 +130,17 @@ class HeadingEstimator {
     HeadingEstimator(HeadingEstimator&&) noexcept;
     HeadingEstimator& operator=(HeadingEstimator&&) noexcept;
     void reset();
-    /// One sample (any rate; dt from the time stamps).
+    /// One sample (any rate; dt from the time stamps): advance() then extrapolate().
     const HeadingSample& update(const HeadingInput& in);
+    /// One sample without the azimuths between two epochs: at an epoch (sample().epoch)
+    /// the sample is complete; between two epochs its flags and filter states are
+    /// complete but its three azimuths are still those of the last epoch until
+    /// extrapolate() is called. For callers that need the azimuths only at some samples
+    /// (the batch: at the epochs and the track rows).
+    const HeadingSample& advance(const HeadingInput& in);
+    /// Brings the last sample's azimuths from the last epoch to that sample along the
+    /// integrated gyro (docs/heading.md §Heading epochs); no-op at an epoch or when done.
+    const HeadingSample& extrapolate();
     const HeadingSample& sample() const;
     const HeadingSettings& settings() const;
     const AzimuthFilter* filter() const;

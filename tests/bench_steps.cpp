@@ -15,16 +15,14 @@ class BenchSteps : public QObject {
     void throughput() {
         const auto walk = sim::simulate(sim::scenario("parking-loop", 1));
         const Recording& rec = walk.recording;
-        const Channel* a = rec.find(ChannelKind::Acceleration);
+        const StepInputReader input(rec);  // acceleration and the gyro (the turn of each step)
         StepSettings s;
         s.mounting = Mounting::Auto;
         std::size_t samples = 0, steps = 0;
         const auto t0 = std::chrono::steady_clock::now();
         for (int rep = 0; rep < 20; ++rep) {
             StepDetector det(rec.meanRate_hz(), s);
-            for (std::size_t i = 0; i < rec.size(); ++i)
-                det.update(rec.time_s[i],
-                           Eigen::Vector3d(a->axes[0][i], a->axes[1][i], a->axes[2][i]));
+            for (std::size_t i = 0; i < rec.size(); ++i) input.push(det, rec.time_s[i], i);
             det.flush();
             steps += det.takeSteps().size();
             samples += rec.size();

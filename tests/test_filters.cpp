@@ -121,6 +121,11 @@ class TestFilters : public QObject {
         QVERIFY_EXCEPTION_THROWN(
             validateStepSettings(stepSettingsFromJson(R"({"degenerateLowDensityFraction": 1.5})")),
             std::invalid_argument);
+        QCOMPARE(StepSettings{}.turningStepRate_dps, 45.0);
+        QCOMPARE(stepSettingsFromJson(R"({"turningStepRate_dps": 0})").turningStepRate_dps, 0.0);
+        QVERIFY_EXCEPTION_THROWN(
+            validateStepSettings(stepSettingsFromJson(R"({"turningStepRate_dps": -5})")),
+            std::invalid_argument);
     }
 };
 

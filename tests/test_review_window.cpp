@@ -232,10 +232,14 @@ class TestReviewWindow : public QObject {
         QVERIFY(w.exportTo(app::ExportKind::StepsCsv, dir.filePath("steps.csv"), &err));
         const QList<QByteArray> rows = readAll(dir.filePath("steps.csv")).trimmed().split('\n');
         QCOMPARE(std::size_t(rows.size()), r->steps.size() + 1);
-        // The evidence columns end with the frontal phase and the bout-edge flag; the walk's
-        // first step starts its bout.
-        QVERIFY(rows[0].endsWith(",phase_deg,bout_edge"));
-        QVERIFY(r->steps.front().evidence.boutEdge == rows[1].trimmed().endsWith(",1"));
+        // The evidence columns end with the frontal phase, the bout-edge flag, the turn rate
+        // and the turning flag; the walk's first step starts its bout.
+        QVERIFY(rows[0].endsWith(",phase_deg,bout_edge,turn_rate_dps,turning"));
+        const QList<QByteArray> first = rows[1].trimmed().split(',');
+        const QList<QByteArray> header = rows[0].trimmed().split(',');
+        QCOMPARE(first.size(), header.size());
+        QCOMPARE(first[header.indexOf("bout_edge")] == "1", r->steps.front().evidence.boutEdge);
+        QCOMPARE(first[header.indexOf("turning")] == "1", r->steps.front().evidence.turning);
         QVERIFY(w.exportTo(app::ExportKind::TrackCsv, dir.filePath("track.csv"), &err));
         QVERIFY(readAll(dir.filePath("track.csv")).size() > 100);
 

@@ -32,10 +32,10 @@ void checkBatchEqualsStreaming(const Recording& rec) {
                       ? resample(rec, ResampleSettings{s.processingRate_hz, s.maxGap_s}).recording
                       : rec;
     StepDetector det(batch.rate_hz, s);
-    const Channel* a = u.find(ChannelKind::Acceleration);
+    const StepInputReader input(u);
     std::vector<Step> stream;
     for (std::size_t i = 0; i < u.size(); ++i) {
-        det.update(u.time_s[i], Eigen::Vector3d(a->axes[0][i], a->axes[1][i], a->axes[2][i]));
+        input.push(det, u.time_s[i], i);
         for (auto& st : det.takeSteps()) stream.push_back(st);
     }
     det.flush();
@@ -102,6 +102,7 @@ class TestStepsReal : public QObject {
         const fs::path folder = fs::path(dir) / "ipol-lowerback-gait" / "GaitData";
         double f1 = 0, cnt = 0, minF1 = 1, fwdOk = 0, matched = 0;
         double fwdOkNoVote = 0, matchedNoVote = 0;  // ablation: phaseVoteAmbiguity_deg 0
+        double fwdOkNoTurn = 0, matchedNoTurn = 0;  // ablation: turningStepRate_dps 0
         int n = 0;
         for (const auto& e : fs::directory_iterator(folder)) {
             const std::string name = e.path().filename().string();
@@ -120,6 +121,11 @@ class TestStepsReal : public QObject {
             const auto ev0 = evaluateSteps(detectSteps(rec, noVote).steps, rec.truth);
             fwdOkNoVote += ev0.typeAccuracy * ev0.matched;
             matchedNoVote += ev0.matched;
+            StepSettings noTurn = autoSettings();
+            noTurn.turningStepRate_dps = 0.0;
+            const auto ev1 = evaluateSteps(detectSteps(rec, noTurn).steps, rec.truth);
+            fwdOkNoTurn += ev1.typeAccuracy * ev1.matched;
+            matchedNoTurn += ev1.matched;
             ++n;
             checkBatchEqualsStreaming(rec);
         }
@@ -128,20 +134,23 @@ class TestStepsReal : public QObject {
         cnt /= n;
         const double fwd = fwdOk / matched;
         const double fwdNoVote = fwdOkNoVote / matchedNoVote;
+        const double fwdNoTurn = fwdOkNoTurn / matchedNoTurn;
         qInfo(
             "IPOL: mean F1 %.4f, min %.4f, mean count error %.2f %%, forward %.3f (%.3f "
-            "without the phase vote)",
-            f1, minF1, cnt, fwd, fwdNoVote);
+            "without the phase vote, %.3f without the turning steps)",
+            f1, minF1, cnt, fwd, fwdNoVote, fwdNoTurn);
         // The phase vote (docs/validation.md) is what takes the antiphase walkers' steps
-        // off the forward/backward boundary: 0.968 without it, 0.978 with it (today's
-        // other defaults).
+        // off the forward/backward boundary: 0.984 without it, 0.995 with it (today's
+        // other defaults). The turning steps (turningStepRate_dps) take the steps of the
+        // U-turn and of the turn at the trial's end: 0.978 without, 0.995 with.
         QVERIFY(fwd >= fwdNoVote + 0.005);
+        QVERIFY(fwd >= fwdNoTurn + 0.01);
         if (f1 < 0.98 || minF1 < 0.93 || cnt > 2.0 || fwd < 0.98)
             QWARN("issue IPOL targets not reached");
         QVERIFY(f1 >= 0.95);
         QVERIFY(minF1 >= 0.86);
         QVERIFY(cnt <= 2.6);
-        QVERIFY(fwd >= 0.975);
+        QVERIFY(fwd >= 0.98);  // the issue's target
     }
     void cliProcess() {
         PEDNAV_REQUIRE_SHARED_DATA(dir);

@@ -2,6 +2,7 @@
 // Thresholds are the levels reached today (docs/validation.md), not the issue
 // targets where those are not met: see the QWARN lines and the report.
 #include <QtTest>
+#include <algorithm>
 
 #include <cmath>
 
@@ -16,11 +17,11 @@ namespace {
 std::vector<Step> runStreaming(const Recording& rec, const StepSettings& s,
                                int* maxLateSteps = nullptr) {
     StepDetector det(rec.meanRate_hz(), s);
-    const Channel* a = rec.find(ChannelKind::Acceleration);
+    const StepInputReader input(rec);
     std::vector<Step> out;
     int late = 0;
     for (std::size_t i = 0; i < rec.size(); ++i) {
-        det.update(rec.time_s[i], Eigen::Vector3d(a->axes[0][i], a->axes[1][i], a->axes[2][i]));
+        input.push(det, rec.time_s[i], i);
         for (auto& st : det.takeSteps()) out.push_back(st);
         (void)late;
     }
@@ -95,6 +96,65 @@ class TestStepsSim : public QObject {
             QVERIFY2(left >= minLeft, qPrintable(QString("left %1").arg(left)));
         }
     }
+    void turningStepsAreForward() {
+        // StepSettings::turningStepRate_dps: the same backward walk with its gyro replaced
+        // by a steady turn about the vertical. Turning at 90 °/s every frontal step is
+        // forward; at 20 °/s (below the 45 °/s default) the steps keep their own types; no
+        // gyro at all is the same as the rule off.
+        const auto walk = sim::simulate(sim::scenario("backward", 3));
+        const Recording& rec = walk.recording;
+        const StepSettings s = simSettings(rec);
+        const Channel* acc = rec.find(ChannelKind::Acceleration);
+        QVERIFY(rec.find(ChannelKind::AngularRate) != nullptr);
+        Eigen::Vector3d up = Eigen::Vector3d::Zero();
+        for (std::size_t i = 0; i < rec.size(); ++i)
+            up += Eigen::Vector3d(acc->axes[0][i], acc->axes[1][i], acc->axes[2][i]);
+        up.normalize();
+        auto turning = [&](double rate_dps) {
+            Recording r = rec;
+            Channel* g = r.find(ChannelKind::AngularRate);
+            for (int k = 0; k < 3; ++k)
+                std::fill(g->axes[static_cast<std::size_t>(k)].begin(),
+                          g->axes[static_cast<std::size_t>(k)].end(),
+                          up[k] * rate_dps * M_PI / 180.0);
+            return r;
+        };
+        auto backwardShare = [](const std::vector<Step>& steps) {
+            double b = 0, f = 0;
+            for (const Step& x : steps) {
+                if (x.evidence.axis != StepAxis::Frontal) continue;
+                ++f;
+                if (x.type == StepType::Backward) ++b;
+            }
+            return f > 0 ? b / f : 0.0;
+        };
+        const auto fast = detectSteps(turning(90.0), s).steps;
+        const auto slow = detectSteps(turning(20.0), s).steps;
+        const auto own = detectSteps(rec, s).steps;  // the simulator never turns walking backward
+        Recording noGyro = rec;
+        noGyro.channels.erase(
+            std::remove_if(noGyro.channels.begin(), noGyro.channels.end(),
+                           [](const Channel& c) { return c.kind == ChannelKind::AngularRate; }),
+            noGyro.channels.end());
+        StepSettings off = s;
+        off.turningStepRate_dps = 0.0;
+        const auto a = detectSteps(noGyro, s).steps, b = detectSteps(rec, off).steps;
+        qInfo("backward share of the frontal steps: own gyro %.3f, 20 deg/s %.3f, 90 deg/s %.3f",
+              backwardShare(own), backwardShare(slow), backwardShare(fast));
+        QVERIFY(backwardShare(own) > 0.3);
+        QCOMPARE(backwardShare(slow), backwardShare(own));
+        QCOMPARE(backwardShare(fast), 0.0);
+        for (const Step& x : fast)
+            if (x.evidence.axis == StepAxis::Frontal) {
+                QVERIFY(x.evidence.turning);
+                QVERIFY(std::abs(x.evidence.turnRate_dps - 90.0) < 2.0);
+            }
+        QCOMPARE(a.size(), b.size());
+        for (std::size_t i = 0; i < a.size(); ++i) {
+            QVERIFY(std::isnan(a[i].evidence.turnRate_dps));
+            QVERIFY(a[i].type == b[i].type);
+        }
+    }
     void boutEdgeStepsAreShorter() {
         // §9 + boutEdgeLengthFactor: the first and last frontal step of each bout are 0.6 ×
         // their §9 length, and the walk's detected distance gets closer to the truth.
@@ -148,10 +208,10 @@ class TestStepsSim : public QObject {
         const auto walk = sim::simulate(sim::scenario("parking-loop", 2));
         const Recording& rec = walk.recording;
         StepDetector det(rec.meanRate_hz(), simSettings(rec));
-        const Channel* a = rec.find(ChannelKind::Acceleration);
+        const StepInputReader input(rec);
         std::vector<std::pair<Step, double>> emitted;
         for (std::size_t i = 0; i < rec.size(); ++i) {
-            det.update(rec.time_s[i], Eigen::Vector3d(a->axes[0][i], a->axes[1][i], a->axes[2][i]));
+            input.push(det, rec.time_s[i], i);
             for (auto& st : det.takeSteps())
                 emitted.emplace_back(st, rec.time_s[i] - det.filterDelay_s());
         }

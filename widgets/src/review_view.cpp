@@ -551,6 +551,10 @@ void ReviewView::updateStepDetails() {
                                 .arg(e.areaThreshold_ms2, 0, 'f', 3));
     row(tr("frontal lead"), tr("%1 s").arg(e.frontalLead_s, 0, 'f', 3));
     if (std::isfinite(e.phase_deg)) row(tr("frontal phase"), tr("%1°").arg(e.phase_deg, 0, 'f', 1));
+    if (std::isfinite(e.turnRate_dps))
+        row(tr("turn rate"), e.turning ? tr("%1 °/s: a turning step, forward whatever its phase")
+                                             .arg(e.turnRate_dps, 0, 'f', 0)
+                                       : tr("%1 °/s").arg(e.turnRate_dps, 0, 'f', 0));
     row(tr("slopes"), tr("rise %1, fall %2 m/s³")
                           .arg(e.riseSlope_ms3, 0, 'f', 2)
                           .arg(e.fallSlope_ms3, 0, 'f', 2));

@@ -300,7 +300,7 @@ struct LiveProcessor::Impl {
 
     void processGrid(const Input& g) {
         ++stats.processed;
-        det->update(g.t, g.acc);
+        det->update(g.t, g.acc, g.gyro, g.gyroAxes);
         const StepDetectorState& st = det->state();
         double az[kAzimuthSources] = {NAN, NAN, NAN};
         double norm = NAN;

@@ -169,8 +169,8 @@ ProcessResult runPipeline(const Recording& recIn, const PipelineSettings& settin
     r.time_s = rec->time_s;
 
     // Steps, with the walking-frame traces (same loop as detectSteps()).
-    const Channel* a = rec->find(ChannelKind::Acceleration);
     StepDetector det(r.rate_hz, settings.steps);
+    const StepInputReader input(*rec);
     r.filterDelay_s = det.filterDelay_s();
     r.filteredTime_s.resize(N);
     r.frontal_ms2.resize(N);
@@ -179,14 +179,11 @@ ProcessResult runPipeline(const Recording& recIn, const PipelineSettings& settin
     r.rawFrontal_ms2.resize(N);
     r.rawLateral_ms2.resize(N);
     r.rawVertical_ms2.resize(N);
-    const auto& x = a->axes[0];
-    const auto& y = a->axes[1];
-    const auto& z = a->axes[2];
     const double stepShare = settings.runHeading ? 0.3 : 1.0;
     for (std::size_t i = 0; i < N; ++i) {
         if ((i & 0x3fff) == 0) report(stepShare * static_cast<double>(i) / static_cast<double>(N));
-        const Eigen::Vector3d s(x[i], y[i], z[i]);
-        det.update(rec->time_s[i], s);
+        const Eigen::Vector3d s = input.acc(i);
+        input.push(det, rec->time_s[i], i);
         const StepDetectorState& st = det.state();
         r.filteredTime_s[i] = rec->time_s[i] - r.filterDelay_s;
         r.frontal_ms2[i] = st.frontal_ms2;
@@ -356,7 +353,7 @@ std::string formatStepsCsv(const std::vector<Step>& steps, const HeadingResult* 
     std::ostringstream csv;
     csv << "time_s,end_s,type,length_m,direction_offset_deg,axis,area_density_ms2,area_threshold_"
            "ms2,frontal_lead_s,rise_slope_ms3,fall_slope_ms3,max_position,correction,azimuth_deg,"
-           "east_m,north_m,phase_deg,bout_edge\n";
+           "east_m,north_m,phase_deg,bout_edge,turn_rate_dps,turning\n";
     char buf[512];
     for (std::size_t i = 0; i < steps.size(); ++i) {
         const Step& st = steps[i];
@@ -382,6 +379,13 @@ std::string formatStepsCsv(const std::vector<Step>& steps, const HeadingResult* 
             csv << ',';
         }
         csv << (e.boutEdge ? ",1" : ",0");
+        if (std::isfinite(e.turnRate_dps)) {
+            std::snprintf(buf, sizeof buf, ",%.1f", e.turnRate_dps);
+            csv << buf;
+        } else {
+            csv << ',';
+        }
+        csv << (e.turning ? ",1" : ",0");
         csv << "\n";
     }
     return csv.str();

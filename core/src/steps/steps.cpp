@@ -29,6 +29,7 @@ namespace {
 
 struct Sample {
     double t, f, l, v;
+    double yaw;  ///< ∫ vertical angular rate since the first sample (raw time t) [rad]
 };
 
 /// A step candidate in sample indices, with its evidence.
@@ -56,6 +57,11 @@ struct StepDetector::Impl {
     std::vector<Sample> ring;
     std::int64_t mask = 0, n = 0;
     StepDetectorState st;
+
+    // StepSettings::turningStepRate_dps: the vertical angular rate, integrated
+    bool haveGyro = false;          ///< a gyro sample has been pushed
+    double yaw = 0.0;               ///< ∫ vertical rate [rad]
+    std::int64_t delaySamples = 0;  ///< the filter delay in samples (raw gyro vs filtered signals)
 
     // amplitude trackers
     double meanAbsV = 0.0, ampAlpha = 0.0;
@@ -103,7 +109,8 @@ struct StepDetector::Impl {
                                  2.0;  // + 2 s of slack: a buffer size, not a threshold
         std::int64_t cap = 1;
         while (cap < static_cast<std::int64_t>(history_s * rate) + 4) cap <<= 1;
-        ring.assign(static_cast<std::size_t>(cap), Sample{0, 0, 0, 0});
+        ring.assign(static_cast<std::size_t>(cap), Sample{0, 0, 0, 0, 0});
+        delaySamples = std::llround(delay_s * rate);
         mask = cap - 1;
         halfWin = std::max<std::int64_t>(1, std::llround(0.5 * cfg.lateralWindow_s * rate));
         dq.assign(static_cast<std::size_t>(2 * halfWin + 2), 0);
@@ -124,6 +131,8 @@ struct StepDetector::Impl {
         learnedWalk_s = 0.0;
         nextAxisUpdate_s = 0.0;
         n = 0;
+        haveGyro = false;
+        yaw = 0.0;
         st = StepDetectorState{};
         meanAbsV = 0.0;
         vPrev = 0.0;
@@ -148,8 +157,29 @@ struct StepDetector::Impl {
     const Sample& at(std::int64_t k) const { return ring[static_cast<std::size_t>(k & mask)]; }
     double tCorr(std::int64_t k) const { return at(k).t - delay_s; }
 
+    /// Mean vertical angular rate between the delay-corrected times of samples a < b: the
+    /// raw gyro of time tCorr(k) is at k − delaySamples [°/s]; NaN without a gyro.
+    double turnRate_dps(std::int64_t a, std::int64_t b) const {
+        if (!haveGyro || b <= a) return std::numeric_limits<double>::quiet_NaN();
+        const std::int64_t oldest = std::max<std::int64_t>(0, n - mask);
+        const std::int64_t ia = std::max(a - delaySamples, oldest);
+        const std::int64_t ib = std::max(b - delaySamples, oldest);
+        if (ib <= ia) return std::numeric_limits<double>::quiet_NaN();
+        return std::abs(at(ib).yaw - at(ia).yaw) / (double(ib - ia) * dt) * (180.0 / M_PI);
+    }
+
+    /// StepSettings::turningStepRate_dps: a frontal step turning faster is forward.
+    void turningType(Candidate& c, std::int64_t a, std::int64_t b) const {
+        StepEvidence& ev = c.step.evidence;
+        ev.turnRate_dps = turnRate_dps(a, b);
+        if (cfg.turningStepRate_dps > 0.0 && ev.turnRate_dps > cfg.turningStepRate_dps) {
+            ev.turning = true;
+            c.step.type = StepType::Forward;
+        }
+    }
+
     // ---- per sample -------------------------------------------------------------
-    void update(double t, const Eigen::Vector3d& a) {
+    void update(double t, const Eigen::Vector3d& a, const Eigen::Vector3d& w, int gyroAxes) {
         const double raw[3] = {a.x(), a.y(), a.z()};
         if (n == 0)
             for (int i = 0; i < 3; ++i) lp[i].resetTo(raw[i]);
@@ -170,8 +200,15 @@ struct StepDetector::Impl {
         const Eigen::Vector3d lat = up.cross(fr);
         const double v = af.dot(up) - gn;
         const double f = af.dot(fr), l = af.dot(lat);
+        if (gyroAxes > 0) {
+            // The vertical rate: the 3-axis rate on the up vector, or the single gyro
+            // about sensor z scaled by the tilt (as the heading, §11).
+            const double uz = std::abs(up.z()) > 0.3 ? up.z() : (up.z() < 0 ? -0.3 : 0.3);
+            yaw += (gyroAxes >= 3 ? w.dot(up) : w.z() / uz) * dt;
+            haveGyro = true;
+        }
         const std::int64_t k = n++;
-        ring[static_cast<std::size_t>(k & mask)] = Sample{t, f, l, v};
+        ring[static_cast<std::size_t>(k & mask)] = Sample{t, f, l, v, yaw};
 
         meanAbsV += ampAlpha * (std::abs(v) - meanAbsV);
         const double h =
@@ -310,6 +347,7 @@ struct StepDetector::Impl {
             c.step.type =
                 c.step.evidence.frontalLead_s > 0 ? StepType::Forward : StepType::Backward;
         }
+        turningType(c, prevAnchor, anchor);
         const double thr = areaThreshold();
         c.step.evidence.areaThreshold_ms2 = thr;
         if (c.step.evidence.areaDensity_ms2 < thr) {
@@ -395,6 +433,7 @@ struct StepDetector::Impl {
         c.step.end_s = tCorr(std::min(anchor + len, now));
         if (cfg.verticalPeakAnchor && !cfg.phaseClassification)
             classifyBetweenPeaks(c, anchor, std::min(anchor + len, now));
+        turningType(c, anchor, std::min(anchor + len, now));
         c.step.evidence.areaThreshold_ms2 = areaThreshold();
         if (c.step.evidence.areaDensity_ms2 < c.step.evidence.areaThreshold_ms2) {
             ++st.frontalRejected;
@@ -628,7 +667,9 @@ struct StepDetector::Impl {
             }
         }
         if (degenerate) return;
-        if (s.evidence.axis == StepAxis::Frontal) phaseVote(s);
+        // A turning step (turningStepRate_dps) stays forward: no vote or check retypes it.
+        const bool turning = s.evidence.turning;
+        if (s.evidence.axis == StepAxis::Frontal && !turning) phaseVote(s);
         // Type verification (§8): differs from its two previous and its two next.
         // At the edge of a walking segment (after a pause), the next two alone decide.
         std::vector<const Step*> nbType;
@@ -647,7 +688,7 @@ struct StepDetector::Impl {
             const StepType t0 = nbType.back()->type;
             bool same = true;
             for (const Step* p : nbType) same = same && p->type == t0;
-            if (same && s.type != t0) {
+            if (same && s.type != t0 && !turning) {
                 StepType check = s.type;
                 if (s.evidence.axis == StepAxis::Frontal)
                     check = s.evidence.slopeType;
@@ -660,7 +701,7 @@ struct StepDetector::Impl {
             }
         }
         const bool startsBout = boutStart(s), endsBout = boutEnd(s);
-        if (cfg.boutEdgeTypes && frontalStep(s)) boutEdgeType(s, startsBout, endsBout);
+        if (cfg.boutEdgeTypes && frontalStep(s) && !turning) boutEdgeType(s, startsBout, endsBout);
         finishStep(s);
         if (frontalStep(s) && (startsBout || endsBout)) {
             s.evidence.boutEdge = true;
@@ -688,6 +729,7 @@ struct StepDetector::Impl {
         auto add = [&](const Step& x) {
             if (x.evidence.axis != StepAxis::Frontal || !std::isfinite(x.evidence.phase_deg))
                 return false;
+            if (x.evidence.turning) return true;  // in the bout, but its phase says nothing
             vote += std::sin(x.evidence.phase_deg * kRad);
             ++voters;
             return true;
@@ -803,7 +845,40 @@ void StepDetector::reset() {
     d_->resetState();
 }
 void StepDetector::update(double time_s, const Eigen::Vector3d& acc_sensor) {
-    d_->update(time_s, acc_sensor);
+    d_->update(time_s, acc_sensor, Eigen::Vector3d::Zero(), 0);
+}
+void StepDetector::update(double time_s, const Eigen::Vector3d& acc_sensor,
+                          const Eigen::Vector3d& gyro_sensor, int gyroAxes) {
+    d_->update(time_s, acc_sensor, gyro_sensor, gyroAxes);
+}
+
+StepInputReader::StepInputReader(const Recording& rec) {
+    const Channel* a = rec.find(ChannelKind::Acceleration);
+    if (!a || a->axisCount() < 3)
+        throw std::invalid_argument("step detection: need a 3-axis acceleration channel");
+    for (int i = 0; i < 3; ++i) acc_[i] = &a->axes[static_cast<std::size_t>(i)];
+    const Channel* g = rec.find(ChannelKind::AngularRate);
+    if (g && g->axisCount() >= 3) {
+        gyroAxes_ = 3;
+        for (int i = 0; i < 3; ++i) gyro_[i] = &g->axes[static_cast<std::size_t>(i)];
+    } else if (g && g->axisCount() > 0) {
+        gyroAxes_ = 1;  // a single gyro: about sensor z (the PNS's vertical gyro)
+        gyro_[2] = &g->axes[static_cast<std::size_t>(std::max(0, g->axisIndex("z")))];
+    }
+}
+
+Eigen::Vector3d StepInputReader::acc(std::size_t i) const {
+    return {(*acc_[0])[i], (*acc_[1])[i], (*acc_[2])[i]};
+}
+
+void StepInputReader::push(StepDetector& det, double time_s, std::size_t i) const {
+    if (gyroAxes_ == 3)
+        det.update(time_s, acc(i), Eigen::Vector3d((*gyro_[0])[i], (*gyro_[1])[i], (*gyro_[2])[i]),
+                   3);
+    else if (gyroAxes_ == 1)
+        det.update(time_s, acc(i), Eigen::Vector3d(0.0, 0.0, (*gyro_[2])[i]), 1);
+    else
+        det.update(time_s, acc(i));
 }
 void StepDetector::flush() {
     if (d_->frontalOpen && d_->n > 0) {
@@ -850,14 +925,10 @@ StepDetectionResult detectSteps(const Recording& recIn, const StepSettings& sett
         rec = &rs.recording;
         res.resampled = true;
     }
-    const Channel* a = rec->find(ChannelKind::Acceleration);
     const double r = uniform ? rate : settings.processingRate_hz;
     StepDetector det(r, settings);
-    const auto& x = a->axes[0];
-    const auto& y = a->axes[1];
-    const auto& z = a->axes[2];
-    for (std::size_t i = 0; i < rec->size(); ++i)
-        det.update(rec->time_s[i], Eigen::Vector3d(x[i], y[i], z[i]));
+    const StepInputReader input(*rec);
+    for (std::size_t i = 0; i < rec->size(); ++i) input.push(det, rec->time_s[i], i);
     det.flush();
     res.steps = det.takeSteps();
     res.rate_hz = r;

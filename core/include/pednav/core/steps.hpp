@@ -147,6 +147,12 @@ struct StepSettings {
     /// Σ sin(phase) over itself and the frontal steps beside it in the bout (two before,
     /// two after), so each step votes with the weight of its own certainty. 0: off [°].
     double phaseVoteAmbiguity_deg = 30.0;
+    /// (addition) With a gyro: a frontal step during which the trunk turns faster than this
+    /// (the mean vertical angular rate over the step) is forward, and no vote or check
+    /// retypes it. In a turn on the spot or a sharp corner the trunk's rotation shapes the
+    /// frontal acceleration, and the §6 phase often says backward; people walk backward in
+    /// straight lines. 0: off [°/s]
+    double turningStepRate_dps = 45.0;
 
     // §9 length
     double walkerHeight_m = 1.75;      ///< used when lengthK is 0
@@ -188,6 +194,10 @@ struct StepEvidence {
     StepCorrection correction = StepCorrection::None;
     /// the first or the last frontal step of its bout (its length × boutEdgeLengthFactor)
     bool boutEdge = false;
+    /// mean |vertical angular rate| over the step; NaN without a gyro [°/s]
+    double turnRate_dps = std::numeric_limits<double>::quiet_NaN();
+    /// a frontal step above StepSettings::turningStepRate_dps: forward, whatever its phase
+    bool turning = false;
 };
 
 struct Step {
@@ -228,6 +238,11 @@ class StepDetector {
     void reset();
     /// One sample: time on the input clock and specific force in the sensor frame [m/s²].
     void update(double time_s, const Eigen::Vector3d& acc_sensor);
+    /// The same with the angular rate [rad/s]: gyroAxes 3 (all three axes), 1 (a single
+    /// gyro about sensor z, gyro_sensor.z()) or 0 (none). Only the turn of each step is taken
+    /// from it (StepSettings::turningStepRate_dps).
+    void update(double time_s, const Eigen::Vector3d& acc_sensor,
+                const Eigen::Vector3d& gyro_sensor, int gyroAxes);
     /// End of input: decides every pending step.
     void flush();
     /// The steps that became final since the last call, in time order.
@@ -244,6 +259,24 @@ class StepDetector {
   private:
     struct Impl;
     std::unique_ptr<Impl> d_;
+};
+
+/// Feeds a StepDetector from a recording's channels: its acceleration and, when it has one,
+/// its angular rate (3 axes, or a single gyro taken as about sensor z). The batch, the review
+/// pipeline and the tests push samples through it alike.
+class StepInputReader {
+  public:
+    /// Throws std::invalid_argument without a 3-axis acceleration channel.
+    explicit StepInputReader(const Recording& rec);
+    int gyroAxes() const { return gyroAxes_; }
+    Eigen::Vector3d acc(std::size_t i) const;  ///< specific force of sample i [m/s²]
+    /// Pushes sample i at time_s.
+    void push(StepDetector& det, double time_s, std::size_t i) const;
+
+  private:
+    const std::vector<double>* acc_[3] = {nullptr, nullptr, nullptr};
+    const std::vector<double>* gyro_[3] = {nullptr, nullptr, nullptr};
+    int gyroAxes_ = 0;
 };
 
 struct StepDetectionResult {

@@ -563,11 +563,23 @@ class TestHeading : public QObject {
     }
 
     // ---- §15 the parking loop, both filters, 10 seeds, truth steps.
+    void parkingLoopSimulated_data() {
+        QTest::addColumn<int>("firstSeed");
+        QTest::addColumn<int>("seeds");
+        QTest::addColumn<double>("maxMeanPct");  ///< regression bound on the mean fused error
+        // The issue's 10 seeds, then 30 more: the end error of one walk is mostly the drift
+        // through the car park row, i.e. how far the bias random walk of that seed moved
+        // (seed 1: 0.17 °/s in 120 s), so 10 seeds are a small sample of it.
+        QTest::newRow("seeds 1-10") << 1 << 10 << 1.25;
+        QTest::newRow("seeds 11-40") << 11 << 30 << 1.0;
+    }
     void parkingLoopSimulated() {
+        QFETCH(int, firstSeed);
+        QFETCH(int, seeds);
+        QFETCH(double, maxMeanPct);
         for (FusionMethod m : {FusionMethod::Exponential, FusionMethod::Kalman}) {
             double sumPct = 0, maxPct = 0, det = 0, fa = 0, gyroSum = 0, compassSum = 0;
-            const int seeds = 10;
-            for (int seed = 1; seed <= seeds; ++seed) {
+            for (int seed = firstSeed; seed < firstSeed + seeds; ++seed) {
                 const auto sc = sim::scenario("parking-loop", static_cast<std::uint64_t>(seed));
                 const sim::SimulatedWalk w = sim::simulate(sc);
                 HeadingSettings hs = calibratedFor(sc, w.recording);
@@ -593,15 +605,16 @@ class TestHeading : public QObject {
             det /= seeds;
             fa /= seeds;
             qInfo(
-                "%s: fused end error mean %.2f %% (max %.2f %%), compass-only mean %.1f m, "
-                "gyro-only mean %.2f %%, "
-                "detected %.1f %%, false alarms %.1f %%",
-                fusionMethodName(m), sumPct, maxPct, compassSum / seeds, gyroSum / seeds, det, fa);
+                "%s, seeds %d-%d: fused end error mean %.2f %% (max %.2f %%), compass-only mean "
+                "%.1f m, gyro-only mean %.2f %%, detected %.1f %%, false alarms %.1f %%",
+                fusionMethodName(m), firstSeed, firstSeed + seeds - 1, sumPct, maxPct,
+                compassSum / seeds, gyroSum / seeds, det, fa);
             // Issue 4 targets (docs/validation-heading.md): fused ≤ 1 % of the distance,
             // compass-only off by tens of metres, detection ≥ 95 %, false alarms ≤ 5 %.
-            // The 1 % is NOT met (measured 1.14 % exponential, 1.0-1.1 % Kalman, the
-            // §15 published figure is 1.4 %): regression bound at 1.25 %.
-            QVERIFY(sumPct <= 1.25);
+            // On the issue's seeds 1-10 the 1 % is NOT met (measured 1.14 % exponential,
+            // 1.01 % Kalman; the §15 published figure is 1.4 %): regression bound 1.25 %.
+            // Seeds 11-40 measure 0.62 % / 0.67 %: bound 1 %.
+            QVERIFY(sumPct <= maxMeanPct);
             QVERIFY(sumPct < gyroSum / seeds);  // better than the gyro alone on average
             QVERIFY(maxPct <= (m == FusionMethod::Kalman ? 5.5 : 3.2));
             QVERIFY(compassSum / seeds >= 15.0);  // the car park row pulls the compass

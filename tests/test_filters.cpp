@@ -122,6 +122,11 @@ class TestFilters : public QObject {
             validateStepSettings(stepSettingsFromJson(R"({"degenerateLowDensityFraction": 1.5})")),
             std::invalid_argument);
         QCOMPARE(StepSettings{}.turningStepRate_dps, 45.0);
+        QCOMPARE(StepSettings{}.closingMinMotion_ms2, 0.2);
+        QCOMPARE(stepSettingsFromJson(R"({"closingMinMotion_ms2": 0})").closingMinMotion_ms2, 0.0);
+        QVERIFY_EXCEPTION_THROWN(
+            validateStepSettings(stepSettingsFromJson(R"({"closingMinMotion_ms2": -0.1})")),
+            std::invalid_argument);
         QCOMPARE(stepSettingsFromJson(R"({"turningStepRate_dps": 0})").turningStepRate_dps, 0.0);
         QVERIFY_EXCEPTION_THROWN(
             validateStepSettings(stepSettingsFromJson(R"({"turningStepRate_dps": -5})")),

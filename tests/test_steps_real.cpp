@@ -149,7 +149,7 @@ class TestStepsReal : public QObject {
             QWARN("issue IPOL targets not reached");
         QVERIFY(f1 >= 0.95);
         QVERIFY(minF1 >= 0.86);
-        QVERIFY(cnt <= 2.6);
+        QVERIFY(cnt <= 2.0);  // the issue's target
         QVERIFY(fwd >= 0.98);  // the issue's target
     }
     void cliProcess() {

@@ -54,10 +54,10 @@ class TestStepsSim : public QObject {
         QTest::addColumn<double>("minF1");
         QTest::addColumn<double>("minForward");
         QTest::addColumn<double>("minLeft");  ///< type accuracy of the left steps (-1: none)
-        QTest::newRow("parking-loop") << "parking-loop" << 0.99 << 0.99 << -1.0;
-        QTest::newRow("backward") << "backward" << 0.98 << 0.90 << -1.0;
-        QTest::newRow("lateral") << "lateral" << 0.972 << 0.96 << 0.85;
-        QTest::newRow("mixed") << "mixed" << 0.975 << 0.87 << 0.92;
+        QTest::newRow("parking-loop") << "parking-loop" << 0.995 << 0.99 << -1.0;  // the target
+        QTest::newRow("backward") << "backward" << 0.99 << 0.90 << -1.0;
+        QTest::newRow("lateral") << "lateral" << 0.983 << 0.98 << 0.85;
+        QTest::newRow("mixed") << "mixed" << 0.984 << 0.92 << 0.92;
     }
     void scenarios() {
         QFETCH(QString, name);
@@ -94,6 +94,32 @@ class TestStepsSim : public QObject {
         if (minLeft >= 0.0) {
             const double left = tot[2] ? double(ok[2]) / tot[2] : 0.0;
             QVERIFY2(left >= minLeft, qPrintable(QString("left %1").arg(left)));
+        }
+    }
+    void closingStepsNeedMotion() {
+        // StepSettings::closingMinMotion_ms2: the simulated walker stops dead after the last
+        // step of a bout, so the bout's last boundary is the end of that step, and a closing
+        // step started there matches no true step. With the check those go, and no true step
+        // is lost.
+        for (const char* name : {"backward", "mixed"}) {
+            double f1On = 0, f1Off = 0, recallOn = 0, recallOff = 0;
+            for (std::uint64_t seed = 1; seed <= 5; ++seed) {
+                const auto walk = sim::simulate(sim::scenario(name, seed));
+                StepSettings on = simSettings(walk.recording), off = on;
+                off.closingMinMotion_ms2 = 0.0;
+                const auto a =
+                    evaluateSteps(detectSteps(walk.recording, on).steps, walk.recording.truth);
+                const auto b =
+                    evaluateSteps(detectSteps(walk.recording, off).steps, walk.recording.truth);
+                f1On += a.f1 / 5;
+                f1Off += b.f1 / 5;
+                recallOn += a.recall / 5;
+                recallOff += b.recall / 5;
+            }
+            qInfo("%s: F1 %.4f without the check, %.4f with it; recall %.4f, %.4f", name, f1Off,
+                  f1On, recallOff, recallOn);
+            QVERIFY(f1On >= f1Off + 0.005);
+            QVERIFY(recallOn >= recallOff - 1e-9);
         }
     }
     void turningStepsAreForward() {

@@ -434,6 +434,20 @@ struct StepDetector::Impl {
         if (cfg.verticalPeakAnchor && !cfg.phaseClassification)
             classifyBetweenPeaks(c, anchor, std::min(anchor + len, now));
         turningType(c, anchor, std::min(anchor + len, now));
+        if (cfg.closingMinMotion_ms2 > 0.0) {
+            // StepSettings::closingMinMotion_ms2: the boundary was the end of the last step
+            // when the trunk stands still over the second half of the window.
+            const std::int64_t e2 = std::min(anchor + len, now), m2 = anchor + (e2 - anchor) / 2;
+            double lo = 1e300, hi = -1e300;
+            for (std::int64_t i = m2; i <= e2; ++i) {
+                lo = std::min(lo, at(i).f);
+                hi = std::max(hi, at(i).f);
+            }
+            if (hi - lo < cfg.closingMinMotion_ms2) {
+                ++st.frontalRejected;
+                return;
+            }
+        }
         c.step.evidence.areaThreshold_ms2 = areaThreshold();
         if (c.step.evidence.areaDensity_ms2 < c.step.evidence.areaThreshold_ms2) {
             ++st.frontalRejected;

@@ -71,6 +71,12 @@ struct StepSettings {
     /// next boundary within maxStepDuration_s); its end is start + the recent
     /// median step duration.
     bool closeBoutSteps = true;
+    /// (addition) closeBoutSteps: the boundary a bout ends on can be the end of its last
+    /// step (a walker who stops dead) or the start of a last, closing step (the trailing
+    /// foot brought alongside). The closing step is emitted only when the filtered frontal
+    /// acceleration still varies by at least this over the second half of its window; below
+    /// it the trunk stands still. 0: always emitted [m/s²]
+    double closingMinMotion_ms2 = 0.2;
     /// phaseClassification with verticalPeakAnchor: the phase is measured over
     /// the last 1 or 2 steps (the stride ending with the step), 2 by default:
     /// the stride cancels the left/right asymmetry of a walker's steps.

@@ -123,6 +123,10 @@ class TestFilters : public QObject {
             std::invalid_argument);
         QCOMPARE(StepSettings{}.turningStepRate_dps, 45.0);
         QCOMPARE(StepSettings{}.closingMinMotion_ms2, 0.2);
+        QCOMPARE(StepSettings{}.openingMinMotion_ms2, 0.2);
+        QVERIFY_EXCEPTION_THROWN(
+            validateStepSettings(stepSettingsFromJson(R"({"openingMinMotion_ms2": 11})")),
+            std::invalid_argument);
         QCOMPARE(stepSettingsFromJson(R"({"closingMinMotion_ms2": 0})").closingMinMotion_ms2, 0.0);
         QVERIFY_EXCEPTION_THROWN(
             validateStepSettings(stepSettingsFromJson(R"({"closingMinMotion_ms2": -0.1})")),

@@ -55,7 +55,7 @@ class TestStepsSim : public QObject {
         QTest::addColumn<double>("minForward");
         QTest::addColumn<double>("minLeft");  ///< type accuracy of the left steps (-1: none)
         QTest::newRow("parking-loop") << "parking-loop" << 0.995 << 0.99 << -1.0;  // the target
-        QTest::newRow("backward") << "backward" << 0.99 << 0.90 << -1.0;
+        QTest::newRow("backward") << "backward" << 0.995 << 0.90 << -1.0;          // the target
         QTest::newRow("lateral") << "lateral" << 0.983 << 0.98 << 0.85;
         QTest::newRow("mixed") << "mixed" << 0.984 << 0.92 << 0.92;
     }
@@ -121,6 +121,31 @@ class TestStepsSim : public QObject {
             QVERIFY(f1On >= f1Off + 0.005);
             QVERIFY(recallOn >= recallOff - 1e-9);
         }
+    }
+    void backwardBoutsKeepTheirFirstStep() {
+        // StepSettings::openingMinMotion_ms2: a backward bout's first boundary is the end of
+        // its first step. Without the opening step that step is missed after every pause;
+        // with it, recall rises and no forward bout gains a step (parking loop: forward only).
+        double recallOn = 0, recallOff = 0;
+        for (std::uint64_t seed = 1; seed <= 5; ++seed) {
+            const auto walk = sim::simulate(sim::scenario("backward", seed));
+            StepSettings on = simSettings(walk.recording), off = on;
+            off.openingMinMotion_ms2 = 0.0;
+            recallOn +=
+                evaluateSteps(detectSteps(walk.recording, on).steps, walk.recording.truth).recall /
+                5;
+            recallOff +=
+                evaluateSteps(detectSteps(walk.recording, off).steps, walk.recording.truth).recall /
+                5;
+        }
+        qInfo("backward: recall %.4f without the opening steps, %.4f with them", recallOff,
+              recallOn);
+        QVERIFY(recallOn >= recallOff + 0.005);
+        const auto loop = sim::simulate(sim::scenario("parking-loop", 1));
+        StepSettings on = simSettings(loop.recording), off = on;
+        off.openingMinMotion_ms2 = 0.0;
+        QCOMPARE(detectSteps(loop.recording, on).steps.size(),
+                 detectSteps(loop.recording, off).steps.size());
     }
     void turningStepsAreForward() {
         // StepSettings::turningStepRate_dps: the same backward walk with its gyro replaced

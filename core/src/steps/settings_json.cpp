@@ -60,6 +60,7 @@ StepSettings stepSettingsFromJson(const std::string& text, const StepSettings& b
         PEDNAV_NUM(phaseVoteAmbiguity_deg)
         PEDNAV_NUM(turningStepRate_dps)
         PEDNAV_NUM(closingMinMotion_ms2)
+        PEDNAV_NUM(openingMinMotion_ms2)
         PEDNAV_NUM(boutEdgeLengthFactor)
         PEDNAV_NUM(maxStepDurationFactor)
         PEDNAV_NUM(lateralMaxDurationFactor)
@@ -183,6 +184,7 @@ void validateStepSettings(const StepSettings& s) {
     range("phaseVoteAmbiguity_deg", s.phaseVoteAmbiguity_deg, 0.0, 90.0, false);
     range("turningStepRate_dps", s.turningStepRate_dps, 0.0, 3600.0, false);
     range("closingMinMotion_ms2", s.closingMinMotion_ms2, 0.0, 10.0, false);
+    range("openingMinMotion_ms2", s.openingMinMotion_ms2, 0.0, 10.0, false);
     range("overlapFraction", s.overlapFraction, 0.0, 1.0, true);
     range("mergeWait_s", s.mergeWait_s, 0.0, 5.0, false);
     range("degenerateDurationFraction", s.degenerateDurationFraction, 0.0, 1.0, false);

@@ -37,6 +37,7 @@ struct Candidate {
     Step step;
     std::int64_t s = 0, e = 0;  ///< sample indices of start and end
     double ownRange = 0.0;      ///< range on its own axis
+    bool opening = false;       ///< openBoutStep: kept only if its bout walks backward
 };
 
 }  // namespace
@@ -316,11 +317,18 @@ struct StepDetector::Impl {
         lastFrontalAnchor = anchor;
         const bool prevOpen = frontalOpen;
         frontalOpen = true;  // the new boundary starts a step that is not closed yet
-        if (prev < 0) return;
-        if (prev == closedBoutStart) return;  // emitted already, as its bout's last step
+        if (prev < 0) {
+            openBoutStep(sMin, anchor, now);
+            return;
+        }
         const double dur = at(sMin).t - at(prev).t;
+        if (prev == closedBoutStart) {  // emitted already, as its bout's last step
+            if (dur > cfg.maxStepDuration_s) openBoutStep(sMin, anchor, now);
+            return;
+        }
         if (dur > cfg.maxStepDuration_s) {
             if (prevOpen) closeBoutStep(prev, prevAnchor, now);  // last step of the previous bout
+            openBoutStep(sMin, anchor, now);
             return;
         }
         recordDuration(dur);
@@ -448,6 +456,44 @@ struct StepDetector::Impl {
                 return;
             }
         }
+        c.step.evidence.areaThreshold_ms2 = areaThreshold();
+        if (c.step.evidence.areaDensity_ms2 < c.step.evidence.areaThreshold_ms2) {
+            ++st.frontalRejected;
+            if (!cfg.areaDensityOnlyInOverlaps) return;
+            c.step.evidence.strength = 0.0;  // as in frontalWindow (§7)
+        }
+        accept(std::move(c));
+    }
+
+    /// StepSettings::openingMinMotion_ms2: the first boundary `s` of a bout is the start of its
+    /// first step for a forward walker (the heel strike) but the end of it for a backward one
+    /// (a backward step's vertical peak comes late in the step). The step that ends at the
+    /// boundary, one typical duration long, becomes a candidate when the trunk moved over the
+    /// first half of that window; finalizeFront keeps it only in a backward bout.
+    void openBoutStep(std::int64_t s, std::int64_t anchor, std::int64_t now) {
+        if (!(cfg.openingMinMotion_ms2 > 0.0)) return;
+        const std::int64_t len = std::max<std::int64_t>(2, std::llround(typicalDuration() * rate));
+        const std::int64_t oldest = std::max<std::int64_t>(0, n - mask + 2);
+        const std::int64_t a = anchor - len, from = s - len;
+        if (a < oldest || from < oldest || now - from > mask - 2) return;
+        double lo = 1e300, hi = -1e300;
+        for (std::int64_t i = a; i <= a + len / 2; ++i) {
+            lo = std::min(lo, at(i).f);
+            hi = std::max(hi, at(i).f);
+        }
+        if (hi - lo < cfg.openingMinMotion_ms2) return;  // standing: s starts the first step
+        ++st.frontalCandidates;
+        Candidate c = makeCandidate(from, s, StepAxis::Frontal);
+        c.step.start_s = tCorr(a);
+        c.step.end_s = tCorr(anchor);
+        if (cfg.verticalPeakAnchor && !cfg.phaseClassification) classifyBetweenPeaks(c, a, anchor);
+        if (cfg.verticalPeakAnchor && cfg.phaseClassification)
+            c.step.evidence.frontalLead_s = phaseLead_s(a, anchor, 1, &c.step.evidence.phase_deg);
+        if (cfg.verticalPeakAnchor && cfg.phaseClassification)
+            c.step.type =
+                c.step.evidence.frontalLead_s > 0 ? StepType::Forward : StepType::Backward;
+        turningType(c, a, anchor);
+        c.opening = true;
         c.step.evidence.areaThreshold_ms2 = areaThreshold();
         if (c.step.evidence.areaDensity_ms2 < c.step.evidence.areaThreshold_ms2) {
             ++st.frontalRejected;
@@ -624,6 +670,16 @@ struct StepDetector::Impl {
         Candidate c = std::move(pending.front());
         pending.pop_front();
         Step& s = c.step;
+        // An opening step (openBoutStep) stays only when the two next frontal steps of its
+        // bout agree on backward: a forward walker's first boundary is its first heel strike.
+        if (c.opening) {
+            if (pending.size() < 2 || pending[0].step.start_s - s.end_s >= cfg.maxStepDuration_s ||
+                agreeing(pending[0].step, pending[1].step) != StepType::Backward) {
+                ++st.frontalRejected;
+                return;
+            }
+            s.type = StepType::Backward;
+        }
         // Neighbours: the two previous (final) and the two next (pending).
         std::vector<const Step*> nb;
         for (std::size_t i = emitted.size() > 2 ? emitted.size() - 2 : 0; i < emitted.size(); ++i)

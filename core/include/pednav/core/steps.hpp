@@ -77,6 +77,13 @@ struct StepSettings {
     /// acceleration still varies by at least this over the second half of its window; below
     /// it the trunk stands still. 0: always emitted [m/s²]
     double closingMinMotion_ms2 = 0.2;
+    /// (addition) The first boundary of a bout is the start of its first step for a forward
+    /// walker (the heel strike), but the end of it for a backward one (a backward step's
+    /// vertical peak comes late in the step), so a backward bout lost its first step. A step
+    /// ending at that boundary, one typical duration long, is emitted when the filtered
+    /// frontal acceleration varies by at least this over the first half of its window and
+    /// the bout's next two frontal steps agree on backward; 0: off [m/s²]
+    double openingMinMotion_ms2 = 0.2;
     /// phaseClassification with verticalPeakAnchor: the phase is measured over
     /// the last 1 or 2 steps (the stride ending with the step), 2 by default:
     /// the stride cancels the left/right asymmetry of a walker's steps.

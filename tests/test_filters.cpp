@@ -124,6 +124,10 @@ class TestFilters : public QObject {
         QCOMPARE(StepSettings{}.turningStepRate_dps, 45.0);
         QCOMPARE(StepSettings{}.closingMinMotion_ms2, 0.2);
         QCOMPARE(StepSettings{}.openingMinMotion_ms2, 0.2);
+        QVERIFY(StepSettings{}.lateralBoutEndSearch);
+        QVERIFY(!stepSettingsFromJson(R"({"lateralBoutEndSearch": false})").lateralBoutEndSearch);
+        QVERIFY_EXCEPTION_THROWN(stepSettingsFromJson(R"({"lateralBoutEndSearch": 1})"),
+                                 std::invalid_argument);
         QVERIFY_EXCEPTION_THROWN(
             validateStepSettings(stepSettingsFromJson(R"({"openingMinMotion_ms2": 11})")),
             std::invalid_argument);

@@ -56,7 +56,7 @@ class TestStepsSim : public QObject {
         QTest::addColumn<double>("minLeft");  ///< type accuracy of the left steps (-1: none)
         QTest::newRow("parking-loop") << "parking-loop" << 0.995 << 0.99 << -1.0;  // the target
         QTest::newRow("backward") << "backward" << 0.995 << 0.90 << -1.0;          // the target
-        QTest::newRow("lateral") << "lateral" << 0.983 << 0.98 << 0.85;
+        QTest::newRow("lateral") << "lateral" << 0.99 << 0.98 << 0.85;
         QTest::newRow("mixed") << "mixed" << 0.984 << 0.92 << 0.92;
     }
     void scenarios() {
@@ -146,6 +146,36 @@ class TestStepsSim : public QObject {
         off.openingMinMotion_ms2 = 0.0;
         QCOMPARE(detectSteps(loop.recording, on).steps.size(),
                  detectSteps(loop.recording, off).steps.size());
+    }
+    void lateralBoutsKeepTheirLastStep() {
+        // StepSettings::lateralBoutEndSearch: after the last sidestep of a bout the walk's sway
+        // hides the lateral minimum that ends it; searching the lowest local minimum near one
+        // lateral window recovers that step, and the first forward step after it.
+        double f1On = 0, f1Off = 0;
+        std::size_t okOn = 0, okOff = 0, nOn = 0, nOff = 0;  // right steps typed right
+        for (std::uint64_t seed = 1; seed <= 5; ++seed) {
+            const auto walk = sim::simulate(sim::scenario("lateral", seed));
+            StepSettings on = simSettings(walk.recording), off = on;
+            off.lateralBoutEndSearch = false;
+            const auto a =
+                evaluateSteps(detectSteps(walk.recording, on).steps, walk.recording.truth);
+            const auto b =
+                evaluateSteps(detectSteps(walk.recording, off).steps, walk.recording.truth);
+            f1On += a.f1 / 5;
+            f1Off += b.f1 / 5;
+            const auto right = static_cast<std::size_t>(StepType::Right);
+            for (std::size_t d = 0; d < 5; ++d) {
+                nOn += a.confusion[right][d];
+                nOff += b.confusion[right][d];
+            }
+            okOn += a.confusion[right][right];
+            okOff += b.confusion[right][right];
+        }
+        qInfo(
+            "lateral: F1 %.4f without the search, %.4f with it; right typed right %zu/%zu, %zu/%zu",
+            f1Off, f1On, okOff, nOff, okOn, nOn);
+        QVERIFY(f1On >= f1Off + 0.003);
+        QVERIFY(double(okOn) / nOn > double(okOff) / nOff);
     }
     void turningStepsAreForward() {
         // StepSettings::turningStepRate_dps: the same backward walk with its gyro replaced

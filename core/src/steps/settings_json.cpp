@@ -115,6 +115,7 @@ StepSettings stepSettingsFromJson(const std::string& text, const StepSettings& b
                      : k == "areaDensityOnlyInOverlaps" ? &s.areaDensityOnlyInOverlaps
                      : k == "boutEdgeTypes"             ? &s.boutEdgeTypes
                      : k == "lateralBoutContinuation"   ? &s.lateralBoutContinuation
+                     : k == "lateralBoutEndSearch"      ? &s.lateralBoutEndSearch
                                                         : nullptr;
         if (flag) {
             if (!v.is_boolean())

@@ -527,11 +527,16 @@ struct StepDetector::Impl {
         lastLateralStart = centre;
         if (prev < 0) return;
         const double dur = at(centre).t - at(prev).t;
-        if (dur > cfg.maxStepDuration_s || dur <= 0) return;
+        if (dur <= 0) return;
+        if (dur > cfg.maxStepDuration_s) {
+            closeLateralBout(prev, centre);
+            return;
+        }
         ++st.lateralCandidates;
         if (cfg.lateralMaxDurationFactor > 0.0 &&
             dur > cfg.lateralMaxDurationFactor * cfg.lateralWindow_s) {
             ++st.lateralRejected;  // not a sidestep: lateral steps are regular in duration
+            closeLateralBout(prev, centre);
             return;
         }
         Candidate c = makeCandidate(prev, centre, StepAxis::Lateral);
@@ -555,6 +560,41 @@ struct StepDetector::Impl {
         if (central) c.step.type = lastLateralType;
         lastLateralKeptEnd = centre;
         lastLateralType = c.step.type;
+        accept(std::move(c));
+    }
+
+    /// StepSettings::lateralBoutEndSearch: the next lateral minimum after a lateral bout's
+    /// last kept step came too late (`next`), because the walk that follows sways lower
+    /// within half a window of the last step's end. The lowest local minimum of the lateral
+    /// signal in [0.7, 1.3] × lateralWindow_s after `prev` ends the bout's last step, which
+    /// takes the bout's type when it is clearly lateral.
+    void closeLateralBout(std::int64_t prev, std::int64_t next) {
+        if (!cfg.lateralBoutEndSearch || prev != lastLateralKeptEnd ||
+            lastLateralType == StepType::Unknown)
+            return;
+        const std::int64_t lo =
+            prev + static_cast<std::int64_t>(std::llround(0.7 * cfg.lateralWindow_s * rate));
+        const std::int64_t hi =
+            std::min<std::int64_t>(next - 1, prev + std::llround(1.3 * cfg.lateralWindow_s * rate));
+        std::int64_t best = -1;
+        for (std::int64_t i = std::max(lo, prev + 2); i <= hi; ++i)
+            if (at(i).l < at(i - 1).l && at(i).l <= at(i + 1).l &&
+                (best < 0 || at(i).l < at(best).l))
+                best = i;
+        if (best < 0) return;
+        ++st.lateralCandidates;
+        Candidate c = makeCandidate(prev, best, StepAxis::Lateral);
+        const StepEvidence& e = c.step.evidence;
+        const bool keep =
+            e.lateralRange_ms2 >= cfg.lateralMinRange_ms2 &&
+            e.frontalRange_ms2 <= cfg.lateralContinuationMaxFrontalRatio * e.lateralRange_ms2 &&
+            e.verticalRange_ms2 <= cfg.lateralMaxVerticalRatio * e.lateralRange_ms2;
+        if (!keep) {
+            ++st.lateralRejected;
+            return;
+        }
+        c.step.type = lastLateralType;
+        lastLateralKeptEnd = best;
         accept(std::move(c));
     }
 

@@ -121,6 +121,12 @@ struct StepSettings {
     /// lateralBoutContinuation only for a clearly lateral step: frontal range at most this ×
     /// lateral range (the trunk's sway in forward walking stays out).
     double lateralContinuationMaxFrontalRatio = 0.5;
+    /// (addition) When the lateral minimum after a lateral bout's last kept step comes too
+    /// late (beyond lateralMaxDurationFactor or maxStepDuration_s: the walk that follows
+    /// sways lower within half a window of that step's end), the lowest local minimum in
+    /// [0.7, 1.3] × lateralWindow_s after the step's start ends it; the step keeps the bout's
+    /// type when it is clearly lateral (lateralContinuationMaxFrontalRatio).
+    bool lateralBoutEndSearch = true;
     double overlapFraction =
         0.5;  ///< merge: two steps overlap when they share this fraction of the shorter
     double mergeWait_s = 0.7;  ///< merge: how long after its end a step may still be challenged [s]

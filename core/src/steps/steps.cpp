@@ -28,8 +28,7 @@ const char* stepCorrectionName(StepCorrection c) {
 namespace {
 
 struct Sample {
-    double t, f, l, v;
-    double yaw;  ///< ∫ vertical angular rate since the first sample (raw time t) [rad]
+    double t, f, l, v;  ///< 32 bytes: the ring's windows are scanned often, keep it compact
 };
 
 /// A step candidate in sample indices, with its evidence.
@@ -62,6 +61,7 @@ struct StepDetector::Impl {
     // StepSettings::turningStepRate_dps: the vertical angular rate, integrated
     bool haveGyro = false;          ///< a gyro sample has been pushed
     double yaw = 0.0;               ///< ∫ vertical rate [rad]
+    std::vector<double> yawRing;    ///< yaw at each sample of the ring (raw time), with a gyro
     std::int64_t delaySamples = 0;  ///< the filter delay in samples (raw gyro vs filtered signals)
 
     // amplitude trackers
@@ -110,7 +110,8 @@ struct StepDetector::Impl {
                                  2.0;  // + 2 s of slack: a buffer size, not a threshold
         std::int64_t cap = 1;
         while (cap < static_cast<std::int64_t>(history_s * rate) + 4) cap <<= 1;
-        ring.assign(static_cast<std::size_t>(cap), Sample{0, 0, 0, 0, 0});
+        ring.assign(static_cast<std::size_t>(cap), Sample{0, 0, 0, 0});
+        yawRing.assign(static_cast<std::size_t>(cap), 0.0);
         delaySamples = std::llround(delay_s * rate);
         mask = cap - 1;
         halfWin = std::max<std::int64_t>(1, std::llround(0.5 * cfg.lateralWindow_s * rate));
@@ -134,6 +135,7 @@ struct StepDetector::Impl {
         n = 0;
         haveGyro = false;
         yaw = 0.0;
+        std::fill(yawRing.begin(), yawRing.end(), 0.0);
         st = StepDetectorState{};
         meanAbsV = 0.0;
         vPrev = 0.0;
@@ -166,7 +168,9 @@ struct StepDetector::Impl {
         const std::int64_t ia = std::max(a - delaySamples, oldest);
         const std::int64_t ib = std::max(b - delaySamples, oldest);
         if (ib <= ia) return std::numeric_limits<double>::quiet_NaN();
-        return std::abs(at(ib).yaw - at(ia).yaw) / (double(ib - ia) * dt) * (180.0 / M_PI);
+        const double ya = yawRing[static_cast<std::size_t>(ia & mask)];
+        const double yb = yawRing[static_cast<std::size_t>(ib & mask)];
+        return std::abs(yb - ya) / (double(ib - ia) * dt) * (180.0 / M_PI);
     }
 
     /// StepSettings::turningStepRate_dps: a frontal step turning faster is forward.
@@ -209,7 +213,8 @@ struct StepDetector::Impl {
             haveGyro = true;
         }
         const std::int64_t k = n++;
-        ring[static_cast<std::size_t>(k & mask)] = Sample{t, f, l, v, yaw};
+        ring[static_cast<std::size_t>(k & mask)] = Sample{t, f, l, v};
+        if (haveGyro) yawRing[static_cast<std::size_t>(k & mask)] = yaw;
 
         meanAbsV += ampAlpha * (std::abs(v) - meanAbsV);
         const double h =

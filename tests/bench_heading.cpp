@@ -57,9 +57,10 @@ class BenchHeading : public QObject {
             "(ratio %.2f), kalman %.0f ns/sample (ratio %.2f)",
             plain.steps, plain.heading[0], plain.heading[0] / plain.steps, plain.heading[1],
             plain.heading[1] / plain.steps);
-        // Target (issue 4): heading ≤ 0.5 × the step pipeline. NOT met: measured ≈ 0.60×
-        // scored, ≈ 0.56× without ground truth (0.97× before the heading epochs, 1.44× before
-        // the batch history ring was sized to the longest step; docs/validation-heading.md).
+        // Target (issue 4): heading ≤ 0.5 × the step pipeline. NOT met: measured ≈ 0.55×
+        // scored, ≈ 0.52× without ground truth since the step pipeline integrates the gyro
+        // (0.60× / 0.56× before; 0.97× before the heading epochs, 1.44× before the batch
+        // history ring was sized to the longest step; docs/validation-heading.md).
         // Regression bound:
         for (const Costs& c : {scored, plain})
             for (double h : c.heading) QVERIFY(h <= 1.0 * c.steps);

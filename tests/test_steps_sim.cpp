@@ -44,6 +44,23 @@ StepSettings simSettings(const Recording& rec) {
     return s;
 }
 
+/// Seeds 1..seeds of a scenario, scored with the defaults (first) and with `off` applied to
+/// them (second): the on → off comparison of one addition.
+template <class Off>
+std::vector<std::pair<StepEvaluation, StepEvaluation>> onOff(const char* scenario, int seeds,
+                                                             Off off) {
+    std::vector<std::pair<StepEvaluation, StepEvaluation>> out;
+    for (int seed = 1; seed <= seeds; ++seed) {
+        const auto walk = sim::simulate(sim::scenario(scenario, static_cast<std::uint64_t>(seed)));
+        const StepSettings on = simSettings(walk.recording);
+        StepSettings o = on;
+        off(o);
+        out.emplace_back(evaluateSteps(detectSteps(walk.recording, on).steps, walk.recording.truth),
+                         evaluateSteps(detectSteps(walk.recording, o).steps, walk.recording.truth));
+    }
+    return out;
+}
+
 }  // namespace
 
 class TestStepsSim : public QObject {
@@ -103,14 +120,8 @@ class TestStepsSim : public QObject {
         // is lost.
         for (const char* name : {"backward", "mixed"}) {
             double f1On = 0, f1Off = 0, recallOn = 0, recallOff = 0;
-            for (std::uint64_t seed = 1; seed <= 5; ++seed) {
-                const auto walk = sim::simulate(sim::scenario(name, seed));
-                StepSettings on = simSettings(walk.recording), off = on;
-                off.closingMinMotion_ms2 = 0.0;
-                const auto a =
-                    evaluateSteps(detectSteps(walk.recording, on).steps, walk.recording.truth);
-                const auto b =
-                    evaluateSteps(detectSteps(walk.recording, off).steps, walk.recording.truth);
+            for (const auto& [a, b] :
+                 onOff(name, 5, [](StepSettings& o) { o.closingMinMotion_ms2 = 0.0; })) {
                 f1On += a.f1 / 5;
                 f1Off += b.f1 / 5;
                 recallOn += a.recall / 5;
@@ -127,16 +138,10 @@ class TestStepsSim : public QObject {
         // its first step. Without the opening step that step is missed after every pause;
         // with it, recall rises and no forward bout gains a step (parking loop: forward only).
         double recallOn = 0, recallOff = 0;
-        for (std::uint64_t seed = 1; seed <= 5; ++seed) {
-            const auto walk = sim::simulate(sim::scenario("backward", seed));
-            StepSettings on = simSettings(walk.recording), off = on;
-            off.openingMinMotion_ms2 = 0.0;
-            recallOn +=
-                evaluateSteps(detectSteps(walk.recording, on).steps, walk.recording.truth).recall /
-                5;
-            recallOff +=
-                evaluateSteps(detectSteps(walk.recording, off).steps, walk.recording.truth).recall /
-                5;
+        for (const auto& [a, b] :
+             onOff("backward", 5, [](StepSettings& o) { o.openingMinMotion_ms2 = 0.0; })) {
+            recallOn += a.recall / 5;
+            recallOff += b.recall / 5;
         }
         qInfo("backward: recall %.4f without the opening steps, %.4f with them", recallOff,
               recallOn);
@@ -153,14 +158,8 @@ class TestStepsSim : public QObject {
         // lateral window recovers that step, and the first forward step after it.
         double f1On = 0, f1Off = 0;
         std::size_t okOn = 0, okOff = 0, nOn = 0, nOff = 0;  // right steps typed right
-        for (std::uint64_t seed = 1; seed <= 5; ++seed) {
-            const auto walk = sim::simulate(sim::scenario("lateral", seed));
-            StepSettings on = simSettings(walk.recording), off = on;
-            off.lateralBoutEndSearch = false;
-            const auto a =
-                evaluateSteps(detectSteps(walk.recording, on).steps, walk.recording.truth);
-            const auto b =
-                evaluateSteps(detectSteps(walk.recording, off).steps, walk.recording.truth);
+        for (const auto& [a, b] :
+             onOff("lateral", 5, [](StepSettings& o) { o.lateralBoutEndSearch = false; })) {
             f1On += a.f1 / 5;
             f1Off += b.f1 / 5;
             const auto right = static_cast<std::size_t>(StepType::Right);

@@ -372,19 +372,17 @@ std::string formatStepsCsv(const std::vector<Step>& steps, const HeadingResult* 
         } else {
             csv << ",,";
         }
-        if (std::isfinite(e.phase_deg)) {
-            std::snprintf(buf, sizeof buf, ",%.1f", e.phase_deg);
-            csv << buf;
-        } else {
-            csv << ',';
-        }
+        auto optional1 = [&](double v) {  // one decimal, an empty cell when not measured
+            if (std::isfinite(v)) {
+                std::snprintf(buf, sizeof buf, ",%.1f", v);
+                csv << buf;
+            } else {
+                csv << ',';
+            }
+        };
+        optional1(e.phase_deg);
         csv << (e.boutEdge ? ",1" : ",0");
-        if (std::isfinite(e.turnRate_dps)) {
-            std::snprintf(buf, sizeof buf, ",%.1f", e.turnRate_dps);
-            csv << buf;
-        } else {
-            csv << ',';
-        }
+        optional1(e.turnRate_dps);
         csv << (e.turning ? ",1" : ",0");
         csv << "\n";
     }

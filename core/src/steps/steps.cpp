@@ -450,17 +450,27 @@ struct StepDetector::Impl {
         if (cfg.closingMinMotion_ms2 > 0.0) {
             // StepSettings::closingMinMotion_ms2: the boundary was the end of the last step
             // when the trunk stands still over the second half of the window.
-            const std::int64_t e2 = std::min(anchor + len, now), m2 = anchor + (e2 - anchor) / 2;
-            double lo = 1e300, hi = -1e300;
-            for (std::int64_t i = m2; i <= e2; ++i) {
-                lo = std::min(lo, at(i).f);
-                hi = std::max(hi, at(i).f);
-            }
-            if (hi - lo < cfg.closingMinMotion_ms2) {
+            const std::int64_t e2 = std::min(anchor + len, now);
+            if (frontalSpan(anchor + (e2 - anchor) / 2, e2) < cfg.closingMinMotion_ms2) {
                 ++st.frontalRejected;
                 return;
             }
         }
+        acceptBoutEdgeStep(std::move(c));
+    }
+
+    /// Range of the filtered frontal signal over samples [a, b] [m/s²].
+    double frontalSpan(std::int64_t a, std::int64_t b) const {
+        double lo = 1e300, hi = -1e300;
+        for (std::int64_t i = a; i <= b; ++i) {
+            lo = std::min(lo, at(i).f);
+            hi = std::max(hi, at(i).f);
+        }
+        return hi - lo;
+    }
+
+    /// The §7 density test of a bout's closing or opening step, then the merge.
+    void acceptBoutEdgeStep(Candidate c) {
         c.step.evidence.areaThreshold_ms2 = areaThreshold();
         if (c.step.evidence.areaDensity_ms2 < c.step.evidence.areaThreshold_ms2) {
             ++st.frontalRejected;
@@ -481,31 +491,21 @@ struct StepDetector::Impl {
         const std::int64_t oldest = std::max<std::int64_t>(0, n - mask + 2);
         const std::int64_t a = anchor - len, from = s - len;
         if (a < oldest || from < oldest || now - from > mask - 2) return;
-        double lo = 1e300, hi = -1e300;
-        for (std::int64_t i = a; i <= a + len / 2; ++i) {
-            lo = std::min(lo, at(i).f);
-            hi = std::max(hi, at(i).f);
-        }
-        if (hi - lo < cfg.openingMinMotion_ms2) return;  // standing: s starts the first step
+        if (frontalSpan(a, a + len / 2) < cfg.openingMinMotion_ms2)
+            return;  // standing: s starts the first step
         ++st.frontalCandidates;
         Candidate c = makeCandidate(from, s, StepAxis::Frontal);
         c.step.start_s = tCorr(a);
         c.step.end_s = tCorr(anchor);
         if (cfg.verticalPeakAnchor && !cfg.phaseClassification) classifyBetweenPeaks(c, a, anchor);
-        if (cfg.verticalPeakAnchor && cfg.phaseClassification)
+        if (cfg.verticalPeakAnchor && cfg.phaseClassification) {
             c.step.evidence.frontalLead_s = phaseLead_s(a, anchor, 1, &c.step.evidence.phase_deg);
-        if (cfg.verticalPeakAnchor && cfg.phaseClassification)
             c.step.type =
                 c.step.evidence.frontalLead_s > 0 ? StepType::Forward : StepType::Backward;
+        }
         turningType(c, a, anchor);
         c.opening = true;
-        c.step.evidence.areaThreshold_ms2 = areaThreshold();
-        if (c.step.evidence.areaDensity_ms2 < c.step.evidence.areaThreshold_ms2) {
-            ++st.frontalRejected;
-            if (!cfg.areaDensityOnlyInOverlaps) return;
-            c.step.evidence.strength = 0.0;  // as in frontalWindow (§7)
-        }
-        accept(std::move(c));
+        acceptBoutEdgeStep(std::move(c));
     }
 
     // ---- §5 lateral ---------------------------------------------------------------

@@ -1,5 +1,6 @@
 #include "pednav/core/recording.hpp"
 
+#include <algorithm>
 #include <stdexcept>
 
 namespace pednav {
@@ -110,6 +111,19 @@ const Channel* Recording::find(ChannelKind kind) const {
     for (const auto& c : channels)
         if (c.kind == kind) return &c;
     return nullptr;
+}
+
+Recording::GyroLayout Recording::gyroLayout() const {
+    GyroLayout g;
+    g.channel = find(ChannelKind::AngularRate);
+    if (!g.channel || g.channel->axisCount() == 0) return {};
+    if (g.channel->axisCount() >= 3) {
+        g.axes = 3;
+    } else {
+        g.axes = 1;
+        g.zAxis = static_cast<std::size_t>(std::max(0, g.channel->axisIndex("z")));
+    }
+    return g;
 }
 
 Channel* Recording::find(ChannelKind kind) {

@@ -109,15 +109,16 @@ struct HeadingEstimator::Impl {
     }
 
     /// Measured azimuth rate (clockwise positive, bias included) [rad/s].
-    double azimuthRate(const HeadingInput& in, const Eigen::Vector3d& up) const {
-        if (in.gyroAxes >= 3) return -in.gyro_sensor.dot(up);
-        // Single gyro about sensor z: scale 1 once the tilt is known (§11).
-        const double uz = std::abs(up.z()) > 0.3 ? up.z() : (up.z() < 0 ? -0.3 : 0.3);
-        return -in.gyro_sensor.z() / uz;
+    static double azimuthRate(const HeadingInput& in, const Eigen::Vector3d& up) {
+        return -verticalRate_rps(in.gyro_sensor, in.gyroAxes, up);
     }
 
     void resetEpoch() {
-        sinceEpoch = epochSamples = 0;
+        sinceEpoch = 0;
+        clearEpochSums();
+    }
+    void clearEpochSums() {
+        epochSamples = 0;
         epochDt = epochTurn = epochYaw = 0.0;
         epochAcc.setZero();
     }
@@ -306,9 +307,7 @@ struct HeadingEstimator::Impl {
         } else {
             out.gyro_rad = NAN;
         }
-        epochAcc.setZero();
-        epochSamples = 0;
-        epochDt = epochTurn = epochYaw = 0.0;
+        clearEpochSums();
 
         out.compassUpdated = in.hasMag;
         if (in.hasMag) {

@@ -117,21 +117,14 @@ HeadingResult computeHeading(const Recording& recIn, const std::vector<Step>& st
     const std::size_t N = rec->size();
     r.rate_hz = rec->meanRate_hz();
     const Channel* acc = rec->find(ChannelKind::Acceleration);
-    const Channel* gyr = rec->find(ChannelKind::AngularRate);
     const Channel* mag = rec->find(ChannelKind::MagneticField);
     if (mag && mag->axisCount() != 3) mag = nullptr;
     r.hasCompass = mag != nullptr;
-    r.hasGyro = gyr != nullptr && gyr->axisCount() > 0;
-    int gyroAxes = 0;
-    int gz = 0;
-    if (r.hasGyro) {
-        if (gyr->axisCount() >= 3) {
-            gyroAxes = 3;
-        } else {
-            gyroAxes = 1;
-            gz = std::max(0, gyr->axisIndex("z"));
-        }
-    }
+    const Recording::GyroLayout gyro = rec->gyroLayout();
+    const Channel* gyr = gyro.channel;
+    r.hasGyro = gyro.axes > 0;
+    const int gyroAxes = gyro.axes;
+    const std::size_t gz = gyro.zAxis;
 
     HeadingEstimator est(settings);
     // Each step is added as soon as the clock passes its end (the steps are all known), so
@@ -181,7 +174,7 @@ HeadingResult computeHeading(const Recording& recIn, const std::vector<Step>& st
         if (gyroAxes == 3) {
             in.gyro_sensor = {gyr->axes[0][i], gyr->axes[1][i], gyr->axes[2][i]};
         } else if (gyroAxes == 1) {
-            in.gyro_sensor = {0.0, 0.0, gyr->axes[static_cast<std::size_t>(gz)][i]};
+            in.gyro_sensor = {0.0, 0.0, gyr->axes[gz][i]};
         }
         if (mag) in.mag_sensor = {mag->axes[0][i], mag->axes[1][i], mag->axes[2][i]};
         // The azimuths between two epochs are extrapolated only where someone reads them:

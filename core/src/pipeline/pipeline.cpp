@@ -182,8 +182,7 @@ ProcessResult runPipeline(const Recording& recIn, const PipelineSettings& settin
     const double stepShare = settings.runHeading ? 0.3 : 1.0;
     for (std::size_t i = 0; i < N; ++i) {
         if ((i & 0x3fff) == 0) report(stepShare * static_cast<double>(i) / static_cast<double>(N));
-        const Eigen::Vector3d s = input.acc(i);
-        input.push(det, rec->time_s[i], i);
+        const Eigen::Vector3d s = input.push(det, rec->time_s[i], i);
         const StepDetectorState& st = det.state();
         r.filteredTime_s[i] = rec->time_s[i] - r.filterDelay_s;
         r.frontal_ms2[i] = st.frontal_ms2;

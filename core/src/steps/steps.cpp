@@ -206,10 +206,7 @@ struct StepDetector::Impl {
         const double v = af.dot(up) - gn;
         const double f = af.dot(fr), l = af.dot(lat);
         if (gyroAxes > 0) {
-            // The vertical rate: the 3-axis rate on the up vector, or the single gyro
-            // about sensor z scaled by the tilt (as the heading, §11).
-            const double uz = std::abs(up.z()) > 0.3 ? up.z() : (up.z() < 0 ? -0.3 : 0.3);
-            yaw += (gyroAxes >= 3 ? w.dot(up) : w.z() / uz) * dt;
+            yaw += verticalRate_rps(w, gyroAxes, up) * dt;
             haveGyro = true;
         }
         const std::int64_t k = n++;
@@ -441,21 +438,20 @@ struct StepDetector::Impl {
         if (e - s < 2) return;
         closedBoutStart = s;
         ++st.frontalCandidates;
+        const std::int64_t end = std::min(anchor + len, now);
+        // StepSettings::closingMinMotion_ms2: the boundary was the end of the last step when
+        // the trunk stands still over the second half of the window.
+        if (cfg.closingMinMotion_ms2 > 0.0 &&
+            frontalSpan(anchor + (end - anchor) / 2, end) < cfg.closingMinMotion_ms2) {
+            ++st.frontalRejected;
+            return;
+        }
         Candidate c = makeCandidate(s, e, StepAxis::Frontal);
         c.step.start_s = tCorr(anchor);
-        c.step.end_s = tCorr(std::min(anchor + len, now));
+        c.step.end_s = tCorr(end);
         if (cfg.verticalPeakAnchor && !cfg.phaseClassification)
-            classifyBetweenPeaks(c, anchor, std::min(anchor + len, now));
-        turningType(c, anchor, std::min(anchor + len, now));
-        if (cfg.closingMinMotion_ms2 > 0.0) {
-            // StepSettings::closingMinMotion_ms2: the boundary was the end of the last step
-            // when the trunk stands still over the second half of the window.
-            const std::int64_t e2 = std::min(anchor + len, now);
-            if (frontalSpan(anchor + (e2 - anchor) / 2, e2) < cfg.closingMinMotion_ms2) {
-                ++st.frontalRejected;
-                return;
-            }
-        }
+            classifyBetweenPeaks(c, anchor, end);
+        turningType(c, anchor, end);
         acceptBoutEdgeStep(std::move(c));
     }
 
@@ -554,10 +550,7 @@ struct StepDetector::Impl {
             cfg.lateralBoutContinuation && prev == lastLateralKeptEnd &&
             lastLateralType != StepType::Unknown &&
             e.frontalRange_ms2 <= cfg.lateralContinuationMaxFrontalRatio * e.lateralRange_ms2;
-        const bool keep = e.lateralRange_ms2 >= cfg.lateralMinRange_ms2 &&
-                          e.frontalRange_ms2 <= cfg.lateralMaxFrontalRatio * e.lateralRange_ms2 &&
-                          e.verticalRange_ms2 <= cfg.lateralMaxVerticalRatio * e.lateralRange_ms2 &&
-                          (!central || continues);
+        const bool keep = lateralShape(e, cfg.lateralMaxFrontalRatio) && (!central || continues);
         if (!keep) {
             ++st.lateralRejected;
             return;
@@ -566,6 +559,14 @@ struct StepDetector::Impl {
         lastLateralKeptEnd = centre;
         lastLateralType = c.step.type;
         accept(std::move(c));
+    }
+
+    /// §7 range tests of a lateral candidate: lateral range at least lateralMinRange_ms2,
+    /// frontal range at most `maxFrontalRatio` × it, vertical at most lateralMaxVerticalRatio ×.
+    bool lateralShape(const StepEvidence& e, double maxFrontalRatio) const {
+        return e.lateralRange_ms2 >= cfg.lateralMinRange_ms2 &&
+               e.frontalRange_ms2 <= maxFrontalRatio * e.lateralRange_ms2 &&
+               e.verticalRange_ms2 <= cfg.lateralMaxVerticalRatio * e.lateralRange_ms2;
     }
 
     /// StepSettings::lateralBoutEndSearch: the next lateral minimum after a lateral bout's
@@ -590,11 +591,7 @@ struct StepDetector::Impl {
         ++st.lateralCandidates;
         Candidate c = makeCandidate(prev, best, StepAxis::Lateral);
         const StepEvidence& e = c.step.evidence;
-        const bool keep =
-            e.lateralRange_ms2 >= cfg.lateralMinRange_ms2 &&
-            e.frontalRange_ms2 <= cfg.lateralContinuationMaxFrontalRatio * e.lateralRange_ms2 &&
-            e.verticalRange_ms2 <= cfg.lateralMaxVerticalRatio * e.lateralRange_ms2;
-        if (!keep) {
+        if (!lateralShape(e, cfg.lateralContinuationMaxFrontalRatio)) {
             ++st.lateralRejected;
             return;
         }
@@ -972,28 +969,27 @@ StepInputReader::StepInputReader(const Recording& rec) {
     if (!a || a->axisCount() < 3)
         throw std::invalid_argument("step detection: need a 3-axis acceleration channel");
     for (int i = 0; i < 3; ++i) acc_[i] = &a->axes[static_cast<std::size_t>(i)];
-    const Channel* g = rec.find(ChannelKind::AngularRate);
-    if (g && g->axisCount() >= 3) {
-        gyroAxes_ = 3;
-        for (int i = 0; i < 3; ++i) gyro_[i] = &g->axes[static_cast<std::size_t>(i)];
-    } else if (g && g->axisCount() > 0) {
-        gyroAxes_ = 1;  // a single gyro: about sensor z (the PNS's vertical gyro)
-        gyro_[2] = &g->axes[static_cast<std::size_t>(std::max(0, g->axisIndex("z")))];
-    }
+    const Recording::GyroLayout g = rec.gyroLayout();
+    gyroAxes_ = g.axes;
+    if (g.axes == 3)
+        for (int i = 0; i < 3; ++i) gyro_[i] = &g.channel->axes[static_cast<std::size_t>(i)];
+    else if (g.axes == 1)
+        gyro_[2] = &g.channel->axes[g.zAxis];  // a single gyro: about sensor z (the PNS's)
 }
 
 Eigen::Vector3d StepInputReader::acc(std::size_t i) const {
     return {(*acc_[0])[i], (*acc_[1])[i], (*acc_[2])[i]};
 }
 
-void StepInputReader::push(StepDetector& det, double time_s, std::size_t i) const {
+Eigen::Vector3d StepInputReader::push(StepDetector& det, double time_s, std::size_t i) const {
+    const Eigen::Vector3d a = acc(i);
     if (gyroAxes_ == 3)
-        det.update(time_s, acc(i), Eigen::Vector3d((*gyro_[0])[i], (*gyro_[1])[i], (*gyro_[2])[i]),
-                   3);
+        det.update(time_s, a, Eigen::Vector3d((*gyro_[0])[i], (*gyro_[1])[i], (*gyro_[2])[i]), 3);
     else if (gyroAxes_ == 1)
-        det.update(time_s, acc(i), Eigen::Vector3d(0.0, 0.0, (*gyro_[2])[i]), 1);
+        det.update(time_s, a, Eigen::Vector3d(0.0, 0.0, (*gyro_[2])[i]), 1);
     else
-        det.update(time_s, acc(i));
+        det.update(time_s, a);
+    return a;
 }
 void StepDetector::flush() {
     if (d_->frontalOpen && d_->n > 0) {

@@ -135,6 +135,15 @@ class Recording {
     Channel& addChannel(ChannelKind kind, const std::string& unit,
                         const std::vector<std::string>& axisNames);
 
+    /// The angular-rate channel as the pipelines read it (§11): all three axes, or a single
+    /// gyro taken as about sensor z.
+    struct GyroLayout {
+        const Channel* channel = nullptr;
+        int axes = 0;           ///< 3, 1 (single gyro: channel->axes[zAxis]) or 0 (none)
+        std::size_t zAxis = 0;  ///< the single gyro's column ("z" when named so, else the first)
+    };
+    GyroLayout gyroLayout() const;
+
     /// Throws std::runtime_error when the recording is inconsistent: no
     /// acceleration, columns (or a non-empty hostTime_s) of the wrong length,
     /// non-increasing time.

@@ -289,8 +289,8 @@ class StepInputReader {
     explicit StepInputReader(const Recording& rec);
     int gyroAxes() const { return gyroAxes_; }
     Eigen::Vector3d acc(std::size_t i) const;  ///< specific force of sample i [m/s²]
-    /// Pushes sample i at time_s.
-    void push(StepDetector& det, double time_s, std::size_t i) const;
+    /// Pushes sample i at time_s; returns its specific force.
+    Eigen::Vector3d push(StepDetector& det, double time_s, std::size_t i) const;
 
   private:
     const std::vector<double>* acc_[3] = {nullptr, nullptr, nullptr};

@@ -7,6 +7,8 @@
 // (the mounting setting) or found automatically, projected on the horizontal.
 #pragma once
 
+#include <cmath>
+
 #include <Eigen/Dense>
 
 #include "pednav/core/recording.hpp"
@@ -23,6 +25,18 @@ Eigen::Vector3d mountingAxis_sensor(Mounting m);
 /// the most horizontal sensor axis is used instead.
 Eigen::Matrix3d walkingFrameFromGravity(const Eigen::Vector3d& gravity_sensor,
                                         const Eigen::Vector3d& frontalHint_sensor);
+
+/// Rate about the vertical, counter-clockwise seen from above (ω·up) [rad/s]: a 3-axis gyro
+/// (`gyroAxes` 3) on the up vector, or a single gyro about sensor z (`gyroAxes` 1,
+/// gyro_sensor.z()) scaled by the tilt (§11: scale factor 1 once the tilt is known; |up_z|
+/// taken as at least 0.3). The step detector and the heading read the gyro alike.
+inline double verticalRate_rps(const Eigen::Vector3d& gyro_sensor, int gyroAxes,
+                               const Eigen::Vector3d& up_sensor) {
+    if (gyroAxes >= 3) return gyro_sensor.dot(up_sensor);
+    const double uz =
+        std::abs(up_sensor.z()) > 0.3 ? up_sensor.z() : (up_sensor.z() < 0 ? -0.3 : 0.3);
+    return gyro_sensor.z() / uz;
+}
 
 /// Automatic mounting (§2): the frontal direction is the horizontal direction
 /// whose acceleration co-varies with the vertical acceleration at the step

@@ -180,8 +180,8 @@ HeadingResult computeHeading(const Recording& recIn, const std::vector<Step>& st
         // The azimuths between two epochs are extrapolated only where someone reads them:
         // an observer, a track row.
         const bool trackRow = t + 1e-9 >= nextTrack;
-        const HeadingSample& h =
-            observer || trackRow ? (est.advance(in), est.extrapolate()) : est.advance(in);
+        const HeadingSample& h = est.advance(in);  // the estimator's sample, updated in place
+        if (observer || trackRow) est.extrapolate();
         if (observer && !observer(i, t, h)) throw HeadingCancelled();
         // The step azimuths are means over the epochs (compassRate_hz) inside each step.
         if (h.epoch) traj.addAzimuths(t, h.fused_rad, h.compass_rad, h.gyro_rad);

@@ -124,6 +124,7 @@ class TestImporters : public QObject {
         QCOMPARE(acc->axes[0][50], 0.5);
         QCOMPARE(acc->axes[2][7], 9.81);
         QCOMPARE(r.truth.steps.size(), std::size_t(5));
+        QVERIFY(r.truth.stepEvent == TruthStepEvent::Contact);  // a foot switch closing
         const double want[] = {1000.2, 1000.4, 1000.5, 1000.7, 1000.7};
         for (int i = 0; i < 5; ++i) {
             QVERIFY(std::abs(r.truth.steps[i].time_s - want[i]) < 1e-9);
@@ -156,6 +157,7 @@ class TestImporters : public QObject {
         QVERIFY(hasWarning(r, {"accelerometer.csv:27:", "truncated last line"}));
         QVERIFY(std::abs(r.time_s.front() - 1000.0) < 1e-9);
         QCOMPARE(r.truth.steps.size(), std::size_t(5));
+        QVERIFY(r.truth.stepEvent == TruthStepEvent::Contact);  // a foot switch closing
     }
 
     void oxfordFolderFatal() {
@@ -196,6 +198,7 @@ class TestImporters : public QObject {
         QCOMPARE(r.size(), std::size_t(5));
         QCOMPARE(r.meta.sourceFormat, std::string("oxford-validation"));
         QCOMPARE(r.truth.steps.size(), std::size_t(5));
+        QVERIFY(r.truth.stepEvent == TruthStepEvent::Contact);  // a foot switch closing
         QVERIFY(std::abs(r.truth.steps[0].time_s - 5.02) < 1e-9);
         QVERIFY(std::abs(r.truth.steps[1].time_s - 5.02) < 1e-9);
         QVERIFY(std::abs(r.truth.steps[4].time_s - 5.04) < 1e-9);
@@ -262,6 +265,7 @@ class TestImporters : public QObject {
         QCOMPARE(mag->unit, std::string("xsens_norm"));
         QCOMPARE(mag->axes[2][0], -0.80);
         QCOMPARE(r.truth.steps.size(), std::size_t(4));
+        QVERIFY(r.truth.stepEvent == TruthStepEvent::Contact);  // heel strikes end their steps
         const double want[] = {0.05, 0.09, 0.14, 0.18};
         for (int i = 0; i < 4; ++i) QVERIFY(std::abs(r.truth.steps[i].time_s - want[i]) < 1e-12);
         QCOMPARE(r.truth.trials.size(), std::size_t(1));

@@ -67,6 +67,7 @@ Recording sampleRecording() {
     p.time_s = r.time_s[100];
     p.east_m = 3.5;
     p.north_m = -1.25;
+    r.truth.stepEvent = TruthStepEvent::Contact;
     r.truth.positions.push_back(p);
     r.truth.azimuths.push_back({r.time_s[10], 123.5});
     r.truth.trials.push_back({r.time_s[5], r.time_s[200], "trial"});
@@ -103,6 +104,7 @@ class TestNative : public QObject {
         QVERIFY(b.meta.mounting == Mounting::MinusY);
         QCOMPARE(*b.meta.subjectHeight_m, 1.82);
         QCOMPARE(b.truth.steps.size(), std::size_t(3));
+        QVERIFY(b.truth.stepEvent == TruthStepEvent::Contact);  // written, read back
         QVERIFY(b.truth.steps[1].type == StepType::Left);
         QCOMPARE(b.truth.steps[2].time_s, a.truth.steps[2].time_s);
         QCOMPARE(b.truth.positions.size(), std::size_t(1));
@@ -298,6 +300,10 @@ class TestNative : public QObject {
         std::string garbage = "# pednav-recording: 1\ntime_s,acc_x[g],acc_y[g],acc_z[g]\n";
         for (int i = 0; i < 10; ++i) garbage += "x,y,z,w\n";
         expectError("garbage.csv", garbage, "unusable");
+        expectError("event.csv",
+                    "# pednav-recording: 1\n# truth_step_event: heel\ntime_s,acc_x[g],acc_y[g],"
+                    "acc_z[g]\n",
+                    "truth_step_event");
         // unknown format
         try {
             importRecording(writeText(dir, "what.txt", "hello world\nthis is not data\n"));

@@ -103,6 +103,7 @@ class TestStepsReal : public QObject {
         double f1 = 0, cnt = 0, minF1 = 1, fwdOk = 0, matched = 0;
         double fwdOkNoVote = 0, matchedNoVote = 0;  // ablation: phaseVoteAmbiguity_deg 0
         double fwdOkNoTurn = 0, matchedNoTurn = 0;  // ablation: turningStepRate_dps 0
+        double f1NoPivot = 0, cntNoPivot = 0;       // ablation: pivotDensityFraction 0
         int n = 0;
         for (const auto& e : fs::directory_iterator(folder)) {
             const std::string name = e.path().filename().string();
@@ -126,12 +127,19 @@ class TestStepsReal : public QObject {
             const auto ev1 = evaluateSteps(detectSteps(rec, noTurn).steps, rec.truth);
             fwdOkNoTurn += ev1.typeAccuracy * ev1.matched;
             matchedNoTurn += ev1.matched;
+            StepSettings noPivot = autoSettings();
+            noPivot.pivotDensityFraction = 0.0;
+            const auto ev2 = evaluateSteps(detectSteps(rec, noPivot).steps, rec.truth);
+            f1NoPivot += ev2.f1;
+            cntNoPivot += ev2.countError_pct;
             ++n;
             checkBatchEqualsStreaming(rec);
         }
         QCOMPARE(n, 19);
         f1 /= n;
         cnt /= n;
+        f1NoPivot /= n;
+        cntNoPivot /= n;
         const double fwd = fwdOk / matched;
         const double fwdNoVote = fwdOkNoVote / matchedNoVote;
         const double fwdNoTurn = fwdOkNoTurn / matchedNoTurn;
@@ -139,17 +147,23 @@ class TestStepsReal : public QObject {
             "IPOL: mean F1 %.4f, min %.4f, mean count error %.2f %%, forward %.3f (%.3f "
             "without the phase vote, %.3f without the turning steps)",
             f1, minF1, cnt, fwd, fwdNoVote, fwdNoTurn);
+        qInfo("  without the turn pivots: mean F1 %.4f, mean count error %.2f %%", f1NoPivot,
+              cntNoPivot);
         // The phase vote (docs/validation.md) is what takes the antiphase walkers' steps
-        // off the forward/backward boundary: 0.984 without it, 0.995 with it (today's
+        // off the forward/backward boundary: 0.972 without it, 0.981 with it (today's
         // other defaults). The turning steps (turningStepRate_dps) take the steps of the
-        // U-turn and of the turn at the trial's end: 0.978 without, 0.995 with.
+        // U-turn and of the turn at the trial's end: 0.970 without, 0.981 with.
         QVERIFY(fwd >= fwdNoVote + 0.005);
         QVERIFY(fwd >= fwdNoTurn + 0.01);
+        // The turn pivots (pivotDensityFraction) join the double-support pivot of a U-turn to
+        // the step it belongs to: count error 2.05 % → 1.26 %, F1 0.966 → 0.970.
+        QVERIFY(cnt <= cntNoPivot - 0.5);
+        QVERIFY(f1 > f1NoPivot);
         if (f1 < 0.98 || minF1 < 0.93 || cnt > 2.0 || fwd < 0.98)
             QWARN("issue IPOL targets not reached");
         QVERIFY(f1 >= 0.95);
         QVERIFY(minF1 >= 0.86);
-        QVERIFY(cnt <= 2.0);  // the issue's target
+        QVERIFY(cnt <= 2.0);   // the issue's target
         QVERIFY(fwd >= 0.98);  // the issue's target
     }
     void cliProcess() {

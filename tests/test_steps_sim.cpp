@@ -283,6 +283,30 @@ class TestStepsSim : public QObject {
             QVERIFY(stream[i].type == batch[i].type);
         }
     }
+    void evaluationPairsContactsWithStepEnds() {
+        // Ten contiguous steps of 0.55 s from a first toe-off at 2.0 s; the truth is their
+        // heel strikes (the end of each), inside a trial from that toe-off to the last strike.
+        std::vector<Step> steps(10);
+        GroundTruth truth;
+        for (int k = 0; k < 10; ++k) {
+            steps[k].start_s = 2.0 + 0.55 * k;
+            steps[k].end_s = steps[k].start_s + 0.55;
+            steps[k].type = StepType::Forward;
+            truth.steps.push_back({steps[k].end_s, StepType::Forward});
+        }
+        truth.trials.push_back({2.0, steps.back().end_s, "trial"});
+        truth.stepEvent = TruthStepEvent::Contact;
+        const StepEvaluation contact = evaluateSteps(steps, truth);
+        QCOMPARE(contact.matched, std::size_t(10));
+        QCOMPARE(contact.nPred, std::size_t(10));
+        QVERIFY(std::abs(contact.offset_s) < 1e-9);
+        // Read as step starts, the first step (from the toe-off) has no strike of its own
+        // and the last strike no step starting there: one false and one missed step.
+        truth.stepEvent = TruthStepEvent::Start;
+        const StepEvaluation start = evaluateSteps(steps, truth);
+        QCOMPARE(start.matched, std::size_t(9));
+        QVERIFY(start.f1 < 0.91);
+    }
     void boundedDelay() {
         // When a step becomes final, at most 4 later steps have ended (§8).
         const auto walk = sim::simulate(sim::scenario("parking-loop", 2));

@@ -273,6 +273,15 @@ Recording importNative(const std::string& file, const ProgressFn& progress) {
                         rec.truth.turns.push_back(iv);
                     else
                         rec.truth.disturbances.push_back(iv);
+                } else if (key == "truth_step_event") {
+                    if (value == "contact")
+                        rec.truth.stepEvent = TruthStepEvent::Contact;
+                    else if (value == "start")
+                        rec.truth.stepEvent = TruthStepEvent::Start;
+                    else
+                        throw InputError(
+                            file, reader.lineNumber(),
+                            "truth_step_event must be 'start' or 'contact', not '" + value + "'");
                 } else if (key == "reference_steps") {
                     // "name: t1 t2 t3 ..." stored as "reference_steps: name t1 t2 ..."
                     std::vector<std::string_view> f;
@@ -551,6 +560,8 @@ void appendNativeHeader(std::string& out, const Recording& rec, bool hostTime) {
         if (!iv.label.empty()) out += "," + iv.label;
         out += "\n";
     };
+    if (!rec.truth.steps.empty())
+        out += std::string("# truth_step_event: ") + truthStepEventName(rec.truth.stepEvent) + "\n";
     for (const auto& iv : rec.truth.trials) interval("truth_trial", iv);
     for (const auto& iv : rec.truth.turns) interval("truth_turn", iv);
     for (const auto& iv : rec.truth.disturbances) interval("truth_disturbance", iv);

@@ -155,6 +155,7 @@ Recording importOxfordFolder(const std::string& folder, const ProgressFn& progre
             first = false;
         }
         stats.check(reader.lineNumber());
+        rec.truth.stepEvent = TruthStepEvent::Contact;  // a foot switch closing ends its step
         std::stable_sort(
             rec.truth.steps.begin(), rec.truth.steps.end(),
             [](const TruthStep& a, const TruthStep& b) { return a.time_s < b.time_s; });
@@ -265,6 +266,7 @@ Recording importOxfordValidation(const std::string& file, const ProgressFn& prog
     }
     moveIntoRecording(rec, rows);
     auto byTime = [](const TruthStep& a, const TruthStep& b) { return a.time_s < b.time_s; };
+    rec.truth.stepEvent = TruthStepEvent::Contact;  // counted at the foot contact
     std::stable_sort(rec.truth.steps.begin(), rec.truth.steps.end(), byTime);
     std::sort(algo.times_s.begin(), algo.times_s.end());
     std::sort(hw.times_s.begin(), hw.times_s.end());

@@ -92,6 +92,7 @@ void loadIpolTruth(const std::string& jsonFile, double rate, Recording& rec) {
         }
         return n;
     };
+    rec.truth.stepEvent = TruthStepEvent::Contact;  // a heel strike ends its step
     const std::size_t left = heelStrikes("LeftFootEvents");
     const std::size_t right = heelStrikes("RightFootEvents");
     std::stable_sort(rec.truth.steps.begin(), rec.truth.steps.end(),

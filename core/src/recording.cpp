@@ -95,6 +95,10 @@ const char* stepTypeName(StepType t) {
     return "unknown";
 }
 
+const char* truthStepEventName(TruthStepEvent e) {
+    return e == TruthStepEvent::Contact ? "contact" : "start";
+}
+
 std::optional<StepType> stepTypeFromName(const std::string& name) {
     for (StepType t : {StepType::Forward, StepType::Backward, StepType::Left, StepType::Right,
                        StepType::Unknown})

@@ -87,8 +87,12 @@ StepEvaluation evaluateSteps(const std::vector<Step>& steps, const GroundTruth& 
                              const EvaluationSettings& settings) {
     std::vector<double> t;
     std::vector<StepType> ty;
+    // A contact (heel strike, foot switch) ends its step: it is the step's end that marks
+    // the same event, so the first step of a walk (from the first toe-off) and the last (up
+    // to the last contact) pair with their own truth.
+    const bool contact = truth.stepEvent == TruthStepEvent::Contact;
     for (const auto& s : steps) {
-        t.push_back(s.start_s);
+        t.push_back(contact ? s.end_s : s.start_s);
         ty.push_back(s.type);
     }
     return evaluateSteps(t, ty, truth, settings);

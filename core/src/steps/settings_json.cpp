@@ -65,6 +65,7 @@ StepSettings stepSettingsFromJson(const std::string& text, const StepSettings& b
         PEDNAV_NUM(maxStepDurationFactor)
         PEDNAV_NUM(lateralMaxDurationFactor)
         PEDNAV_NUM(degenerateLowDensityFraction)
+        PEDNAV_NUM(pivotDensityFraction)
         PEDNAV_NUM(overlapFraction)
         PEDNAV_NUM(mergeWait_s)
         PEDNAV_NUM(degenerateDurationFraction)
@@ -192,6 +193,7 @@ void validateStepSettings(const StepSettings& s) {
     range("degenerateAmplitudeFraction", s.degenerateAmplitudeFraction, 0.0, 1.0, false);
     range("degenerateVerticalFraction", s.degenerateVerticalFraction, 0.0, 1.0, false);
     range("degenerateLowDensityFraction", s.degenerateLowDensityFraction, 0.0, 1.0, false);
+    range("pivotDensityFraction", s.pivotDensityFraction, 0.0, 1.0, false);
     range("boutEdgeLengthFactor", s.boutEdgeLengthFactor, 0.1, 1.0, true);
     range("maxStepDurationFactor", s.maxStepDurationFactor, 0.0, 20.0, false);
     range("lateralMaxDurationFactor", s.lateralMaxDurationFactor, 0.0, 10.0, false);

@@ -778,6 +778,16 @@ struct StepDetector::Impl {
                 }
             }
         }
+        // The pivot of a turn on the spot (pivotDensityFraction): part of the next step.
+        if (!degenerate && frontalStep(s) && s.evidence.turning && !pending.empty() &&
+            s.evidence.areaDensity_ms2 < cfg.pivotDensityFraction * s.evidence.areaThreshold_ms2) {
+            Step& next = pending.front().step;
+            if (frontalStep(next) && next.start_s - s.end_s < cfg.maxStepDuration_s) {
+                next.start_s = s.start_s;
+                next.evidence.correction = StepCorrection::MergedDegenerate;
+                return;
+            }
+        }
         if (degenerate) return;
         // A turning step (turningStepRate_dps) stays forward: no vote or check retypes it.
         const bool turning = s.evidence.turning;

@@ -1,9 +1,11 @@
 // Scoring detected steps against ground truth (issue 3).
 //
 // Detected and true steps are matched one-to-one within ±tolerance after
-// removing the median time offset between them (the detector marks the step
-// start, the truth a heel strike or a foot switch: a constant shift). When the
-// truth has trial boundaries, only steps inside them are scored.
+// removing the median time offset between them. A true step marks either its
+// start (the simulator) or the foot contact that ends it (heel strike, foot
+// switch: GroundTruth::stepEvent); the detected step's start or end is matched
+// to it accordingly. When the truth has trial boundaries, only steps inside
+// them are scored.
 #pragma once
 
 #include <array>
@@ -38,7 +40,8 @@ struct StepEvaluation {
 StepEvaluation evaluateSteps(const std::vector<double>& predTimes_s,
                              const std::vector<StepType>& predTypes, const GroundTruth& truth,
                              const EvaluationSettings& settings = {});
-/// Same, for detector output.
+/// Same, for detector output: each step's start, or its end when the truth marks foot
+/// contacts (GroundTruth::stepEvent).
 StepEvaluation evaluateSteps(const std::vector<Step>& steps, const GroundTruth& truth,
                              const EvaluationSettings& settings = {});
 

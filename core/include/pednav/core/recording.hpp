@@ -93,8 +93,16 @@ struct ReferenceSteps {
     std::vector<double> times_s;
 };
 
+/// What a true step's time marks.
+enum class TruthStepEvent {
+    Start,   ///< the start of the step (the simulator; native files unless they say otherwise)
+    Contact  ///< the foot contact that ends it: a heel strike (IPOL), a foot switch (Oxford)
+};
+const char* truthStepEventName(TruthStepEvent e);  ///< "start", "contact"
+
 struct GroundTruth {
     std::vector<TruthStep> steps;
+    TruthStepEvent stepEvent = TruthStepEvent::Start;  ///< what steps[i].time_s marks
     std::vector<TruthPosition> positions;
     std::vector<TruthAzimuth> azimuths;
     std::vector<TimeInterval> trials;        ///< trial boundaries

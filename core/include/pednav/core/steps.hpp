@@ -146,6 +146,11 @@ struct StepSettings {
     /// than this × the neighbours' median duration is half of a step (a slow or stopping
     /// walker's vertical signal crosses its mean twice per step). 0: off.
     double degenerateLowDensityFraction = 0.6;
+    /// (addition, with a gyro) A turning frontal step (turningStepRate_dps) whose area density
+    /// is below this × the §7 threshold is the pivot of a turn on the spot: the trunk turns in
+    /// double support and its vertical signal peaks at the toe-off, not at a heel strike
+    /// (IPOL's U-turns). It joins the next frontal step of its bout. 0: off.
+    double pivotDensityFraction = 0.4;
     double degenerateNeighbourhood_s =
         3.0;                     ///< neighbours farther than this do not count in that median [s]
     bool typeCorrection = true;  ///< re-check a step whose type differs from its 4 neighbours

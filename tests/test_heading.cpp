@@ -4,6 +4,7 @@
 #include <QtTest>
 
 #include <cmath>
+#include <limits>
 #include <cstdlib>
 #include <random>
 
@@ -94,6 +95,37 @@ class TestHeading : public QObject {
         QVERIFY(std::abs(wrapPi(-kPi / 2) + kPi / 2) < 1e-12);
         QVERIFY(std::abs(azimuthDeg(-10 * kDeg) - 350.0) < 1e-9);
         QVERIFY(azimuthDeg(2 * kPi) < 360.0);
+    }
+
+    void atan2FastMatchesTheLibrary() {
+        // Every quadrant and octant edge, magnitudes from 1e-6 to 1e6, and the special values.
+        double worst = 0.0;
+        for (int k = 0; k < 200000; ++k) {
+            const double a = -kPi + 2.0 * kPi * (k + 0.5) / 200000.0;
+            const double r = std::pow(10.0, -6.0 + 12.0 * ((k * 7919) % 1000) / 1000.0);
+            const double y = r * std::sin(a), x = r * std::cos(a);
+            worst = std::max(worst, std::abs(atan2Fast(y, x) - std::atan2(y, x)));
+        }
+        const double edges[] = {0.0, 0.41421356237309503, 0.41421356237309509, 1.0,
+                                2.4142135623730949};
+        for (double t : edges)
+            for (double sx : {1.0, -1.0})
+                for (double sy : {1.0, -1.0}) {
+                    worst =
+                        std::max(worst, std::abs(atan2Fast(sy * t, sx) - std::atan2(sy * t, sx)));
+                    worst =
+                        std::max(worst, std::abs(atan2Fast(sy, sx * t) - std::atan2(sy, sx * t)));
+                }
+        qInfo("atan2Fast: worst difference from std::atan2 %.2g rad", worst);
+        QVERIFY(worst < 1e-11);
+        QCOMPARE(atan2Fast(0.0, -1.0), kPi);
+        QCOMPARE(atan2Fast(-0.0, -1.0), -kPi);
+        QVERIFY(std::signbit(atan2Fast(-0.0, 1.0)));
+        QCOMPARE(atan2Fast(0.0, 0.0), std::atan2(0.0, 0.0));
+        const double inf = std::numeric_limits<double>::infinity();
+        QCOMPARE(atan2Fast(1.0, inf), 0.0);
+        QCOMPARE(atan2Fast(inf, inf), std::atan2(inf, inf));
+        QVERIFY(std::isnan(atan2Fast(NAN, 1.0)) && std::isnan(atan2Fast(1.0, NAN)));
     }
 
     void compassAzimuthTiltCompensated() {

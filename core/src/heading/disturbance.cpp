@@ -102,13 +102,13 @@ void DisturbanceDetector::setReference(double norm, double dip_deg) {
     }
 }
 
-void DisturbanceDetector::fieldTests(const Eigen::Vector3d& b) {
-    const double h2 = b.x() * b.x() + b.y() * b.y();
+void DisturbanceDetector::fieldTests(double h2, double bz) {
+    h2 = std::max(h2, 0.0);
     const double hn = std::sqrt(h2);
-    const double n = std::sqrt(h2 + b.z() * b.z());
+    const double n = std::sqrt(h2 + bz * bz);
     // The dip is averaged as its sine (−B_z/|B|, no trigonometry per sample); the
     // test compares it with the sines of refDip ± tolerance (asin is monotonic).
-    const double sinDip = n > 0.0 ? -b.z() / n : 0.0;
+    const double sinDip = n > 0.0 ? -bz / n : 0.0;
     if (!avgStarted_) {
         normAvg_ = n;
         dipAvg_ = sinDip;
@@ -132,15 +132,26 @@ void DisturbanceDetector::fieldTests(const Eigen::Vector3d& b) {
     flags_.dip = dipTest_ && (dipAvg_ < sinDipLow_ || dipAvg_ > sinDipHigh_);
 }
 
-const DisturbanceFlags& DisturbanceDetector::updateFieldOnly(const Eigen::Vector3d& field_level) {
-    fieldTests(field_level);
+const DisturbanceFlags& DisturbanceDetector::updateFieldOnly(const Eigen::Vector3d& b) {
+    return updateFieldOnly(b.x() * b.x() + b.y() * b.y(), b.z());
+}
+
+const DisturbanceFlags& DisturbanceDetector::updateFieldOnly(double horizontal2, double vertical) {
+    fieldTests(horizontal2, vertical);
     return flags_;
 }
 
-const DisturbanceFlags& DisturbanceDetector::update(const Eigen::Vector3d& field_level,
+const DisturbanceFlags& DisturbanceDetector::update(const Eigen::Vector3d& b, double compass_rad,
+                                                    double gyroIncrement_rad,
+                                                    double azimuthDiff_rad, double gyroSigma_rad) {
+    return update(b.x() * b.x() + b.y() * b.y(), b.z(), compass_rad, gyroIncrement_rad,
+                  azimuthDiff_rad, gyroSigma_rad);
+}
+
+const DisturbanceFlags& DisturbanceDetector::update(double horizontal2, double vertical,
                                                     double compass_rad, double gyroIncrement_rad,
                                                     double azimuthDiff_rad, double gyroSigma_rad) {
-    fieldTests(field_level);
+    fieldTests(horizontal2, vertical);
     // Test 4: the threshold follows the propagated gyro azimuth error.
     const double thr =
         settings_.azimuthBase_deg / kRadToDeg + settings_.azimuthSigmaFactor * gyroSigma_rad;

@@ -80,8 +80,10 @@ struct HeadingEstimator::Impl {
         invTiltCorrection = 1.0 / std::max(s.tiltCorrection_s, 1e-6);
     }
 
-    /// Frontal (x) and left (y) horizontal unit vectors of the walking frame, sensor frame.
-    void walkingAxes(const Eigen::Vector3d& up, Eigen::Vector3d& x, Eigen::Vector3d& y) const {
+    /// Frontal (x) and left (y) horizontal vectors of the walking frame, sensor frame, of a
+    /// common length (not 1); returns |x|².
+    double walkingAxesUnscaled(const Eigen::Vector3d& up, Eigen::Vector3d& x,
+                               Eigen::Vector3d& y) const {
         x = s.frontal_sensor - s.frontal_sensor.dot(up) * up;
         double x2 = x.squaredNorm();
         if (x2 < 0.04) {  // hint within 11.5° of vertical: the most horizontal sensor axis
@@ -91,9 +93,15 @@ struct HeadingEstimator::Impl {
             x = e - e.dot(up) * up;
             x2 = x.squaredNorm();
         }
-        x *= 1.0 / std::sqrt(x2);  // one square root and one division (normalize() after
-                                   // norm() took two of each)
         y = up.cross(x);
+        return x2;
+    }
+    /// Frontal (x) and left (y) horizontal unit vectors of the walking frame, sensor frame.
+    void walkingAxes(const Eigen::Vector3d& up, Eigen::Vector3d& x, Eigen::Vector3d& y) const {
+        const double x2 = walkingAxesUnscaled(up, x, y);
+        const double k = 1.0 / std::sqrt(x2);  // one square root and one division
+        x *= k;
+        y *= k;
     }
 
     /// Calibrated field in the levelled walking frame (x frontal, y left, z up).
@@ -105,7 +113,7 @@ struct HeadingEstimator::Impl {
     }
 
     double compassOf(const Eigen::Vector3d& bl) const {
-        return wrapTwoPi(std::atan2(bl.y(), bl.x()) + s.declination_deg * kDeg);
+        return wrapTwoPi(atan2Fast(bl.y(), bl.x()) + s.declination_deg * kDeg);
     }
 
     /// Measured azimuth rate (clockwise positive, bias included) [rad/s].
@@ -311,18 +319,25 @@ struct HeadingEstimator::Impl {
 
         out.compassUpdated = in.hasMag;
         if (in.hasMag) {
-            const Eigen::Vector3d bl = levelField(in.mag_sensor, up_sensor);
-            const double compass = compassOf(bl);
+            // The compass needs only the direction of the field's horizontal part, and the
+            // tests its horizontal norm and vertical component: the frontal axis is not
+            // normalised (atan2 of a scaled pair; |b_h|² = |b|² − (b·up)²).
+            const Eigen::Vector3d b = s.magMatrix * (in.mag_sensor - s.magOffset);
+            Eigen::Vector3d x, y;
+            walkingAxesUnscaled(up_sensor, x, y);
+            const double bz = b.dot(up_sensor);
+            const double compass = compassOf(Eigen::Vector3d(b.dot(x), b.dot(y), bz));
+            const double h2 = b.squaredNorm() - bz * bz;
             compassLast = compass;
             out.compass_rad = compass;
             if (hasGyro) {
-                out.flags = det->update(bl, compass, gyroTurn, filter->azimuthDiff(compass),
+                out.flags = det->update(h2, bz, compass, gyroTurn, filter->azimuthDiff(compass),
                                         filter->sigma());
                 out.fusion = filter->correct(D, true, compass, out.flags);
                 out.fused_rad = out.fusion.fused_rad;
                 fusedOffset = wrapPi(out.fusion.fused_rad - out.fusion.gyro_rad);
             } else {
-                out.flags = det->updateFieldOnly(bl);
+                out.flags = det->updateFieldOnly(h2, bz);
                 out.fusion = {};
                 out.fusion.cell = FusionCell::CompassOnly;
                 out.fused_rad = compass;

@@ -161,6 +161,11 @@ HeadingResult computeHeading(const Recording& recIn, const std::vector<Step>& st
     std::size_t di = 0;
     double nDist = 0, nDistFlag = 0, nClean = 0, nCleanFlag = 0;
     double nInit = 0, nFlag = 0;
+    // Counted in locals (the estimator's calls would make the compiler reload and store
+    // the result's members at every sample), copied into the result after the loop.
+    constexpr std::size_t kCells = sizeof(HeadingResult::cellCount) / sizeof(std::size_t);
+    std::size_t cellCount[kCells] = {};
+    std::size_t updates = 0, warnings = 0;
 
     const double trackDt = 1.0 / std::max(settings.trackRate_hz, 1e-6);
     double nextTrack = N ? rec->time_s.front() : 0.0;
@@ -192,9 +197,9 @@ HeadingResult computeHeading(const Recording& recIn, const std::vector<Step>& st
         if (h.initialised) {
             ++nInit;
             if (h.disturbed) ++nFlag;
-            r.cellCount[static_cast<int>(h.fusion.cell)]++;
-            if (h.fusion.updated) ++r.updates;
-            if (h.fusion.warning) ++r.warnings;
+            cellCount[static_cast<int>(h.fusion.cell)]++;
+            if (h.fusion.updated) ++updates;
+            if (h.fusion.warning) ++warnings;
             if (!dist.empty()) {
                 while (di < dist.size() && dist[di].end_s < t) ++di;
                 const bool inDist =
@@ -214,7 +219,7 @@ HeadingResult computeHeading(const Recording& recIn, const std::vector<Step>& st
                 }
             }
         } else {
-            r.cellCount[0]++;
+            cellCount[0]++;
         }
         if (trackRow) {
             TrackPoint p;
@@ -236,6 +241,9 @@ HeadingResult computeHeading(const Recording& recIn, const std::vector<Step>& st
         const std::size_t k = byEnd[nextStep++];
         r.steps[k] = traj.addStep(steps[k]);
     }
+    std::copy(cellCount, cellCount + kCells, r.cellCount);
+    r.updates = updates;
+    r.warnings = warnings;
     r.referenceNorm = est.referenceNorm();
     r.referenceDip_deg = est.referenceDip_deg();
     r.disturbedFraction = nInit > 0 ? nFlag / nInit : 0.0;

@@ -85,6 +85,12 @@ class DisturbanceDetector {
                                    double gyroSigma_rad);
     /// Field tests only (no gyro): tests 4 and 5 stay false.
     const DisturbanceFlags& updateFieldOnly(const Eigen::Vector3d& field_level);
+    /// The same two, from the field's squared horizontal norm and its vertical component
+    /// (the tests need no more: the heading gets them without normalising its frontal axis).
+    const DisturbanceFlags& update(double horizontal2, double vertical, double compass_rad,
+                                   double gyroIncrement_rad, double azimuthDiff_rad,
+                                   double gyroSigma_rad);
+    const DisturbanceFlags& updateFieldOnly(double horizontal2, double vertical);
 
     const DisturbanceFlags& flags() const { return flags_; }
     const DisturbanceState& state() const { return state_; }
@@ -105,7 +111,7 @@ class DisturbanceDetector {
         std::size_t head_ = 0, count_ = 0;
         double sum_ = 0.0, sumSq_ = 0.0;
     };
-    void fieldTests(const Eigen::Vector3d& field_level);
+    void fieldTests(double horizontal2, double vertical);
 
     DisturbanceSettings settings_;
     double rate_hz_;

@@ -4,8 +4,8 @@
 #include <QtTest>
 
 #include <cmath>
-#include <limits>
 #include <cstdlib>
+#include <limits>
 #include <random>
 
 #include <Eigen/Geometry>

@@ -57,9 +57,13 @@ namespace detail {
 /// atan(t) for |t| ≤ tan(π/8): its Taylor series to t²³ (truncation below 10⁻¹¹), the
 /// terms grouped in pairs and powers of t² (Estrin) so that the chain is short.
 inline double atanReduced(double t) {
+    // 1/(2k+1), folded at compile time: multiplications, not divisions, at run time.
+    constexpr double c3 = 1.0 / 3.0, c5 = 1.0 / 5.0, c7 = 1.0 / 7.0, c9 = 1.0 / 9.0,
+                     c11 = 1.0 / 11.0, c13 = 1.0 / 13.0, c15 = 1.0 / 15.0, c17 = 1.0 / 17.0,
+                     c19 = 1.0 / 19.0, c21 = 1.0 / 21.0, c23 = 1.0 / 23.0;
     const double z = t * t, z2 = z * z, z4 = z2 * z2, z8 = z4 * z4;
-    const double p0 = 1.0 - z / 3.0, p1 = 1.0 / 5.0 - z / 7.0, p2 = 1.0 / 9.0 - z / 11.0,
-                 p3 = 1.0 / 13.0 - z / 15.0, p4 = 1.0 / 17.0 - z / 19.0, p5 = 1.0 / 21.0 - z / 23.0;
+    const double p0 = 1.0 - c3 * z, p1 = c5 - c7 * z, p2 = c9 - c11 * z, p3 = c13 - c15 * z,
+                 p4 = c17 - c19 * z, p5 = c21 - c23 * z;
     const double q0 = p0 + p1 * z2, q1 = p2 + p3 * z2, q2 = p4 + p5 * z2;
     return t * (q0 + q1 * z4 + q2 * z8);
 }

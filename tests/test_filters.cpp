@@ -122,6 +122,11 @@ class TestFilters : public QObject {
             validateStepSettings(stepSettingsFromJson(R"({"degenerateLowDensityFraction": 1.5})")),
             std::invalid_argument);
         QCOMPARE(StepSettings{}.turningStepRate_dps, 45.0);
+        QCOMPARE(StepSettings{}.pivotDensityFraction, 0.4);
+        QCOMPARE(stepSettingsFromJson(R"({"pivotDensityFraction": 0})").pivotDensityFraction, 0.0);
+        QVERIFY_EXCEPTION_THROWN(
+            validateStepSettings(stepSettingsFromJson(R"({"pivotDensityFraction": 1.5})")),
+            std::invalid_argument);
         QCOMPARE(StepSettings{}.closingMinMotion_ms2, 0.2);
         QCOMPARE(StepSettings{}.openingMinMotion_ms2, 0.2);
         QVERIFY(StepSettings{}.lateralBoutEndSearch);

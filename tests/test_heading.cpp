@@ -284,6 +284,29 @@ class TestHeading : public QObject {
         QVERIFY(!d.flags().dip);
         QVERIFY(!d.flags().normStd && !d.flags().hnormStd);
     }
+    void scalarFieldOverloadsMatchTheVectorOnes() {
+        // The heading passes |b_h|² and b·up; a levelled vector gives the same state and
+        // flags, and a squared horizontal norm rounded below zero is a vertical field.
+        DisturbanceDetector a(100.0), b(100.0);
+        a.setReference(50.0, 60.0);
+        b.setReference(50.0, 60.0);
+        for (int i = 0; i < 300; ++i) {
+            const double nod = 0.1 * std::sin(0.05 * i);
+            const Eigen::Vector3d f(20.0 * std::cos(nod), 15.0 * std::sin(nod), -40.0 - 5.0 * nod);
+            const auto& fa = a.update(f, 0.1, 0.0, 0.0, 0.01);
+            const auto& fb = b.update(f.x() * f.x() + f.y() * f.y(), f.z(), 0.1, 0.0, 0.0, 0.01);
+            QCOMPARE(fa.any(), fb.any());
+            QVERIFY(std::abs(a.state().norm - b.state().norm) < 1e-9);
+            QVERIFY(std::abs(a.state().hnormStd - b.state().hnormStd) < 1e-9);
+            QVERIFY(std::abs(a.state().sinDip - b.state().sinDip) < 1e-12);
+        }
+        DisturbanceDetector c(100.0);
+        c.setReference(50.0, 90.0);
+        c.updateFieldOnly(-1e-12, -50.0);
+        QCOMPARE(c.state().hnorm, 0.0);
+        QVERIFY(std::abs(c.state().sinDip - 1.0) < 1e-12);
+        QVERIFY(!c.flags().any());
+    }
     void flagNormStd() {
         DisturbanceDetector d(100.0);
         d.setReference(50.0, 60.0);

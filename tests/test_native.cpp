@@ -300,6 +300,22 @@ class TestNative : public QObject {
         std::string garbage = "# pednav-recording: 1\ntime_s,acc_x[g],acc_y[g],acc_z[g]\n";
         for (int i = 0; i < 10; ++i) garbage += "x,y,z,w\n";
         expectError("garbage.csv", garbage, "unusable");
+        {
+            // Written before truth_step_event existed: a converted XSens (IPOL) file's truth
+            // is heel strikes, said in a warning; a simulated walk's stays at the starts.
+            const std::string body =
+                "time_s,acc_x[g],acc_y[g],acc_z[g],truth_step\n0,0,0,1,\n"
+                "0.01,0,0,1,forward\n0.02,0,0,1,\n";
+            const Recording x = importNative(writeText(
+                dir, "old_xsens.csv", "# pednav-recording: 1\n# source_format: xsens\n" + body));
+            QVERIFY(x.truth.stepEvent == TruthStepEvent::Contact);
+            QCOMPARE(x.warnings.size(), std::size_t(1));
+            QVERIFY(QString::fromStdString(x.warnings[0]).contains("truth_step_event"));
+            const Recording s = importNative(writeText(
+                dir, "old_sim.csv", "# pednav-recording: 1\n# source_format: simulator\n" + body));
+            QVERIFY(s.truth.stepEvent == TruthStepEvent::Start);
+            QVERIFY(s.warnings.empty());
+        }
         expectError("event.csv",
                     "# pednav-recording: 1\n# truth_step_event: heel\ntime_s,acc_x[g],acc_y[g],"
                     "acc_z[g]\n",

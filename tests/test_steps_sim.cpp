@@ -283,6 +283,28 @@ class TestStepsSim : public QObject {
             QVERIFY(stream[i].type == batch[i].type);
         }
     }
+    void turnPivotsLeaveWalkedTurnsAlone() {
+        // pivotDensityFraction takes a U-turn's double-support pivot (IPOL, test_steps_real);
+        // the simulator's corners and turns are walked, their turning steps dense: the same
+        // steps with and without it.
+        for (const char* name : {"parking-loop", "mixed"})
+            for (std::uint64_t seed = 1; seed <= 3; ++seed) {
+                const auto walk = sim::simulate(sim::scenario(name, seed));
+                StepSettings off = simSettings(walk.recording);
+                off.pivotDensityFraction = 0.0;
+                const auto a = detectSteps(walk.recording, simSettings(walk.recording)).steps;
+                const auto b = detectSteps(walk.recording, off).steps;
+                QCOMPARE(a.size(), b.size());
+                std::size_t turning = 0;
+                for (std::size_t i = 0; i < a.size(); ++i) {
+                    QCOMPARE(a[i].start_s, b[i].start_s);
+                    QVERIFY(a[i].type == b[i].type);
+                    QVERIFY(a[i].evidence.correction != StepCorrection::MergedPivot);
+                    if (a[i].evidence.turning) ++turning;
+                }
+                QVERIFY(turning > 0);  // the walk turns: the rule was asked
+            }
+    }
     void evaluationPairsContactsWithStepEnds() {
         // Ten contiguous steps of 0.55 s from a first toe-off at 2.0 s; the truth is their
         // heel strikes (the end of each), inside a trial from that toe-off to the last strike.

@@ -147,6 +147,7 @@ int cmdProcess(int argc, char** argv) {
                            {"matched", ev.matched},
                            {"offset_s", ev.offset_s},
                            {"tolerance_s", EvaluationSettings{}.tolerance_s},
+                           {"truth_step_event", truthStepEventName(rec.truth.stepEvent)},
                            {"trials_only", !rec.truth.trials.empty()}};
         ordered_json refs = ordered_json::object();
         for (const auto& r : rec.truth.references) {

@@ -218,6 +218,7 @@ Recording importNative(const std::string& file, const ProgressFn& progress) {
     std::string_view line;
     std::vector<NativeColumn> cols;
     bool haveHeader = false;
+    bool haveStepEvent = false;  // a truth_step_event line was read
     bool hasHostTime = false;
     WarningCounter warn;
     std::vector<std::string_view> fields;
@@ -274,14 +275,13 @@ Recording importNative(const std::string& file, const ProgressFn& progress) {
                     else
                         rec.truth.disturbances.push_back(iv);
                 } else if (key == "truth_step_event") {
-                    if (value == "contact")
-                        rec.truth.stepEvent = TruthStepEvent::Contact;
-                    else if (value == "start")
-                        rec.truth.stepEvent = TruthStepEvent::Start;
-                    else
+                    const auto e = truthStepEventFromName(value);
+                    if (!e)
                         throw InputError(
                             file, reader.lineNumber(),
                             "truth_step_event must be 'start' or 'contact', not '" + value + "'");
+                    rec.truth.stepEvent = *e;
+                    haveStepEvent = true;
                 } else if (key == "reference_steps") {
                     // "name: t1 t2 t3 ..." stored as "reference_steps: name t1 t2 ..."
                     std::vector<std::string_view> f;
@@ -517,6 +517,20 @@ Recording importNative(const std::string& file, const ProgressFn& progress) {
                              " data lines are unusable; first: " + warn.summary().front());
     if (rec.time_s.empty()) throw InputError(file, reader.lineNumber(), "no data rows");
     rec.warnings = warn.summary();
+    if (!haveStepEvent && !rec.truth.steps.empty()) {
+        // Written before the key existed: converted IPOL (XSens) and Oxford truth are foot
+        // contacts; anything else keeps the documented default (start).
+        std::string original;
+        for (const auto& [k, v] : rec.meta.extra)
+            if (k == "original_format") original = v;
+        if (original == "xsens" || original == "oxford-folder" || original == "oxford-validation") {
+            rec.truth.stepEvent = TruthStepEvent::Contact;
+            rec.warnings.push_back(
+                placeMessage(file, 0,
+                             "no truth_step_event line: the truth steps of a " + original +
+                                 " source are foot contacts, scored against the steps' ends"));
+        }
+    }
     std::size_t dropped = dropNonIncreasing(rec);
     if (dropped > 0)
         rec.warnings.push_back(placeMessage(

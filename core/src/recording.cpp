@@ -99,6 +99,12 @@ const char* truthStepEventName(TruthStepEvent e) {
     return e == TruthStepEvent::Contact ? "contact" : "start";
 }
 
+std::optional<TruthStepEvent> truthStepEventFromName(const std::string& name) {
+    for (TruthStepEvent e : {TruthStepEvent::Start, TruthStepEvent::Contact})
+        if (name == truthStepEventName(e)) return e;
+    return std::nullopt;
+}
+
 std::optional<StepType> stepTypeFromName(const std::string& name) {
     for (StepType t : {StepType::Forward, StepType::Backward, StepType::Left, StepType::Right,
                        StepType::Unknown})

@@ -102,13 +102,13 @@ void DisturbanceDetector::setReference(double norm, double dip_deg) {
     }
 }
 
-void DisturbanceDetector::fieldTests(double h2, double bz) {
-    h2 = std::max(h2, 0.0);
+void DisturbanceDetector::fieldTests(double horizontal2, double vertical) {
+    const double h2 = std::max(horizontal2, 0.0);
     const double hn = std::sqrt(h2);
-    const double n = std::sqrt(h2 + bz * bz);
+    const double n = std::sqrt(h2 + vertical * vertical);
     // The dip is averaged as its sine (−B_z/|B|, no trigonometry per sample); the
     // test compares it with the sines of refDip ± tolerance (asin is monotonic).
-    const double sinDip = n > 0.0 ? -bz / n : 0.0;
+    const double sinDip = n > 0.0 ? -vertical / n : 0.0;
     if (!avgStarted_) {
         normAvg_ = n;
         dipAvg_ = sinDip;

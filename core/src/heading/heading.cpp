@@ -112,9 +112,12 @@ struct HeadingEstimator::Impl {
         return {b.dot(x), b.dot(y), b.dot(up)};
     }
 
-    double compassOf(const Eigen::Vector3d& bl) const {
-        return wrapTwoPi(atan2Fast(bl.y(), bl.x()) + s.declination_deg * kDeg);
+    /// Compass azimuth of a horizontal field (left component y, frontal x, any common
+    /// scale), declination added [rad, 0..2π).
+    double compassOf(double y, double x) const {
+        return wrapTwoPi(atan2Fast(y, x) + s.declination_deg * kDeg);
     }
+    double compassOf(const Eigen::Vector3d& bl) const { return compassOf(bl.y(), bl.x()); }
 
     /// Measured azimuth rate (clockwise positive, bias included) [rad/s].
     static double azimuthRate(const HeadingInput& in, const Eigen::Vector3d& up) {
@@ -326,7 +329,7 @@ struct HeadingEstimator::Impl {
             Eigen::Vector3d x, y;
             walkingAxesUnscaled(up_sensor, x, y);
             const double bz = b.dot(up_sensor);
-            const double compass = compassOf(Eigen::Vector3d(b.dot(x), b.dot(y), bz));
+            const double compass = compassOf(b.dot(y), b.dot(x));
             const double h2 = b.squaredNorm() - bz * bz;
             compassLast = compass;
             out.compass_rad = compass;

@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <numeric>
 #include <sstream>
+#include <type_traits>
 
 #include "pednav/core/heading.hpp"
 #include "pednav/core/resample.hpp"
@@ -163,7 +164,7 @@ HeadingResult computeHeading(const Recording& recIn, const std::vector<Step>& st
     double nInit = 0, nFlag = 0;
     // Counted in locals (the estimator's calls would make the compiler reload and store
     // the result's members at every sample), copied into the result after the loop.
-    constexpr std::size_t kCells = sizeof(HeadingResult::cellCount) / sizeof(std::size_t);
+    constexpr std::size_t kCells = std::extent_v<decltype(HeadingResult::cellCount)>;
     std::size_t cellCount[kCells] = {};
     std::size_t updates = 0, warnings = 0;
 

@@ -533,6 +533,7 @@ SimulatedWalk simulate(const ScenarioSettings& s) {
 
     // Truth.
     GroundTruth& truth = rec.truth;
+    truth.stepEvent = TruthStepEvent::Start;  // each truth step is the time its step starts
     truth.positions.push_back(
         {0.0, false, walk.track.front().east_m, walk.track.front().north_m, 0, 0, "start"});
     for (const auto& b : plan.bouts) {

@@ -20,6 +20,8 @@ const char* stepCorrectionName(StepCorrection c) {
             return "merged";
         case StepCorrection::Reclassified:
             return "reclassified";
+        case StepCorrection::MergedPivot:
+            return "merged_pivot";
         default:
             return "none";
     }
@@ -778,13 +780,16 @@ struct StepDetector::Impl {
                 }
             }
         }
-        // The pivot of a turn on the spot (pivotDensityFraction): part of the next step.
+        // The pivot of a turn on the spot (pivotDensityFraction): part of the next frontal
+        // step, which it touches (the swing that follows it). Otherwise it stays a step.
         if (!degenerate && frontalStep(s) && s.evidence.turning && !pending.empty() &&
+            !pending.front().opening &&
             s.evidence.areaDensity_ms2 < cfg.pivotDensityFraction * s.evidence.areaThreshold_ms2) {
             Step& next = pending.front().step;
-            if (frontalStep(next) && next.start_s - s.end_s < cfg.maxStepDuration_s) {
+            if (frontalStep(next) &&
+                next.start_s - s.end_s < cfg.degenerateMergeGapFraction * (s.end_s - s.start_s)) {
                 next.start_s = s.start_s;
-                next.evidence.correction = StepCorrection::MergedDegenerate;
+                next.evidence.correction = StepCorrection::MergedPivot;
                 return;
             }
         }

@@ -85,8 +85,11 @@ class DisturbanceDetector {
                                    double gyroSigma_rad);
     /// Field tests only (no gyro): tests 4 and 5 stay false.
     const DisturbanceFlags& updateFieldOnly(const Eigen::Vector3d& field_level);
-    /// The same two, from the field's squared horizontal norm and its vertical component
-    /// (the tests need no more: the heading gets them without normalising its frontal axis).
+    /// The same two, from what the field tests use: `horizontal2`, the squared norm of the
+    /// calibrated field's horizontal part [field unit²] (a slightly negative value from
+    /// rounding counts as 0), and `vertical`, its component along up [field unit] (the
+    /// dip is positive downwards: −vertical / |b|). The heading passes |b|² − (b·up)² and b·up
+    /// without normalising its frontal axis.
     const DisturbanceFlags& update(double horizontal2, double vertical, double compass_rad,
                                    double gyroIncrement_rad, double azimuthDiff_rad,
                                    double gyroSigma_rad);

@@ -36,7 +36,9 @@ struct StepEvaluation {
     double typeAccuracyOf(StepType t) const;
 };
 
-/// Scores detected step (start) times and types against true ones.
+/// Scores detected step times and types against true ones. The times must mark the same
+/// event as the truth's (GroundTruth::stepEvent: the steps' starts, or their ends for
+/// contacts); the overload below picks them.
 StepEvaluation evaluateSteps(const std::vector<double>& predTimes_s,
                              const std::vector<StepType>& predTypes, const GroundTruth& truth,
                              const EvaluationSettings& settings = {});

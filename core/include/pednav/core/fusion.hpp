@@ -72,13 +72,13 @@ inline double atanReduced(double t) {
 /// std::atan2(y, x) to within 10⁻¹¹ rad, about a third faster (one division, no table):
 /// the compass azimuth at every heading epoch. |y|/|x| or its inverse in [0, 1] is
 /// reduced to |t| ≤ tan(π/8) by atan(a) = π/4 + atan((a − 1)/(a + 1)). Zeros (with their
-/// signs), infinities and NaN go to std::atan2.
+/// signs), infinities and NaN in either argument go to std::atan2.
 inline double atan2Fast(double y, double x) {
     constexpr double pi = detail::kWrapPi;
     const double ax = x < 0.0 ? -x : x, ay = y < 0.0 ? -y : y;
     const bool swap = ay > ax;
     const double lo = swap ? ax : ay, hi = swap ? ay : ax;
-    if (!(hi > 0.0) || hi > 1e300) return std::atan2(y, x);
+    if (!(hi > 0.0) || hi > 1e300 || lo != lo) return std::atan2(y, x);
     const bool upper = lo > 0.41421356237309503 * hi;  // tan(π/8)
     double a = upper ? pi / 4.0 + detail::atanReduced((lo - hi) / (lo + hi))
                      : detail::atanReduced(lo / hi);

@@ -99,6 +99,7 @@ enum class TruthStepEvent {
     Contact  ///< the foot contact that ends it: a heel strike (IPOL), a foot switch (Oxford)
 };
 const char* truthStepEventName(TruthStepEvent e);  ///< "start", "contact"
+std::optional<TruthStepEvent> truthStepEventFromName(const std::string& name);
 
 struct GroundTruth {
     std::vector<TruthStep> steps;

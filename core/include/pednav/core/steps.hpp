@@ -146,11 +146,6 @@ struct StepSettings {
     /// than this × the neighbours' median duration is half of a step (a slow or stopping
     /// walker's vertical signal crosses its mean twice per step). 0: off.
     double degenerateLowDensityFraction = 0.6;
-    /// (addition, with a gyro) A turning frontal step (turningStepRate_dps) whose area density
-    /// is below this × the §7 threshold is the pivot of a turn on the spot: the trunk turns in
-    /// double support and its vertical signal peaks at the toe-off, not at a heel strike
-    /// (IPOL's U-turns). It joins the next frontal step of its bout. 0: off.
-    double pivotDensityFraction = 0.4;
     double degenerateNeighbourhood_s =
         3.0;                     ///< neighbours farther than this do not count in that median [s]
     bool typeCorrection = true;  ///< re-check a step whose type differs from its 4 neighbours
@@ -177,6 +172,14 @@ struct StepSettings {
     /// frontal acceleration, and the §6 phase often says backward; people walk backward in
     /// straight lines. 0: off [°/s]
     double turningStepRate_dps = 45.0;
+    /// (addition, with a gyro) A turning frontal step (turningStepRate_dps) whose area density
+    /// is below this × the §7 threshold is the pivot of a turn on the spot: the trunk turns in
+    /// double support and its vertical signal peaks at the toe-off, not at a heel strike
+    /// (IPOL's U-turns). It joins the next step when that one is frontal and touches it
+    /// (gap below degenerateMergeGapFraction × the pivot's duration); otherwise it stays a
+    /// step. Needs areaDensityOnlyInOverlaps (without it, low-density frontal candidates are
+    /// dropped before). 0: off.
+    double pivotDensityFraction = 0.4;
 
     // §9 length
     double walkerHeight_m = 1.75;      ///< used when lengthK is 0
@@ -197,8 +200,10 @@ struct StepSettings {
 enum class StepAxis { Frontal, Lateral };
 const char* stepAxisName(StepAxis a);  ///< "frontal", "lateral"
 
-enum class StepCorrection { None, MergedDegenerate, Reclassified };
-const char* stepCorrectionName(StepCorrection c);  ///< "none", "merged", "reclassified"
+enum class StepCorrection { None, MergedDegenerate, Reclassified, MergedPivot };
+/// "none", "merged", "reclassified", "merged_pivot" (a turn's pivot joined it:
+/// StepSettings::pivotDensityFraction)
+const char* stepCorrectionName(StepCorrection c);
 
 /// What decided a step (§5-8).
 struct StepEvidence {

@@ -123,6 +123,10 @@ class TestFilters : public QObject {
             std::invalid_argument);
         QCOMPARE(StepSettings{}.turningStepRate_dps, 45.0);
         QCOMPARE(StepSettings{}.pivotDensityFraction, 0.4);
+        QCOMPARE(StepSettings{}.lateralMaxTurnRate_dps, 45.0);
+        QVERIFY_EXCEPTION_THROWN(
+            validateStepSettings(stepSettingsFromJson(R"({"lateralMaxTurnRate_dps": -1})")),
+            std::invalid_argument);
         QCOMPARE(stepSettingsFromJson(R"({"pivotDensityFraction": 0})").pivotDensityFraction, 0.0);
         QVERIFY_EXCEPTION_THROWN(
             validateStepSettings(stepSettingsFromJson(R"({"pivotDensityFraction": 1.5})")),

@@ -156,7 +156,7 @@ class TestStepsReal : public QObject {
         QVERIFY(fwd >= fwdNoVote + 0.005);
         QVERIFY(fwd >= fwdNoTurn + 0.008);
         // The turn pivots (pivotDensityFraction) join the double-support pivot of a U-turn to
-        // the step it belongs to: count error 2.05 % → 1.26 %, F1 0.966 → 0.970.
+        // the step it belongs to: count error 2.47 % → 1.54 %, F1 0.966 → 0.970.
         QVERIFY(cnt <= cntNoPivot - 0.5);
         QVERIFY(f1 > f1NoPivot);
         if (f1 < 0.98 || minF1 < 0.93 || cnt > 2.0 || fwd < 0.98)

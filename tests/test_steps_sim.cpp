@@ -73,8 +73,8 @@ class TestStepsSim : public QObject {
         QTest::addColumn<double>("minLeft");  ///< type accuracy of the left steps (-1: none)
         QTest::newRow("parking-loop") << "parking-loop" << 0.995 << 0.99 << -1.0;  // the target
         QTest::newRow("backward") << "backward" << 0.995 << 0.90 << -1.0;          // the target
-        QTest::newRow("lateral") << "lateral" << 0.99 << 0.98 << 0.85;
-        QTest::newRow("mixed") << "mixed" << 0.984 << 0.92 << 0.92;
+        QTest::newRow("lateral") << "lateral" << 0.99 << 0.985 << 0.85;
+        QTest::newRow("mixed") << "mixed" << 0.984 << 0.935 << 0.92;
     }
     void scenarios() {
         QFETCH(QString, name);
@@ -111,6 +111,31 @@ class TestStepsSim : public QObject {
         if (minLeft >= 0.0) {
             const double left = tot[2] ? double(ok[2]) / tot[2] : 0.0;
             QVERIFY2(left >= minLeft, qPrintable(QString("left %1").arg(left)));
+        }
+    }
+    void noSidestepsInFastTurns() {
+        // StepSettings::lateralMaxTurnRate_dps: in the walked turns of the mixed walks the
+        // trunk's sway made lateral "steps" over forward ones; without them more forward
+        // steps are typed forward, and no F1 is lost.
+        for (const char* name : {"mixed", "lateral"}) {
+            double f1On = 0, f1Off = 0;
+            std::size_t okOn = 0, okOff = 0, totOn = 0, totOff = 0;
+            for (const auto& [a, b] :
+                 onOff(name, 10, [](StepSettings& o) { o.lateralMaxTurnRate_dps = 0.0; })) {
+                f1On += a.f1 / 10;
+                f1Off += b.f1 / 10;
+                for (std::size_t d = 0; d < 5; ++d) {
+                    totOn += a.confusion[0][d];
+                    totOff += b.confusion[0][d];
+                }
+                okOn += a.confusion[0][0];
+                okOff += b.confusion[0][0];
+            }
+            const double fOn = double(okOn) / totOn, fOff = double(okOff) / totOff;
+            qInfo("%s: forward typed forward %.4f without the limit, %.4f with it; F1 %.4f, %.4f",
+                  name, fOff, fOn, f1Off, f1On);
+            QVERIFY(fOn >= fOff + 0.002);
+            QVERIFY(f1On >= f1Off - 1e-9);
         }
     }
     void closingStepsNeedMotion() {

@@ -66,6 +66,7 @@ StepSettings stepSettingsFromJson(const std::string& text, const StepSettings& b
         PEDNAV_NUM(lateralMaxDurationFactor)
         PEDNAV_NUM(degenerateLowDensityFraction)
         PEDNAV_NUM(pivotDensityFraction)
+        PEDNAV_NUM(lateralMaxTurnRate_dps)
         PEDNAV_NUM(overlapFraction)
         PEDNAV_NUM(mergeWait_s)
         PEDNAV_NUM(degenerateDurationFraction)
@@ -194,6 +195,7 @@ void validateStepSettings(const StepSettings& s) {
     range("degenerateVerticalFraction", s.degenerateVerticalFraction, 0.0, 1.0, false);
     range("degenerateLowDensityFraction", s.degenerateLowDensityFraction, 0.0, 1.0, false);
     range("pivotDensityFraction", s.pivotDensityFraction, 0.0, 1.0, false);
+    range("lateralMaxTurnRate_dps", s.lateralMaxTurnRate_dps, 0.0, 3600.0, false);
     range("boutEdgeLengthFactor", s.boutEdgeLengthFactor, 0.1, 1.0, true);
     range("maxStepDurationFactor", s.maxStepDurationFactor, 0.0, 20.0, false);
     range("lateralMaxDurationFactor", s.lateralMaxDurationFactor, 0.0, 10.0, false);

@@ -552,7 +552,12 @@ struct StepDetector::Impl {
             cfg.lateralBoutContinuation && prev == lastLateralKeptEnd &&
             lastLateralType != StepType::Unknown &&
             e.frontalRange_ms2 <= cfg.lateralContinuationMaxFrontalRatio * e.lateralRange_ms2;
-        const bool keep = lateralShape(e, cfg.lateralMaxFrontalRatio) && (!central || continues);
+        // StepSettings::lateralMaxTurnRate_dps: no sidestep while the trunk turns fast.
+        c.step.evidence.turnRate_dps = turnRate_dps(prev, centre);
+        const bool turns = cfg.lateralMaxTurnRate_dps > 0.0 &&
+                           c.step.evidence.turnRate_dps > cfg.lateralMaxTurnRate_dps;
+        const bool keep =
+            lateralShape(e, cfg.lateralMaxFrontalRatio) && (!central || continues) && !turns;
         if (!keep) {
             ++st.lateralRejected;
             return;

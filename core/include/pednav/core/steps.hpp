@@ -115,6 +115,11 @@ struct StepSettings {
         2.5;  ///< lateral: drop when vertical range > ratio × lateral range
     double lateralCentralHalfWidth =
         0.1;  ///< lateral: drop when the maximum lies within 0.5 ± this (three lobes)
+    /// (addition, with a gyro) lateral: drop a candidate during which the trunk turns faster
+    /// than this (mean vertical angular rate over it): in a turn the trunk's sway and the
+    /// turn itself shape the lateral signal, and people do not sidestep while turning fast.
+    /// 0: off [°/s]
+    double lateralMaxTurnRate_dps = 45.0;
     /// (addition) A lateral candidate that continues a lateral bout (it starts where the
     /// last kept lateral step ended) is kept despite a central maximum, with the bout's type.
     bool lateralBoutContinuation = true;

@@ -69,6 +69,15 @@ class TestFilters : public QObject {
         QVERIFY(std::abs(g.value()[2] - 10.0) < 1e-12);
     }
     void settingsJson() {
+        // A value that parses but that validateStepSettings refuses (docs/settings.md ranges).
+        auto outOfRange = [](const char* json) {
+            try {
+                validateStepSettings(stepSettingsFromJson(json));
+            } catch (const std::invalid_argument&) {
+                return true;
+            }
+            return false;
+        };
         const StepSettings s = stepSettingsFromJson(
             R"({"lateralWindow_s": 1.1, "mounting": "-y", "typeCorrection": false})");
         QCOMPARE(s.lateralWindow_s, 1.1);
@@ -88,9 +97,7 @@ class TestFilters : public QObject {
         QVERIFY(StepSettings{}.boutEdgeTypes && StepSettings{}.lateralBoutContinuation);
         QVERIFY_EXCEPTION_THROWN(stepSettingsFromJson(R"({"boutEdgeTypes": 1})"),
                                  std::invalid_argument);
-        QVERIFY_EXCEPTION_THROWN(validateStepSettings(stepSettingsFromJson(
-                                     R"({"lateralContinuationMaxFrontalRatio": -1})")),
-                                 std::invalid_argument);
+        QVERIFY(outOfRange(R"({"lateralContinuationMaxFrontalRatio": -1})"));
         const StepSettings b = stepSettingsFromJson(
             R"({"phaseVoteAmbiguity_deg": 20, "degenerateLowDensityFraction": 0})");
         QCOMPARE(b.phaseVoteAmbiguity_deg, 20.0);
@@ -101,9 +108,7 @@ class TestFilters : public QObject {
         QCOMPARE(StepSettings{}.maxStepDurationFactor, 2.5);
         QCOMPARE(StepSettings{}.boutEdgeSteps, 2);
         QCOMPARE(StepSettings{}.boutEdgeLengthFactor, 0.6);
-        QVERIFY_EXCEPTION_THROWN(
-            validateStepSettings(stepSettingsFromJson(R"({"boutEdgeLengthFactor": 0})")),
-            std::invalid_argument);
+        QVERIFY(outOfRange(R"({"boutEdgeLengthFactor": 0})"));
         QCOMPARE(stepSettingsFromJson(R"({"boutEdgeSteps": 1})").boutEdgeSteps, 1);
         QVERIFY_EXCEPTION_THROWN(stepSettingsFromJson(R"({"boutEdgeSteps": 3})"),
                                  std::invalid_argument);
@@ -112,42 +117,26 @@ class TestFilters : public QObject {
         QCOMPARE(
             stepSettingsFromJson(R"({"lateralMaxDurationFactor": 0})").lateralMaxDurationFactor,
             0.0);
-        QVERIFY_EXCEPTION_THROWN(
-            validateStepSettings(stepSettingsFromJson(R"({"lateralMaxDurationFactor": -1})")),
-            std::invalid_argument);
-        QVERIFY_EXCEPTION_THROWN(
-            validateStepSettings(stepSettingsFromJson(R"({"phaseVoteAmbiguity_deg": 95})")),
-            std::invalid_argument);
-        QVERIFY_EXCEPTION_THROWN(
-            validateStepSettings(stepSettingsFromJson(R"({"degenerateLowDensityFraction": 1.5})")),
-            std::invalid_argument);
+        QVERIFY(outOfRange(R"({"lateralMaxDurationFactor": -1})"));
+        QVERIFY(outOfRange(R"({"phaseVoteAmbiguity_deg": 95})"));
+        QVERIFY(outOfRange(R"({"degenerateLowDensityFraction": 1.5})"));
         QCOMPARE(StepSettings{}.turningStepRate_dps, 45.0);
         QCOMPARE(StepSettings{}.pivotDensityFraction, 0.4);
         QCOMPARE(StepSettings{}.lateralMaxTurnRate_dps, 45.0);
-        QVERIFY_EXCEPTION_THROWN(
-            validateStepSettings(stepSettingsFromJson(R"({"lateralMaxTurnRate_dps": -1})")),
-            std::invalid_argument);
+        QVERIFY(outOfRange(R"({"lateralMaxTurnRate_dps": -1})"));
         QCOMPARE(stepSettingsFromJson(R"({"pivotDensityFraction": 0})").pivotDensityFraction, 0.0);
-        QVERIFY_EXCEPTION_THROWN(
-            validateStepSettings(stepSettingsFromJson(R"({"pivotDensityFraction": 1.5})")),
-            std::invalid_argument);
+        QVERIFY(outOfRange(R"({"pivotDensityFraction": 1.5})"));
         QCOMPARE(StepSettings{}.closingMinMotion_ms2, 0.2);
         QCOMPARE(StepSettings{}.openingMinMotion_ms2, 0.2);
         QVERIFY(StepSettings{}.lateralBoutEndSearch);
         QVERIFY(!stepSettingsFromJson(R"({"lateralBoutEndSearch": false})").lateralBoutEndSearch);
         QVERIFY_EXCEPTION_THROWN(stepSettingsFromJson(R"({"lateralBoutEndSearch": 1})"),
                                  std::invalid_argument);
-        QVERIFY_EXCEPTION_THROWN(
-            validateStepSettings(stepSettingsFromJson(R"({"openingMinMotion_ms2": 11})")),
-            std::invalid_argument);
+        QVERIFY(outOfRange(R"({"openingMinMotion_ms2": 11})"));
         QCOMPARE(stepSettingsFromJson(R"({"closingMinMotion_ms2": 0})").closingMinMotion_ms2, 0.0);
-        QVERIFY_EXCEPTION_THROWN(
-            validateStepSettings(stepSettingsFromJson(R"({"closingMinMotion_ms2": -0.1})")),
-            std::invalid_argument);
+        QVERIFY(outOfRange(R"({"closingMinMotion_ms2": -0.1})"));
         QCOMPARE(stepSettingsFromJson(R"({"turningStepRate_dps": 0})").turningStepRate_dps, 0.0);
-        QVERIFY_EXCEPTION_THROWN(
-            validateStepSettings(stepSettingsFromJson(R"({"turningStepRate_dps": -5})")),
-            std::invalid_argument);
+        QVERIFY(outOfRange(R"({"turningStepRate_dps": -5})"));
     }
 };
 

@@ -104,12 +104,19 @@ struct HeadingEstimator::Impl {
         y *= k;
     }
 
-    /// Calibrated field in the levelled walking frame (x frontal, y left, z up).
-    Eigen::Vector3d levelField(const Eigen::Vector3d& raw, const Eigen::Vector3d& up) const {
-        const Eigen::Vector3d b = s.magMatrix * (raw - s.magOffset);
+    /// The compass calibration (§14) applied to a raw field: sensor frame, field unit.
+    Eigen::Vector3d calibratedField(const Eigen::Vector3d& raw) const {
+        return s.magMatrix * (raw - s.magOffset);
+    }
+    /// A calibrated field in the levelled walking frame (x frontal, y left, z up).
+    Eigen::Vector3d levelled(const Eigen::Vector3d& b, const Eigen::Vector3d& up) const {
         Eigen::Vector3d x, y;
         walkingAxes(up, x, y);
         return {b.dot(x), b.dot(y), b.dot(up)};
+    }
+    /// Calibrated field in the levelled walking frame (x frontal, y left, z up).
+    Eigen::Vector3d levelField(const Eigen::Vector3d& raw, const Eigen::Vector3d& up) const {
+        return levelled(calibratedField(raw), up);
     }
 
     /// Compass azimuth of a horizontal field (left component y, frontal x, any common
@@ -154,10 +161,7 @@ struct HeadingEstimator::Impl {
         if (s.gyroBias_dps) bias = -*s.gyroBias_dps * kDeg;  // bias about up → azimuth-rate bias
         double az = 0.0;
         if (in.hasMag && n > 0) {
-            const Eigen::Vector3d bm = magSum / n;  // calibrated already
-            Eigen::Vector3d x, y;
-            walkingAxes(up_sensor, x, y);
-            const Eigen::Vector3d blev(bm.dot(x), bm.dot(y), bm.dot(up_sensor));
+            const Eigen::Vector3d blev = levelled(magSum / n, up_sensor);  // calibrated already
             az = compassOf(blev);
             refNorm = s.referenceNorm > 0.0 ? s.referenceNorm : normSum / n;
             refDip = std::isfinite(s.referenceDip_deg)
@@ -194,7 +198,7 @@ struct HeadingEstimator::Impl {
         const bool hasGyro = in.gyroAxes > 0;
 
         if (!init) {
-            const Eigen::Vector3d bcal = s.magMatrix * (in.mag_sensor - s.magOffset);
+            const Eigen::Vector3d bcal = calibratedField(in.mag_sensor);
             const double an = in.acc_sensor.norm();
             const bool moving = n > 0.0 && std::abs(an - accNormMean) > s.stillAccTolerance_ms2;
             const double elapsed = in.time_s - t0;
@@ -325,7 +329,7 @@ struct HeadingEstimator::Impl {
             // The compass needs only the direction of the field's horizontal part, and the
             // tests its horizontal norm and vertical component: the frontal axis is not
             // normalised (atan2 of a scaled pair; |b_h|² = |b|² − (b·up)²).
-            const Eigen::Vector3d b = s.magMatrix * (in.mag_sensor - s.magOffset);
+            const Eigen::Vector3d b = calibratedField(in.mag_sensor);
             Eigen::Vector3d x, y;
             walkingAxesUnscaled(up_sensor, x, y);
             const double bz = b.dot(up_sensor);

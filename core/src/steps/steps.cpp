@@ -345,20 +345,13 @@ struct StepDetector::Impl {
         Candidate c = makeCandidate(prev, sMin, StepAxis::Frontal);
         c.step.start_s = tCorr(prevAnchor);
         c.step.end_s = tCorr(anchor);
-        if (cfg.verticalPeakAnchor && !cfg.phaseClassification)
-            classifyBetweenPeaks(c, prevAnchor, anchor);
-        if (cfg.verticalPeakAnchor && cfg.phaseClassification) {
-            // The phase over the step's own window between the two vertical peaks
-            // (or over the stride that ends with it: classificationSteps = 2).
-            std::int64_t from = prevAnchor;
-            if (cfg.classificationSteps >= 2 && prevPrev >= 0 && prevPrev < prevAnchor &&
-                at(prevAnchor).t - at(prevPrev).t <= cfg.maxStepDuration_s)
-                from = prevPrev;
-            c.step.evidence.frontalLead_s =
-                phaseLead_s(from, anchor, from == prevAnchor ? 1 : 2, &c.step.evidence.phase_deg);
-            c.step.type =
-                c.step.evidence.frontalLead_s > 0 ? StepType::Forward : StepType::Backward;
-        }
+        // The phase over the step's own window between the two vertical peaks (or over the
+        // stride that ends with it: classificationSteps = 2).
+        std::int64_t from = prevAnchor;
+        if (cfg.classificationSteps >= 2 && prevPrev >= 0 && prevPrev < prevAnchor &&
+            at(prevAnchor).t - at(prevPrev).t <= cfg.maxStepDuration_s)
+            from = prevPrev;
+        classifyAnchored(c, from, prevAnchor, anchor);
         turningType(c, prevAnchor, anchor);
         const double thr = areaThreshold();
         c.step.evidence.areaThreshold_ms2 = thr;
@@ -401,6 +394,20 @@ struct StepDetector::Impl {
         d -= 2.0 * M_PI * std::round(d / (2.0 * M_PI));
         if (phase_deg) *phase_deg = d * (180.0 / M_PI);
         return d / w;
+    }
+
+    /// §6 for a step anchored at its vertical peaks a < b (verticalPeakAnchor): the frontal
+    /// maximum between them, or (phaseClassification) the phase over [from, b], one step
+    /// (from = a) or the stride that ends with it (from, the peak before a).
+    void classifyAnchored(Candidate& c, std::int64_t from, std::int64_t a, std::int64_t b) const {
+        if (!cfg.verticalPeakAnchor) return;
+        if (!cfg.phaseClassification) {
+            classifyBetweenPeaks(c, a, b);
+            return;
+        }
+        c.step.evidence.frontalLead_s =
+            phaseLead_s(from, b, from == a ? 1 : 2, &c.step.evidence.phase_deg);
+        c.step.type = c.step.evidence.frontalLead_s > 0 ? StepType::Forward : StepType::Backward;
     }
 
     /// §6 between two vertical peaks a and b (the step's own window when the
@@ -495,12 +502,7 @@ struct StepDetector::Impl {
         Candidate c = makeCandidate(from, s, StepAxis::Frontal);
         c.step.start_s = tCorr(a);
         c.step.end_s = tCorr(anchor);
-        if (cfg.verticalPeakAnchor && !cfg.phaseClassification) classifyBetweenPeaks(c, a, anchor);
-        if (cfg.verticalPeakAnchor && cfg.phaseClassification) {
-            c.step.evidence.frontalLead_s = phaseLead_s(a, anchor, 1, &c.step.evidence.phase_deg);
-            c.step.type =
-                c.step.evidence.frontalLead_s > 0 ? StepType::Forward : StepType::Backward;
-        }
+        classifyAnchored(c, a, a, anchor);
         turningType(c, a, anchor);
         c.opening = true;
         acceptBoutEdgeStep(std::move(c));

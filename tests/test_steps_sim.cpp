@@ -2,8 +2,8 @@
 // Thresholds are the levels reached today (docs/validation.md), not the issue
 // targets where those are not met: see the QWARN lines and the report.
 #include <QtTest>
-#include <algorithm>
 
+#include <algorithm>
 #include <cmath>
 
 #include "pednav/core/evaluation.hpp"
@@ -14,20 +14,16 @@ using namespace pednav;
 
 namespace {
 
-std::vector<Step> runStreaming(const Recording& rec, const StepSettings& s,
-                               int* maxLateSteps = nullptr) {
+std::vector<Step> runStreaming(const Recording& rec, const StepSettings& s) {
     StepDetector det(rec.meanRate_hz(), s);
     const StepInputReader input(rec);
     std::vector<Step> out;
-    int late = 0;
     for (std::size_t i = 0; i < rec.size(); ++i) {
         input.push(det, rec.time_s[i], i);
         for (auto& st : det.takeSteps()) out.push_back(st);
-        (void)late;
     }
     det.flush();
     for (auto& st : det.takeSteps()) out.push_back(st);
-    if (maxLateSteps) *maxLateSteps = late;
     return out;
 }
 

@@ -1,6 +1,7 @@
 // Format detection, dispatch, and the native PedNav format (docs/formats.md).
 #include "pednav/core/import.hpp"
 
+#include "importer_support.hpp"
 #include "units.hpp"
 
 #include <unistd.h>
@@ -523,7 +524,7 @@ Recording importNative(const std::string& file, const ProgressFn& progress) {
         std::string original;
         for (const auto& [k, v] : rec.meta.extra)
             if (k == "original_format") original = v;
-        if (original == "xsens" || original == "oxford-folder" || original == "oxford-validation") {
+        if (detail::truthStepsAreContacts(original)) {
             rec.truth.stepEvent = TruthStepEvent::Contact;
             rec.warnings.push_back(
                 placeMessage(file, 0,

@@ -86,7 +86,7 @@ Recording importOxfordFolder(const std::string& folder, const ProgressFn& progre
     if (!fs::exists(accFile, ec)) throw InputError(folder, 0, "no accelerometer.csv in the folder");
 
     Recording rec;
-    rec.meta.sourceFormat = "oxford-folder";
+    rec.meta.sourceFormat = detail::kOxfordFolderFormat;
     rec.meta.sourcePath = folder;
     WarningCounter warnings;
     std::vector<std::string_view> f;
@@ -203,7 +203,7 @@ Recording importOxfordFolder(const std::string& folder, const ProgressFn& progre
 /// docs/formats.md §Oxford step counter.
 Recording importOxfordValidation(const std::string& file, const ProgressFn& progress) {
     Recording rec;
-    rec.meta.sourceFormat = "oxford-validation";
+    rec.meta.sourceFormat = detail::kOxfordValidationFormat;
     rec.meta.sourcePath = file;
     WarningCounter warnings;
     std::vector<std::string_view> f;

@@ -139,7 +139,7 @@ void loadIpolTruth(const std::string& jsonFile, double rate, Recording& rec) {
 /// truth: heel strikes → steps, TrialBoundaries → trials, UTurnBoundaries → turns, Height (cm).
 Recording importXsens(const std::string& file, const ProgressFn& progress) {
     Recording rec;
-    rec.meta.sourceFormat = "xsens";
+    rec.meta.sourceFormat = detail::kXsensFormat;
     rec.meta.sourcePath = file;
     rec.meta.device = "XSens MTw Awinda";
     WarningCounter warnings;

@@ -13,6 +13,17 @@
 
 namespace pednav::detail {
 
+/// Source-format names (Metadata::sourceFormat, `source_format` of native files) of the
+/// importers whose ground-truth steps are foot contacts (TruthStepEvent::Contact).
+inline constexpr const char* kXsensFormat = "xsens";
+inline constexpr const char* kOxfordFolderFormat = "oxford-folder";
+inline constexpr const char* kOxfordValidationFormat = "oxford-validation";
+/// A native file converted from one of those (read before `truth_step_event` existed).
+inline bool truthStepsAreContacts(const std::string& sourceFormat) {
+    return sourceFormat == kXsensFormat || sourceFormat == kOxfordFolderFormat ||
+           sourceFormat == kOxfordValidationFormat;
+}
+
 /// Why `field` is not a usable number: "NaN or Inf in a number field", "empty number field"
 /// or "text in a number field".
 const char* badFieldKind(std::string_view field);

@@ -69,7 +69,7 @@ class TestStepsSim : public QObject {
         QTest::addColumn<double>("minLeft");  ///< type accuracy of the left steps (-1: none)
         QTest::newRow("parking-loop") << "parking-loop" << 0.995 << 0.99 << -1.0;  // the target
         QTest::newRow("backward") << "backward" << 0.995 << 0.90 << -1.0;          // the target
-        QTest::newRow("lateral") << "lateral" << 0.99 << 0.985 << 0.85;
+        QTest::newRow("lateral") << "lateral" << 0.995 << 0.985 << 0.85;           // F1: the target
         QTest::newRow("mixed") << "mixed" << 0.984 << 0.935 << 0.92;
     }
     void scenarios() {
@@ -133,6 +133,36 @@ class TestStepsSim : public QObject {
             QVERIFY(fOn >= fOff + 0.002);
             QVERIFY(f1On >= f1Off - 1e-9);
         }
+    }
+    void walkingOnAfterSidesteps() {
+        // §8 degenerate test: a step is short against its neighbours on its own axis. The
+        // first frontal steps after a lateral bout (sidesteps last about twice as long) are
+        // whole steps: every true frontal step among the first three after a sidestep is
+        // found within the scoring tolerance.
+        int checked = 0, found = 0;
+        for (std::uint64_t seed = 1; seed <= 10; ++seed) {
+            const auto walk = sim::simulate(sim::scenario("lateral", seed));
+            const auto steps = detectSteps(walk.recording, simSettings(walk.recording)).steps;
+            const auto ev = evaluateSteps(steps, walk.recording.truth);
+            const auto& truth = walk.recording.truth.steps;
+            auto lateral = [](StepType t) { return t == StepType::Left || t == StepType::Right; };
+            for (std::size_t k = 1; k < truth.size(); ++k) {
+                if (lateral(truth[k].type)) continue;
+                bool afterSidestep = false;
+                for (std::size_t j = k >= 3 ? k - 3 : 0; j < k; ++j)
+                    afterSidestep = afterSidestep || lateral(truth[j].type);
+                if (!afterSidestep || truth[k].time_s - truth[k - 1].time_s > 1.5) continue;
+                ++checked;
+                for (const auto& st : steps)
+                    if (std::abs(st.start_s + ev.offset_s - truth[k].time_s) <= 0.2) {
+                        ++found;
+                        break;
+                    }
+            }
+        }
+        qInfo("frontal steps just after sidesteps: %d of %d found", found, checked);
+        QVERIFY(checked > 50);
+        QCOMPARE(found, checked);
     }
     void closingStepsNeedMotion() {
         // StepSettings::closingMinMotion_ms2: the simulated walker stops dead after the last

@@ -740,17 +740,21 @@ struct StepDetector::Impl {
         // Degenerate (too short or too small): part of a neighbour (§8).
         bool degenerate = dur < cfg.minStepDuration_s;
         if (!nb.empty()) {
-            std::vector<double> d;
+            // The typical duration is that of the neighbours on its own axis (a sidestep
+            // lasts about twice a frontal step); all neighbours when none is on its axis.
+            std::vector<double> d, dAll;
             double amp = 0.0;
             int na = 0;
             for (const Step* p : nb) {
-                d.push_back(p->end_s - p->start_s);
+                dAll.push_back(p->end_s - p->start_s);
                 if (p->evidence.axis == s.evidence.axis) {
+                    d.push_back(p->end_s - p->start_s);
                     amp += p->evidence.axis == StepAxis::Frontal ? p->evidence.frontalRange_ms2
                                                                  : p->evidence.lateralRange_ms2;
                     ++na;
                 }
             }
+            if (d.empty()) d.swap(dAll);
             std::nth_element(d.begin(), d.begin() + d.size() / 2, d.end());
             const double med = d[d.size() / 2];
             if (dur < cfg.degenerateDurationFraction * med) degenerate = true;

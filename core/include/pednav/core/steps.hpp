@@ -138,7 +138,7 @@ struct StepSettings {
 
     // §8 corrections
     double degenerateDurationFraction =
-        0.5;  ///< degenerate: shorter than this × neighbours' median
+        0.5;  ///< degenerate: shorter than this × same-axis neighbours' median
     double degenerateAmplitudeFraction =
         0.25;  ///< degenerate: own-axis range below this × neighbours' mean
     /// degenerate: merged into a neighbour only when the gap to it is below

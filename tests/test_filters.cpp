@@ -132,6 +132,11 @@ class TestFilters : public QObject {
         QVERIFY(!stepSettingsFromJson(R"({"lateralBoutEndSearch": false})").lateralBoutEndSearch);
         QVERIFY_EXCEPTION_THROWN(stepSettingsFromJson(R"({"lateralBoutEndSearch": 1})"),
                                  std::invalid_argument);
+        QVERIFY(StepSettings{}.lateralBoutStartSearch);
+        QVERIFY(
+            !stepSettingsFromJson(R"({"lateralBoutStartSearch": false})").lateralBoutStartSearch);
+        QCOMPARE(StepSettings{}.lateralOpeningMinRangeRatio, 1.0);
+        QVERIFY(outOfRange(R"({"lateralOpeningMinRangeRatio": -1})"));
         QVERIFY(outOfRange(R"({"openingMinMotion_ms2": 11})"));
         QCOMPARE(stepSettingsFromJson(R"({"closingMinMotion_ms2": 0})").closingMinMotion_ms2, 0.0);
         QVERIFY(outOfRange(R"({"closingMinMotion_ms2": -0.1})"));

@@ -69,8 +69,8 @@ class TestStepsSim : public QObject {
         QTest::addColumn<double>("minLeft");  ///< type accuracy of the left steps (-1: none)
         QTest::newRow("parking-loop") << "parking-loop" << 0.995 << 0.99 << -1.0;  // the target
         QTest::newRow("backward") << "backward" << 0.995 << 0.90 << -1.0;          // the target
-        QTest::newRow("lateral") << "lateral" << 0.995 << 0.985 << 0.85;           // F1: the target
-        QTest::newRow("mixed") << "mixed" << 0.984 << 0.935 << 0.92;
+        QTest::newRow("lateral") << "lateral" << 0.995 << 0.99 << 0.97;            // the targets
+        QTest::newRow("mixed") << "mixed" << 0.99 << 0.935 << 0.97;  // left: the target
     }
     void scenarios() {
         QFETCH(QString, name);
@@ -226,6 +226,40 @@ class TestStepsSim : public QObject {
             f1Off, f1On, okOff, nOff, okOn, nOn);
         QVERIFY(f1On >= f1Off + 0.003);
         QVERIFY(double(okOn) / nOn > double(okOff) / nOff);
+    }
+    void lateralBoutsKeepTheirFirstStep() {
+        // StepSettings::lateralBoutStartSearch: a sidestep bout straight out of a forward walk
+        // has its first starting minimum hidden by the walk's lower sway minimum; the search
+        // finds it, so that step is typed left (it was a forward step), and no step is lost.
+        for (const char* name : {"lateral", "mixed"}) {
+            double f1On = 0, f1Off = 0;
+            std::size_t okOn = 0, okOff = 0, nOn = 0, nOff = 0;  // left steps typed left
+            const auto left = static_cast<std::size_t>(StepType::Left);
+            for (const auto& [a, b] :
+                 onOff(name, 10, [](StepSettings& o) { o.lateralBoutStartSearch = false; })) {
+                f1On += a.f1 / 10;
+                f1Off += b.f1 / 10;
+                for (std::size_t d = 0; d < 5; ++d) {
+                    nOn += a.confusion[left][d];
+                    nOff += b.confusion[left][d];
+                }
+                okOn += a.confusion[left][left];
+                okOff += b.confusion[left][left];
+            }
+            const double on = double(okOn) / nOn, off = double(okOff) / nOff;
+            qInfo("%s: left typed left %.3f without the search, %.3f with it; F1 %.4f, %.4f", name,
+                  off, on, f1Off, f1On);
+            QVERIFY(on >= 0.97);  // the issue's target for left steps
+            QVERIFY(on >= off + 0.05);
+            QVERIFY(f1On >= f1Off);
+        }
+        // The parameters are checked and reach the detector.
+        StepSettings small = stepSettingsFromJson(R"({"lateralOpeningMinRangeRatio": 5})");
+        const auto walk = sim::simulate(sim::scenario("lateral", 1));
+        small.mounting = Mounting::PlusX;
+        const auto big =
+            evaluateSteps(detectSteps(walk.recording, small).steps, walk.recording.truth);
+        QVERIFY(big.typeAccuracyOf(StepType::Left) < 1.0);
     }
     void turningStepsAreForward() {
         // StepSettings::turningStepRate_dps: the same backward walk with its gyro replaced

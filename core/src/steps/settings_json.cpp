@@ -57,6 +57,7 @@ StepSettings stepSettingsFromJson(const std::string& text, const StepSettings& b
         PEDNAV_NUM(lateralMaxVerticalRatio)
         PEDNAV_NUM(lateralCentralHalfWidth)
         PEDNAV_NUM(lateralContinuationMaxFrontalRatio)
+        PEDNAV_NUM(lateralOpeningMinRangeRatio)
         PEDNAV_NUM(phaseVoteAmbiguity_deg)
         PEDNAV_NUM(turningStepRate_dps)
         PEDNAV_NUM(closingMinMotion_ms2)
@@ -118,6 +119,7 @@ StepSettings stepSettingsFromJson(const std::string& text, const StepSettings& b
                      : k == "boutEdgeTypes"             ? &s.boutEdgeTypes
                      : k == "lateralBoutContinuation"   ? &s.lateralBoutContinuation
                      : k == "lateralBoutEndSearch"      ? &s.lateralBoutEndSearch
+                     : k == "lateralBoutStartSearch"    ? &s.lateralBoutStartSearch
                                                         : nullptr;
         if (flag) {
             if (!v.is_boolean())
@@ -184,6 +186,7 @@ void validateStepSettings(const StepSettings& s) {
     range("lateralCentralHalfWidth", s.lateralCentralHalfWidth, 0.0, 0.5, false);
     range("lateralContinuationMaxFrontalRatio", s.lateralContinuationMaxFrontalRatio, 0.0, 10.0,
           false);
+    range("lateralOpeningMinRangeRatio", s.lateralOpeningMinRangeRatio, 0.0, 10.0, false);
     range("phaseVoteAmbiguity_deg", s.phaseVoteAmbiguity_deg, 0.0, 90.0, false);
     range("turningStepRate_dps", s.turningStepRate_dps, 0.0, 3600.0, false);
     range("closingMinMotion_ms2", s.closingMinMotion_ms2, 0.0, 10.0, false);

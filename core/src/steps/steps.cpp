@@ -1,5 +1,6 @@
 // The PNS step pipeline (pns-method.md §2-9), streaming.
 #include "pednav/core/steps.hpp"
+#include <cstdio>
 
 #include <algorithm>
 #include <cmath>
@@ -542,6 +543,7 @@ struct StepDetector::Impl {
             dur > cfg.lateralMaxDurationFactor * cfg.lateralWindow_s) {
             ++st.lateralRejected;  // not a sidestep: lateral steps are regular in duration
             closeLateralBout(prev, centre);
+            openLateralBout(prev, centre);
             return;
         }
         Candidate c = makeCandidate(prev, centre, StepAxis::Lateral);
@@ -562,6 +564,7 @@ struct StepDetector::Impl {
             lateralShape(e, cfg.lateralMaxFrontalRatio) && (!central || continues) && !turns;
         if (!keep) {
             ++st.lateralRejected;
+            if (!lateralShape(e, cfg.lateralMaxFrontalRatio)) openLateralBout(prev, centre);
             return;
         }
         if (central) c.step.type = lastLateralType;
@@ -576,6 +579,58 @@ struct StepDetector::Impl {
         return e.lateralRange_ms2 >= cfg.lateralMinRange_ms2 &&
                e.frontalRange_ms2 <= maxFrontalRatio * e.lateralRange_ms2 &&
                e.verticalRange_ms2 <= cfg.lateralMaxVerticalRatio * e.lateralRange_ms2;
+    }
+
+    /// StepSettings::lateralBoutStartSearch: the candidate [prev, next] that would open a
+    /// lateral bout was no sidestep; the lowest local minimum of the lateral signal in
+    /// [0.5, lateralMaxDurationFactor] × lateralWindow_s before `next` (after `prev`) starts
+    /// the bout's first step instead, when that step passes every lateral test (§5, §7).
+    void openLateralBout(std::int64_t prev, std::int64_t next) {
+        if (!cfg.lateralBoutStartSearch || prev == lastLateralKeptEnd) return;
+        const double longest =
+            cfg.lateralMaxDurationFactor > 0.0 ? cfg.lateralMaxDurationFactor : 1.3;
+        const std::int64_t lo = std::max<std::int64_t>(
+            prev + 1, next - std::llround(longest * cfg.lateralWindow_s * rate));
+        const std::int64_t hi = next - std::llround(0.5 * cfg.lateralWindow_s * rate);
+        std::int64_t best = -1;
+        for (std::int64_t i = std::max(lo, prev + 1); i <= hi; ++i)
+            if (at(i).l < at(i - 1).l && at(i).l <= at(i + 1).l &&
+                (best < 0 || at(i).l < at(best).l))
+                best = i;
+        if (best < 0) return;
+        ++st.lateralCandidates;
+        Candidate c = makeCandidate(best, next, StepAxis::Lateral);
+        const StepEvidence& e = c.step.evidence;
+        c.step.evidence.turnRate_dps = turnRate_dps(best, next);
+        const bool turns = cfg.lateralMaxTurnRate_dps > 0.0 &&
+                           c.step.evidence.turnRate_dps > cfg.lateralMaxTurnRate_dps;
+        // The walk goes on sideways: a frontal step started before this one and ends within
+        // half a window of its start (after standing, the first lateral minimum is no
+        // hidden step start: the search would find the stillness before the first push).
+        const double half = 0.5 * cfg.lateralWindow_s;
+        bool walking = false;
+        auto walked = [&](const Step& f) {
+            walking = walking || (frontalStep(f) && f.start_s < c.step.start_s &&
+                                  std::abs(f.end_s - c.step.start_s) <= half);
+        };
+        for (const Step& f : emitted) walked(f);
+        for (const Candidate& f : pending) walked(f.step);
+        // ... and it moves the trunk sideways at least as much as the final frontal steps
+        // before it moved it forward (lateralOpeningMinRangeRatio).
+        double frontalRange = 0.0;
+        int nf = 0;
+        for (const Step& f : emitted)
+            if (frontalStep(f)) frontalRange += f.evidence.frontalRange_ms2, ++nf;
+        if (nf > 0 && e.lateralRange_ms2 < cfg.lateralOpeningMinRangeRatio * frontalRange / nf)
+            walking = false;
+        if (!walking || !lateralShape(e, cfg.lateralContinuationMaxFrontalRatio) || turns ||
+            std::abs(e.maxPosition - 0.5) < cfg.lateralCentralHalfWidth) {
+            ++st.lateralRejected;
+            return;
+        }
+        lastLateralKeptEnd = next;
+        lastLateralType = c.step.type;
+        accept(std::move(c));
     }
 
     /// StepSettings::lateralBoutEndSearch: the next lateral minimum after a lateral bout's

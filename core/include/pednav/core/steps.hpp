@@ -132,6 +132,19 @@ struct StepSettings {
     /// [0.7, 1.3] × lateralWindow_s after the step's start ends it; the step keeps the bout's
     /// type when it is clearly lateral (lateralContinuationMaxFrontalRatio).
     bool lateralBoutEndSearch = true;
+    /// (addition) A bout's first sidestep straight out of a walk: its starting minimum is
+    /// hidden in the sliding window by the lower sway minimum of the walk before it, so the
+    /// bout's first candidate runs from that sway minimum and is not a sidestep (too long,
+    /// or failing the §7 range tests). Then the lowest local minimum in
+    /// [0.5, lateralMaxDurationFactor] × lateralWindow_s before the candidate's end starts
+    /// the bout's first step, if that step is clearly lateral
+    /// (lateralContinuationMaxFrontalRatio), passes the three-lobe and turn tests, follows
+    /// a frontal step (one ends within half a window of its start) and is large enough
+    /// (lateralOpeningMinRangeRatio).
+    bool lateralBoutStartSearch = true;
+    /// lateralBoutStartSearch: the found step needs a lateral range of at least this × the
+    /// mean frontal range of the final frontal steps before it (up to three)
+    double lateralOpeningMinRangeRatio = 1.0;
     double overlapFraction =
         0.5;  ///< merge: two steps overlap when they share this fraction of the shorter
     double mergeWait_s = 0.7;  ///< merge: how long after its end a step may still be challenged [s]

@@ -137,6 +137,11 @@ class TestFilters : public QObject {
             !stepSettingsFromJson(R"({"lateralBoutStartSearch": false})").lateralBoutStartSearch);
         QCOMPARE(StepSettings{}.lateralOpeningMinRangeRatio, 1.0);
         QVERIFY(outOfRange(R"({"lateralOpeningMinRangeRatio": -1})"));
+        QCOMPARE(StepSettings{}.lateralOpeningMinMotion_ms2, 0.2);
+        QCOMPARE(stepSettingsFromJson(R"({"lateralOpeningMinMotion_ms2": 0})")
+                     .lateralOpeningMinMotion_ms2,
+                 0.0);
+        QVERIFY(outOfRange(R"({"lateralOpeningMinMotion_ms2": 11})"));
         QVERIFY(outOfRange(R"({"openingMinMotion_ms2": 11})"));
         QCOMPARE(stepSettingsFromJson(R"({"closingMinMotion_ms2": 0})").closingMinMotion_ms2, 0.0);
         QVERIFY(outOfRange(R"({"closingMinMotion_ms2": -0.1})"));

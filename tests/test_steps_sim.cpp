@@ -70,7 +70,7 @@ class TestStepsSim : public QObject {
         QTest::newRow("parking-loop") << "parking-loop" << 0.995 << 0.99 << -1.0;  // the target
         QTest::newRow("backward") << "backward" << 0.995 << 0.90 << -1.0;          // the target
         QTest::newRow("lateral") << "lateral" << 0.995 << 0.99 << 0.97;            // the targets
-        QTest::newRow("mixed") << "mixed" << 0.99 << 0.935 << 0.97;  // left: the target
+        QTest::newRow("mixed") << "mixed" << 0.995 << 0.935 << 0.97;  // F1, left: the targets
     }
     void scenarios() {
         QFETCH(QString, name);
@@ -260,6 +260,25 @@ class TestStepsSim : public QObject {
         const auto big =
             evaluateSteps(detectSteps(walk.recording, small).steps, walk.recording.truth);
         QVERIFY(big.typeAccuracyOf(StepType::Left) < 1.0);
+    }
+    void sidestepsStartMoving() {
+        // StepSettings::lateralOpeningMinMotion_ms2: after standing, the first lateral minimum
+        // lies in the standing walker's noise, and the candidate from it to the first push is
+        // no sidestep. With the check it goes, and no true step is lost.
+        for (const char* name : {"mixed", "lateral"}) {
+            double pOn = 0, pOff = 0, rOn = 0, rOff = 0;
+            for (const auto& [a, b] :
+                 onOff(name, 10, [](StepSettings& o) { o.lateralOpeningMinMotion_ms2 = 0.0; })) {
+                pOn += a.precision / 10;
+                pOff += b.precision / 10;
+                rOn += a.recall / 10;
+                rOff += b.recall / 10;
+            }
+            qInfo("%s: precision %.4f without the check, %.4f with it; recall %.4f, %.4f", name,
+                  pOff, pOn, rOff, rOn);
+            QVERIFY(pOn >= pOff + 0.002);
+            QVERIFY(rOn >= rOff - 1e-9);
+        }
     }
     void turningStepsAreForward() {
         // StepSettings::turningStepRate_dps: the same backward walk with its gyro replaced

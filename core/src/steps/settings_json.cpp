@@ -58,6 +58,7 @@ StepSettings stepSettingsFromJson(const std::string& text, const StepSettings& b
         PEDNAV_NUM(lateralCentralHalfWidth)
         PEDNAV_NUM(lateralContinuationMaxFrontalRatio)
         PEDNAV_NUM(lateralOpeningMinRangeRatio)
+        PEDNAV_NUM(lateralOpeningMinMotion_ms2)
         PEDNAV_NUM(phaseVoteAmbiguity_deg)
         PEDNAV_NUM(turningStepRate_dps)
         PEDNAV_NUM(closingMinMotion_ms2)
@@ -187,6 +188,7 @@ void validateStepSettings(const StepSettings& s) {
     range("lateralContinuationMaxFrontalRatio", s.lateralContinuationMaxFrontalRatio, 0.0, 10.0,
           false);
     range("lateralOpeningMinRangeRatio", s.lateralOpeningMinRangeRatio, 0.0, 10.0, false);
+    range("lateralOpeningMinMotion_ms2", s.lateralOpeningMinMotion_ms2, 0.0, 10.0, false);
     range("phaseVoteAmbiguity_deg", s.phaseVoteAmbiguity_deg, 0.0, 90.0, false);
     range("turningStepRate_dps", s.turningStepRate_dps, 0.0, 3600.0, false);
     range("closingMinMotion_ms2", s.closingMinMotion_ms2, 0.0, 10.0, false);

@@ -474,6 +474,14 @@ struct StepDetector::Impl {
         }
         return hi - lo;
     }
+    double lateralSpan(std::int64_t a, std::int64_t b) const {
+        double lo = 1e300, hi = -1e300;
+        for (std::int64_t i = a; i <= b; ++i) {
+            lo = std::min(lo, at(i).l);
+            hi = std::max(hi, at(i).l);
+        }
+        return hi - lo;
+    }
 
     /// The §7 density test of a bout's closing or opening step, then the merge.
     void acceptBoutEdgeStep(Candidate c) {
@@ -560,8 +568,23 @@ struct StepDetector::Impl {
         c.step.evidence.turnRate_dps = turnRate_dps(prev, centre);
         const bool turns = cfg.lateralMaxTurnRate_dps > 0.0 &&
                            c.step.evidence.turnRate_dps > cfg.lateralMaxTurnRate_dps;
-        const bool keep =
-            lateralShape(e, cfg.lateralMaxFrontalRatio) && (!central || continues) && !turns;
+        // StepSettings::lateralOpeningMinMotion_ms2: a bout's first sidestep moves over its
+        // first half; one that starts in stillness runs from a minimum of the standing
+        // walker's noise to the first push.
+        const bool still =
+            cfg.lateralOpeningMinMotion_ms2 > 0.0 && prev != lastLateralKeptEnd &&
+            lateralSpan(prev, prev + (centre - prev) / 2) < cfg.lateralOpeningMinMotion_ms2;
+        const bool keep = lateralShape(e, cfg.lateralMaxFrontalRatio) && (!central || continues) &&
+                          !turns && !still;
+        if (still && lateralShape(e, cfg.lateralMaxFrontalRatio) && !central && !turns) {
+            for (auto it = pending.begin(); it != pending.end();)
+                if (frontalStep(it->step) && conflicts(it->step, c.step)) {
+                    it = pending.erase(it);
+                    ++st.mergeDropped;
+                } else {
+                    ++it;
+                }
+        }
         if (!keep) {
             ++st.lateralRejected;
             if (!lateralShape(e, cfg.lateralMaxFrontalRatio)) openLateralBout(prev, centre);

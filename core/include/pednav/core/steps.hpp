@@ -142,6 +142,11 @@ struct StepSettings {
     /// a frontal step (one ends within half a window of its start) and is large enough
     /// (lateralOpeningMinRangeRatio).
     bool lateralBoutStartSearch = true;
+    /// (addition) A lateral candidate that would open a bout (it does not start where the
+    /// last kept lateral step ended) is kept only when the filtered lateral acceleration
+    /// varies by at least this over its first half: one that starts in stillness runs from
+    /// a noise minimum of the standing walker to the first push. 0: off [m/s²]
+    double lateralOpeningMinMotion_ms2 = 0.2;
     /// lateralBoutStartSearch: the found step needs a lateral range of at least this × the
     /// mean frontal range of the final frontal steps before it (up to three)
     double lateralOpeningMinRangeRatio = 1.0;

@@ -280,6 +280,60 @@ class TestStepsSim : public QObject {
             QVERIFY(rOn >= rOff - 1e-9);
         }
     }
+    void turningStepsKeepSmallFrontalSwings() {
+        // §8 amplitude test, with turningStepRate_dps: in a pivot the trunk turns more than it
+        // moves forward, so a whole step has a small frontal swing. The forward walk of the
+        // parking loop with the frontal swing of every 6th step damped to 10 %, and a steady
+        // turn about the vertical: turning, those steps are kept; without a gyro the
+        // amplitude test merges them into a neighbour.
+        const auto walk = sim::simulate(sim::scenario("parking-loop", 3));
+        Recording rec = walk.recording;
+        const StepSettings s = simSettings(rec);
+        Channel* acc = rec.find(ChannelKind::Acceleration);
+        const auto& truth = rec.truth.steps;
+        auto sampleAt = [&](double t) {
+            return static_cast<std::size_t>(
+                std::lower_bound(rec.time_s.begin(), rec.time_s.end(), t) - rec.time_s.begin());
+        };
+        Eigen::Vector3d up = Eigen::Vector3d::Zero();
+        for (std::size_t i = 0; i < rec.size(); ++i)
+            up += Eigen::Vector3d(acc->axes[0][i], acc->axes[1][i], acc->axes[2][i]);
+        up.normalize();
+        // The frontal direction: sensor x (mounting +x) levelled.
+        const Eigen::Vector3d front = (Eigen::Vector3d::UnitX() - up.x() * up).normalized();
+        int damped = 0;
+        for (std::size_t k = 6; k + 1 < truth.size(); k += 6) {
+            if (truth[k + 1].time_s - truth[k].time_s > 1.0) continue;  // across a pause
+            const std::size_t a = sampleAt(truth[k].time_s - 0.1),
+                              b = sampleAt(truth[k + 1].time_s + 0.1);
+            double mean = 0;
+            for (std::size_t i = a; i < b; ++i)
+                for (int j = 0; j < 3; ++j) mean += front[j] * acc->axes[j][i] / double(b - a);
+            for (std::size_t i = a; i < b; ++i) {
+                double f = 0;
+                for (int j = 0; j < 3; ++j) f += front[j] * acc->axes[j][i];
+                for (int j = 0; j < 3; ++j) acc->axes[j][i] -= 0.9 * (f - mean) * front[j];
+            }
+            ++damped;
+        }
+        QVERIFY(damped > 30);
+        Recording turning = rec;
+        Channel* g = turning.find(ChannelKind::AngularRate);
+        QVERIFY(g != nullptr);
+        for (int k = 0; k < 3; ++k)
+            std::fill(g->axes[static_cast<std::size_t>(k)].begin(),
+                      g->axes[static_cast<std::size_t>(k)].end(), up[k] * 90.0 * M_PI / 180.0);
+        Recording noGyro = rec;
+        noGyro.channels.erase(
+            std::remove_if(noGyro.channels.begin(), noGyro.channels.end(),
+                           [](const Channel& c) { return c.kind == ChannelKind::AngularRate; }),
+            noGyro.channels.end());
+        const auto on = evaluateSteps(detectSteps(turning, s).steps, rec.truth);
+        const auto off = evaluateSteps(detectSteps(noGyro, s).steps, rec.truth);
+        qInfo("%d damped steps: recall %.4f turning, %.4f without a gyro", damped, on.recall,
+              off.recall);
+        QVERIFY(on.recall >= off.recall + 0.5 * damped / double(on.nTrue));
+    }
     void turningStepsAreForward() {
         // StepSettings::turningStepRate_dps: the same backward walk with its gyro replaced
         // by a steady turn about the vertical. Turning at 90 °/s every frontal step is

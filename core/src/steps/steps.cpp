@@ -852,7 +852,10 @@ struct StepDetector::Impl {
                     cfg.degenerateVerticalFraction * vr[vr.size() / 2])
                     degenerate = true;
             }
-            if (na > 0 && c.ownRange < cfg.degenerateAmplitudeFraction * amp / na)
+            // A turning step (turningStepRate_dps) is exempt: in a pivot the trunk turns
+            // more than it moves forward, so its frontal swing is small for a whole step.
+            if (na > 0 && c.ownRange < cfg.degenerateAmplitudeFraction * amp / na &&
+                !s.evidence.turning)
                 degenerate = true;
             if (degenerate && !pending.empty()) {
                 Step& next = pending.front().step;

@@ -137,6 +137,11 @@ class TestFilters : public QObject {
             !stepSettingsFromJson(R"({"lateralBoutStartSearch": false})").lateralBoutStartSearch);
         QCOMPARE(StepSettings{}.lateralOpeningMinRangeRatio, 1.0);
         QVERIFY(outOfRange(R"({"lateralOpeningMinRangeRatio": -1})"));
+        QCOMPARE(StepSettings{}.degenerateVerticalKeepFraction, 0.5);
+        QCOMPARE(stepSettingsFromJson(R"({"degenerateVerticalKeepFraction": 0})")
+                     .degenerateVerticalKeepFraction,
+                 0.0);
+        QVERIFY(outOfRange(R"({"degenerateVerticalKeepFraction": -0.5})"));
         QCOMPARE(StepSettings{}.lateralOpeningMinMotion_ms2, 0.2);
         QCOMPARE(stepSettingsFromJson(R"({"lateralOpeningMinMotion_ms2": 0})")
                      .lateralOpeningMinMotion_ms2,

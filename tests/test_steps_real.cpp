@@ -161,10 +161,10 @@ class TestStepsReal : public QObject {
         QVERIFY(f1 > f1NoPivot);
         if (f1 < 0.98 || minF1 < 0.93 || cnt > 2.0 || fwd < 0.98)
             QWARN("issue IPOL targets not reached");
-        QVERIFY(f1 >= 0.95);
-        QVERIFY(minF1 >= 0.86);
-        QVERIFY(cnt <= 2.0);   // the issue's target
-        QVERIFY(fwd >= 0.98);  // the issue's target
+        QVERIFY(f1 >= 0.97);
+        QVERIFY(minF1 >= 0.93);  // the issue's target
+        QVERIFY(cnt <= 2.0);     // the issue's target
+        QVERIFY(fwd >= 0.98);    // the issue's target
     }
     void cliProcess() {
         PEDNAV_REQUIRE_SHARED_DATA(dir);

@@ -280,12 +280,14 @@ class TestStepsSim : public QObject {
             QVERIFY(rOn >= rOff - 1e-9);
         }
     }
-    void turningStepsKeepSmallFrontalSwings() {
-        // §8 amplitude test, with turningStepRate_dps: in a pivot the trunk turns more than it
-        // moves forward, so a whole step has a small frontal swing. The forward walk of the
-        // parking loop with the frontal swing of every 6th step damped to 10 %, and a steady
-        // turn about the vertical: turning, those steps are kept; without a gyro the
-        // amplitude test merges them into a neighbour.
+    void stepsWithSmallFrontalSwings() {
+        // §8 amplitude test: a frontal step whose frontal range is below 0.25 × its
+        // neighbours' is degenerate, unless it turns (turningStepRate_dps: in a pivot the
+        // trunk turns more than it moves forward) or its vertical swing is a step's
+        // (degenerateVerticalKeepFraction: the first step from standing). The forward walk of
+        // the parking loop with the frontal swing of every 6th step damped to 10 %: the
+        // published test alone merges those steps into a neighbour; either exemption keeps
+        // them.
         const auto walk = sim::simulate(sim::scenario("parking-loop", 3));
         Recording rec = walk.recording;
         const StepSettings s = simSettings(rec);
@@ -328,11 +330,18 @@ class TestStepsSim : public QObject {
             std::remove_if(noGyro.channels.begin(), noGyro.channels.end(),
                            [](const Channel& c) { return c.kind == ChannelKind::AngularRate; }),
             noGyro.channels.end());
-        const auto on = evaluateSteps(detectSteps(turning, s).steps, rec.truth);
-        const auto off = evaluateSteps(detectSteps(noGyro, s).steps, rec.truth);
-        qInfo("%d damped steps: recall %.4f turning, %.4f without a gyro", damped, on.recall,
-              off.recall);
-        QVERIFY(on.recall >= off.recall + 0.5 * damped / double(on.nTrue));
+        StepSettings published = s;
+        published.degenerateVerticalKeepFraction = 0.0;
+        const auto merged = evaluateSteps(detectSteps(noGyro, published).steps, rec.truth);
+        const auto byVertical = evaluateSteps(detectSteps(noGyro, s).steps, rec.truth);
+        const auto byTurn = evaluateSteps(detectSteps(turning, published).steps, rec.truth);
+        qInfo(
+            "%d damped steps: recall %.4f with the frontal range alone, %.4f with the "
+            "vertical swing, %.4f turning",
+            damped, merged.recall, byVertical.recall, byTurn.recall);
+        const double lost = 0.5 * damped / double(merged.nTrue);
+        QVERIFY(byVertical.recall >= merged.recall + lost);
+        QVERIFY(byTurn.recall >= merged.recall + lost);
     }
     void turningStepsAreForward() {
         // StepSettings::turningStepRate_dps: the same backward walk with its gyro replaced

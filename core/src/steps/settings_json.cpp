@@ -59,6 +59,7 @@ StepSettings stepSettingsFromJson(const std::string& text, const StepSettings& b
         PEDNAV_NUM(lateralContinuationMaxFrontalRatio)
         PEDNAV_NUM(lateralOpeningMinRangeRatio)
         PEDNAV_NUM(lateralOpeningMinMotion_ms2)
+        PEDNAV_NUM(degenerateVerticalKeepFraction)
         PEDNAV_NUM(phaseVoteAmbiguity_deg)
         PEDNAV_NUM(turningStepRate_dps)
         PEDNAV_NUM(closingMinMotion_ms2)
@@ -189,6 +190,7 @@ void validateStepSettings(const StepSettings& s) {
           false);
     range("lateralOpeningMinRangeRatio", s.lateralOpeningMinRangeRatio, 0.0, 10.0, false);
     range("lateralOpeningMinMotion_ms2", s.lateralOpeningMinMotion_ms2, 0.0, 10.0, false);
+    range("degenerateVerticalKeepFraction", s.degenerateVerticalKeepFraction, 0.0, 10.0, false);
     range("phaseVoteAmbiguity_deg", s.phaseVoteAmbiguity_deg, 0.0, 90.0, false);
     range("turningStepRate_dps", s.turningStepRate_dps, 0.0, 3600.0, false);
     range("closingMinMotion_ms2", s.closingMinMotion_ms2, 0.0, 10.0, false);

@@ -821,7 +821,7 @@ struct StepDetector::Impl {
             // The typical duration is that of the neighbours on its own axis (a sidestep
             // lasts about twice a frontal step); all neighbours when none is on its axis.
             std::vector<double> d, dAll;
-            double amp = 0.0;
+            double amp = 0.0, vamp = 0.0;
             int na = 0;
             for (const Step* p : nb) {
                 dAll.push_back(p->end_s - p->start_s);
@@ -829,6 +829,7 @@ struct StepDetector::Impl {
                     d.push_back(p->end_s - p->start_s);
                     amp += p->evidence.axis == StepAxis::Frontal ? p->evidence.frontalRange_ms2
                                                                  : p->evidence.lateralRange_ms2;
+                    vamp += p->evidence.verticalRange_ms2;
                     ++na;
                 }
             }
@@ -854,9 +855,14 @@ struct StepDetector::Impl {
             }
             // A turning step (turningStepRate_dps) is exempt: in a pivot the trunk turns
             // more than it moves forward, so its frontal swing is small for a whole step.
-            if (na > 0 && c.ownRange < cfg.degenerateAmplitudeFraction * amp / na &&
-                !s.evidence.turning)
-                degenerate = true;
+            // So is a frontal step whose centre of gravity rose and fell like its neighbours'
+            // (degenerateVerticalKeepFraction): the first step from standing, a pivot.
+            if (na > 0 && c.ownRange < cfg.degenerateAmplitudeFraction * amp / na) {
+                const bool verticalStep =
+                    frontalStep(s) && cfg.degenerateVerticalKeepFraction > 0.0 &&
+                    s.evidence.verticalRange_ms2 >= cfg.degenerateVerticalKeepFraction * vamp / na;
+                if (!s.evidence.turning && !verticalStep) degenerate = true;
+            }
             if (degenerate && !pending.empty()) {
                 Step& next = pending.front().step;
                 const double gapNext = next.start_s - s.end_s;

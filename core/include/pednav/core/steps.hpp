@@ -159,6 +159,11 @@ struct StepSettings {
         0.5;  ///< degenerate: shorter than this × same-axis neighbours' median
     double degenerateAmplitudeFraction =
         0.25;  ///< degenerate: own-axis range below this × neighbours' mean
+    /// (addition) ... but a frontal step whose vertical range is at least this × its
+    /// neighbours' mean vertical range is not degenerate by its amplitude: its centre of
+    /// gravity rose and fell like a step's (the first step from standing, a pivot, where
+    /// the trunk hardly moves forward). 0: the frontal range alone decides (published)
+    double degenerateVerticalKeepFraction = 0.5;
     /// degenerate: merged into a neighbour only when the gap to it is below
     /// this × the neighbours' median duration (§8; default 0.5)
     double degenerateMergeGapFraction = 0.5;

@@ -136,6 +136,9 @@ class TestFilters : public QObject {
         QVERIFY(
             !stepSettingsFromJson(R"({"lateralBoutStartSearch": false})").lateralBoutStartSearch);
         QCOMPARE(StepSettings{}.lateralOpeningMinRangeRatio, 1.0);
+        QCOMPARE(stepSettingsFromJson(R"({"lateralOpeningMinRangeRatio": 0.7})")
+                     .lateralOpeningMinRangeRatio,
+                 0.7);
         QVERIFY(outOfRange(R"({"lateralOpeningMinRangeRatio": -1})"));
         QCOMPARE(StepSettings{}.degenerateVerticalKeepFraction, 0.5);
         QCOMPARE(stepSettingsFromJson(R"({"degenerateVerticalKeepFraction": 0})")

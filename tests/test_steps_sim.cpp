@@ -154,7 +154,8 @@ class TestStepsSim : public QObject {
                 if (!afterSidestep || truth[k].time_s - truth[k - 1].time_s > 1.5) continue;
                 ++checked;
                 for (const auto& st : steps)
-                    if (std::abs(st.start_s + ev.offset_s - truth[k].time_s) <= 0.2) {
+                    if (st.evidence.axis == StepAxis::Frontal &&
+                        std::abs(st.start_s + ev.offset_s - truth[k].time_s) <= 0.2) {
                         ++found;
                         break;
                     }
@@ -253,13 +254,16 @@ class TestStepsSim : public QObject {
             QVERIFY(on >= off + 0.05);
             QVERIFY(f1On >= f1Off);
         }
-        // The parameters are checked and reach the detector.
-        StepSettings small = stepSettingsFromJson(R"({"lateralOpeningMinRangeRatio": 5})");
+        // lateralOpeningMinRangeRatio reaches the detector: asking the first sidestep to be
+        // five times the frontal steps' size leaves those steps to the frontal detector.
         const auto walk = sim::simulate(sim::scenario("lateral", 1));
-        small.mounting = Mounting::PlusX;
-        const auto big =
-            evaluateSteps(detectSteps(walk.recording, small).steps, walk.recording.truth);
-        QVERIFY(big.typeAccuracyOf(StepType::Left) < 1.0);
+        StepSettings five = stepSettingsFromJson(R"({"lateralOpeningMinRangeRatio": 5})");
+        five.mounting = Mounting::PlusX;
+        const auto strict =
+            evaluateSteps(detectSteps(walk.recording, five).steps, walk.recording.truth);
+        const auto byDefault = evaluateSteps(
+            detectSteps(walk.recording, simSettings(walk.recording)).steps, walk.recording.truth);
+        QVERIFY(strict.typeAccuracyOf(StepType::Left) < byDefault.typeAccuracyOf(StepType::Left));
     }
     void sidestepsStartMoving() {
         // StepSettings::lateralOpeningMinMotion_ms2: after standing, the first lateral minimum
@@ -330,11 +334,11 @@ class TestStepsSim : public QObject {
             std::remove_if(noGyro.channels.begin(), noGyro.channels.end(),
                            [](const Channel& c) { return c.kind == ChannelKind::AngularRate; }),
             noGyro.channels.end());
-        StepSettings published = s;
-        published.degenerateVerticalKeepFraction = 0.0;
-        const auto merged = evaluateSteps(detectSteps(noGyro, published).steps, rec.truth);
+        StepSettings frontalRangeOnly = s;
+        frontalRangeOnly.degenerateVerticalKeepFraction = 0.0;
+        const auto merged = evaluateSteps(detectSteps(noGyro, frontalRangeOnly).steps, rec.truth);
         const auto byVertical = evaluateSteps(detectSteps(noGyro, s).steps, rec.truth);
-        const auto byTurn = evaluateSteps(detectSteps(turning, published).steps, rec.truth);
+        const auto byTurn = evaluateSteps(detectSteps(turning, frontalRangeOnly).steps, rec.truth);
         qInfo(
             "%d damped steps: recall %.4f with the frontal range alone, %.4f with the "
             "vertical swing, %.4f turning",

@@ -1,6 +1,5 @@
 // The PNS step pipeline (pns-method.md §2-9), streaming.
 #include "pednav/core/steps.hpp"
-#include <cstdio>
 
 #include <algorithm>
 #include <cmath>
@@ -43,6 +42,11 @@ struct Candidate {
 };
 
 }  // namespace
+
+/// StepSettings::lateralBoutStartSearch: the searched interval before the end of the
+/// rejected candidate, in lateral windows (a sidestep lasts about one window).
+constexpr double kOpeningSearchMin_windows = 0.5;
+constexpr double kOpeningSearchMax_windows = 1.3;  ///< without lateralMaxDurationFactor
 
 struct StepDetector::Impl {
     StepSettings cfg;
@@ -550,8 +554,9 @@ struct StepDetector::Impl {
         if (cfg.lateralMaxDurationFactor > 0.0 &&
             dur > cfg.lateralMaxDurationFactor * cfg.lateralWindow_s) {
             ++st.lateralRejected;  // not a sidestep: lateral steps are regular in duration
+            const bool opensBout = prev != lastLateralKeptEnd;  // before closeLateralBout
             closeLateralBout(prev, centre);
-            openLateralBout(prev, centre);
+            if (opensBout) openLateralBout(prev, centre);
             return;
         }
         Candidate c = makeCandidate(prev, centre, StepAxis::Lateral);
@@ -574,9 +579,9 @@ struct StepDetector::Impl {
         const bool still =
             cfg.lateralOpeningMinMotion_ms2 > 0.0 && prev != lastLateralKeptEnd &&
             lateralSpan(prev, prev + (centre - prev) / 2) < cfg.lateralOpeningMinMotion_ms2;
-        const bool keep = lateralShape(e, cfg.lateralMaxFrontalRatio) && (!central || continues) &&
-                          !turns && !still;
-        if (still && lateralShape(e, cfg.lateralMaxFrontalRatio) && !central && !turns) {
+        const bool shape = lateralShape(e, cfg.lateralMaxFrontalRatio);
+        const bool keep = shape && (!central || continues) && !turns && !still;
+        if (still && shape && !central && !turns) {
             for (auto it = pending.begin(); it != pending.end();)
                 if (frontalStep(it->step) && conflicts(it->step, c.step)) {
                     it = pending.erase(it);
@@ -587,13 +592,15 @@ struct StepDetector::Impl {
         }
         if (!keep) {
             ++st.lateralRejected;
-            if (!lateralShape(e, cfg.lateralMaxFrontalRatio)) openLateralBout(prev, centre);
+            if (!shape) openLateralBout(prev, centre);
             return;
         }
         if (central) c.step.type = lastLateralType;
-        lastLateralKeptEnd = centre;
-        lastLateralType = c.step.type;
-        accept(std::move(c));
+        const StepType type = c.step.type;
+        if (accept(std::move(c))) {
+            lastLateralKeptEnd = centre;
+            lastLateralType = type;
+        }
     }
 
     /// §7 range tests of a lateral candidate: lateral range at least lateralMinRange_ms2,
@@ -605,18 +612,21 @@ struct StepDetector::Impl {
     }
 
     /// StepSettings::lateralBoutStartSearch: the candidate [prev, next] that would open a
-    /// lateral bout was no sidestep; the lowest local minimum of the lateral signal in
-    /// [0.5, lateralMaxDurationFactor] × lateralWindow_s before `next` (after `prev`) starts
-    /// the bout's first step instead, when that step passes every lateral test (§5, §7).
+    /// lateral bout was no sidestep (too long, or failing the §7 range tests); the lowest
+    /// local minimum of the lateral signal in [kOpeningSearchMin_windows,
+    /// lateralMaxDurationFactor] × lateralWindow_s before `next` (after `prev`) starts the
+    /// bout's first step instead, when that step passes every lateral test (§5, §7).
+    /// Without lateralMaxDurationFactor (0) the search reaches kOpeningSearchMax_windows.
     void openLateralBout(std::int64_t prev, std::int64_t next) {
         if (!cfg.lateralBoutStartSearch || prev == lastLateralKeptEnd) return;
-        const double longest =
-            cfg.lateralMaxDurationFactor > 0.0 ? cfg.lateralMaxDurationFactor : 1.3;
+        const double longest = cfg.lateralMaxDurationFactor > 0.0 ? cfg.lateralMaxDurationFactor
+                                                                  : kOpeningSearchMax_windows;
         const std::int64_t lo = std::max<std::int64_t>(
             prev + 1, next - std::llround(longest * cfg.lateralWindow_s * rate));
-        const std::int64_t hi = next - std::llround(0.5 * cfg.lateralWindow_s * rate);
+        const std::int64_t hi =
+            next - std::llround(kOpeningSearchMin_windows * cfg.lateralWindow_s * rate);
         std::int64_t best = -1;
-        for (std::int64_t i = std::max(lo, prev + 1); i <= hi; ++i)
+        for (std::int64_t i = lo; i <= hi; ++i)
             if (at(i).l < at(i - 1).l && at(i).l <= at(i + 1).l &&
                 (best < 0 || at(i).l < at(best).l))
                 best = i;
@@ -627,33 +637,35 @@ struct StepDetector::Impl {
         c.step.evidence.turnRate_dps = turnRate_dps(best, next);
         const bool turns = cfg.lateralMaxTurnRate_dps > 0.0 &&
                            c.step.evidence.turnRate_dps > cfg.lateralMaxTurnRate_dps;
-        // The walk goes on sideways: a frontal step started before this one and ends within
-        // half a window of its start (after standing, the first lateral minimum is no
+        // The walk goes on sideways: a frontal step that does not overlap this one ends
+        // within half a window of its start (after standing, the first lateral minimum is no
         // hidden step start: the search would find the stillness before the first push).
+        // Those frontal steps before it (final or pending) are also the reference of its
+        // size: it moves the trunk sideways at least as much as they moved it forward
+        // (lateralOpeningMinRangeRatio).
         const double half = 0.5 * cfg.lateralWindow_s;
         bool walking = false;
+        double frontalRange = 0.0;
+        int nf = 0;
         auto walked = [&](const Step& f) {
-            walking = walking || (frontalStep(f) && f.start_s < c.step.start_s &&
-                                  std::abs(f.end_s - c.step.start_s) <= half);
+            if (!frontalStep(f) || f.start_s >= c.step.start_s || conflicts(f, c.step)) return;
+            if (std::abs(f.end_s - c.step.start_s) <= half) walking = true;
+            if (f.end_s <= c.step.start_s + half) frontalRange += f.evidence.frontalRange_ms2, ++nf;
         };
         for (const Step& f : emitted) walked(f);
         for (const Candidate& f : pending) walked(f.step);
-        // ... and it moves the trunk sideways at least as much as the final frontal steps
-        // before it moved it forward (lateralOpeningMinRangeRatio).
-        double frontalRange = 0.0;
-        int nf = 0;
-        for (const Step& f : emitted)
-            if (frontalStep(f)) frontalRange += f.evidence.frontalRange_ms2, ++nf;
-        if (nf > 0 && e.lateralRange_ms2 < cfg.lateralOpeningMinRangeRatio * frontalRange / nf)
-            walking = false;
-        if (!walking || !lateralShape(e, cfg.lateralContinuationMaxFrontalRatio) || turns ||
-            std::abs(e.maxPosition - 0.5) < cfg.lateralCentralHalfWidth) {
+        const bool large =
+            nf > 0 && e.lateralRange_ms2 >= cfg.lateralOpeningMinRangeRatio * frontalRange / nf;
+        if (!walking || !large || !lateralShape(e, cfg.lateralContinuationMaxFrontalRatio) ||
+            turns || std::abs(e.maxPosition - 0.5) < cfg.lateralCentralHalfWidth) {
             ++st.lateralRejected;
             return;
         }
-        lastLateralKeptEnd = next;
-        lastLateralType = c.step.type;
-        accept(std::move(c));
+        const StepType type = c.step.type;
+        if (accept(std::move(c))) {
+            lastLateralKeptEnd = next;
+            lastLateralType = type;
+        }
     }
 
     /// StepSettings::lateralBoutEndSearch: the next lateral minimum after a lateral bout's
@@ -683,8 +695,7 @@ struct StepDetector::Impl {
             return;
         }
         c.step.type = lastLateralType;
-        lastLateralKeptEnd = best;
-        accept(std::move(c));
+        if (accept(std::move(c))) lastLateralKeptEnd = best;
     }
 
     // ---- features (§6-7) ------------------------------------------------------------
@@ -754,10 +765,11 @@ struct StepDetector::Impl {
         return overlap(a, b) > cfg.overlapFraction * shorter;
     }
 
-    void accept(Candidate c) {
+    /// §7 merge; false when the candidate lost to an overlapping step.
+    bool accept(Candidate c) {
         if (!emitted.empty() && conflicts(c.step, emitted.back())) {
             ++st.mergeDropped;
-            return;
+            return false;
         }
         double best = -1.0;
         for (const auto& p : pending)
@@ -766,7 +778,7 @@ struct StepDetector::Impl {
         if (best >= 0.0) {
             if (c.step.evidence.strength <= best) {
                 ++st.mergeDropped;
-                return;
+                return false;
             }
             for (auto it = pending.begin(); it != pending.end();) {
                 if (it->step.evidence.axis != c.step.evidence.axis && conflicts(it->step, c.step)) {
@@ -781,6 +793,7 @@ struct StepDetector::Impl {
             std::upper_bound(pending.begin(), pending.end(), c.step.start_s,
                              [](double t, const Candidate& x) { return t < x.step.start_s; });
         pending.insert(pos, std::move(c));
+        return true;
     }
 
     // ---- §8 corrections and emission --------------------------------------------------

@@ -139,8 +139,9 @@ struct StepSettings {
     /// [0.5, lateralMaxDurationFactor] × lateralWindow_s before the candidate's end starts
     /// the bout's first step, if that step is clearly lateral
     /// (lateralContinuationMaxFrontalRatio), passes the three-lobe and turn tests, follows
-    /// a frontal step (one ends within half a window of its start) and is large enough
-    /// (lateralOpeningMinRangeRatio).
+    /// a frontal step (one that does not overlap it ends within half a window of its start)
+    /// and is large enough (lateralOpeningMinRangeRatio). Without lateralMaxDurationFactor
+    /// (0) the search reaches 1.3 windows.
     bool lateralBoutStartSearch = true;
     /// (addition) A lateral candidate that would open a bout (it does not start where the
     /// last kept lateral step ended) is kept only when the filtered lateral acceleration
@@ -148,7 +149,8 @@ struct StepSettings {
     /// a noise minimum of the standing walker to the first push. 0: off [m/s²]
     double lateralOpeningMinMotion_ms2 = 0.2;
     /// lateralBoutStartSearch: the found step needs a lateral range of at least this × the
-    /// mean frontal range of the final frontal steps before it (up to three)
+    /// mean frontal range of the frontal steps before it (final or pending, ending at most
+    /// half a window after its start, not overlapping it)
     double lateralOpeningMinRangeRatio = 1.0;
     double overlapFraction =
         0.5;  ///< merge: two steps overlap when they share this fraction of the shorter
@@ -157,21 +159,23 @@ struct StepSettings {
     // §8 corrections
     double degenerateDurationFraction =
         0.5;  ///< degenerate: shorter than this × same-axis neighbours' median
-    double degenerateAmplitudeFraction =
-        0.25;  ///< degenerate: own-axis range below this × neighbours' mean
+    /// degenerate: own-axis range below this × the mean of the neighbours on its axis (§8);
+    /// a turning frontal step (turningStepRate_dps) is exempt
+    double degenerateAmplitudeFraction = 0.25;
     /// (addition) ... but a frontal step whose vertical range is at least this × its
     /// neighbours' mean vertical range is not degenerate by its amplitude: its centre of
     /// gravity rose and fell like a step's (the first step from standing, a pivot, where
-    /// the trunk hardly moves forward). 0: the frontal range alone decides (published)
+    /// the trunk hardly moves forward). 0: the frontal range alone decides (with
+    /// turningStepRate_dps 0 too: the published test)
     double degenerateVerticalKeepFraction = 0.5;
     /// degenerate: merged into a neighbour only when the gap to it is below
-    /// this × the neighbours' median duration (§8; default 0.5)
+    /// this × the median duration of its neighbours on its axis (§8; default 0.5)
     double degenerateMergeGapFraction = 0.5;
     double degenerateVerticalFraction =
         0.0;  ///< degenerate: vertical range below this × neighbours' median (addition; 0: off,
               ///< measured to lose turn steps)
     /// degenerate (addition): a frontal step below the §7 area-density threshold and shorter
-    /// than this × the neighbours' median duration is half of a step (a slow or stopping
+    /// than this × its same-axis neighbours' median duration is half of a step (a slow or stopping
     /// walker's vertical signal crosses its mean twice per step). 0: off.
     double degenerateLowDensityFraction = 0.6;
     double degenerateNeighbourhood_s =
@@ -198,7 +202,9 @@ struct StepSettings {
     /// (the mean vertical angular rate over the step) is forward, and no vote or check
     /// retypes it. In a turn on the spot or a sharp corner the trunk's rotation shapes the
     /// frontal acceleration, and the §6 phase often says backward; people walk backward in
-    /// straight lines. 0: off [°/s]
+    /// straight lines. Such a step is also exempt from the §8 amplitude test
+    /// (degenerateAmplitudeFraction): in a pivot the trunk turns more than it moves forward.
+    /// 0: off [°/s]
     double turningStepRate_dps = 45.0;
     /// (addition, with a gyro) A turning frontal step (turningStepRate_dps) whose area density
     /// is below this × the §7 threshold is the pivot of a turn on the spot: the trunk turns in

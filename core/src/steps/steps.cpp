@@ -456,7 +456,7 @@ struct StepDetector::Impl {
         // StepSettings::closingMinMotion_ms2: the boundary was the end of the last step when
         // the trunk stands still over the second half of the window.
         if (cfg.closingMinMotion_ms2 > 0.0 &&
-            frontalSpan(anchor + (end - anchor) / 2, end) < cfg.closingMinMotion_ms2) {
+            span(&Sample::f, anchor + (end - anchor) / 2, end) < cfg.closingMinMotion_ms2) {
             ++st.frontalRejected;
             return;
         }
@@ -469,20 +469,12 @@ struct StepDetector::Impl {
         acceptBoutEdgeStep(std::move(c));
     }
 
-    /// Range of the filtered frontal signal over samples [a, b] [m/s²].
-    double frontalSpan(std::int64_t a, std::int64_t b) const {
+    /// Range of one filtered signal (&Sample::f, ::l or ::v) over samples [a, b] [m/s²].
+    double span(double Sample::*signal, std::int64_t a, std::int64_t b) const {
         double lo = 1e300, hi = -1e300;
         for (std::int64_t i = a; i <= b; ++i) {
-            lo = std::min(lo, at(i).f);
-            hi = std::max(hi, at(i).f);
-        }
-        return hi - lo;
-    }
-    double lateralSpan(std::int64_t a, std::int64_t b) const {
-        double lo = 1e300, hi = -1e300;
-        for (std::int64_t i = a; i <= b; ++i) {
-            lo = std::min(lo, at(i).l);
-            hi = std::max(hi, at(i).l);
+            lo = std::min(lo, at(i).*signal);
+            hi = std::max(hi, at(i).*signal);
         }
         return hi - lo;
     }
@@ -509,7 +501,7 @@ struct StepDetector::Impl {
         const std::int64_t oldest = std::max<std::int64_t>(0, n - mask + 2);
         const std::int64_t a = anchor - len, from = s - len;
         if (a < oldest || from < oldest || now - from > mask - 2) return;
-        if (frontalSpan(a, a + len / 2) < cfg.openingMinMotion_ms2)
+        if (span(&Sample::f, a, a + len / 2) < cfg.openingMinMotion_ms2)
             return;  // standing: s starts the first step
         ++st.frontalCandidates;
         Candidate c = makeCandidate(from, s, StepAxis::Frontal);
@@ -578,7 +570,7 @@ struct StepDetector::Impl {
         // walker's noise to the first push.
         const bool still =
             cfg.lateralOpeningMinMotion_ms2 > 0.0 && prev != lastLateralKeptEnd &&
-            lateralSpan(prev, prev + (centre - prev) / 2) < cfg.lateralOpeningMinMotion_ms2;
+            span(&Sample::l, prev, prev + (centre - prev) / 2) < cfg.lateralOpeningMinMotion_ms2;
         const bool shape = lateralShape(e, cfg.lateralMaxFrontalRatio);
         const bool keep = shape && (!central || continues) && !turns && !still;
         if (still && shape && !central && !turns) {
@@ -611,6 +603,17 @@ struct StepDetector::Impl {
                e.verticalRange_ms2 <= cfg.lateralMaxVerticalRatio * e.lateralRange_ms2;
     }
 
+    /// The lowest local minimum of the lateral signal among samples [lo, hi] (each needs
+    /// its two neighbours in the history); -1 when there is none.
+    std::int64_t lowestLateralMinimum(std::int64_t lo, std::int64_t hi) const {
+        std::int64_t best = -1;
+        for (std::int64_t i = lo; i <= hi; ++i)
+            if (at(i).l < at(i - 1).l && at(i).l <= at(i + 1).l &&
+                (best < 0 || at(i).l < at(best).l))
+                best = i;
+        return best;
+    }
+
     /// StepSettings::lateralBoutStartSearch: the candidate [prev, next] that would open a
     /// lateral bout was no sidestep (too long, or failing the §7 range tests); the lowest
     /// local minimum of the lateral signal in [kOpeningSearchMin_windows,
@@ -625,11 +628,7 @@ struct StepDetector::Impl {
             prev + 1, next - std::llround(longest * cfg.lateralWindow_s * rate));
         const std::int64_t hi =
             next - std::llround(kOpeningSearchMin_windows * cfg.lateralWindow_s * rate);
-        std::int64_t best = -1;
-        for (std::int64_t i = lo; i <= hi; ++i)
-            if (at(i).l < at(i - 1).l && at(i).l <= at(i + 1).l &&
-                (best < 0 || at(i).l < at(best).l))
-                best = i;
+        const std::int64_t best = lowestLateralMinimum(lo, hi);
         if (best < 0) return;
         ++st.lateralCandidates;
         Candidate c = makeCandidate(best, next, StepAxis::Lateral);
@@ -681,11 +680,7 @@ struct StepDetector::Impl {
             prev + static_cast<std::int64_t>(std::llround(0.7 * cfg.lateralWindow_s * rate));
         const std::int64_t hi =
             std::min<std::int64_t>(next - 1, prev + std::llround(1.3 * cfg.lateralWindow_s * rate));
-        std::int64_t best = -1;
-        for (std::int64_t i = std::max(lo, prev + 2); i <= hi; ++i)
-            if (at(i).l < at(i - 1).l && at(i).l <= at(i + 1).l &&
-                (best < 0 || at(i).l < at(best).l))
-                best = i;
+        const std::int64_t best = lowestLateralMinimum(std::max(lo, prev + 2), hi);
         if (best < 0) return;
         ++st.lateralCandidates;
         Candidate c = makeCandidate(prev, best, StepAxis::Lateral);

@@ -140,6 +140,11 @@ class TestFilters : public QObject {
                      .lateralOpeningMinRangeRatio,
                  0.7);
         QVERIFY(outOfRange(R"({"lateralOpeningMinRangeRatio": -1})"));
+        QCOMPARE(StepSettings{}.closingMinVerticalFraction, 0.2);
+        QCOMPARE(
+            stepSettingsFromJson(R"({"closingMinVerticalFraction": 0})").closingMinVerticalFraction,
+            0.0);
+        QVERIFY(outOfRange(R"({"closingMinVerticalFraction": 1.5})"));
         QCOMPARE(StepSettings{}.degenerateVerticalKeepFraction, 0.5);
         QCOMPARE(stepSettingsFromJson(R"({"degenerateVerticalKeepFraction": 0})")
                      .degenerateVerticalKeepFraction,

@@ -82,13 +82,18 @@ class TestStepsReal : public QObject {
                   er.f1);
             // Issue target on the neck-pouch validation file: a smaller count error than the
             // Oxford algorithm's own count stored in it (the armband file is reported only).
-            // Measured: equal (348 steps for 346, as far off as the Oxford algorithm; F1 0.991
-            // against its 0.980). Regression bound: not worse.
+            // Measured: 347 steps for 346 (0.29 %) against its 344 (0.58 %); F1 0.993
+            // against its 0.980. Without closingMinVerticalFraction: 348 (0.58 %), the step
+            // after the walker stopped at the end of the file.
             if (rel.contains("neckpouch")) {
-                if (!(ev.countError_pct < er.countError_pct))
-                    QWARN("issue target (count error below the Oxford algorithm's) not reached");
-                QVERIFY(ev.countError_pct <= er.countError_pct + 1e-9);
+                QVERIFY(ev.countError_pct < er.countError_pct);
                 QVERIFY(ev.f1 > er.f1);
+                StepSettings off = autoSettings();
+                off.closingMinVerticalFraction = 0.0;
+                const auto evOff = evaluateSteps(detectSteps(rec, off).steps, rec.truth);
+                qInfo("  without closingMinVerticalFraction: detected %zu, count error %.2f %%",
+                      evOff.nPred, evOff.countError_pct);
+                QVERIFY(ev.nPred < evOff.nPred);
             }
         }
         if (ev.countError_pct > 1.0 || ev.f1 < 0.99)

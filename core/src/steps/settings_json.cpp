@@ -60,6 +60,7 @@ StepSettings stepSettingsFromJson(const std::string& text, const StepSettings& b
         PEDNAV_NUM(lateralOpeningMinRangeRatio)
         PEDNAV_NUM(lateralOpeningMinMotion_ms2)
         PEDNAV_NUM(degenerateVerticalKeepFraction)
+        PEDNAV_NUM(closingMinVerticalFraction)
         PEDNAV_NUM(phaseVoteAmbiguity_deg)
         PEDNAV_NUM(turningStepRate_dps)
         PEDNAV_NUM(closingMinMotion_ms2)
@@ -190,6 +191,7 @@ void validateStepSettings(const StepSettings& s) {
           false);
     range("lateralOpeningMinRangeRatio", s.lateralOpeningMinRangeRatio, 0.0, 10.0, false);
     range("lateralOpeningMinMotion_ms2", s.lateralOpeningMinMotion_ms2, 0.0, 10.0, false);
+    range("closingMinVerticalFraction", s.closingMinVerticalFraction, 0.0, 1.0, false);
     range("degenerateVerticalKeepFraction", s.degenerateVerticalKeepFraction, 0.0, 10.0, false);
     range("phaseVoteAmbiguity_deg", s.phaseVoteAmbiguity_deg, 0.0, 90.0, false);
     range("turningStepRate_dps", s.turningStepRate_dps, 0.0, 3600.0, false);

@@ -860,6 +860,12 @@ struct StepDetector::Impl {
                 if (s.evidence.verticalRange_ms2 <
                     cfg.degenerateVerticalFraction * vr[vr.size() / 2])
                     degenerate = true;
+                // StepSettings::closingMinVerticalFraction: the last frontal step of a bout
+                // whose centre of gravity hardly rises and falls is the walker coming to rest.
+                if (frontalStep(s) && boutEnd(s) &&
+                    s.evidence.verticalRange_ms2 <
+                        cfg.closingMinVerticalFraction * vr[vr.size() / 2])
+                    degenerate = true;
             }
             // A turning step (turningStepRate_dps) is exempt: in a pivot the trunk turns
             // more than it moves forward, so its frontal swing is small for a whole step.

@@ -666,10 +666,10 @@ class TestHeading : public QObject {
                 compassSum / seeds, gyroSum / seeds, det, fa);
             // Issue 4 targets (docs/validation-heading.md): fused ≤ 1 % of the distance,
             // compass-only off by tens of metres, detection ≥ 95 %, false alarms ≤ 5 %.
-            // On the issue's seeds 1-10 the 1 % is NOT met (measured 1.14 % exponential,
-            // 1.01 % Kalman; the §15 published figure is 1.4 %): regression bound 1.25 %.
-            // Seeds 11-40 measure 0.62 % / 0.67 %: bound 1 %.
-            QVERIFY(sumPct <= maxMeanPct);
+            // On the issue's seeds 1-10: exponential 0.81 % (the target); Kalman 1.01 %, NOT
+            // met (the §15 published figure is 1.4 %): regression bound 1.25 %. Seeds 11-40
+            // measure 0.58 % / 0.67 %: bound 1 %.
+            QVERIFY(sumPct <= (m == FusionMethod::Exponential ? 1.0 : maxMeanPct));
             QVERIFY(sumPct < gyroSum / seeds);  // better than the gyro alone on average
             QVERIFY(maxPct <= (m == FusionMethod::Kalman ? 5.5 : 3.2));
             QVERIFY(compassSum / seeds >= 15.0);  // the car park row pulls the compass

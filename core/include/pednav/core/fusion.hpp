@@ -103,7 +103,7 @@ struct GyroErrorModel {
 /// §12 settings.
 struct ExponentialFusionSettings {
     double alpha = 0.3;  ///< exponential correlation α in [0, 1] (1: ignore the compass)
-    double gyroErrorTolerance_deg = 0.3;  ///< update when the propagated gyro std exceeds this [°]
+    double gyroErrorTolerance_deg = 0.4;  ///< update when the propagated gyro std exceeds this [°]
     double compassSigma_deg = 1.0;        ///< std of the smoothed compass azimuth [°] (weights)
     double compassSmoothing_s = 1.0;      ///< time constant of the compass − gyro smoothing [s]
     double minClean_s = 0.5;              ///< all flags clear for this long before an update [s]

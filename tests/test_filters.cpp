@@ -145,6 +145,7 @@ class TestFilters : public QObject {
             stepSettingsFromJson(R"({"closingMinVerticalFraction": 0})").closingMinVerticalFraction,
             0.0);
         QVERIFY(outOfRange(R"({"closingMinVerticalFraction": 1.5})"));
+        QVERIFY(outOfRange(R"({"closingMinVerticalFraction": -0.1})"));
         QCOMPARE(StepSettings{}.degenerateVerticalKeepFraction, 0.5);
         QCOMPARE(stepSettingsFromJson(R"({"degenerateVerticalKeepFraction": 0})")
                      .degenerateVerticalKeepFraction,

@@ -168,6 +168,24 @@ class TestReviewWindow : public QObject {
         QCOMPARE(v->selectedStep(), 11);
     }
 
+    void savedSettingsFollowNewDefaults() {
+        // The panel saves only what differs from the defaults: a session saved before a
+        // default changed (exponential update tolerance 0.3° → 0.4°) gets the new default.
+        widgets::SettingsPanel panel;
+        QVariantMap saved = panel.values();
+        QVERIFY(!saved.contains("gyroErrorTolerance_deg"));
+        QVERIFY(saved.contains("fusion"));
+        panel.spinBox("normStdThreshold_pct")->setValue(20.0);
+        saved = panel.values();
+        QCOMPARE(saved.value("normStdThreshold_pct").toDouble(), 20.0);
+        QVERIFY(!saved.contains("gyroErrorTolerance_deg"));
+        widgets::SettingsPanel restored;
+        restored.spinBox("gyroErrorTolerance_deg")->setValue(1.5);  // edited, not saved
+        restored.setValues(saved);
+        QCOMPARE(restored.settings().heading.exponential.gyroErrorTolerance_deg,
+                 ExponentialFusionSettings{}.gyroErrorTolerance_deg);
+        QCOMPARE(restored.spinBox("normStdThreshold_pct")->value(), 20.0);
+    }
     void settingChangeReruns() {
         app::MainWindow w;
         w.resize(1400, 900);

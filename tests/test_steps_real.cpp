@@ -75,6 +75,7 @@ class TestStepsReal : public QObject {
         const auto ev = evaluateSteps(detectSteps(rec, autoSettings()).steps, rec.truth);
         qInfo("%s: true %zu detected %zu count error %.2f %% F1 %.4f", qPrintable(rel), ev.nTrue,
               ev.nPred, ev.countError_pct, ev.f1);
+        if (rel.contains("neckpouch")) QVERIFY(!rec.truth.references.empty());
         for (const auto& r : rec.truth.references) {
             const auto er = evaluateSteps(
                 r.times_s, std::vector<StepType>(r.times_s.size(), StepType::Forward), rec.truth);
@@ -90,10 +91,15 @@ class TestStepsReal : public QObject {
                 QVERIFY(ev.f1 > er.f1);
                 StepSettings off = autoSettings();
                 off.closingMinVerticalFraction = 0.0;
-                const auto evOff = evaluateSteps(detectSteps(rec, off).steps, rec.truth);
+                const auto without = detectSteps(rec, off).steps;
+                const auto with = detectSteps(rec, autoSettings()).steps;
+                const auto evOff = evaluateSteps(without, rec.truth);
                 qInfo("  without closingMinVerticalFraction: detected %zu, count error %.2f %%",
                       evOff.nPred, evOff.countError_pct);
-                QVERIFY(ev.nPred < evOff.nPred);
+                // Exactly one step fewer: the last one, after the walker stopped.
+                QCOMPARE(with.size() + 1, without.size());
+                for (std::size_t i = 0; i < with.size(); ++i)
+                    QCOMPARE(with[i].start_s, without[i].start_s);
             }
         }
         if (ev.countError_pct > 1.0 || ev.f1 < 0.99)

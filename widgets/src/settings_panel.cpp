@@ -1,5 +1,7 @@
 #include "pednav/widgets/settings_panel.hpp"
 
+#include <cmath>
+
 #include <QComboBox>
 #include <QDoubleSpinBox>
 #include <QFormLayout>
@@ -241,7 +243,13 @@ void SettingsPanel::setProfileStatus(const QString& text) {
 
 QVariantMap SettingsPanel::values() const {
     QVariantMap v;
-    for (const Field& f : fields_) v[f.key] = f.box->value();
+    // Only what differs from the defaults, at the box's precision: a saved session then
+    // follows a later change of a default it never touched.
+    PipelineSettings defaults;
+    for (const Field& f : fields_) {
+        const double tolerance = 0.5 * std::pow(10.0, -f.box->decimals());
+        if (std::abs(f.box->value() - f.ref(defaults)) > tolerance) v[f.key] = f.box->value();
+    }
     v["fusion"] = fusion_->currentIndex() == 1 ? "kalman" : "exponential";
     v["mounting"] = QString(kMountings[mounting_->currentIndex()]);
     v["profile"] = profilePath();
@@ -250,8 +258,9 @@ QVariantMap SettingsPanel::values() const {
 
 void SettingsPanel::setValues(const QVariantMap& v) {
     updating_ = true;
+    PipelineSettings defaults;
     for (const Field& f : fields_)
-        if (v.contains(f.key)) f.box->setValue(v.value(f.key).toDouble());
+        f.box->setValue(v.contains(f.key) ? v.value(f.key).toDouble() : f.ref(defaults));
     if (v.contains("fusion")) fusion_->setCurrentIndex(v.value("fusion").toString() == "kalman");
     if (v.contains("mounting")) {
         const QString m = v.value("mounting").toString();

@@ -825,6 +825,7 @@ struct StepDetector::Impl {
         const double dur = s.end_s - s.start_s;
         // Degenerate (too short or too small): part of a neighbour (§8).
         bool degenerate = dur < cfg.minStepDuration_s;
+        bool closingStill = false;  // closingMinVerticalFraction: dropped, not merged
         if (!nb.empty()) {
             // The typical duration is that of the neighbours on its own axis (a sidestep
             // lasts about twice a frontal step); all neighbours when none is on its axis.
@@ -861,11 +862,14 @@ struct StepDetector::Impl {
                     cfg.degenerateVerticalFraction * vr[vr.size() / 2])
                     degenerate = true;
                 // StepSettings::closingMinVerticalFraction: the last frontal step of a bout
-                // whose centre of gravity hardly rises and falls is the walker coming to rest.
+                // whose centre of gravity hardly rises and falls is the walker coming to rest;
+                // it is dropped, never merged (into a sidestep that follows it, say). boutEnd()
+                // reads the pending steps, as the bout-edge rules do: a candidate that is still
+                // within its mergeWait_s may yet be replaced.
                 if (frontalStep(s) && boutEnd(s) &&
                     s.evidence.verticalRange_ms2 <
                         cfg.closingMinVerticalFraction * vr[vr.size() / 2])
-                    degenerate = true;
+                    degenerate = closingStill = true;
             }
             // A turning step (turningStepRate_dps) is exempt: in a pivot the trunk turns
             // more than it moves forward, so its frontal swing is small for a whole step.
@@ -877,7 +881,7 @@ struct StepDetector::Impl {
                     s.evidence.verticalRange_ms2 >= cfg.degenerateVerticalKeepFraction * vamp / na;
                 if (!s.evidence.turning && !verticalStep) degenerate = true;
             }
-            if (degenerate && !pending.empty()) {
+            if (degenerate && !closingStill && !pending.empty()) {
                 Step& next = pending.front().step;
                 const double gapNext = next.start_s - s.end_s;
                 const double gapPrev = emitted.empty() ? 1e300 : s.start_s - emitted.back().end_s;

@@ -174,7 +174,7 @@ struct StepSettings {
     /// (addition) degenerate: the last frontal step of a bout (nothing, a pause or a lateral
     /// step follows it) whose vertical range is below this × the median of its neighbours'
     /// (within degenerateNeighbourhood_s): the trunk braking or swaying as the walker comes
-    /// to rest, with no rise and fall of the centre of gravity. 0: off
+    /// to rest, with no rise and fall of the centre of gravity; dropped, never merged. 0: off
     double closingMinVerticalFraction = 0.2;
     double degenerateVerticalFraction =
         0.0;  ///< degenerate: vertical range below this × neighbours' median (addition; 0: off,

@@ -31,9 +31,12 @@ class SettingsPanel : public QWidget {
     void setProfilePath(const QString& path);    ///< no changed() signal
     void setProfileStatus(const QString& text);  ///< e.g. "good, ellipse 2-D" or an error
 
-    /// Values by key, for QSettings.
+    /// Values by key, for QSettings: the fields that differ from the defaults
+    /// (PipelineSettings{}), so a saved session follows a later change of a default it
+    /// never touched; fusion, mounting and profile always.
     QVariantMap values() const;
-    void setValues(const QVariantMap& v);  ///< no changed() signal
+    /// The inverse: a field absent from `v` takes its default. No changed() signal.
+    void setValues(const QVariantMap& v);
 
     /// For tests: the spin box of a key (nullptr when unknown), e.g. "lowPassCutoff_hz".
     QDoubleSpinBox* spinBox(const QString& key) const;

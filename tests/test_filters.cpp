@@ -135,27 +135,23 @@ class TestFilters : public QObject {
         QVERIFY(StepSettings{}.lateralBoutStartSearch);
         QVERIFY(
             !stepSettingsFromJson(R"({"lateralBoutStartSearch": false})").lateralBoutStartSearch);
-        QCOMPARE(StepSettings{}.lateralOpeningMinRangeRatio, 1.0);
-        QCOMPARE(stepSettingsFromJson(R"({"lateralOpeningMinRangeRatio": 0.7})")
-                     .lateralOpeningMinRangeRatio,
-                 0.7);
-        QVERIFY(outOfRange(R"({"lateralOpeningMinRangeRatio": -1})"));
-        QCOMPARE(StepSettings{}.closingMinVerticalFraction, 0.2);
-        QCOMPARE(
-            stepSettingsFromJson(R"({"closingMinVerticalFraction": 0})").closingMinVerticalFraction,
-            0.0);
-        QVERIFY(outOfRange(R"({"closingMinVerticalFraction": 1.5})"));
+        // A numeric setting: its default, a value read from JSON, a value out of range.
+        auto number = [&](const char* key, double StepSettings::*field, double byDefault,
+                          double parsed, double bad) {
+            const std::string k = std::string("{\"") + key + "\": ";
+            QCOMPARE(StepSettings{}.*field, byDefault);
+            QCOMPARE(stepSettingsFromJson(k + std::to_string(parsed) + "}").*field, parsed);
+            QVERIFY(outOfRange((k + std::to_string(bad) + "}").c_str()));
+        };
+        number("lateralOpeningMinRangeRatio", &StepSettings::lateralOpeningMinRangeRatio, 1.0, 0.7,
+               -1.0);
+        number("closingMinVerticalFraction", &StepSettings::closingMinVerticalFraction, 0.2, 0.0,
+               1.5);
         QVERIFY(outOfRange(R"({"closingMinVerticalFraction": -0.1})"));
-        QCOMPARE(StepSettings{}.degenerateVerticalKeepFraction, 0.5);
-        QCOMPARE(stepSettingsFromJson(R"({"degenerateVerticalKeepFraction": 0})")
-                     .degenerateVerticalKeepFraction,
-                 0.0);
-        QVERIFY(outOfRange(R"({"degenerateVerticalKeepFraction": -0.5})"));
-        QCOMPARE(StepSettings{}.lateralOpeningMinMotion_ms2, 0.2);
-        QCOMPARE(stepSettingsFromJson(R"({"lateralOpeningMinMotion_ms2": 0})")
-                     .lateralOpeningMinMotion_ms2,
-                 0.0);
-        QVERIFY(outOfRange(R"({"lateralOpeningMinMotion_ms2": 11})"));
+        number("degenerateVerticalKeepFraction", &StepSettings::degenerateVerticalKeepFraction, 0.5,
+               0.0, -0.5);
+        number("lateralOpeningMinMotion_ms2", &StepSettings::lateralOpeningMinMotion_ms2, 0.2, 0.0,
+               11.0);
         QVERIFY(outOfRange(R"({"openingMinMotion_ms2": 11})"));
         QCOMPARE(stepSettingsFromJson(R"({"closingMinMotion_ms2": 0})").closingMinMotion_ms2, 0.0);
         QVERIFY(outOfRange(R"({"closingMinMotion_ms2": -0.1})"));

@@ -561,10 +561,7 @@ struct StepDetector::Impl {
             cfg.lateralBoutContinuation && prev == lastLateralKeptEnd &&
             lastLateralType != StepType::Unknown &&
             e.frontalRange_ms2 <= cfg.lateralContinuationMaxFrontalRatio * e.lateralRange_ms2;
-        // StepSettings::lateralMaxTurnRate_dps: no sidestep while the trunk turns fast.
-        c.step.evidence.turnRate_dps = turnRate_dps(prev, centre);
-        const bool turns = cfg.lateralMaxTurnRate_dps > 0.0 &&
-                           c.step.evidence.turnRate_dps > cfg.lateralMaxTurnRate_dps;
+        const bool turns = sidestepTurns(c, prev, centre);
         // StepSettings::lateralOpeningMinMotion_ms2: a bout's first sidestep moves over its
         // first half; one that starts in stillness runs from a minimum of the standing
         // walker's noise to the first push.
@@ -573,15 +570,7 @@ struct StepDetector::Impl {
             span(&Sample::l, prev, prev + (centre - prev) / 2) < cfg.lateralOpeningMinMotion_ms2;
         const bool shape = lateralShape(e, cfg.lateralMaxFrontalRatio);
         const bool keep = shape && (!central || continues) && !turns && !still;
-        if (still && shape && !central && !turns) {
-            for (auto it = pending.begin(); it != pending.end();)
-                if (frontalStep(it->step) && conflicts(it->step, c.step)) {
-                    it = pending.erase(it);
-                    ++st.mergeDropped;
-                } else {
-                    ++it;
-                }
-        }
+        if (still && shape && !central && !turns) eraseConflicting(c.step);
         if (!keep) {
             ++st.lateralRejected;
             if (!shape) openLateralBout(prev, centre);
@@ -593,6 +582,14 @@ struct StepDetector::Impl {
             lastLateralKeptEnd = centre;
             lastLateralType = type;
         }
+    }
+
+    /// StepSettings::lateralMaxTurnRate_dps: no sidestep while the trunk turns fast. Records
+    /// the candidate's turn rate over samples [a, b]; true when it is above the limit.
+    bool sidestepTurns(Candidate& c, std::int64_t a, std::int64_t b) const {
+        c.step.evidence.turnRate_dps = turnRate_dps(a, b);
+        return cfg.lateralMaxTurnRate_dps > 0.0 &&
+               c.step.evidence.turnRate_dps > cfg.lateralMaxTurnRate_dps;
     }
 
     /// §7 range tests of a lateral candidate: lateral range at least lateralMinRange_ms2,
@@ -633,9 +630,7 @@ struct StepDetector::Impl {
         ++st.lateralCandidates;
         Candidate c = makeCandidate(best, next, StepAxis::Lateral);
         const StepEvidence& e = c.step.evidence;
-        c.step.evidence.turnRate_dps = turnRate_dps(best, next);
-        const bool turns = cfg.lateralMaxTurnRate_dps > 0.0 &&
-                           c.step.evidence.turnRate_dps > cfg.lateralMaxTurnRate_dps;
+        const bool turns = sidestepTurns(c, best, next);
         // The walk goes on sideways: a frontal step that does not overlap this one ends
         // within half a window of its start (after standing, the first lateral minimum is no
         // hidden step start: the search would find the stillness before the first push).
@@ -760,6 +755,18 @@ struct StepDetector::Impl {
         return overlap(a, b) > cfg.overlapFraction * shorter;
     }
 
+    /// Drops the pending steps of the other axis that overlap `s` (§7 merge).
+    void eraseConflicting(const Step& s) {
+        for (auto it = pending.begin(); it != pending.end();) {
+            if (it->step.evidence.axis != s.evidence.axis && conflicts(it->step, s)) {
+                it = pending.erase(it);
+                ++st.mergeDropped;
+            } else {
+                ++it;
+            }
+        }
+    }
+
     /// §7 merge; false when the candidate lost to an overlapping step.
     bool accept(Candidate c) {
         if (!emitted.empty() && conflicts(c.step, emitted.back())) {
@@ -775,14 +782,7 @@ struct StepDetector::Impl {
                 ++st.mergeDropped;
                 return false;
             }
-            for (auto it = pending.begin(); it != pending.end();) {
-                if (it->step.evidence.axis != c.step.evidence.axis && conflicts(it->step, c.step)) {
-                    it = pending.erase(it);
-                    ++st.mergeDropped;
-                } else {
-                    ++it;
-                }
-            }
+            eraseConflicting(c.step);
         }
         auto pos =
             std::upper_bound(pending.begin(), pending.end(), c.step.start_s,

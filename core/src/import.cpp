@@ -220,6 +220,7 @@ Recording importNative(const std::string& file, const ProgressFn& progress) {
     std::vector<NativeColumn> cols;
     bool haveHeader = false;
     bool haveStepEvent = false;  // a truth_step_event line was read
+    std::string originalFormat;  // the source_format line
     bool hasHostTime = false;
     WarningCounter warn;
     std::vector<std::string_view> fields;
@@ -239,6 +240,7 @@ Recording importNative(const std::string& file, const ProgressFn& progress) {
                                          "unsupported native format version '" + value +
                                              "' (this build reads version 1)");
                 } else if (key == "source_format") {
+                    originalFormat = value;
                     rec.meta.extra.emplace_back("original_format", value);
                 } else if (key == "device") {
                     rec.meta.device = value;
@@ -521,14 +523,11 @@ Recording importNative(const std::string& file, const ProgressFn& progress) {
     if (!haveStepEvent && !rec.truth.steps.empty()) {
         // Written before the key existed: converted IPOL (XSens) and Oxford truth are foot
         // contacts; anything else keeps the documented default (start).
-        std::string original;
-        for (const auto& [k, v] : rec.meta.extra)
-            if (k == "original_format") original = v;
-        if (detail::truthStepsAreContacts(original)) {
+        if (detail::truthStepsAreContacts(originalFormat)) {
             rec.truth.stepEvent = TruthStepEvent::Contact;
             rec.warnings.push_back(
                 placeMessage(file, 0,
-                             "no truth_step_event line: the truth steps of a " + original +
+                             "no truth_step_event line: the truth steps of a " + originalFormat +
                                  " source are foot contacts, scored against the steps' ends"));
         }
     }

@@ -57,6 +57,62 @@ std::vector<std::pair<StepEvaluation, StepEvaluation>> onOff(const char* scenari
     return out;
 }
 
+/// The mean direction of the specific force over the recording: up, in the sensor frame.
+Eigen::Vector3d meanUp(const Recording& rec) {
+    const Channel* acc = rec.find(ChannelKind::Acceleration);
+    Eigen::Vector3d up = Eigen::Vector3d::Zero();
+    for (std::size_t i = 0; i < rec.size(); ++i)
+        up += Eigen::Vector3d(acc->axes[0][i], acc->axes[1][i], acc->axes[2][i]);
+    return up.normalized();
+}
+
+/// The recording with its gyro replaced by a steady turn about meanUp() [°/s].
+Recording steadyTurn(Recording r, double rate_dps) {
+    const Eigen::Vector3d up = meanUp(r);
+    Channel* g = r.find(ChannelKind::AngularRate);
+    for (int k = 0; k < 3; ++k)
+        std::fill(g->axes[static_cast<std::size_t>(k)].begin(),
+                  g->axes[static_cast<std::size_t>(k)].end(), up[k] * rate_dps * M_PI / 180.0);
+    return r;
+}
+
+/// The recording without its gyro.
+Recording withoutGyro(Recording r) {
+    r.channels.erase(
+        std::remove_if(r.channels.begin(), r.channels.end(),
+                       [](const Channel& c) { return c.kind == ChannelKind::AngularRate; }),
+        r.channels.end());
+    return r;
+}
+
+/// The mean of one score over the seeds of onOff(): with the addition, then without it.
+std::pair<double, double> meanOf(const std::vector<std::pair<StepEvaluation, StepEvaluation>>& r,
+                                 double StepEvaluation::*score) {
+    double on = 0, off = 0;
+    for (const auto& [a, b] : r) {
+        on += a.*score / double(r.size());
+        off += b.*score / double(r.size());
+    }
+    return {on, off};
+}
+
+/// Pooled over the seeds of onOff(): the share of the matched true steps of type `t` typed
+/// `t`, with the addition, then without it.
+std::pair<double, double> typedAsItself(
+    const std::vector<std::pair<StepEvaluation, StepEvaluation>>& r, StepType t) {
+    const auto k = static_cast<std::size_t>(t);
+    std::size_t okOn = 0, okOff = 0, nOn = 0, nOff = 0;
+    for (const auto& [a, b] : r) {
+        for (std::size_t d = 0; d < 5; ++d) {
+            nOn += a.confusion[k][d];
+            nOff += b.confusion[k][d];
+        }
+        okOn += a.confusion[k][k];
+        okOff += b.confusion[k][k];
+    }
+    return {double(okOn) / double(nOn), double(okOff) / double(nOff)};
+}
+
 }  // namespace
 
 class TestStepsSim : public QObject {
@@ -114,20 +170,9 @@ class TestStepsSim : public QObject {
         // trunk's sway made lateral "steps" over forward ones; without them more forward
         // steps are typed forward, and no F1 is lost.
         for (const char* name : {"mixed", "lateral"}) {
-            double f1On = 0, f1Off = 0;
-            std::size_t okOn = 0, okOff = 0, totOn = 0, totOff = 0;
-            for (const auto& [a, b] :
-                 onOff(name, 10, [](StepSettings& o) { o.lateralMaxTurnRate_dps = 0.0; })) {
-                f1On += a.f1 / 10;
-                f1Off += b.f1 / 10;
-                for (std::size_t d = 0; d < 5; ++d) {
-                    totOn += a.confusion[0][d];
-                    totOff += b.confusion[0][d];
-                }
-                okOn += a.confusion[0][0];
-                okOff += b.confusion[0][0];
-            }
-            const double fOn = double(okOn) / totOn, fOff = double(okOff) / totOff;
+            const auto r = onOff(name, 10, [](StepSettings& o) { o.lateralMaxTurnRate_dps = 0.0; });
+            const auto [f1On, f1Off] = meanOf(r, &StepEvaluation::f1);
+            const auto [fOn, fOff] = typedAsItself(r, StepType::Forward);
             qInfo("%s: forward typed forward %.4f without the limit, %.4f with it; F1 %.4f, %.4f",
                   name, fOff, fOn, f1Off, f1On);
             QVERIFY(fOn >= fOff + 0.002);
@@ -171,14 +216,9 @@ class TestStepsSim : public QObject {
         // step started there matches no true step. With the check those go, and no true step
         // is lost.
         for (const char* name : {"backward", "mixed"}) {
-            double f1On = 0, f1Off = 0, recallOn = 0, recallOff = 0;
-            for (const auto& [a, b] :
-                 onOff(name, 5, [](StepSettings& o) { o.closingMinMotion_ms2 = 0.0; })) {
-                f1On += a.f1 / 5;
-                f1Off += b.f1 / 5;
-                recallOn += a.recall / 5;
-                recallOff += b.recall / 5;
-            }
+            const auto r = onOff(name, 5, [](StepSettings& o) { o.closingMinMotion_ms2 = 0.0; });
+            const auto [f1On, f1Off] = meanOf(r, &StepEvaluation::f1);
+            const auto [recallOn, recallOff] = meanOf(r, &StepEvaluation::recall);
             qInfo("%s: F1 %.4f without the check, %.4f with it; recall %.4f, %.4f", name, f1Off,
                   f1On, recallOff, recallOn);
             QVERIFY(f1On >= f1Off + 0.005);
@@ -189,12 +229,9 @@ class TestStepsSim : public QObject {
         // StepSettings::openingMinMotion_ms2: a backward bout's first boundary is the end of
         // its first step. Without the opening step that step is missed after every pause;
         // with it, recall rises and no forward bout gains a step (parking loop: forward only).
-        double recallOn = 0, recallOff = 0;
-        for (const auto& [a, b] :
-             onOff("backward", 5, [](StepSettings& o) { o.openingMinMotion_ms2 = 0.0; })) {
-            recallOn += a.recall / 5;
-            recallOff += b.recall / 5;
-        }
+        const auto [recallOn, recallOff] =
+            meanOf(onOff("backward", 5, [](StepSettings& o) { o.openingMinMotion_ms2 = 0.0; }),
+                   &StepEvaluation::recall);
         qInfo("backward: recall %.4f without the opening steps, %.4f with them", recallOff,
               recallOn);
         QVERIFY(recallOn >= recallOff + 0.005);
@@ -208,46 +245,23 @@ class TestStepsSim : public QObject {
         // StepSettings::lateralBoutEndSearch: after the last sidestep of a bout the walk's sway
         // hides the lateral minimum that ends it; searching the lowest local minimum near one
         // lateral window recovers that step, and the first forward step after it.
-        double f1On = 0, f1Off = 0;
-        std::size_t okOn = 0, okOff = 0, nOn = 0, nOff = 0;  // right steps typed right
-        for (const auto& [a, b] :
-             onOff("lateral", 5, [](StepSettings& o) { o.lateralBoutEndSearch = false; })) {
-            f1On += a.f1 / 5;
-            f1Off += b.f1 / 5;
-            const auto right = static_cast<std::size_t>(StepType::Right);
-            for (std::size_t d = 0; d < 5; ++d) {
-                nOn += a.confusion[right][d];
-                nOff += b.confusion[right][d];
-            }
-            okOn += a.confusion[right][right];
-            okOff += b.confusion[right][right];
-        }
-        qInfo(
-            "lateral: F1 %.4f without the search, %.4f with it; right typed right %zu/%zu, %zu/%zu",
-            f1Off, f1On, okOff, nOff, okOn, nOn);
+        const auto r = onOff("lateral", 5, [](StepSettings& o) { o.lateralBoutEndSearch = false; });
+        const auto [f1On, f1Off] = meanOf(r, &StepEvaluation::f1);
+        const auto [rightOn, rightOff] = typedAsItself(r, StepType::Right);
+        qInfo("lateral: F1 %.4f without the search, %.4f with it; right typed right %.3f, %.3f",
+              f1Off, f1On, rightOff, rightOn);
         QVERIFY(f1On >= f1Off + 0.003);
-        QVERIFY(double(okOn) / nOn > double(okOff) / nOff);
+        QVERIFY(rightOn > rightOff);
     }
     void lateralBoutsKeepTheirFirstStep() {
         // StepSettings::lateralBoutStartSearch: a sidestep bout straight out of a forward walk
         // has its first starting minimum hidden by the walk's lower sway minimum; the search
         // finds it, so that step is typed left (it was a forward step), and no step is lost.
         for (const char* name : {"lateral", "mixed"}) {
-            double f1On = 0, f1Off = 0;
-            std::size_t okOn = 0, okOff = 0, nOn = 0, nOff = 0;  // left steps typed left
-            const auto left = static_cast<std::size_t>(StepType::Left);
-            for (const auto& [a, b] :
-                 onOff(name, 10, [](StepSettings& o) { o.lateralBoutStartSearch = false; })) {
-                f1On += a.f1 / 10;
-                f1Off += b.f1 / 10;
-                for (std::size_t d = 0; d < 5; ++d) {
-                    nOn += a.confusion[left][d];
-                    nOff += b.confusion[left][d];
-                }
-                okOn += a.confusion[left][left];
-                okOff += b.confusion[left][left];
-            }
-            const double on = double(okOn) / nOn, off = double(okOff) / nOff;
+            const auto r =
+                onOff(name, 10, [](StepSettings& o) { o.lateralBoutStartSearch = false; });
+            const auto [f1On, f1Off] = meanOf(r, &StepEvaluation::f1);
+            const auto [on, off] = typedAsItself(r, StepType::Left);
             qInfo("%s: left typed left %.3f without the search, %.3f with it; F1 %.4f, %.4f", name,
                   off, on, f1Off, f1On);
             QVERIFY(on >= 0.97);  // the target for left steps
@@ -270,14 +284,10 @@ class TestStepsSim : public QObject {
         // lies in the standing walker's noise, and the candidate from it to the first push is
         // no sidestep. With the check it goes, and no true step is lost.
         for (const char* name : {"mixed", "lateral"}) {
-            double pOn = 0, pOff = 0, rOn = 0, rOff = 0;
-            for (const auto& [a, b] :
-                 onOff(name, 10, [](StepSettings& o) { o.lateralOpeningMinMotion_ms2 = 0.0; })) {
-                pOn += a.precision / 10;
-                pOff += b.precision / 10;
-                rOn += a.recall / 10;
-                rOff += b.recall / 10;
-            }
+            const auto r =
+                onOff(name, 10, [](StepSettings& o) { o.lateralOpeningMinMotion_ms2 = 0.0; });
+            const auto [pOn, pOff] = meanOf(r, &StepEvaluation::precision);
+            const auto [rOn, rOff] = meanOf(r, &StepEvaluation::recall);
             qInfo("%s: precision %.4f without the check, %.4f with it; recall %.4f, %.4f", name,
                   pOff, pOn, rOff, rOn);
             QVERIFY(pOn >= pOff + 0.002);
@@ -301,10 +311,7 @@ class TestStepsSim : public QObject {
             return static_cast<std::size_t>(
                 std::lower_bound(rec.time_s.begin(), rec.time_s.end(), t) - rec.time_s.begin());
         };
-        Eigen::Vector3d up = Eigen::Vector3d::Zero();
-        for (std::size_t i = 0; i < rec.size(); ++i)
-            up += Eigen::Vector3d(acc->axes[0][i], acc->axes[1][i], acc->axes[2][i]);
-        up.normalize();
+        const Eigen::Vector3d up = meanUp(rec);
         // The frontal direction: sensor x (mounting +x) levelled.
         const Eigen::Vector3d front = (Eigen::Vector3d::UnitX() - up.x() * up).normalized();
         int damped = 0;
@@ -323,17 +330,8 @@ class TestStepsSim : public QObject {
             ++damped;
         }
         QVERIFY(damped > 30);
-        Recording turning = rec;
-        Channel* g = turning.find(ChannelKind::AngularRate);
-        QVERIFY(g != nullptr);
-        for (int k = 0; k < 3; ++k)
-            std::fill(g->axes[static_cast<std::size_t>(k)].begin(),
-                      g->axes[static_cast<std::size_t>(k)].end(), up[k] * 90.0 * M_PI / 180.0);
-        Recording noGyro = rec;
-        noGyro.channels.erase(
-            std::remove_if(noGyro.channels.begin(), noGyro.channels.end(),
-                           [](const Channel& c) { return c.kind == ChannelKind::AngularRate; }),
-            noGyro.channels.end());
+        QVERIFY(rec.find(ChannelKind::AngularRate) != nullptr);
+        const Recording turning = steadyTurn(rec, 90.0), noGyro = withoutGyro(rec);
         StepSettings frontalRangeOnly = s;
         frontalRangeOnly.degenerateVerticalKeepFraction = 0.0;
         const auto merged = evaluateSteps(detectSteps(noGyro, frontalRangeOnly).steps, rec.truth);
@@ -355,21 +353,7 @@ class TestStepsSim : public QObject {
         const auto walk = sim::simulate(sim::scenario("backward", 3));
         const Recording& rec = walk.recording;
         const StepSettings s = simSettings(rec);
-        const Channel* acc = rec.find(ChannelKind::Acceleration);
         QVERIFY(rec.find(ChannelKind::AngularRate) != nullptr);
-        Eigen::Vector3d up = Eigen::Vector3d::Zero();
-        for (std::size_t i = 0; i < rec.size(); ++i)
-            up += Eigen::Vector3d(acc->axes[0][i], acc->axes[1][i], acc->axes[2][i]);
-        up.normalize();
-        auto turning = [&](double rate_dps) {
-            Recording r = rec;
-            Channel* g = r.find(ChannelKind::AngularRate);
-            for (int k = 0; k < 3; ++k)
-                std::fill(g->axes[static_cast<std::size_t>(k)].begin(),
-                          g->axes[static_cast<std::size_t>(k)].end(),
-                          up[k] * rate_dps * M_PI / 180.0);
-            return r;
-        };
         auto backwardShare = [](const std::vector<Step>& steps) {
             double b = 0, f = 0;
             for (const Step& x : steps) {
@@ -379,14 +363,10 @@ class TestStepsSim : public QObject {
             }
             return f > 0 ? b / f : 0.0;
         };
-        const auto fast = detectSteps(turning(90.0), s).steps;
-        const auto slow = detectSteps(turning(20.0), s).steps;
+        const auto fast = detectSteps(steadyTurn(rec, 90.0), s).steps;
+        const auto slow = detectSteps(steadyTurn(rec, 20.0), s).steps;
         const auto own = detectSteps(rec, s).steps;  // the simulator never turns walking backward
-        Recording noGyro = rec;
-        noGyro.channels.erase(
-            std::remove_if(noGyro.channels.begin(), noGyro.channels.end(),
-                           [](const Channel& c) { return c.kind == ChannelKind::AngularRate; }),
-            noGyro.channels.end());
+        const Recording noGyro = withoutGyro(rec);
         StepSettings off = s;
         off.turningStepRate_dps = 0.0;
         const auto a = detectSteps(noGyro, s).steps, b = detectSteps(rec, off).steps;

@@ -621,7 +621,7 @@ class TestHeading : public QObject {
     void parkingLoopSimulated_data() {
         QTest::addColumn<int>("firstSeed");
         QTest::addColumn<int>("seeds");
-        QTest::addColumn<double>("maxMeanPct");  ///< regression bound on the mean fused error
+        QTest::addColumn<double>("maxKalmanPct");  ///< bound on the Kalman filter's mean error
         // The 10 seeds, then 30 more: the end error of one walk is mostly the drift
         // through the car park row, i.e. how far the bias random walk of that seed moved
         // (seed 1: 0.17 °/s in 120 s), so 10 seeds are a small sample of it.
@@ -631,7 +631,7 @@ class TestHeading : public QObject {
     void parkingLoopSimulated() {
         QFETCH(int, firstSeed);
         QFETCH(int, seeds);
-        QFETCH(double, maxMeanPct);
+        QFETCH(double, maxKalmanPct);
         for (FusionMethod m : {FusionMethod::Exponential, FusionMethod::Kalman}) {
             double sumPct = 0, maxPct = 0, det = 0, fa = 0, gyroSum = 0, compassSum = 0;
             for (int seed = firstSeed; seed < firstSeed + seeds; ++seed) {
@@ -669,7 +669,7 @@ class TestHeading : public QObject {
             // On the seeds 1-10: exponential 0.81 % (the target); Kalman 1.01 %, NOT
             // met (the §15 published figure is 1.4 %): regression bound 1.25 %. Seeds 11-40
             // measure 0.58 % / 0.67 %: bound 1 %.
-            QVERIFY(sumPct <= (m == FusionMethod::Exponential ? 1.0 : maxMeanPct));
+            QVERIFY(sumPct <= (m == FusionMethod::Exponential ? 1.0 : maxKalmanPct));
             QVERIFY(sumPct < gyroSum / seeds);  // better than the gyro alone on average
             QVERIFY(maxPct <= (m == FusionMethod::Kalman ? 5.5 : 3.2));
             QVERIFY(compassSum / seeds >= 15.0);  // the car park row pulls the compass

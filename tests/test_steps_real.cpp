@@ -115,11 +115,31 @@ class TestStepsReal : public QObject {
         double fwdOkNoVote = 0, matchedNoVote = 0;  // ablation: phaseVoteAmbiguity_deg 0
         double fwdOkNoTurn = 0, matchedNoTurn = 0;  // ablation: turningStepRate_dps 0
         double f1NoPivot = 0, cntNoPivot = 0;       // ablation: pivotDensityFraction 0
+        int startFwd = 0, startFwdOneEdge = 0;      // ablation: boutEdgeSteps 1
         int n = 0;
+        // Of the first two true steps of the trial, those found (a step ending within the
+        // tolerance of the heel strike, once the offset is removed) and typed forward.
+        auto startsForward = [](const Recording& rec, const StepSettings& s) {
+            const auto steps = detectSteps(rec, s).steps;
+            const double offset = evaluateSteps(steps, rec.truth).offset_s;
+            std::vector<double> heel;
+            for (const auto& t : rec.truth.steps)
+                if (t.time_s >= rec.truth.trials.front().start_s) heel.push_back(t.time_s);
+            std::sort(heel.begin(), heel.end());
+            int ok = 0;
+            for (std::size_t k = 0; k < 2 && k < heel.size(); ++k)
+                for (const auto& st : steps)
+                    if (std::abs(st.end_s + offset - heel[k]) <= 0.2) {
+                        ok += st.type == StepType::Forward;
+                        break;
+                    }
+            return ok;
+        };
         for (const auto& e : fs::directory_iterator(folder)) {
             const std::string name = e.path().filename().string();
             if (name.size() < 7 || name.substr(name.size() - 7) != "_lb.txt") continue;
             const Recording rec = importRecording(e.path().string());
+            QVERIFY(!rec.truth.trials.empty());
             const auto ev = evaluateSteps(detectSteps(rec, autoSettings()).steps, rec.truth);
             qInfo("%s: true %zu detected %zu F1 %.4f count error %.2f %%", name.c_str(), ev.nTrue,
                   ev.nPred, ev.f1, ev.countError_pct);
@@ -143,6 +163,10 @@ class TestStepsReal : public QObject {
             const auto ev2 = evaluateSteps(detectSteps(rec, noPivot).steps, rec.truth);
             f1NoPivot += ev2.f1;
             cntNoPivot += ev2.countError_pct;
+            StepSettings oneEdge = autoSettings();
+            oneEdge.boutEdgeSteps = 1;
+            startFwd += startsForward(rec, autoSettings());
+            startFwdOneEdge += startsForward(rec, oneEdge);
             ++n;
             checkBatchEqualsStreaming(rec);
         }
@@ -161,15 +185,21 @@ class TestStepsReal : public QObject {
         qInfo("  without the turn pivots: mean F1 %.4f, mean count error %.2f %%", f1NoPivot,
               cntNoPivot);
         // The phase vote (docs/validation.md) is what takes the antiphase walkers' steps
-        // off the forward/backward boundary: 0.972 without it, 0.981 with it (today's
+        // off the forward/backward boundary: 0.975 without it, 0.986 with it (today's
         // other defaults). The turning steps (turningStepRate_dps) take the steps of the
-        // U-turn and of the turn at the trial's end: 0.970 without, 0.981 with.
+        // U-turn and of the turn at the trial's end: 0.972 without, 0.986 with.
         QVERIFY(fwd >= fwdNoVote + 0.005);
         QVERIFY(fwd >= fwdNoTurn + 0.008);
         // The turn pivots (pivotDensityFraction) join the double-support pivot of a U-turn to
         // the step it belongs to: count error 2.47 % → 1.54 %, F1 0.966 → 0.970.
         QVERIFY(cnt <= cntNoPivot - 0.5);
         QVERIFY(f1 > f1NoPivot);
+        // boutEdgeSteps 2: the first two steps from standing take the type of the 3rd and
+        // 4th (the first waits for them). Of the trials' first two steps, typed forward:
+        // 23 with one edge step, 27 with two (24 before the first step waited for the 4th).
+        qInfo("  first two steps of the trials typed forward: %d with two edge steps, %d with one",
+              startFwd, startFwdOneEdge);
+        QVERIFY(startFwd >= startFwdOneEdge + 3);
         if (f1 < 0.98 || minF1 < 0.93 || cnt > 2.0 || fwd < 0.98)
             QWARN("issue IPOL targets not reached");
         QVERIFY(f1 >= 0.97);

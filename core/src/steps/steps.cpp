@@ -2,6 +2,7 @@
 #include "pednav/core/steps.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <stdexcept>
 #include <utility>
@@ -795,8 +796,12 @@ struct StepDetector::Impl {
     void emitReady(double now, bool all) {
         const double tNow = now - delay_s;
         while (!pending.empty()) {
+            // A step waits for the two next ones and mergeWait_s after them; the first frontal
+            // step of a bout also for the bout's 4th step (boutStartWaits).
             const bool ready =
-                all || (pending.size() >= 3 && tNow - pending[2].step.end_s >= cfg.mergeWait_s) ||
+                all ||
+                (pending.size() >= 3 && tNow - pending[2].step.end_s >= cfg.mergeWait_s &&
+                 !boutStartWaits()) ||
                 tNow - pending[0].step.end_s >= cfg.maxStepDuration_s + cfg.mergeWait_s;
             if (!ready) break;
             finalizeFront();
@@ -1017,6 +1022,12 @@ struct StepDetector::Impl {
                    : StepType::Unknown;
     }
 
+    /// agreeing(), for two final steps that are not themselves a bout's first or last step
+    /// (in a short bout, its closing steps are typed by its middle, not by its opening).
+    StepType agreeingInside(const Step& a, const Step& b) const {
+        return a.evidence.boutEdge || b.evidence.boutEdge ? StepType::Unknown : agreeing(a, b);
+    }
+
     /// StepSettings::boutEdgeTypes: a frontal step at the start of a bout (after a pause or a
     /// lateral step) takes the type of the next frontal steps when they are close and agree;
     /// at its end (before a pause or a lateral step), that of the previous ones.
@@ -1027,8 +1038,9 @@ struct StepDetector::Impl {
         StepType t0 = StepType::Unknown;
         const std::size_t nf = emitted.size();
         if (start && !end) {
-            if (two && pending.size() >= 3 && !pendingEndsBout(0) && !pendingEndsBout(1))
-                t0 = agreeing(pending[1].step, pending[2].step);
+            const BoutAhead next = boutStepsAhead(0);
+            if (two && next.size >= 3)
+                t0 = agreeing(pending[next.index[1]].step, pending[next.index[2]].step);
             else if (pending.size() >= 2 && !pendingEndsBout(0))
                 t0 = agreeing(pending[0].step, pending[1].step);
         } else if (two && !start && !end && lastFinalStartedBout && pending.size() >= 2 &&
@@ -1037,17 +1049,58 @@ struct StepDetector::Impl {
         } else if (end && !start) {
             // The last step: the two before the second-to-last (two) or before it (one).
             if (two && nf >= 3 && frontalStep(emitted[nf - 1]))
-                t0 = agreeing(emitted[nf - 2], emitted[nf - 3]);
+                t0 = agreeingInside(emitted[nf - 2], emitted[nf - 3]);
             else if (nf >= 2)
-                t0 = agreeing(emitted[nf - 1], emitted[nf - 2]);
+                t0 = agreeingInside(emitted[nf - 1], emitted[nf - 2]);
         } else if (two && !start && !end && pendingEndsBout(0) && nf >= 2) {
-            t0 = agreeing(emitted[nf - 1], emitted[nf - 2]);  // the second-to-last
+            t0 = agreeingInside(emitted[nf - 1], emitted[nf - 2]);  // the second-to-last
         }
         if (t0 != StepType::Unknown && t0 != s.type &&
             (t0 == StepType::Forward || t0 == StepType::Backward)) {
             s.type = t0;
             s.evidence.correction = StepCorrection::Reclassified;
         }
+    }
+    /// The pending steps of the bout that s (about to be final) starts, in order, without the
+    /// fragments among them: a step shorter than degenerateDurationFraction × their median
+    /// duration is a piece of a step that §8 will merge, not a step of its own. `from`: the
+    /// index of the first of them in `pending`; at most the first kAhead steps are read.
+    /// `closed`: the bout ends within `pending` (a pause, a lateral step or the end of the
+    /// recording follows it). Fixed-size: it runs per sample while a bout's first step waits.
+    static constexpr std::size_t kAhead = 6;
+    struct BoutAhead {
+        std::array<std::size_t, kAhead> index{};
+        std::size_t size = 0;
+        bool closed = false;
+    };
+    BoutAhead boutStepsAhead(std::size_t from) const {
+        BoutAhead out;
+        std::array<double, kAhead> d{};
+        std::size_t n = from;
+        while (n < pending.size() && n - from < kAhead && frontalStep(pending[n].step) &&
+               (n == from || !pendingEndsBout(n - 1))) {
+            d[n - from] = pending[n].step.end_s - pending[n].step.start_s;
+            ++n;
+        }
+        out.closed = n < pending.size() && n - from < kAhead;
+        const std::size_t m = n - from;
+        if (m == 0) return out;
+        std::array<double, kAhead> sorted = d;
+        std::nth_element(sorted.begin(), sorted.begin() + m / 2, sorted.begin() + m);
+        const double med = sorted[m / 2];
+        for (std::size_t k = 0; k < m; ++k)
+            if (d[k] >= cfg.degenerateDurationFraction * med) out.index[out.size++] = from + k;
+        return out;
+    }
+    /// The front pending step starts a frontal bout that boutEdgeSteps 2 types by its 3rd and
+    /// 4th steps (boutEdgeType), and those are not all found yet, nor has the bout ended: it
+    /// waits for them (three further steps, within the bound of §8).
+    bool boutStartWaits() const {
+        if (!cfg.boutEdgeTypes || cfg.boutEdgeSteps < 2 || !frontalStep(pending.front().step) ||
+            !boutStart(pending.front().step))
+            return false;
+        const BoutAhead ahead = boutStepsAhead(1);
+        return ahead.size < 3 && !ahead.closed;
     }
     /// s (about to be final) ends its bout: the next step is far, lateral, or there is none.
     bool boutEnd(const Step& s) const {

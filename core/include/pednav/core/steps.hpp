@@ -196,7 +196,8 @@ struct StepSettings {
     bool boutEdgeTypes = true;
     /// boutEdgeTypes: how many frontal steps at each end of a bout it may retype (1 or 2).
     /// With 2, the first two take the type of the 3rd and 4th when those agree, the last two
-    /// that of the two before them (a start or a stop can take two steps).
+    /// that of the two before them (a start or a stop can take two steps). The first step
+    /// waits for the 3rd and 4th (or the bout's end): three further steps, within §8's bound.
     int boutEdgeSteps = 2;
     /// (addition) phaseClassification: a frontal step whose phase lies within this of a
     /// forward/backward boundary (0° or ±180°) is ambiguous; its type is then the sign of

@@ -233,6 +233,18 @@ class TestImporters : public QObject {
         QCOMPARE(r.size(), std::size_t(3));
         QVERIFY(hasWarning(r, {"bad.csv:2:", "wrong column count (expected 7)"}));
         QVERIFY(!hasWarning(r, {"truncated"}));
+        // A nanosecond time stamp with a corrupted digit (5 → 9) jumps ahead by 40 s: that
+        // sample goes, the ones after it stay.
+        const std::string j = writeText(dir, "jump.csv",
+                                        "5000000000,0.1,0.2,9.8,0,0,0\n"
+                                        "5010000000,0.1,0.2,9.8,0,0,0\n"
+                                        "9020000000,0.1,0.2,9.8,0,0,0\n"  // 3: jumped ahead
+                                        "5030000000,0.1,0.2,9.8,0,0,0\n"
+                                        "5040000000,0.1,0.2,9.8,0,0,0\n");
+        Recording rj = importOxfordValidation(j);
+        QCOMPARE(rj.size(), std::size_t(4));
+        QCOMPARE(rj.time_s.back() - rj.time_s.front(), 0.04);
+        QVERIFY(hasWarning(rj, {"jump.csv:4:", "jumped ahead"}));
         const std::string e = writeText(dir, "empty.csv", "");
         expectInputError([&] { importOxfordValidation(e); }, e, 0);
         const std::string t = writeText(dir, "text.csv", "timestamp,x,y,z,a,b,c\n");
@@ -630,6 +642,15 @@ class TestImporters : public QObject {
         QVERIFY(hasWarning(r, {"d.csv:6:", "NaN or Inf"}));
         QVERIFY(hasWarning(r, {"d.csv:8:", "non-increasing time"}));
         QVERIFY(hasWarning(r, {"d.csv:11:", "truncated last line"}));
+        // A time that jumped ahead (a corrupted digit) goes, not the samples after it.
+        const std::string jump = writeText(dir, "j.csv",
+                                           "t,x,y,z\n0,1,2,3\n0.01,1,2,3\n0.02,1,2,3\n"
+                                           "2e7,1,2,3\n"  // 5: jumped ahead
+                                           "0.03,1,2,3\n0.04,1,2,3\n0.05,1,2,3\n");
+        Recording rj = importGenericCsv(jump, map);
+        QCOMPARE(rj.size(), std::size_t(6));
+        QCOMPARE(rj.time_s.back(), 0.05);
+        QVERIFY(hasWarning(rj, {"j.csv:6:", "jumped ahead"}));
 
         const std::string half = writeText(dir, "h.csv", "t,x,y,z\n0,1,2,3\n1,a,2,3\n2,1,2\n");
         expectInputError([&] { importGenericCsv(half, map); }, half, 3);

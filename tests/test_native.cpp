@@ -9,6 +9,7 @@
 
 #include "pednav/core/import.hpp"
 #include "pednav/core/resample.hpp"
+#include "pednav/core/steps.hpp"
 
 using namespace pednav;
 
@@ -156,6 +157,53 @@ class TestNative : public QObject {
         rs.recording.validate();
     }
 
+    void timeThatJumpsAheadAndBack() {
+        // timeOutliersBefore: the few samples whose time jumped ahead go, not the rest.
+        const std::vector<double> t = {0.0, 0.01, 0.02, 1e8};
+        QCOMPARE(timeOutliersBefore(t, 4, 0.03), std::size_t(1));   // 1e8 jumped ahead
+        QCOMPARE(timeOutliersBefore(t, 3, 0.015), std::size_t(0));  // jitter: 0.015 goes
+        QCOMPARE(timeOutliersBefore(t, 3, 0.02), std::size_t(0));   // a repeated time
+        QCOMPARE(timeOutliersBefore(t, 3, -1.0), std::size_t(0));   // back beyond them all
+        const std::vector<double> two = {0.0, 0.01, 5e7, 5e7 + 1, 6.0};
+        QCOMPARE(timeOutliersBefore(two, 4, 0.02), std::size_t(2));  // two in a row
+        const std::vector<double> first = {1e8};
+        QCOMPARE(timeOutliersBefore(first, 1, 0.0), std::size_t(1));  // the very first one
+        const std::vector<double> slow = {0.0, 0.01, 0.02, 0.1};      // 0.08 ahead, 0.01 past
+        QCOMPARE(timeOutliersBefore(slow, 4, 0.03), std::size_t(0));  // not 10 × further
+
+        QTemporaryDir dir;
+        std::string text = "# pednav-recording: 1\ntime_s,acc_x[m/s^2],acc_y[m/s^2],acc_z[m/s^2]\n";
+        for (int i = 0; i < 300; ++i) {
+            const std::string ts = i == 146 ? "1.e8" : std::to_string(i * 0.01);  // line 149
+            text += ts + ",0,0,9.81\n";
+        }
+        const std::string path = writeText(dir, "jump.csv", text);
+        const Recording r = importRecording(path);
+        QCOMPARE(r.size(), std::size_t(299));  // the corrupted sample alone
+        QCOMPARE(r.time_s.back(), 2.99);
+        QString all;
+        for (auto& w : r.warnings) all += QString::fromStdString(w) + "\n";
+        QVERIFY2(all.contains("1 sample(s) dropped for their time"), qPrintable(all));
+        QVERIFY(detectSteps(r, StepSettings{}).steps.empty());  // and it processes (standing)
+
+        // The jump as the last sample: nothing after it shows it up. It is a gap of three
+        // years, which the resampler refuses to fill, naming it.
+        std::string tail = "# pednav-recording: 1\ntime_s,acc_x[m/s^2],acc_y[m/s^2],acc_z[m/s^2]\n";
+        for (int i = 0; i < 200; ++i) tail += std::to_string(i * 0.01) + ",0,0,9.81\n";
+        tail += "1e8,0,0,9.81\n";
+        const Recording end = importRecording(writeText(dir, "jump_end.csv", tail));
+        QCOMPARE(end.size(), std::size_t(201));
+        try {
+            detectSteps(end, StepSettings{});
+            QFAIL("a gap of 1e8 s was filled");
+        } catch (const std::invalid_argument& e) {
+            QVERIFY2(QString(e.what()).contains("the time jumps by") &&
+                         QString(e.what()).contains("from sample 200 to sample 201") &&
+                         QString(e.what()).contains("t = 1.99 s to 100000000 s"),
+                     e.what());
+        }
+    }
+
     void hostTimeBadCellsAreCountedAndRowsStayAligned() {
         QTemporaryDir dir;
         std::string text =
@@ -183,7 +231,7 @@ class TestNative : public QObject {
                               "skipped (3 lines, first here)"),
                  qPrintable(all));
         QVERIFY2(all.contains("truncated"), qPrintable(all));
-        QVERIFY2(all.contains("1 samples with non-increasing time dropped"), qPrintable(all));
+        QVERIFY2(all.contains("1 sample(s) dropped for their time"), qPrintable(all));
         // A second host_time_s column is an error naming the header line.
         try {
             importNative(writeText(dir, "twice.csv",

@@ -534,7 +534,10 @@ Recording importNative(const std::string& file, const ProgressFn& progress) {
     std::size_t dropped = dropNonIncreasing(rec);
     if (dropped > 0)
         rec.warnings.push_back(placeMessage(
-            file, 0, std::to_string(dropped) + " samples with non-increasing time dropped"));
+            file, 0,
+            std::to_string(dropped) +
+                " sample(s) dropped for their time: non-increasing, or jumped ahead of the "
+                "samples after"));
     for (auto& ch : rec.channels) {
         if (ch.kind == ChannelKind::Acceleration && ch.axisCount() != 3)
             throw InputError(file, 0, "acceleration needs 3 axes (acc_x, acc_y, acc_z)");

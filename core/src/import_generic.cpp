@@ -393,10 +393,9 @@ FileData readFile(const FileSpec& spec, const ProgressFn& progress, WarningCount
         }
         if (!ok) continue;
         stats.good();
-        if (!data.t.empty() && !(time > data.t.back())) {
-            stats.note("non-increasing time (sample dropped)", reader.lineNumber());
+        if (!detail::acceptTime(data.t, data.cols, time, stats, reader.lineNumber(),
+                                "non-increasing time (sample dropped)"))
             continue;
-        }
         data.t.push_back(time);
         for (std::size_t i = 0; i < spec.columns.size(); ++i) {
             const ColumnSpec& c = spec.columns[i];

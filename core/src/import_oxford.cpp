@@ -116,10 +116,9 @@ Recording importOxfordFolder(const std::string& folder, const ProgressFn& progre
             }
             if (!parseNumbers(f, {2, 3, 4}, v, stats, reader)) continue;
             stats.good();
-            if (!rows.t.empty() && !(t > rows.t.back())) {
-                stats.note(kNonIncreasing, reader.lineNumber());
+            if (!detail::acceptTime(rows.t, rows.axes, t, stats, reader.lineNumber(),
+                                    kNonIncreasing))
                 continue;
-            }
             rows.t.push_back(t);
             for (int a = 0; a < 3; ++a) rows.axes[a].push_back(v[a]);
         }
@@ -255,10 +254,9 @@ Recording importOxfordValidation(const std::string& file, const ProgressFn& prog
                 }
                 prevCount[k] = c[k];
             }
-            if (!rows.t.empty() && !(t > rows.t.back())) {
-                stats.note(kNonIncreasing, reader.lineNumber());
+            if (!detail::acceptTime(rows.t, rows.axes, t, stats, reader.lineNumber(),
+                                    kNonIncreasing))
                 continue;
-            }
             rows.t.push_back(t);
             for (int a = 0; a < 3; ++a) rows.axes[a].push_back(v[a]);
         }

@@ -9,6 +9,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "pednav/core/recording.hpp"
 #include "pednav/core/text_io.hpp"
 
 namespace pednav::detail {
@@ -57,6 +58,30 @@ class LineStats {
     std::size_t good_ = 0, bad_ = 0, firstBad_ = 0;
     std::string firstKind_;
 };
+
+/// The warning for samples dropped because their time had jumped ahead (timeOutliersBefore).
+inline constexpr const char* kTimeJumpedAhead =
+    "time goes back below the last samples', which had jumped ahead (those dropped)";
+
+/// dropNonIncreasing as an importer reads: appends nothing itself, but says whether a sample at
+/// time `tNew` may be appended to `t` (and the parallel `columns`, each a std::vector<double>).
+/// A time not after the last one is noted as `nonIncreasing` on `line` and refused, unless the
+/// last few samples had jumped ahead (timeOutliersBefore): those are removed from `t` and
+/// `columns`, noted as kTimeJumpedAhead, and the sample is accepted.
+template <class Columns>
+bool acceptTime(std::vector<double>& t, Columns& columns, double tNew, LineStats& stats,
+                std::size_t line, const char* nonIncreasing) {
+    if (t.empty() || tNew > t.back()) return true;
+    const std::size_t k = timeOutliersBefore(t, t.size(), tNew);
+    if (k == 0) {
+        stats.note(nonIncreasing, line);
+        return false;
+    }
+    t.resize(t.size() - k);
+    for (auto& c : columns) c.resize(c.size() - k);
+    stats.note(kTimeJumpedAhead, line);
+    return true;
+}
 
 /// Progress callback for one part [from, to] of a multi-file import.
 ProgressFn subProgress(const ProgressFn& progress, double from, double to);

@@ -1,6 +1,7 @@
 #include "pednav/core/resample.hpp"
 
 #include <cmath>
+#include <sstream>
 #include <stdexcept>
 
 namespace pednav {
@@ -41,6 +42,22 @@ ResampleResult resample(const Recording& sourceIn, const ResampleSettings& setti
     }
     const Recording& source = *src;
     if (source.size() < 2) throw std::invalid_argument("resample: need at least two samples");
+
+    std::size_t widest = 1;
+    for (std::size_t i = 2; i < source.time_s.size(); ++i)
+        if (source.time_s[i] - source.time_s[i - 1] >
+            source.time_s[widest] - source.time_s[widest - 1])
+            widest = i;
+    const double jump = source.time_s[widest] - source.time_s[widest - 1];
+    if (jump > settings.maxFill_s) {
+        std::ostringstream m;
+        m.precision(10);
+        m << "the time jumps by " << jump << " s from sample " << widest << " to sample "
+          << widest + 1 << " (counting from 1; t = " << source.time_s[widest - 1] << " s to "
+          << source.time_s[widest] << " s), longer than a recording may pause ("
+          << settings.maxFill_s << " s): split the recording there or fix its time column";
+        throw std::invalid_argument(m.str());
+    }
 
     const double dt = 1.0 / settings.rate_hz;
     const double t0 = source.time_s.front();

@@ -159,8 +159,20 @@ class Recording {
     void validate() const;
 };
 
+/// Time stamps that jumped ahead (a corrupted digit, a clock glitch), so that the samples
+/// after them would all look non-increasing. `t[0..end)` are the accepted, increasing times
+/// and `tNext` is a time that is not after `t[end - 1]`. Returns the number k of last accepted
+/// samples to drop instead of tNext: those at or after tNext, when there are at most
+/// kMaxTimeOutliers of them and they lie at least kTimeOutlierRatio × (tNext − the sample
+/// before them) ahead of tNext (or when it is the only accepted sample). 0: tNext is the sample out
+/// of order (a repeated or backward time stamp).
+std::size_t timeOutliersBefore(const std::vector<double>& t, std::size_t end, double tNext);
+inline constexpr std::size_t kMaxTimeOutliers = 3;
+inline constexpr double kTimeOutlierRatio = 10.0;
+
 /// Removes the samples whose timestamp is not strictly greater than the last
-/// kept one (all channels and hostTime_s together). Returns how many were dropped.
+/// kept one (all channels and hostTime_s together), except that a few kept samples that had
+/// jumped ahead are dropped instead (timeOutliersBefore). Returns how many were dropped.
 /// Throws std::invalid_argument when a non-empty hostTime_s is not the size of time_s.
 std::size_t dropNonIncreasing(Recording& rec);
 

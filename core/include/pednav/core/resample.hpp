@@ -19,6 +19,9 @@ namespace pednav {
 struct ResampleSettings {
     double rate_hz = 100.0;  ///< output rate [Hz] (default 100 Hz)
     double maxGap_s = 0.1;   ///< source intervals longer than this are gaps [s] (default 0.1 s)
+    /// A gap longer than this is not filled: resample() throws std::invalid_argument naming it
+    /// (a time column with a jump of days would otherwise fill memory) [s] (default 1 h)
+    double maxFill_s = 3600.0;
 };
 
 struct Gap {

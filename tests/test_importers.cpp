@@ -306,6 +306,17 @@ class TestImporters : public QObject {
         QCOMPARE(gyr->axisNames, std::vector<std::string>{"z"});
         QVERIFY(!r.has(ChannelKind::MagneticField));
         QVERIFY(r.truth.empty());  // no json
+
+        // A counter with a corrupted digit (1203 → 51203) is not taken for a wrap: the sample
+        // goes, and the ones after it keep their time.
+        std::string j =
+            "Acquisition frequency: 50 Hz\nPacketCounter\tAcc_X\tAcc_Y\tAcc_Z\tGyr_Z\tStatus\n";
+        for (int c : {1200, 1201, 1202, 51203, 1204, 1205, 1206})
+            j += std::to_string(c) + "\t1\t2\t3\t0.5\tok\n";
+        Recording rj = importXsens(writeText(dir, "jump.txt", j));
+        QCOMPARE(rj.size(), std::size_t(6));
+        QVERIFY(std::abs(rj.time_s.back() - 1206.0 / 50) < 1e-9);
+        QVERIFY(hasWarning(rj, {"jump.txt:7:", "jumped ahead"}));
     }
 
     void xsensBadInput() {

@@ -148,11 +148,11 @@ Recording importGetSensorData(const std::string& file, const ProgressFn& progres
         if (!ok) continue;
         stats.good();
         auto& series = s->series;
-        if (!series.t.empty() && !(app > series.t.back())) {
-            stats.note(std::string("non-increasing ") + s->type + " AppTimestamp (sample dropped)",
-                       reader.lineNumber());
+        const std::string nonIncreasing =
+            std::string("non-increasing ") + s->type + " AppTimestamp (sample dropped)";
+        if (!detail::acceptTime(series.t, series.axes, app, stats, reader.lineNumber(),
+                                nonIncreasing.c_str()))
             continue;
-        }
         series.t.push_back(app);
         for (std::size_t k = 0; k < nAxes; ++k) series.axes[k].push_back(v[k]);
     }

@@ -225,12 +225,25 @@ Recording importXsens(const std::string& file, const ProgressFn& progress) {
         for (std::size_t k = 0; k < mag.index.size(); ++k) get(mag.index[k], m[k]);
         if (!ok) continue;
         stats.good();
-        // PacketCounter is 16 bits in XSens devices: unwrap a jump back by more than half.
-        if (counter + wrap < lastCounter - 32768.0) wrap += 65536.0;
-        const double c = counter + wrap;
+        double c = counter + wrap;
         if (!(c > lastCounter)) {
-            stats.note("non-increasing PacketCounter (sample dropped)", reader.lineNumber());
-            continue;
+            // A counter that jumped ahead (a corrupted digit) shows up here: the samples that
+            // jumped go (timeOutliersBefore). Otherwise PacketCounter, 16 bits in XSens
+            // devices, wrapped if it went back by more than half its range.
+            const std::size_t k = timeOutliersBefore(time, time.size(), c / rate);
+            if (k > 0) {
+                time.resize(time.size() - k);
+                for (auto* cols : {&accCols, &gyrCols, &magCols})
+                    for (auto& col : *cols) col.resize(col.size() - k);
+                lastCounter = time.empty() ? -1e300 : time.back() * rate;
+                stats.note(detail::kTimeJumpedAhead, reader.lineNumber());
+            } else if (c < lastCounter - 32768.0) {
+                wrap += 65536.0;
+                c += 65536.0;
+            } else {
+                stats.note("non-increasing PacketCounter (sample dropped)", reader.lineNumber());
+                continue;
+            }
         }
         lastCounter = c;
         time.push_back(c / rate);

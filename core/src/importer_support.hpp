@@ -77,8 +77,9 @@ bool acceptTime(std::vector<double>& t, Columns& columns, double tNew, LineStats
         stats.note(nonIncreasing, line);
         return false;
     }
+    for (auto& c : columns)
+        if (c.size() == t.size()) c.resize(c.size() - k);  // the columns parallel to t
     t.resize(t.size() - k);
-    for (auto& c : columns) c.resize(c.size() - k);
     stats.note(kTimeJumpedAhead, line);
     return true;
 }

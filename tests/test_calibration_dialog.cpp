@@ -133,7 +133,7 @@ class TestCalibrationDialog : public QObject {
         for (std::size_t i = 0; i < all.size(); ++i) {
             LinkSample s = all[i];
             if (i % 4)
-                for (int k = kMagX; k <= kMagZ; ++k) s.values[std::size_t(k)] = NAN;
+                for (int k = int(kMagX); k <= int(kMagZ); ++k) s.values[std::size_t(k)] = NAN;
             batch.push_back(s);
         }
         app::CalibrationDialog dlg;

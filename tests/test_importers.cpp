@@ -317,6 +317,26 @@ class TestImporters : public QObject {
         QCOMPARE(rj.size(), std::size_t(6));
         QVERIFY(std::abs(rj.time_s.back() - 1206.0 / 50) < 1e-9);
         QVERIFY(hasWarning(rj, {"jump.txt:7:", "jumped ahead"}));
+        auto counters = [&](const char* name, std::initializer_list<int> cs) {
+            std::string t = "Acquisition frequency: 50 Hz\nPacketCounter\tAcc_X\tAcc_Y\tAcc_Z\n";
+            for (int c : cs) t += std::to_string(c) + "\t1\t2\t3\n";
+            return importXsens(writeText(dir, name, t));
+        };
+        // Jumped ahead just before a real wrap: that sample goes, the wrap is kept.
+        Recording w = counters("jumpwrap.txt", {65530, 65531, 65532, 65533, 95534, 0, 1, 2});
+        QCOMPARE(w.size(), std::size_t(7));
+        QVERIFY(std::abs(w.time_s.back() - w.time_s.front() - 8.0 / 50) < 1e-9);
+        // Four samples jumped ahead (more than timeOutliersBefore drops): the later ones go,
+        // as before, and the file still imports in order.
+        Recording four = counters(
+            "four.txt", {1200, 1201, 1202, 1203, 80000, 80001, 80002, 80003, 1208, 1209, 80004});
+        QCOMPARE(four.size(), std::size_t(9));
+        four.validate();
+        // A counter corrupted backward is not a wrap: no 655 s shift of the rest.
+        Recording back = counters("back.txt", {40000, 40001, 40002, 4003, 40004, 40005});
+        QCOMPARE(back.size(), std::size_t(5));
+        QVERIFY(std::abs(back.time_s.back() - 40005.0 / 50) < 1e-9);
+        QVERIFY(hasWarning(back, {"back.txt:6:", "non-increasing PacketCounter"}));
     }
 
     void xsensBadInput() {

@@ -167,7 +167,19 @@ class TestNative : public QObject {
         const std::vector<double> two = {0.0, 0.01, 5e7, 5e7 + 1, 6.0};
         QCOMPARE(timeOutliersBefore(two, 4, 0.02), std::size_t(2));  // two in a row
         const std::vector<double> first = {1e8};
-        QCOMPARE(timeOutliersBefore(first, 1, 0.0), std::size_t(1));  // the very first one
+        QCOMPARE(timeOutliersBefore(first, 1, 0.0, 0.01), std::size_t(1));  // the very first
+        QCOMPARE(timeOutliersBefore(first, 1, 0.0), std::size_t(0));        // ... read on the fly
+        const std::vector<double> start = {5000.0};  // the second one went back instead:
+        QCOMPARE(timeOutliersBefore(start, 1, 1000.01, 5000.02), std::size_t(0));
+        const std::vector<double> zero = {0.0};  // a repeated first time
+        QCOMPARE(timeOutliersBefore(zero, 1, 0.0, 0.01), std::size_t(0));
+        const std::vector<double> three = {0.0, 0.01, 9e6, 9e6 + 1, 9e6 + 2};
+        QCOMPARE(timeOutliersBefore(three, 5, 0.02), std::size_t(3));  // up to three
+        const std::vector<double> four = {0.0, 0.01, 9e6, 9e6 + 1, 9e6 + 2, 9e6 + 3};
+        QCOMPARE(timeOutliersBefore(four, 6, 0.02), std::size_t(0));  // four: a clock reset
+        const std::vector<double> ten = {0.0, 1.0, 12.0};  // 10 s ahead, 1 s past: not more
+        QCOMPARE(timeOutliersBefore(ten, 3, 2.0), std::size_t(0));
+        QCOMPARE(timeOutliersBefore(ten, 3, 1.99), std::size_t(1));
         const std::vector<double> slow = {0.0, 0.01, 0.02, 0.1};      // 0.08 ahead, 0.01 past
         QCOMPARE(timeOutliersBefore(slow, 4, 0.03), std::size_t(0));  // not 10 × further
 
@@ -201,6 +213,17 @@ class TestNative : public QObject {
                          QString(e.what()).contains("from sample 200 to sample 201") &&
                          QString(e.what()).contains("t = 1.99 s to 100000000 s"),
                      e.what());
+        }
+        // Many shorter gaps that add up (a ms time column read as s: 10 s per sample) are
+        // refused too, before memory runs out.
+        std::string ms = "# pednav-recording: 1\ntime_s,acc_x[m/s^2],acc_y[m/s^2],acc_z[m/s^2]\n";
+        for (int i = 0; i < 3000; ++i) ms += std::to_string(i * 10) + ",0,0,9.81\n";
+        const Recording msAsS = importRecording(writeText(dir, "ms.csv", ms));
+        try {
+            detectSteps(msAsS, StepSettings{});
+            QFAIL("3000 samples over 8 h were filled at 100 Hz");
+        } catch (const std::invalid_argument& e) {
+            QVERIFY2(QString(e.what()).contains("not a continuous recording"), e.what());
         }
     }
 

@@ -32,6 +32,9 @@ struct Stream {
     ChannelKind kind;
     std::vector<std::string> axisNames;
     detail::Series series;
+    /// The warning for a dropped record of this type
+    std::string nonIncreasing =
+        std::string("non-increasing ") + type + " AppTimestamp (sample dropped)";
 };
 
 }  // namespace
@@ -148,10 +151,8 @@ Recording importGetSensorData(const std::string& file, const ProgressFn& progres
         if (!ok) continue;
         stats.good();
         auto& series = s->series;
-        const std::string nonIncreasing =
-            std::string("non-increasing ") + s->type + " AppTimestamp (sample dropped)";
         if (!detail::acceptTime(series.t, series.axes, app, stats, reader.lineNumber(),
-                                nonIncreasing.c_str()))
+                                s->nonIncreasing.c_str()))
             continue;
         series.t.push_back(app);
         for (std::size_t k = 0; k < nAxes; ++k) series.axes[k].push_back(v[k]);

@@ -18,6 +18,10 @@ using detail::LineStats;
 
 namespace {
 
+/// A 16-bit PacketCounter wrap: from near 65535 to near 0, at most this many packets on (a
+/// longer "wrap" is a corrupted counter) [packets; 16384 = 164 s at 100 Hz].
+constexpr double kMaxWrapGap = 16384.0;
+
 bool startsWithNoCase(std::string_view s, std::string_view prefix) {
     if (s.size() < prefix.size()) return false;
     for (std::size_t i = 0; i < prefix.size(); ++i)
@@ -225,21 +229,28 @@ Recording importXsens(const std::string& file, const ProgressFn& progress) {
         for (std::size_t k = 0; k < mag.index.size(); ++k) get(mag.index[k], m[k]);
         if (!ok) continue;
         stats.good();
+        // A counter that jumped ahead (a corrupted digit) shows up when the next one is not
+        // after it: the samples that jumped go (timeOutliersBefore). PacketCounter is 16 bits
+        // in XSens devices: a counter that goes back from near the top of its range to near
+        // its bottom wrapped (within kMaxWrapGap packets); anything else that is not after
+        // the last counter is dropped.
         double c = counter + wrap;
-        if (!(c > lastCounter)) {
-            // A counter that jumped ahead (a corrupted digit) shows up here: the samples that
-            // jumped go (timeOutliersBefore). Otherwise PacketCounter, 16 bits in XSens
-            // devices, wrapped if it went back by more than half its range.
-            const std::size_t k = timeOutliersBefore(time, time.size(), c / rate);
-            if (k > 0) {
-                time.resize(time.size() - k);
-                for (auto* cols : {&accCols, &gyrCols, &magCols})
-                    for (auto& col : *cols) col.resize(col.size() - k);
-                lastCounter = time.empty() ? -1e300 : time.back() * rate;
-                stats.note(detail::kTimeJumpedAhead, reader.lineNumber());
-            } else if (c < lastCounter - 32768.0) {
+        auto dropJumped = [&](double candidate) {
+            const std::size_t k = timeOutliersBefore(time, time.size(), candidate / rate);
+            if (k == 0) return false;
+            time.resize(time.size() - k);
+            for (auto* cols : {&accCols, &gyrCols, &magCols})
+                for (auto& col : *cols) col.resize(col.size() - k);
+            lastCounter = time.empty() ? -1e300 : std::round(time.back() * rate);
+            stats.note(detail::kTimeJumpedAhead, reader.lineNumber());
+            return true;
+        };
+        if (!(c > lastCounter) && !dropJumped(c)) {
+            const double wrapped = c + 65536.0;
+            const bool wraps = wrapped > lastCounter && wrapped - lastCounter <= kMaxWrapGap;
+            if (wraps || dropJumped(wrapped)) {
                 wrap += 65536.0;
-                c += 65536.0;
+                c = wrapped;
             } else {
                 stats.note("non-increasing PacketCounter (sample dropped)", reader.lineNumber());
                 continue;

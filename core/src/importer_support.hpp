@@ -61,7 +61,8 @@ class LineStats {
 
 /// The warning for samples dropped because their time had jumped ahead (timeOutliersBefore).
 inline constexpr const char* kTimeJumpedAhead =
-    "time goes back below the last samples', which had jumped ahead (those dropped)";
+    "time goes back below the 1-3 samples just before this line, which had jumped ahead "
+    "(those dropped)";
 
 /// dropNonIncreasing as an importer reads: appends nothing itself, but says whether a sample at
 /// time `tNew` may be appended to `t` (and the parallel `columns`, each a std::vector<double>).

@@ -1,5 +1,7 @@
 #include "pednav/core/recording.hpp"
 
+#include <cmath>
+
 #include <algorithm>
 #include <stdexcept>
 
@@ -178,13 +180,19 @@ void Recording::validate() const {
                                      std::to_string(i));
 }
 
-std::size_t timeOutliersBefore(const std::vector<double>& t, std::size_t end, double tNext) {
+std::size_t timeOutliersBefore(const std::vector<double>& t, std::size_t end, double tNext,
+                               double tAfter) {
     if (end == 0 || end > t.size() || tNext > t[end - 1]) return 0;
     std::size_t k = 0;
     while (k < end && !(t[end - 1 - k] < tNext)) ++k;  // the accepted samples at or after tNext
     if (k > kMaxTimeOutliers) return 0;
-    if (k == end) return k == 1 ? 1 : 0;  // a first sample that jumped ahead
-    const double ahead = t[end - k] - tNext, progress = tNext - t[end - k - 1];
+    const double ahead = t[end - k] - tNext;
+    if (k == end)  // nothing before them: only the sample after tNext can tell
+        return std::isfinite(tAfter) && tAfter > tNext &&
+                       ahead > kTimeOutlierRatio * (tAfter - tNext)
+                   ? k
+                   : 0;
+    const double progress = tNext - t[end - k - 1];
     return ahead > kTimeOutlierRatio * progress ? k : 0;
 }
 
@@ -199,7 +207,8 @@ std::size_t dropNonIncreasing(Recording& rec) {
     std::size_t dropped = 0;
     for (std::size_t r = 0; r < n; ++r) {
         if (w > 0 && !(rec.time_s[r] > rec.time_s[w - 1])) {
-            const std::size_t k = timeOutliersBefore(rec.time_s, w, rec.time_s[r]);
+            const double after = r + 1 < n ? rec.time_s[r + 1] : std::nan("");
+            const std::size_t k = timeOutliersBefore(rec.time_s, w, rec.time_s[r], after);
             dropped += k == 0 ? 1 : k;
             if (k == 0) continue;
             w -= k;  // the samples that had jumped ahead go; this one takes their place

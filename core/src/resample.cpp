@@ -53,8 +53,8 @@ ResampleResult resample(const Recording& sourceIn, const ResampleSettings& setti
         std::ostringstream m;
         m.precision(10);
         m << "the time jumps by " << jump << " s from sample " << widest << " to sample "
-          << widest + 1 << " (counting from 1; t = " << source.time_s[widest - 1] << " s to "
-          << source.time_s[widest] << " s), longer than a recording may pause ("
+          << widest + 1 << " (counting from 1 in time order; t = " << source.time_s[widest - 1]
+          << " s to " << source.time_s[widest] << " s), longer than a recording may pause ("
           << settings.maxFill_s << " s): split the recording there or fix its time column";
         throw std::invalid_argument(m.str());
     }
@@ -62,8 +62,20 @@ ResampleResult resample(const Recording& sourceIn, const ResampleSettings& setti
     const double dt = 1.0 / settings.rate_hz;
     const double t0 = source.time_s.front();
     const double t1 = source.time_s.back();
-    const std::size_t n =
-        static_cast<std::size_t>(std::floor((t1 - t0) * settings.rate_hz + 1e-9)) + 1;
+    // Many shorter gaps can add up too (a time column in ms read as s: 10 s per sample). More
+    // than 100 output samples per source sample beyond maxFill_s at the rate: refused.
+    const double nOut = std::floor((t1 - t0) * settings.rate_hz + 1e-9) + 1.0;
+    const double nMax =
+        100.0 * static_cast<double>(source.size()) + settings.rate_hz * settings.maxFill_s;
+    if (!(nOut <= nMax)) {
+        std::ostringstream m;
+        m.precision(10);
+        m << source.size() << " samples span " << t1 - t0 << " s, " << nOut << " samples at "
+          << settings.rate_hz
+          << " Hz: not a continuous recording (is its time column in the stated unit?)";
+        throw std::invalid_argument(m.str());
+    }
+    const auto n = static_cast<std::size_t>(nOut);
 
     Recording& out = result.recording;
     out.meta = source.meta;

@@ -796,13 +796,12 @@ struct StepDetector::Impl {
     void emitReady(double now, bool all) {
         const double tNow = now - delay_s;
         while (!pending.empty()) {
-            // A step waits for the two next ones and mergeWait_s after them; the first frontal
-            // step of a bout also for the bout's 4th step (boutStartWaits).
+            // A step waits for the two next ones and mergeWait_s after them (or a pause); the
+            // first frontal step of a bout also for the bout's 4th step (boutStartWaits).
             const bool ready =
-                all ||
-                (pending.size() >= 3 && tNow - pending[2].step.end_s >= cfg.mergeWait_s &&
-                 !boutStartWaits()) ||
-                tNow - pending[0].step.end_s >= cfg.maxStepDuration_s + cfg.mergeWait_s;
+                all || (!boutStartWaits(tNow) &&
+                        ((pending.size() >= 3 && tNow - pending[2].step.end_s >= cfg.mergeWait_s) ||
+                         tNow - pending[0].step.end_s >= cfg.maxStepDuration_s + cfg.mergeWait_s));
             if (!ready) break;
             finalizeFront();
         }
@@ -1072,6 +1071,7 @@ struct StepDetector::Impl {
         std::array<std::size_t, kAhead> index{};
         std::size_t size = 0;
         bool closed = false;
+        double medianDuration_s = 0.0;  ///< of the steps read (fragments included)
     };
     BoutAhead boutStepsAhead(std::size_t from) const {
         BoutAhead out;
@@ -1088,19 +1088,27 @@ struct StepDetector::Impl {
         std::array<double, kAhead> sorted = d;
         std::nth_element(sorted.begin(), sorted.begin() + m / 2, sorted.begin() + m);
         const double med = sorted[m / 2];
+        out.medianDuration_s = med;
         for (std::size_t k = 0; k < m; ++k)
             if (d[k] >= cfg.degenerateDurationFraction * med) out.index[out.size++] = from + k;
         return out;
     }
     /// The front pending step starts a frontal bout that boutEdgeSteps 2 types by its 3rd and
-    /// 4th steps (boutEdgeType), and those are not all found yet, nor has the bout ended: it
-    /// waits for them (three further steps, within the bound of §8).
-    bool boutStartWaits() const {
-        if (!cfg.boutEdgeTypes || cfg.boutEdgeSteps < 2 || !frontalStep(pending.front().step) ||
-            !boutStart(pending.front().step))
+    /// 4th steps (boutEdgeType), and those are not all found yet: it waits for them, unless
+    /// the bout has ended (a pause, a lateral step), four further candidates are pending
+    /// (the bound of §8), or the time for four steps of the bout's median duration, plus
+    /// mergeWait_s, has passed since its end (`tNow`, delay-corrected; a slow walker's bout
+    /// waits longer than maxStepDuration_s + mergeWait_s, a stopped one no longer).
+    bool boutStartWaits(double tNow) const {
+        if (!cfg.boutEdgeTypes || cfg.boutEdgeSteps < 2 || pending.size() < 2 ||
+            pending.size() > 4 || !frontalStep(pending.front().step) ||
+            !boutStart(pending.front().step) || pendingEndsBout(0))
             return false;
         const BoutAhead ahead = boutStepsAhead(1);
-        return ahead.size < 3 && !ahead.closed;
+        if (ahead.size >= 3 || ahead.closed) return false;
+        const Step& s = pending.front().step;
+        const double typical = std::max(ahead.medianDuration_s, s.end_s - s.start_s);
+        return tNow - s.end_s < 4.0 * typical + cfg.mergeWait_s;
     }
     /// s (about to be final) ends its bout: the next step is far, lateral, or there is none.
     bool boutEnd(const Step& s) const {

@@ -7,6 +7,7 @@
 #pragma once
 
 #include <cstddef>
+#include <limits>
 #include <optional>
 #include <string>
 #include <vector>
@@ -163,10 +164,13 @@ class Recording {
 /// after them would all look non-increasing. `t[0..end)` are the accepted, increasing times
 /// and `tNext` is a time that is not after `t[end - 1]`. Returns the number k of last accepted
 /// samples to drop instead of tNext: those at or after tNext, when there are at most
-/// kMaxTimeOutliers of them and they lie at least kTimeOutlierRatio × (tNext − the sample
-/// before them) ahead of tNext (or when it is the only accepted sample). 0: tNext is the sample out
-/// of order (a repeated or backward time stamp).
-std::size_t timeOutliersBefore(const std::vector<double>& t, std::size_t end, double tNext);
+/// kMaxTimeOutliers of them and they lie more than kTimeOutlierRatio × (tNext − the sample
+/// before them) ahead of tNext. When there is no sample before them, the time `tAfter` of
+/// the sample after tNext decides instead (more than kTimeOutlierRatio × (tAfter − tNext),
+/// with tAfter > tNext; NaN, as when reading on the fly: never). 0: tNext is the sample out of
+/// order (a repeated or backward time stamp).
+std::size_t timeOutliersBefore(const std::vector<double>& t, std::size_t end, double tNext,
+                               double tAfter = std::numeric_limits<double>::quiet_NaN());
 inline constexpr std::size_t kMaxTimeOutliers = 3;
 inline constexpr double kTimeOutlierRatio = 10.0;
 

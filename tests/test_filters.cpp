@@ -135,6 +135,10 @@ class TestFilters : public QObject {
         QVERIFY(StepSettings{}.lateralBoutStartSearch);
         QVERIFY(
             !stepSettingsFromJson(R"({"lateralBoutStartSearch": false})").lateralBoutStartSearch);
+        QVERIFY(StepSettings{}.gaitInitiationForward);
+        QVERIFY(!stepSettingsFromJson(R"({"gaitInitiationForward": false})").gaitInitiationForward);
+        QVERIFY_EXCEPTION_THROWN(stepSettingsFromJson(R"({"gaitInitiationForward": 0})"),
+                                 std::invalid_argument);
         // A numeric setting: its default, a value read from JSON, a value out of range.
         auto number = [&](const char* key, double StepSettings::*field, double byDefault,
                           double parsed, double bad) {

@@ -116,6 +116,7 @@ class TestStepsReal : public QObject {
         double fwdOkNoTurn = 0, matchedNoTurn = 0;  // ablation: turningStepRate_dps 0
         double f1NoPivot = 0, cntNoPivot = 0;       // ablation: pivotDensityFraction 0
         int startFwd = 0, startFwdOneEdge = 0;      // ablation: boutEdgeSteps 1
+        int startFwdNoInit = 0;                     // ablation: gaitInitiationForward off
         int n = 0;
         // Of the first two true steps of the trial, those found (a step ending within the
         // tolerance of the heel strike, once the offset is removed) and typed forward.
@@ -167,6 +168,9 @@ class TestStepsReal : public QObject {
             oneEdge.boutEdgeSteps = 1;
             startFwd += startsForward(rec, autoSettings());
             startFwdOneEdge += startsForward(rec, oneEdge);
+            StepSettings noInit = autoSettings();
+            noInit.gaitInitiationForward = false;
+            startFwdNoInit += startsForward(rec, noInit);
             ++n;
             checkBatchEqualsStreaming(rec);
         }
@@ -185,9 +189,9 @@ class TestStepsReal : public QObject {
         qInfo("  without the turn pivots: mean F1 %.4f, mean count error %.2f %%", f1NoPivot,
               cntNoPivot);
         // The phase vote (docs/validation.md) is what takes the antiphase walkers' steps
-        // off the forward/backward boundary: 0.975 without it, 0.986 with it (today's
+        // off the forward/backward boundary: 0.978 without it, 0.989 with it (today's
         // other defaults). The turning steps (turningStepRate_dps) take the steps of the
-        // U-turn and of the turn at the trial's end: 0.972 without, 0.986 with.
+        // U-turn and of the turn at the trial's end: 0.975 without, 0.989 with.
         QVERIFY(fwd >= fwdNoVote + 0.005);
         QVERIFY(fwd >= fwdNoTurn + 0.008);
         // The turn pivots (pivotDensityFraction) join the double-support pivot of a U-turn to
@@ -195,11 +199,16 @@ class TestStepsReal : public QObject {
         QVERIFY(cnt <= cntNoPivot - 0.5);
         QVERIFY(f1 > f1NoPivot);
         // boutEdgeSteps 2: the first two steps from standing take the type of the 3rd and
-        // 4th (the first waits for them). Of the trials' first two steps, typed forward:
-        // 23 with one edge step, 27 with two (24 before the first step waited for the 4th).
-        qInfo("  first two steps of the trials typed forward: %d with two edge steps, %d with one",
-              startFwd, startFwdOneEdge);
+        // 4th (the first waits for them). gaitInitiationForward: a first step found on the
+        // lateral axis (the weight shift before it) is forward. Of the trials' first two
+        // heel strikes, matched by a step typed forward: 29; 25 with one edge step, 27
+        // without the gait-initiation rule.
+        qInfo(
+            "  first two steps of the trials typed forward: %d (%d with one edge step, %d "
+            "without gaitInitiationForward)",
+            startFwd, startFwdOneEdge, startFwdNoInit);
         QVERIFY(startFwd >= startFwdOneEdge + 3);
+        QVERIFY(startFwd >= startFwdNoInit + 2);
         if (f1 < 0.98 || minF1 < 0.93 || cnt > 2.0 || fwd < 0.98)
             QWARN("issue IPOL targets not reached");
         QVERIFY(f1 >= 0.97);

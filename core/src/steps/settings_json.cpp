@@ -120,6 +120,7 @@ StepSettings stepSettingsFromJson(const std::string& text, const StepSettings& b
                      : k == "closeBoutSteps"            ? &s.closeBoutSteps
                      : k == "areaDensityOnlyInOverlaps" ? &s.areaDensityOnlyInOverlaps
                      : k == "boutEdgeTypes"             ? &s.boutEdgeTypes
+                     : k == "gaitInitiationForward"     ? &s.gaitInitiationForward
                      : k == "lateralBoutContinuation"   ? &s.lateralBoutContinuation
                      : k == "lateralBoutEndSearch"      ? &s.lateralBoutEndSearch
                      : k == "lateralBoutStartSearch"    ? &s.lateralBoutStartSearch

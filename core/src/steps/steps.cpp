@@ -947,6 +947,7 @@ struct StepDetector::Impl {
                 }
             }
         }
+        if (cfg.gaitInitiationForward && !frontalStep(s)) gaitInitiationType(s);
         const bool startsBout = boutStart(s), endsBout = boutEnd(s);
         if (cfg.boutEdgeTypes && frontalStep(s) && !turning) boutEdgeType(s, startsBout, endsBout);
         finishStep(s);
@@ -1019,6 +1020,21 @@ struct StepDetector::Impl {
         return frontalStep(a) && frontalStep(b) && a.type == b.type && gap < cfg.maxStepDuration_s
                    ? a.type
                    : StepType::Unknown;
+    }
+
+    /// StepSettings::gaitInitiationForward: lateral step s (about to be final), the first or
+    /// second step of a walk, followed by two frontal steps agreeing on forward: forward.
+    void gaitInitiationType(Step& s) const {
+        const double pause = cfg.maxStepDuration_s;
+        const std::size_t n = emitted.size();
+        bool walkStart = n == 0 || s.start_s - emitted[n - 1].end_s >= pause;
+        if (!walkStart && frontalStep(emitted[n - 1]))  // the second step, after a frontal first
+            walkStart = n == 1 || emitted[n - 1].start_s - emitted[n - 2].end_s >= pause;
+        if (!walkStart || pending.size() < 2 || pending[0].step.start_s - s.end_s >= pause ||
+            agreeing(pending[0].step, pending[1].step) != StepType::Forward)
+            return;
+        s.type = StepType::Forward;
+        s.evidence.correction = StepCorrection::Reclassified;
     }
 
     /// agreeing(), for two final steps that are not themselves a bout's first or last step

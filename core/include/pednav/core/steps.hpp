@@ -194,6 +194,13 @@ struct StepSettings {
     /// frontal shape and phase of the opposite direction (the trunk is accelerated from,
     /// or braked to, rest), so their own evidence is not asked (docs/validation.md).
     bool boutEdgeTypes = true;
+    /// (addition) Gait initiation: a lateral step that is the first or second step of a walk
+    /// (after a pause or at the start of the recording) and is followed by two frontal steps
+    /// that agree on forward is the first step of that walk, found on the lateral axis
+    /// because the centre of gravity shifts over the stance leg before it: typed forward
+    /// (IPOL's first steps from standing at L5; docs/validation.md). A sidestep bout has two
+    /// sidesteps or more, so its first step is not followed by frontal steps.
+    bool gaitInitiationForward = true;
     /// boutEdgeTypes: how many frontal steps at each end of a bout it may retype (1 or 2).
     /// With 2, the first two take the type of the 3rd and 4th when those agree, the last two
     /// that of the two before them (a start or a stop can take two steps). The first step

@@ -337,6 +337,16 @@ class TestImporters : public QObject {
         QCOMPARE(back.size(), std::size_t(5));
         QVERIFY(std::abs(back.time_s.back() - 40005.0 / 50) < 1e-9);
         QVERIFY(hasWarning(back, {"back.txt:6:", "non-increasing PacketCounter"}));
+        // A counter near the top of the range with a digit lost (55003 → 5500) looks like a
+        // wrap; the next counter carries on from before it, so that sample goes instead.
+        Recording top = counters("top.txt", {55000, 55001, 55002, 5500, 55004, 55005});
+        QCOMPARE(top.size(), std::size_t(5));
+        QVERIFY(std::abs(top.time_s.back() - 55005.0 / 50) < 1e-9);
+        QVERIFY(hasWarning(top, {"top.txt:7:", "jumped ahead"}));
+        // A jumped first counter: the two after it tell (9000, then 1001, 1002, ...).
+        Recording firstJump = counters("first.txt", {9000, 1001, 1002, 1003, 1004});
+        QCOMPARE(firstJump.size(), std::size_t(3));  // 1001 is the neighbour that told
+        QVERIFY(std::abs(firstJump.time_s.front() - 1002.0 / 50) < 1e-9);
     }
 
     void xsensBadInput() {
@@ -682,6 +692,12 @@ class TestImporters : public QObject {
         QCOMPARE(rj.size(), std::size_t(6));
         QCOMPARE(rj.time_s.back(), 0.05);
         QVERIFY(hasWarning(rj, {"j.csv:6:", "jumped ahead"}));
+        // The very first time jumped: the sample after it is refused, the next one tells.
+        std::string firstText = "t,x,y,z\n2e7,1,2,3\n";
+        for (int i = 0; i < 200; ++i) firstText += std::to_string(i * 0.01) + ",1,2,3\n";
+        Recording rf = importGenericCsv(writeText(dir, "f.csv", firstText), map);
+        QCOMPARE(rf.size(), std::size_t(199));
+        QCOMPARE(rf.time_s.front(), 0.01);
 
         const std::string half = writeText(dir, "h.csv", "t,x,y,z\n0,1,2,3\n1,a,2,3\n2,1,2\n");
         expectInputError([&] { importGenericCsv(half, map); }, half, 3);

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <limits>
 #include <map>
 #include <optional>
 #include <set>
@@ -298,6 +299,7 @@ using detail::resolveColumn;
 struct FileData {
     std::vector<double> t;
     std::vector<std::vector<double>> cols;
+    double lastRefused = std::numeric_limits<double>::quiet_NaN();  ///< detail::acceptTime
 };
 
 void splitLine(std::string_view line, char delim, std::vector<std::string_view>& out) {
@@ -394,7 +396,7 @@ FileData readFile(const FileSpec& spec, const ProgressFn& progress, WarningCount
         if (!ok) continue;
         stats.good();
         if (!detail::acceptTime(data.t, data.cols, time, stats, reader.lineNumber(),
-                                "non-increasing time (sample dropped)"))
+                                "non-increasing time (sample dropped)", data.lastRefused))
             continue;
         data.t.push_back(time);
         for (std::size_t i = 0; i < spec.columns.size(); ++i) {

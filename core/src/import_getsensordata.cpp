@@ -32,6 +32,7 @@ struct Stream {
     ChannelKind kind;
     std::vector<std::string> axisNames;
     detail::Series series;
+    double lastRefused = std::numeric_limits<double>::quiet_NaN();  ///< detail::acceptTime
     /// The warning for a dropped record of this type
     std::string nonIncreasing =
         std::string("non-increasing ") + type + " AppTimestamp (sample dropped)";
@@ -152,7 +153,7 @@ Recording importGetSensorData(const std::string& file, const ProgressFn& progres
         stats.good();
         auto& series = s->series;
         if (!detail::acceptTime(series.t, series.axes, app, stats, reader.lineNumber(),
-                                s->nonIncreasing.c_str()))
+                                s->nonIncreasing.c_str(), s->lastRefused))
             continue;
         series.t.push_back(app);
         for (std::size_t k = 0; k < nAxes; ++k) series.axes[k].push_back(v[k]);

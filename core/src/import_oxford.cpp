@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstdint>
 #include <filesystem>
+#include <limits>
 #include <regex>
 #include <string>
 #include <vector>
@@ -55,6 +56,7 @@ std::string columnCountKind(std::size_t expected) {
 struct AccRows {
     std::vector<double> t;
     std::vector<std::vector<double>> axes{3};
+    double lastRefused = std::numeric_limits<double>::quiet_NaN();  ///< detail::acceptTime
 };
 
 void moveIntoRecording(Recording& rec, AccRows& rows) {
@@ -117,7 +119,7 @@ Recording importOxfordFolder(const std::string& folder, const ProgressFn& progre
             if (!parseNumbers(f, {2, 3, 4}, v, stats, reader)) continue;
             stats.good();
             if (!detail::acceptTime(rows.t, rows.axes, t, stats, reader.lineNumber(),
-                                    kNonIncreasing))
+                                    kNonIncreasing, rows.lastRefused))
                 continue;
             rows.t.push_back(t);
             for (int a = 0; a < 3; ++a) rows.axes[a].push_back(v[a]);
@@ -255,7 +257,7 @@ Recording importOxfordValidation(const std::string& file, const ProgressFn& prog
                 prevCount[k] = c[k];
             }
             if (!detail::acceptTime(rows.t, rows.axes, t, stats, reader.lineNumber(),
-                                    kNonIncreasing))
+                                    kNonIncreasing, rows.lastRefused))
                 continue;
             rows.t.push_back(t);
             for (int a = 0; a < 3; ++a) rows.axes[a].push_back(v[a]);

@@ -4,6 +4,7 @@
 #include <cctype>
 #include <cmath>
 #include <filesystem>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -199,6 +200,9 @@ Recording importXsens(const std::string& file, const ProgressFn& progress) {
     std::vector<std::vector<double>> accCols(3), gyrCols(gyr.index.size()),
         magCols(mag.index.size());
     double wrap = 0.0, lastCounter = -1e300;
+    bool wrapUnconfirmed = false;  // the last sample wrapped; the next one confirms it
+    double preWrapCounter = 0.0;   // the counter before that wrap
+    double lastRefused = std::numeric_limits<double>::quiet_NaN();  // timeOutliersBefore
     std::vector<double> row(header.size());
     while (reader.next(line)) {
         if (trim(line).empty()) continue;
@@ -232,30 +236,51 @@ Recording importXsens(const std::string& file, const ProgressFn& progress) {
         // A counter that jumped ahead (a corrupted digit) shows up when the next one is not
         // after it: the samples that jumped go (timeOutliersBefore). PacketCounter is 16 bits
         // in XSens devices: a counter that goes back from near the top of its range to near
-        // its bottom wrapped (within kMaxWrapGap packets); anything else that is not after
-        // the last counter is dropped.
-        double c = counter + wrap;
-        auto dropJumped = [&](double candidate) {
-            const std::size_t k = timeOutliersBefore(time, time.size(), candidate / rate);
-            if (k == 0) return false;
+        // its bottom wrapped (within kMaxWrapGap packets), unless the next counter carries on
+        // from before the "wrap" (then the wrapping sample was a corrupted low counter and
+        // goes); anything else that is not after the last counter is dropped.
+        auto dropLast = [&](std::size_t k) {
             time.resize(time.size() - k);
             for (auto* cols : {&accCols, &gyrCols, &magCols})
                 for (auto& col : *cols) col.resize(col.size() - k);
             lastCounter = time.empty() ? -1e300 : std::round(time.back() * rate);
             stats.note(detail::kTimeJumpedAhead, reader.lineNumber());
+        };
+        if (wrapUnconfirmed) {
+            wrapUnconfirmed = false;
+            const double before = counter + wrap - 65536.0;  // on the counter before the wrap
+            const double after = counter + wrap;
+            const bool carriesOn =
+                before > preWrapCounter && before - preWrapCounter <= kMaxWrapGap;
+            const bool follows = after > lastCounter && after - lastCounter <= kMaxWrapGap;
+            if (carriesOn && !follows) {
+                wrap -= 65536.0;
+                dropLast(1);
+            }
+        }
+        double c = counter + wrap;
+        auto dropJumped = [&](double candidate) {
+            const std::size_t k =
+                timeOutliersBefore(time, time.size(), candidate / rate, lastRefused / rate);
+            if (k == 0) return false;
+            dropLast(k);
             return true;
         };
         if (!(c > lastCounter) && !dropJumped(c)) {
             const double wrapped = c + 65536.0;
             const bool wraps = wrapped > lastCounter && wrapped - lastCounter <= kMaxWrapGap;
             if (wraps || dropJumped(wrapped)) {
+                wrapUnconfirmed = wraps;
+                preWrapCounter = lastCounter;
                 wrap += 65536.0;
                 c = wrapped;
             } else {
                 stats.note("non-increasing PacketCounter (sample dropped)", reader.lineNumber());
+                lastRefused = c;
                 continue;
             }
         }
+        lastRefused = std::numeric_limits<double>::quiet_NaN();
         lastCounter = c;
         time.push_back(c / rate);
         for (std::size_t k = 0; k < 3; ++k) accCols[k].push_back(a[k]);

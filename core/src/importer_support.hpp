@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstddef>
+#include <limits>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -68,20 +69,27 @@ inline constexpr const char* kTimeJumpedAhead =
 /// time `tNew` may be appended to `t` (and the parallel `columns`, each a std::vector<double>).
 /// A time not after the last one is noted as `nonIncreasing` on `line` and refused, unless the
 /// last few samples had jumped ahead (timeOutliersBefore): those are removed from `t` and
-/// `columns`, noted as kTimeJumpedAhead, and the sample is accepted.
+/// `columns`, noted as kTimeJumpedAhead, and the sample is accepted. `lastRefused` (NaN at
+/// first) keeps the time of a refused sample while nothing has been accepted since: the
+/// neighbour that tells a jumped first sample.
 template <class Columns>
 bool acceptTime(std::vector<double>& t, Columns& columns, double tNew, LineStats& stats,
-                std::size_t line, const char* nonIncreasing) {
-    if (t.empty() || tNew > t.back()) return true;
-    const std::size_t k = timeOutliersBefore(t, t.size(), tNew);
+                std::size_t line, const char* nonIncreasing, double& lastRefused) {
+    if (t.empty() || tNew > t.back()) {
+        lastRefused = std::numeric_limits<double>::quiet_NaN();
+        return true;
+    }
+    const std::size_t k = timeOutliersBefore(t, t.size(), tNew, lastRefused);
     if (k == 0) {
         stats.note(nonIncreasing, line);
+        lastRefused = tNew;
         return false;
     }
     for (auto& c : columns)
         if (c.size() == t.size()) c.resize(c.size() - k);  // the columns parallel to t
     t.resize(t.size() - k);
     stats.note(kTimeJumpedAhead, line);
+    lastRefused = std::numeric_limits<double>::quiet_NaN();
     return true;
 }
 

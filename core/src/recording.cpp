@@ -181,17 +181,19 @@ void Recording::validate() const {
 }
 
 std::size_t timeOutliersBefore(const std::vector<double>& t, std::size_t end, double tNext,
-                               double tAfter) {
+                               double tNeighbour) {
     if (end == 0 || end > t.size() || tNext > t[end - 1]) return 0;
     std::size_t k = 0;
     while (k < end && !(t[end - 1 - k] < tNext)) ++k;  // the accepted samples at or after tNext
     if (k > kMaxTimeOutliers) return 0;
     const double ahead = t[end - k] - tNext;
-    if (k == end)  // nothing before them: only the sample after tNext can tell
-        return std::isfinite(tAfter) && tAfter > tNext &&
-                       ahead > kTimeOutlierRatio * (tAfter - tNext)
+    if (k == end) {  // nothing before them: only a neighbour of tNext can tell
+        const double spacing = std::abs(tNeighbour - tNext);
+        return std::isfinite(tNeighbour) && spacing > 0.0 && tNeighbour < t[end - k] &&
+                       ahead > kTimeOutlierRatio * spacing
                    ? k
                    : 0;
+    }
     const double progress = tNext - t[end - k - 1];
     return ahead > kTimeOutlierRatio * progress ? k : 0;
 }

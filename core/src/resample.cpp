@@ -29,6 +29,8 @@ ResampleResult resample(const Recording& sourceIn, const ResampleSettings& setti
     if (!(settings.rate_hz > 0)) throw std::invalid_argument("resample: rate_hz must be positive");
     if (!(settings.maxGap_s > 0))
         throw std::invalid_argument("resample: maxGap_s must be positive");
+    if (!(settings.maxFill_s > 0))
+        throw std::invalid_argument("resample: maxFill_s must be positive");
     ResampleResult result;
     const Recording* src = &sourceIn;
     Recording cleaned;

@@ -951,7 +951,7 @@ struct StepDetector::Impl {
         const bool startsBout = boutStart(s), endsBout = boutEnd(s);
         if (cfg.boutEdgeTypes && frontalStep(s) && !turning) boutEdgeType(s, startsBout, endsBout);
         finishStep(s);
-        if (frontalStep(s) && (startsBout || endsBout)) {
+        if (walkingStep(s) && (startsBout || endsBout)) {
             s.evidence.boutEdge = true;
             s.length_m *= cfg.boutEdgeLengthFactor;
         }
@@ -1003,10 +1003,14 @@ struct StepDetector::Impl {
     }
 
     static bool frontalStep(const Step& x) { return x.evidence.axis == StepAxis::Frontal; }
-    /// s (about to be final) starts a bout: after a pause, a lateral step or nothing.
+    /// A forward or backward step, whichever axis found it (gaitInitiationForward).
+    static bool walkingStep(const Step& x) {
+        return x.type == StepType::Forward || x.type == StepType::Backward;
+    }
+    /// s (about to be final) starts a bout: after a pause, a sidestep or nothing.
     bool boutStart(const Step& s) const {
         return emitted.empty() || s.start_s - emitted.back().end_s >= cfg.maxStepDuration_s ||
-               !frontalStep(emitted.back());
+               !walkingStep(emitted.back());
     }
     /// Pending step i ends a bout: nothing, a pause or a lateral step follows it.
     bool pendingEndsBout(std::size_t i) const {
@@ -1030,9 +1034,11 @@ struct StepDetector::Impl {
         bool walkStart = n == 0 || s.start_s - emitted[n - 1].end_s >= pause;
         if (!walkStart && frontalStep(emitted[n - 1]))  // the second step, after a frontal first
             walkStart = n == 1 || emitted[n - 1].start_s - emitted[n - 2].end_s >= pause;
-        if (!walkStart || pending.size() < 2 || pending[0].step.start_s - s.end_s >= pause ||
-            agreeing(pending[0].step, pending[1].step) != StepType::Forward)
-            return;
+        if (!walkStart || pending.empty() || pending[0].step.start_s - s.end_s >= pause) return;
+        const BoutAhead next = boutStepsAhead(0);  // frontal, without fragments
+        if (next.size < 2) return;
+        const Candidate &a = pending[next.index[0]], &b = pending[next.index[1]];
+        if (a.opening || b.opening || agreeing(a.step, b.step) != StepType::Forward) return;
         s.type = StepType::Forward;
         s.evidence.correction = StepCorrection::Reclassified;
     }

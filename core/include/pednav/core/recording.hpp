@@ -165,12 +165,14 @@ class Recording {
 /// and `tNext` is a time that is not after `t[end - 1]`. Returns the number k of last accepted
 /// samples to drop instead of tNext: those at or after tNext, when there are at most
 /// kMaxTimeOutliers of them and they lie more than kTimeOutlierRatio × (tNext − the sample
-/// before them) ahead of tNext. When there is no sample before them, the time `tAfter` of
-/// the sample after tNext decides instead (more than kTimeOutlierRatio × (tAfter − tNext),
-/// with tAfter > tNext; NaN, as when reading on the fly: never). 0: tNext is the sample out of
-/// order (a repeated or backward time stamp).
+/// before them) ahead of tNext. When nothing was accepted before them, a neighbour of tNext
+/// in the stream decides instead: `tNeighbour`, the time of the sample after tNext (a reader
+/// that can look ahead) or of a sample refused just before it (one that cannot), below the
+/// jumped ones; they must lie more than kTimeOutlierRatio × |tNext − tNeighbour| ahead of
+/// tNext. NaN: no neighbour, no decision. 0: tNext is the sample out of order (a repeated
+/// or backward time stamp).
 std::size_t timeOutliersBefore(const std::vector<double>& t, std::size_t end, double tNext,
-                               double tAfter = std::numeric_limits<double>::quiet_NaN());
+                               double tNeighbour = std::numeric_limits<double>::quiet_NaN());
 inline constexpr std::size_t kMaxTimeOutliers = 3;
 inline constexpr double kTimeOutlierRatio = 10.0;
 

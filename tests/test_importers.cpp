@@ -238,13 +238,17 @@ class TestImporters : public QObject {
         const std::string j = writeText(dir, "jump.csv",
                                         "5000000000,0.1,0.2,9.8,0,0,0\n"
                                         "5010000000,0.1,0.2,9.8,0,0,0\n"
-                                        "9020000000,0.1,0.2,9.8,0,0,0\n"  // 3: jumped ahead
-                                        "5030000000,0.1,0.2,9.8,0,0,0\n"
-                                        "5040000000,0.1,0.2,9.8,0,0,0\n");
+                                        "9020000000,0.1,0.2,9.8,0,1,0\n"  // 3: jumped ahead
+                                        "5030000000,0.1,0.2,9.8,0,1,0\n"
+                                        "5040000000,0.1,0.2,9.8,0,1,0\n");
         Recording rj = importOxfordValidation(j);
         QCOMPARE(rj.size(), std::size_t(4));
         QCOMPARE(rj.time_s.back() - rj.time_s.front(), 0.04);
         QVERIFY(hasWarning(rj, {"jump.csv:4:", "jumped ahead"}));
+        // The step counted on the jumped row is counted at the next row's time, inside the
+        // recording, not 4 s after its end.
+        QCOMPARE(rj.truth.steps.size(), std::size_t(1));
+        QVERIFY(std::abs(rj.truth.steps[0].time_s - 5.03) < 1e-9);
         const std::string e = writeText(dir, "empty.csv", "");
         expectInputError([&] { importOxfordValidation(e); }, e, 0);
         const std::string t = writeText(dir, "text.csv", "timestamp,x,y,z,a,b,c\n");

@@ -256,9 +256,18 @@ Recording importOxfordValidation(const std::string& file, const ProgressFn& prog
                 }
                 prevCount[k] = c[k];
             }
+            const std::size_t kept = rows.t.size();
             if (!detail::acceptTime(rows.t, rows.axes, t, stats, reader.lineNumber(),
                                     kNonIncreasing, rows.lastRefused))
                 continue;
+            if (rows.t.size() < kept) {
+                // Rows whose time had jumped ahead were dropped: the step counts they carried
+                // are counted at this row's time instead of at theirs.
+                auto retime = [t](double& x) { x = std::min(x, t); };
+                for (auto& st : rec.truth.steps) retime(st.time_s);
+                for (double& x : algo.times_s) retime(x);
+                for (double& x : hw.times_s) retime(x);
+            }
             rows.t.push_back(t);
             for (int a = 0; a < 3; ++a) rows.axes[a].push_back(v[a]);
         }

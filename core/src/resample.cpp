@@ -1,5 +1,6 @@
 #include "pednav/core/resample.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
@@ -45,19 +46,22 @@ ResampleResult resample(const Recording& sourceIn, const ResampleSettings& setti
     const Recording& source = *src;
     if (source.size() < 2) throw std::invalid_argument("resample: need at least two samples");
 
-    std::size_t widest = 1;
-    for (std::size_t i = 2; i < source.time_s.size(); ++i)
-        if (source.time_s[i] - source.time_s[i - 1] >
-            source.time_s[widest] - source.time_s[widest - 1])
-            widest = i;
-    const double jump = source.time_s[widest] - source.time_s[widest - 1];
-    if (jump > settings.maxFill_s) {
+    // The widest gap is not filled beyond maxFill_s.
+    result.gaps = findGaps(source.time_s, settings.maxGap_s);
+    const Gap* widest = nullptr;
+    for (const Gap& g : result.gaps)
+        if (!widest || g.end_s - g.start_s > widest->end_s - widest->start_s) widest = &g;
+    if (widest && widest->end_s - widest->start_s > settings.maxFill_s) {
+        const auto after = static_cast<std::size_t>(
+            std::lower_bound(source.time_s.begin(), source.time_s.end(), widest->end_s) -
+            source.time_s.begin());  // the sample after the gap, counting from 0
         std::ostringstream m;
         m.precision(10);
-        m << "the time jumps by " << jump << " s from sample " << widest << " to sample "
-          << widest + 1 << " (counting from 1 in time order; t = " << source.time_s[widest - 1]
-          << " s to " << source.time_s[widest] << " s), longer than a recording may pause ("
-          << settings.maxFill_s << " s): split the recording there or fix its time column";
+        m << "the time jumps by " << widest->end_s - widest->start_s << " s from sample " << after
+          << " to sample " << after + 1
+          << " (counting from 1 in time order; t = " << widest->start_s << " s to " << widest->end_s
+          << " s), longer than a recording may pause (" << settings.maxFill_s
+          << " s): split the recording there or fix its time column";
         throw std::invalid_argument(m.str());
     }
 
@@ -95,7 +99,6 @@ ResampleResult resample(const Recording& sourceIn, const ResampleSettings& setti
         c.axes.assign(ch.axes.size(), std::vector<double>(n));
         out.channels.push_back(std::move(c));
     }
-    result.gaps = findGaps(source.time_s, settings.maxGap_s);
     result.inGap.assign(n, 0);
 
     // One forward sweep: j is the source interval [j, j+1] containing t_k.

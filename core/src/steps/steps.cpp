@@ -797,11 +797,12 @@ struct StepDetector::Impl {
         const double tNow = now - delay_s;
         while (!pending.empty()) {
             // A step waits for the two next ones and mergeWait_s after them (or a pause); the
-            // first frontal step of a bout also for the bout's 4th step (boutStartWaits).
+            // first frontal step of a bout also for the bout's 4th step (boutStartWaits, asked
+            // last: it reads the pending bout, the time tests are cheap).
             const bool ready =
-                all || (!boutStartWaits(tNow) &&
-                        ((pending.size() >= 3 && tNow - pending[2].step.end_s >= cfg.mergeWait_s) ||
-                         tNow - pending[0].step.end_s >= cfg.maxStepDuration_s + cfg.mergeWait_s));
+                all || (((pending.size() >= 3 && tNow - pending[2].step.end_s >= cfg.mergeWait_s) ||
+                         tNow - pending[0].step.end_s >= cfg.maxStepDuration_s + cfg.mergeWait_s) &&
+                        !boutStartWaits(tNow));
             if (!ready) break;
             finalizeFront();
         }

@@ -204,6 +204,19 @@ Recording importXsens(const std::string& file, const ProgressFn& progress) {
     double preWrapCounter = 0.0;   // the counter before that wrap
     double lastRefused = std::numeric_limits<double>::quiet_NaN();  // timeOutliersBefore
     std::vector<double> row(header.size());
+    // Drops the last k samples, which had jumped ahead, noted on the current line.
+    auto dropLast = [&](std::size_t k) {
+        detail::dropLastSamples(time, k, accCols, gyrCols, magCols);
+        lastCounter = time.empty() ? -1e300 : std::round(time.back() * rate);
+        stats.note(detail::kTimeJumpedAhead, reader.lineNumber());
+    };
+    auto dropJumped = [&](double candidate) {
+        const std::size_t k =
+            timeOutliersBefore(time, time.size(), candidate / rate, lastRefused / rate);
+        if (k == 0) return false;
+        dropLast(k);
+        return true;
+    };
     while (reader.next(line)) {
         if (trim(line).empty()) continue;
         if (delim == ' ')
@@ -239,13 +252,6 @@ Recording importXsens(const std::string& file, const ProgressFn& progress) {
         // its bottom wrapped (within kMaxWrapGap packets), unless the next counter carries on
         // from before the "wrap" (then the wrapping sample was a corrupted low counter and
         // goes); anything else that is not after the last counter is dropped.
-        auto dropLast = [&](std::size_t k) {
-            time.resize(time.size() - k);
-            for (auto* cols : {&accCols, &gyrCols, &magCols})
-                for (auto& col : *cols) col.resize(col.size() - k);
-            lastCounter = time.empty() ? -1e300 : std::round(time.back() * rate);
-            stats.note(detail::kTimeJumpedAhead, reader.lineNumber());
-        };
         if (wrapUnconfirmed) {
             wrapUnconfirmed = false;
             const double before = counter + wrap - 65536.0;  // on the counter before the wrap
@@ -259,13 +265,6 @@ Recording importXsens(const std::string& file, const ProgressFn& progress) {
             }
         }
         double c = counter + wrap;
-        auto dropJumped = [&](double candidate) {
-            const std::size_t k =
-                timeOutliersBefore(time, time.size(), candidate / rate, lastRefused / rate);
-            if (k == 0) return false;
-            dropLast(k);
-            return true;
-        };
         if (!(c > lastCounter) && !dropJumped(c)) {
             const double wrapped = c + 65536.0;
             const bool wraps = wrapped > lastCounter && wrapped - lastCounter <= kMaxWrapGap;

@@ -65,6 +65,18 @@ inline constexpr const char* kTimeJumpedAhead =
     "time goes back below the 1-3 samples just before this line, which had jumped ahead "
     "(those dropped)";
 
+/// Removes the last k samples of `t` and of its parallel columns: each group is a container of
+/// std::vector<double>; a column that is not as long as `t` (an axis not read) is left alone.
+template <class... Groups>
+void dropLastSamples(std::vector<double>& t, std::size_t k, Groups&... groups) {
+    auto drop = [&](auto& group) {
+        for (auto& c : group)
+            if (c.size() == t.size()) c.resize(c.size() - k);
+    };
+    (drop(groups), ...);
+    t.resize(t.size() - k);
+}
+
 /// dropNonIncreasing as an importer reads: appends nothing itself, but says whether a sample at
 /// time `tNew` may be appended to `t` (and the parallel `columns`, each a std::vector<double>).
 /// A time not after the last one is noted as `nonIncreasing` on `line` and refused, unless the
@@ -85,9 +97,7 @@ bool acceptTime(std::vector<double>& t, Columns& columns, double tNew, LineStats
         lastRefused = tNew;
         return false;
     }
-    for (auto& c : columns)
-        if (c.size() == t.size()) c.resize(c.size() - k);  // the columns parallel to t
-    t.resize(t.size() - k);
+    dropLastSamples(t, k, columns);
     stats.note(kTimeJumpedAhead, line);
     lastRefused = std::numeric_limits<double>::quiet_NaN();
     return true;

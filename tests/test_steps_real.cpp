@@ -120,9 +120,8 @@ class TestStepsReal : public QObject {
         int n = 0;
         // Of the first two true steps of the trial, those found (a step ending within the
         // tolerance of the heel strike, once the offset is removed) and typed forward.
-        auto startsForward = [](const Recording& rec, const StepSettings& s) {
-            const auto steps = detectSteps(rec, s).steps;
-            const double offset = evaluateSteps(steps, rec.truth).offset_s;
+        auto startsForward = [](const Recording& rec, const std::vector<Step>& steps,
+                                double offset) {
             std::vector<double> heel;
             for (const auto& t : rec.truth.steps)
                 if (t.time_s >= rec.truth.trials.front().start_s) heel.push_back(t.time_s);
@@ -136,12 +135,17 @@ class TestStepsReal : public QObject {
                     }
             return ok;
         };
+        auto startsForwardWith = [&](const Recording& rec, const StepSettings& s) {
+            const auto steps = detectSteps(rec, s).steps;
+            return startsForward(rec, steps, evaluateSteps(steps, rec.truth).offset_s);
+        };
         for (const auto& e : fs::directory_iterator(folder)) {
             const std::string name = e.path().filename().string();
             if (name.size() < 7 || name.substr(name.size() - 7) != "_lb.txt") continue;
             const Recording rec = importRecording(e.path().string());
             QVERIFY(!rec.truth.trials.empty());
-            const auto ev = evaluateSteps(detectSteps(rec, autoSettings()).steps, rec.truth);
+            const auto steps = detectSteps(rec, autoSettings()).steps;
+            const auto ev = evaluateSteps(steps, rec.truth);
             qInfo("%s: true %zu detected %zu F1 %.4f count error %.2f %%", name.c_str(), ev.nTrue,
                   ev.nPred, ev.f1, ev.countError_pct);
             f1 += ev.f1;
@@ -166,11 +170,11 @@ class TestStepsReal : public QObject {
             cntNoPivot += ev2.countError_pct;
             StepSettings oneEdge = autoSettings();
             oneEdge.boutEdgeSteps = 1;
-            startFwd += startsForward(rec, autoSettings());
-            startFwdOneEdge += startsForward(rec, oneEdge);
+            startFwd += startsForward(rec, steps, ev.offset_s);
+            startFwdOneEdge += startsForwardWith(rec, oneEdge);
             StepSettings noInit = autoSettings();
             noInit.gaitInitiationForward = false;
-            startFwdNoInit += startsForward(rec, noInit);
+            startFwdNoInit += startsForwardWith(rec, noInit);
             ++n;
             checkBatchEqualsStreaming(rec);
         }

@@ -161,6 +161,12 @@ class TestFilters : public QObject {
         QVERIFY(outOfRange(R"({"closingMinMotion_ms2": -0.1})"));
         QCOMPARE(stepSettingsFromJson(R"({"turningStepRate_dps": 0})").turningStepRate_dps, 0.0);
         QVERIFY(outOfRange(R"({"turningStepRate_dps": -5})"));
+        number("lateralTurnRateWindow_s", &StepSettings::lateralTurnRateWindow_s, 0.3, 0.0, -0.3);
+        QVERIFY(outOfRange(R"({"lateralTurnRateWindow_s": 11})"));
+        QVERIFY(StepSettings{}.lateralMirrorLane);
+        QVERIFY(!stepSettingsFromJson(R"({"lateralMirrorLane": false})").lateralMirrorLane);
+        QVERIFY_EXCEPTION_THROWN(stepSettingsFromJson(R"({"lateralMirrorLane": 1})"),
+                                 std::invalid_argument);
     }
 };
 

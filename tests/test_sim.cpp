@@ -343,69 +343,67 @@ class TestSim : public QObject {
         QVERIFY2(fmax > 1.5 && fmax < 5.0, std::to_string(fmax).c_str());
     }
 
-    /// §6: a step to the left rises more steeply from its start to its maximum
-    /// than it falls from it; to the right the opposite; mirroring the lateral
-    /// axis swaps them.
+    /// §6: a step to the left rises more steeply from its start to its maximum than it
+    /// falls from it. A step to the right is its mirror image: it starts at a lateral
+    /// maximum and falls steeply, i.e. it is a step to the left on the mirrored axis −y.
+    /// Cut between two minima of the other axis (§5: for a right step, between two minima
+    /// of y, where the published detector cuts it), the same step rises slowly and falls
+    /// steeply: the slope rule then gives the other side there, so it reads "right" on y.
     void lateralSlopesGiveTheSide() {
-        int ok[2] = {0, 0}, all[2] = {0, 0}, mirrored = 0, mirrorAll = 0;
+        int own[2] = {0, 0}, other[2] = {0, 0}, all[2] = {0, 0};
         double durations = 0.0;
         int nd = 0;
-        for (std::uint64_t seed : {1u, 2u, 3u, 4u}) {
+        for (std::uint64_t seed = 1; seed <= 8; ++seed) {
             const ScenarioSettings s = scenario("lateral", seed);
             const SimulatedWalk w = simulate(s);
             const auto wf = walkingFrame(w, s.acc.gravity_ms2, 3);
             const auto& steps = w.recording.truth.steps;
-            for (std::size_t k = 1; k + 1 < steps.size(); ++k) {
+            // §6 on sign × y over samples [a, b]: true when the rise to the maximum is the
+            // steeper ("left" on that axis).
+            auto risesSteeply = [&](double sign, std::size_t a, std::size_t b) {
+                std::size_t m = a;
+                for (std::size_t i = a; i <= b; ++i)
+                    if (sign * wf[i].y() > sign * wf[m].y()) m = i;
+                const double rise =
+                    std::abs(sign * (wf[m].y() - wf[a].y())) / std::max<double>(1.0, m - a);
+                const double fall =
+                    std::abs(sign * (wf[m].y() - wf[b].y())) / std::max<double>(1.0, b - m);
+                return rise > fall;
+            };
+            // The lowest sample of sign × y over [a, b].
+            auto lowest = [&](double sign, std::size_t a, std::size_t b) {
+                std::size_t m = a;
+                for (std::size_t i = a; i <= b; ++i)
+                    if (sign * wf[i].y() < sign * wf[m].y()) m = i;
+                return m;
+            };
+            for (std::size_t k = 1; k + 2 < steps.size(); ++k) {
                 const StepType t = steps[k].type;
                 if (t != StepType::Left && t != StepType::Right) continue;
                 if (steps[k + 1].type != t || steps[k - 1].type != t) continue;
                 const std::size_t i0 = sampleAt(w, steps[k].time_s),
-                                  i1 = sampleAt(w, steps[k + 1].time_s);
+                                  i1 = sampleAt(w, steps[k + 1].time_s),
+                                  i2 = sampleAt(w, steps[k + 2].time_s);
                 durations += steps[k + 1].time_s - steps[k].time_s;
                 ++nd;
-                auto slopes = [&](double sign, double& rise, double& fall) {
-                    std::size_t m = i0;
-                    for (std::size_t i = i0; i <= i1; ++i)
-                        if (sign * wf[i].y() > sign * wf[m].y()) m = i;
-                    rise =
-                        std::abs(sign * (wf[m].y() - wf[i0].y())) / std::max<double>(1.0, m - i0);
-                    fall =
-                        std::abs(sign * (wf[m].y() - wf[i1].y())) / std::max<double>(1.0, i1 - m);
-                };
-                double rise, fall;
-                slopes(1.0, rise, fall);
-                const bool left = rise > fall;
                 const int idx = t == StepType::Left ? 0 : 1;
+                const double side = t == StepType::Left ? 1.0 : -1.0;
                 ++all[idx];
-                ok[idx] += left == (t == StepType::Left);
-                // Mirrored axis: the step runs between the maxima of y, i.e. the
-                // minima of −y; there the slope rule gives the other side.
-                if (k + 2 >= steps.size() || steps[k + 2].type != t) continue;
-                const std::size_t i2 = sampleAt(w, steps[k + 2].time_s);
-                std::size_t m0 = i0, m1 = i1;
-                for (std::size_t i = i0; i <= i1; ++i)
-                    if (wf[i].y() > wf[m0].y()) m0 = i;
-                for (std::size_t i = i1; i <= i2; ++i)
-                    if (wf[i].y() > wf[m1].y()) m1 = i;
-                std::size_t mm = m0;
-                for (std::size_t i = m0; i <= m1; ++i)
-                    if (-wf[i].y() > -wf[mm].y()) mm = i;
-                const double r2 =
-                    std::abs(wf[mm].y() - wf[m0].y()) / std::max<double>(1.0, mm - m0);
-                const double f2 =
-                    std::abs(wf[mm].y() - wf[m1].y()) / std::max<double>(1.0, m1 - mm);
-                ++mirrorAll;
-                mirrored += (r2 > f2) != left;
+                // From its start to the next, on its side's axis: a steep rise.
+                own[idx] += risesSteeply(side, i0, i1);
+                // Between the minima of the other axis (the maxima of its own, inside it and
+                // inside the next step): a slow rise.
+                other[idx] += !risesSteeply(-side, lowest(-side, i0, i1), lowest(-side, i1, i2));
             }
         }
+        qInfo("left: %d steps, %d rise steeply, %d slowly on -y; right: %d, %d on -y, %d on y",
+              all[0], own[0], other[0], all[1], own[1], other[1]);
         QVERIFY(all[0] > 15 && all[1] > 15);
-        QVERIFY2(ok[0] >= 0.95 * all[0],
-                 (std::to_string(ok[0]) + "/" + std::to_string(all[0])).c_str());
-        QVERIFY2(ok[1] >= 0.95 * all[1],
-                 (std::to_string(ok[1]) + "/" + std::to_string(all[1])).c_str());
-        QVERIFY(mirrorAll > 20);
-        QVERIFY2(mirrored >= 0.95 * mirrorAll,
-                 (std::to_string(mirrored) + "/" + std::to_string(mirrorAll)).c_str());
+        for (int i = 0; i < 2; ++i) {
+            const std::string n = "/" + std::to_string(all[i]);
+            QVERIFY2(own[i] >= 0.95 * all[i], (std::to_string(own[i]) + n).c_str());
+            QVERIFY2(other[i] >= 0.95 * all[i], (std::to_string(other[i]) + n).c_str());
+        }
         const double meanDuration = durations / nd;
         QVERIFY2(meanDuration > 0.8 && meanDuration < 1.0, std::to_string(meanDuration).c_str());
     }

@@ -115,6 +115,8 @@ class TestStepsReal : public QObject {
         double fwdOkNoVote = 0, matchedNoVote = 0;  // ablation: phaseVoteAmbiguity_deg 0
         double fwdOkNoTurn = 0, matchedNoTurn = 0;  // ablation: turningStepRate_dps 0
         double f1NoPivot = 0, cntNoPivot = 0;       // ablation: pivotDensityFraction 0
+        double f1NoStill = 0;                       // ablation: lateralOpeningMinMotion_ms2 0
+        double f1NoTurnWindow = 0;                  // ablation: lateralTurnRateWindow_s 0
         int startFwd = 0, startFwdOneEdge = 0;      // ablation: boutEdgeSteps 1
         int startFwdNoInit = 0;                     // ablation: gaitInitiationForward off
         int n = 0;
@@ -168,6 +170,12 @@ class TestStepsReal : public QObject {
             const auto ev2 = evaluateSteps(detectSteps(rec, noPivot).steps, rec.truth);
             f1NoPivot += ev2.f1;
             cntNoPivot += ev2.countError_pct;
+            StepSettings noStill = autoSettings();
+            noStill.lateralOpeningMinMotion_ms2 = 0.0;
+            f1NoStill += evaluateSteps(detectSteps(rec, noStill).steps, rec.truth).f1;
+            StepSettings noTurnWindow = autoSettings();
+            noTurnWindow.lateralTurnRateWindow_s = 0.0;
+            f1NoTurnWindow += evaluateSteps(detectSteps(rec, noTurnWindow).steps, rec.truth).f1;
             StepSettings oneEdge = autoSettings();
             oneEdge.boutEdgeSteps = 1;
             startFwd += startsForward(rec, steps, ev.offset_s);
@@ -182,6 +190,8 @@ class TestStepsReal : public QObject {
         f1 /= n;
         cnt /= n;
         f1NoPivot /= n;
+        f1NoStill /= n;
+        f1NoTurnWindow /= n;
         cntNoPivot /= n;
         const double fwd = fwdOk / matched;
         const double fwdNoVote = fwdOkNoVote / matchedNoVote;
@@ -202,6 +212,17 @@ class TestStepsReal : public QObject {
         // the step it belongs to: count error 2.47 % → 1.54 %, F1 0.966 → 0.970.
         QVERIFY(cnt <= cntNoPivot - 0.5);
         QVERIFY(f1 > f1NoPivot);
+        // lateralOpeningMinMotion_ms2: a lateral candidate that opens a bout from standing
+        // (the standing walker's noise to the first push) is no sidestep, and the frontal
+        // fragments it overlaps go with it: F1 0.9748 → 0.9762.
+        // lateralTurnRateWindow_s: no sidestep beside the pivot of a U-turn either (the turn
+        // rate over each third of the candidate): F1 0.9747 → 0.9762.
+        qInfo(
+            "  without the lateral opening motion check: mean F1 %.4f; without the turn-rate "
+            "window %.4f",
+            f1NoStill, f1NoTurnWindow);
+        QVERIFY(f1 >= f1NoStill + 0.001);
+        QVERIFY(f1 >= f1NoTurnWindow + 0.001);
         // boutEdgeSteps 2: the first two steps from standing take the type of the 3rd and
         // 4th (the first waits for them). gaitInitiationForward: a first step found on the
         // lateral axis (the weight shift before it) is forward. Of the trials' first two

@@ -122,11 +122,12 @@ class TestStepsSim : public QObject {
         QTest::addColumn<QString>("name");
         QTest::addColumn<double>("minF1");
         QTest::addColumn<double>("minForward");
-        QTest::addColumn<double>("minLeft");  ///< type accuracy of the left steps (-1: none)
+        /// type accuracy of the left and of the right steps (-1: none)
+        QTest::addColumn<double>("minLeft");
         QTest::newRow("parking-loop") << "parking-loop" << 0.995 << 0.99 << -1.0;  // the target
         QTest::newRow("backward") << "backward" << 0.995 << 0.90 << -1.0;          // the target
         QTest::newRow("lateral") << "lateral" << 0.995 << 0.99 << 0.97;            // the targets
-        QTest::newRow("mixed") << "mixed" << 0.995 << 0.935 << 0.97;  // F1, left: the targets
+        QTest::newRow("mixed") << "mixed" << 0.995 << 0.935 << 0.97;  // F1, sides: the targets
     }
     void scenarios() {
         QFETCH(QString, name);
@@ -162,7 +163,9 @@ class TestStepsSim : public QObject {
         QVERIFY2(fwd >= minForward, qPrintable(QString("forward %1").arg(fwd)));
         if (minLeft >= 0.0) {
             const double left = tot[2] ? double(ok[2]) / tot[2] : 0.0;
+            const double right = tot[3] ? double(ok[3]) / tot[3] : 0.0;
             QVERIFY2(left >= minLeft, qPrintable(QString("left %1").arg(left)));
+            QVERIFY2(right >= minLeft, qPrintable(QString("right %1").arg(right)));
         }
     }
     void noSidestepsInFastTurns() {
@@ -178,6 +181,19 @@ class TestStepsSim : public QObject {
             QVERIFY(fOn >= fOff + 0.002);
             QVERIFY(f1On >= f1Off - 1e-9);
         }
+        // lateralTurnRateWindow_s: the limit also over each third of a candidate. In the
+        // parking loop's turns a candidate beside the turn's fastest part turned slowly on
+        // average; with the window those forward steps stay forward.
+        const auto r =
+            onOff("parking-loop", 10, [](StepSettings& o) { o.lateralTurnRateWindow_s = 0.0; });
+        const auto [fOn, fOff] = typedAsItself(r, StepType::Forward);
+        const auto [f1On, f1Off] = meanOf(r, &StepEvaluation::f1);
+        qInfo(
+            "parking-loop: forward typed forward %.4f over the whole candidate only, %.4f "
+            "over its thirds too; F1 %.4f, %.4f",
+            fOff, fOn, f1Off, f1On);
+        QVERIFY(fOn >= fOff + 0.0005);
+        QVERIFY(f1On >= f1Off - 1e-9);
     }
     void walkingOnAfterSidesteps() {
         // §8 degenerate test: a step is short against its neighbours on its own axis. The
@@ -244,14 +260,18 @@ class TestStepsSim : public QObject {
     void lateralBoutsKeepTheirLastStep() {
         // StepSettings::lateralBoutEndSearch: after the last sidestep of a bout the walk's sway
         // hides the lateral minimum that ends it; searching the lowest local minimum near one
-        // lateral window recovers that step, and the first forward step after it.
-        const auto r = onOff("lateral", 5, [](StepSettings& o) { o.lateralBoutEndSearch = false; });
-        const auto [f1On, f1Off] = meanOf(r, &StepEvaluation::f1);
-        const auto [rightOn, rightOff] = typedAsItself(r, StepType::Right);
-        qInfo("lateral: F1 %.4f without the search, %.4f with it; right typed right %.3f, %.3f",
-              f1Off, f1On, rightOff, rightOn);
+        // lateral window recovers that step. In the mixed walks (a sidestep bout straight
+        // into a walk or into a bout to the other side) F1 rises; nothing is lost elsewhere.
+        const auto mixed =
+            onOff("mixed", 10, [](StepSettings& o) { o.lateralBoutEndSearch = false; });
+        const auto lateral =
+            onOff("lateral", 10, [](StepSettings& o) { o.lateralBoutEndSearch = false; });
+        const auto [f1On, f1Off] = meanOf(mixed, &StepEvaluation::f1);
+        const auto [f1LatOn, f1LatOff] = meanOf(lateral, &StepEvaluation::f1);
+        qInfo("F1 without the search, with it: mixed %.4f, %.4f; lateral %.4f, %.4f", f1Off, f1On,
+              f1LatOff, f1LatOn);
         QVERIFY(f1On >= f1Off + 0.003);
-        QVERIFY(rightOn > rightOff);
+        QVERIFY(f1LatOn >= f1LatOff - 1e-9);
     }
     void lateralBoutsKeepTheirFirstStep() {
         // StepSettings::lateralBoutStartSearch: a sidestep bout straight out of a forward walk
@@ -282,7 +302,9 @@ class TestStepsSim : public QObject {
     void sidestepsStartMoving() {
         // StepSettings::lateralOpeningMinMotion_ms2: after standing, the first lateral minimum
         // lies in the standing walker's noise, and the candidate from it to the first push is
-        // no sidestep. With the check it goes, and no true step is lost.
+        // no sidestep. Since each side has its lane, such a candidate mostly has the wrong
+        // side's shape and its lane drops it anyway: the check's gain is on the IPOL walkers
+        // (test_steps_real). Here: it loses no true step and adds no false one.
         for (const char* name : {"mixed", "lateral"}) {
             const auto r =
                 onOff(name, 10, [](StepSettings& o) { o.lateralOpeningMinMotion_ms2 = 0.0; });
@@ -290,7 +312,7 @@ class TestStepsSim : public QObject {
             const auto [rOn, rOff] = meanOf(r, &StepEvaluation::recall);
             qInfo("%s: precision %.4f without the check, %.4f with it; recall %.4f, %.4f", name,
                   pOff, pOn, rOff, rOn);
-            QVERIFY(pOn >= pOff + 0.002);
+            QVERIFY(pOn >= pOff - 1e-9);
             QVERIFY(rOn >= rOff - 1e-9);
         }
     }
@@ -504,29 +526,35 @@ class TestStepsSim : public QObject {
         QVERIFY(worst <= 4);
     }
     void mirrorLateralSwapsLeftRight() {
-        int lateral = 0, swapped = 0;
-        for (std::uint64_t seed = 1; seed <= 3; ++seed) {
-            const auto walk = sim::simulate(sim::scenario("lateral", seed));
-            const StepSettings s = simSettings(walk.recording);
-            const auto a = detectSteps(walk.recording, s).steps;
-            const auto b =
-                detectSteps(transformed(walk.recording, 1), s).steps;  // sensor y mirrored
-            for (const auto& x : a) {
-                if (x.type != StepType::Left && x.type != StepType::Right) continue;
-                ++lateral;
-                for (const auto& y : b)
-                    if (std::abs(y.start_s - x.start_s) < 0.45 &&
-                        y.type == (x.type == StepType::Left ? StepType::Right : StepType::Left)) {
-                        ++swapped;
-                        break;
-                    }
+        // Each side has its lateral lane (left: between minima of l, right: between minima of
+        // −l), and mirroring the lateral axis swaps the lanes: the mirrored walk gives the
+        // same steps, at the same times, with left and right swapped (pns-method.md §6).
+        auto mirrored = [](StepType t) {
+            return t == StepType::Left    ? StepType::Right
+                   : t == StepType::Right ? StepType::Left
+                                          : t;
+        };
+        int lateral = 0, steps = 0, same = 0;
+        for (const char* name : {"lateral", "mixed"})
+            for (std::uint64_t seed = 1; seed <= 4; ++seed) {
+                const auto walk = sim::simulate(sim::scenario(name, seed));
+                const StepSettings s = simSettings(walk.recording);
+                const auto a = detectSteps(walk.recording, s).steps;
+                const auto b =
+                    detectSteps(transformed(walk.recording, 1), s).steps;  // sensor y mirrored
+                QCOMPARE(b.size(), a.size());
+                for (std::size_t i = 0; i < a.size(); ++i) {
+                    ++steps;
+                    lateral += a[i].evidence.axis == StepAxis::Lateral;
+                    same += std::abs(a[i].start_s - b[i].start_s) < 1e-9 &&
+                            std::abs(a[i].end_s - b[i].end_s) < 1e-9 &&
+                            b[i].type == mirrored(a[i].type);
+                }
             }
-        }
-        qInfo("lateral steps %d, swapped by mirroring %d", lateral, swapped);
-        QVERIFY(lateral > 20);
-        if (swapped < 0.97 * lateral)
-            QWARN("mirror swap below the 97 % type target (docs/validation.md)");
-        QVERIFY(swapped >= 0.65 * lateral);
+        qInfo("%d steps (%d lateral), %d the same with left and right swapped", steps, lateral,
+              same);
+        QVERIFY(lateral > 100);
+        QCOMPARE(same, steps);
     }
     void reverseFrontalSwapsForwardBackward() {
         int frontal = 0, swapped = 0;

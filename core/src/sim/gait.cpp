@@ -84,18 +84,18 @@ Shape shapeOf(StepType type, double x, double phi, const GaitSettings& g, double
         s.yaw = g.trunkYaw_deg * kDeg * sway * std::sin(kPi * phi);
     } else {
         // Left step: steep rise from the start to the lateral maximum, slow fall
-        // to the next start (§6). Right steps are left steps run backwards in
-        // time, which for this waveform equals the mirrored lateral axis.
-        const bool left = type == StepType::Left;
-        const double xx = left ? x : 1.0 - x;
-        s.l = g.lateralLateral_ms2 * skewWave(xx, g.lateralPeakPhase);
+        // to the next start (§6). A right step is its mirror image (the body is
+        // bilaterally symmetric): the lateral axis, roll and yaw change sign, the
+        // frontal and vertical motion are the same. Its start is at a lateral
+        // maximum, and on the mirrored axis the §6 slope rule gives "right".
+        const double side = type == StepType::Left ? 1.0 : -1.0;
+        s.l = side * g.lateralLateral_ms2 * skewWave(x, g.lateralPeakPhase);
         // Two rises of the centre of gravity per lateral step (§4).
-        s.v = g.lateralVertical_ms2 * std::cos(4.0 * kPi * (xx - 0.4));
-        s.f = g.lateralFrontal_ms2 * std::cos(4.0 * kPi * (xx - 0.15));
-        s.roll =
-            (left ? 1.0 : -1.0) * 1.3 * g.trunkRoll_deg * kDeg * std::cos(2.0 * kPi * (xx - 0.3));
-        s.pitch = 0.3 * g.trunkPitch_deg * kDeg * std::cos(4.0 * kPi * (xx - 0.4));
-        s.yaw = 0.3 * g.trunkYaw_deg * kDeg * std::sin(2.0 * kPi * xx);
+        s.v = g.lateralVertical_ms2 * std::cos(4.0 * kPi * (x - 0.4));
+        s.f = g.lateralFrontal_ms2 * std::cos(4.0 * kPi * (x - 0.15));
+        s.roll = side * 1.3 * g.trunkRoll_deg * kDeg * std::cos(2.0 * kPi * (x - 0.3));
+        s.pitch = 0.3 * g.trunkPitch_deg * kDeg * std::cos(4.0 * kPi * (x - 0.4));
+        s.yaw = side * 0.3 * g.trunkYaw_deg * kDeg * std::sin(2.0 * kPi * x);
     }
     return s;
 }

@@ -381,12 +381,14 @@ void checkSettings(const ScenarioSettings& s) {
 }
 
 /// Where the §5 detector puts the start of a step: the minimum of the gait
-/// acceleration (frontal for forward/backward steps, lateral for lateral ones)
-/// near the double-support knot, on the noise-free kinematic signal in the
+/// acceleration (frontal for forward/backward steps, lateral for left steps, the
+/// mirrored lateral for right ones, whose start is a lateral maximum) near the
+/// double-support knot, on the noise-free kinematic signal in the
 /// walking frame without the heel-strike transient. Falls back to the knot when
 /// the minimum lies on the edge of the search window.
 double stepStartTruth(const Kinematics& kin, const PlannedStep& st, double prevDuration) {
     const int axis = (st.type == StepType::Left || st.type == StepType::Right) ? 1 : 0;
+    const double sign = st.type == StepType::Right ? -1.0 : 1.0;
     const double half = kStartSearch * std::min(st.duration_s, prevDuration);
     const double dt = 0.0005;
     const int m = static_cast<int>(std::ceil(half / dt));
@@ -395,7 +397,7 @@ double stepStartTruth(const Kinematics& kin, const PlannedStep& st, double prevD
     std::vector<double> vals(static_cast<std::size_t>(2 * m + 1));
     for (int i = -m; i <= m; ++i) {
         const double t = st.start_s + i * dt;
-        const double v = kin.walkingAcc(t, false)[axis];
+        const double v = sign * kin.walkingAcc(t, false)[axis];
         vals[static_cast<std::size_t>(i + m)] = v;
         if (v < bestV) {
             bestV = v;

@@ -71,6 +71,7 @@ StepSettings stepSettingsFromJson(const std::string& text, const StepSettings& b
         PEDNAV_NUM(degenerateLowDensityFraction)
         PEDNAV_NUM(pivotDensityFraction)
         PEDNAV_NUM(lateralMaxTurnRate_dps)
+        PEDNAV_NUM(lateralTurnRateWindow_s)
         PEDNAV_NUM(overlapFraction)
         PEDNAV_NUM(mergeWait_s)
         PEDNAV_NUM(degenerateDurationFraction)
@@ -122,6 +123,7 @@ StepSettings stepSettingsFromJson(const std::string& text, const StepSettings& b
                      : k == "boutEdgeTypes"             ? &s.boutEdgeTypes
                      : k == "gaitInitiationForward"     ? &s.gaitInitiationForward
                      : k == "lateralBoutContinuation"   ? &s.lateralBoutContinuation
+                     : k == "lateralMirrorLane"         ? &s.lateralMirrorLane
                      : k == "lateralBoutEndSearch"      ? &s.lateralBoutEndSearch
                      : k == "lateralBoutStartSearch"    ? &s.lateralBoutStartSearch
                                                         : nullptr;
@@ -206,6 +208,7 @@ void validateStepSettings(const StepSettings& s) {
     range("degenerateLowDensityFraction", s.degenerateLowDensityFraction, 0.0, 1.0, false);
     range("pivotDensityFraction", s.pivotDensityFraction, 0.0, 1.0, false);
     range("lateralMaxTurnRate_dps", s.lateralMaxTurnRate_dps, 0.0, 3600.0, false);
+    range("lateralTurnRateWindow_s", s.lateralTurnRateWindow_s, 0.0, 10.0, false);
     range("boutEdgeLengthFactor", s.boutEdgeLengthFactor, 0.1, 1.0, true);
     range("maxStepDurationFactor", s.maxStepDurationFactor, 0.0, 20.0, false);
     range("lateralMaxDurationFactor", s.lateralMaxDurationFactor, 0.0, 10.0, false);

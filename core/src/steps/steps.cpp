@@ -40,6 +40,7 @@ struct Candidate {
     std::int64_t s = 0, e = 0;  ///< sample indices of start and end
     double ownRange = 0.0;      ///< range on its own axis
     bool opening = false;       ///< openBoutStep: kept only if its bout walks backward
+    int lane = 0;  ///< 0: frontal; 1, 2: the lateral lane of left, right steps (LateralLane)
 };
 
 }  // namespace
@@ -90,13 +91,29 @@ struct StepDetector::Impl {
     double recentDensity = 0.0;
     bool haveDensity = false;
 
-    // §5 lateral: monotonic deque for the sliding minimum over [k-2H, k]
+    // §5 lateral, one lane per side. A step to the left runs between two minima of the
+    // lateral acceleration l (§5) and rises steeply (§6); a step to the right is its mirror
+    // image (the body is bilaterally symmetric), so it runs between two minima of −l and
+    // rises steeply there. Each lane segments its own signal, sign × l, and keeps the steps
+    // of its own side; the §7 merge settles overlaps between the lanes. Mirroring the
+    // lateral axis swaps the lanes, hence left and right.
+    struct LateralLane {
+        double sign = 1.0;  ///< +1: l (left steps); −1: −l (right steps)
+        StepType side = StepType::Left;
+        int id = 1;                    ///< Candidate::lane
+        std::vector<std::int64_t> dq;  ///< ring of indices: monotonic deque, minimum of [k-2H, k]
+        std::size_t dqHead = 0, dqSize = 0;
+        std::int64_t lastStart = -1;
+        std::int64_t lastKeptEnd = -1;  ///< end (sample) of the last candidate kept
+        StepType lastType = StepType::Unknown;
+        void reset() {
+            dqHead = dqSize = 0;
+            lastStart = lastKeptEnd = -1;
+            lastType = StepType::Unknown;
+        }
+    };
     std::int64_t halfWin = 1;
-    std::vector<std::int64_t> dq;  // ring of indices
-    std::size_t dqHead = 0, dqSize = 0;
-    std::int64_t lastLateralStart = -1;
-    std::int64_t lastLateralKeptEnd = -1;  // end (sample) of the last lateral candidate kept
-    StepType lastLateralType = StepType::Unknown;
+    LateralLane lanes[2];
 
     // §7-8 merge and corrections
     std::deque<Candidate> pending;  // chronological, not yet final
@@ -123,7 +140,12 @@ struct StepDetector::Impl {
         delaySamples = std::llround(delay_s * rate);
         mask = cap - 1;
         halfWin = std::max<std::int64_t>(1, std::llround(0.5 * cfg.lateralWindow_s * rate));
-        dq.assign(static_cast<std::size_t>(2 * halfWin + 2), 0);
+        for (int i = 0; i < 2; ++i) {
+            lanes[i].sign = i == 0 ? 1.0 : -1.0;
+            lanes[i].side = i == 0 ? StepType::Left : StepType::Right;
+            lanes[i].id = i + 1;
+            lanes[i].dq.assign(static_cast<std::size_t>(2 * halfWin + 2), 0);
+        }
         ampAlpha = dt / (cfg.amplitudeMemory_s + dt);
         kLength = cfg.lengthK > 0 ? cfg.lengthK : cfg.lengthHeightFactor * cfg.walkerHeight_m;
         axisEstimator = FrontalAxisEstimator(cfg.nominalStepFrequency_hz);
@@ -154,10 +176,7 @@ struct StepDetector::Impl {
         recentDurations.clear();
         recentDensity = 0.0;
         haveDensity = false;
-        dqHead = dqSize = 0;
-        lastLateralStart = -1;
-        lastLateralKeptEnd = -1;
-        lastLateralType = StepType::Unknown;
+        for (auto& ln : lanes) ln.reset();
         pending.clear();
         emitted.clear();
         lastFinalStartedBout = false;
@@ -244,7 +263,8 @@ struct StepDetector::Impl {
             frontalOpen = false;
             closeBoutStep(lastFrontalStart, lastFrontalAnchor, k);
         }
-        lateralDetect(k);
+        lateralDetect(lanes[0], k);
+        if (cfg.lateralMirrorLane) lateralDetect(lanes[1], k);
         vPrev = v;
 
         st.time_s = t;
@@ -515,12 +535,15 @@ struct StepDetector::Impl {
     }
 
     // ---- §5 lateral ---------------------------------------------------------------
-    void lateralDetect(std::int64_t k) {
+    void lateralDetect(LateralLane& ln, std::int64_t k) {
+        auto& dq = ln.dq;
+        auto& dqHead = ln.dqHead;
+        auto& dqSize = ln.dqSize;
         const std::size_t cap = dq.size();
-        const double lk = at(k).l;
+        const double lk = ln.sign * at(k).l;
         while (dqSize > 0) {
             const std::int64_t back = dq[(dqHead + dqSize - 1) % cap];
-            if (at(back).l > lk)
+            if (ln.sign * at(back).l > lk)
                 --dqSize;
             else
                 break;
@@ -534,54 +557,57 @@ struct StepDetector::Impl {
         const std::int64_t centre = k - halfWin;
         if (centre < halfWin || dq[dqHead] != centre) return;
         st.lateralStart = true;
-        const std::int64_t prev = lastLateralStart;
-        lastLateralStart = centre;
+        const std::int64_t prev = ln.lastStart;
+        ln.lastStart = centre;
         if (prev < 0) return;
         const double dur = at(centre).t - at(prev).t;
         if (dur <= 0) return;
         if (dur > cfg.maxStepDuration_s) {
-            closeLateralBout(prev, centre);
+            closeLateralBout(ln, prev, centre);
             return;
         }
         ++st.lateralCandidates;
         if (cfg.lateralMaxDurationFactor > 0.0 &&
             dur > cfg.lateralMaxDurationFactor * cfg.lateralWindow_s) {
             ++st.lateralRejected;  // not a sidestep: lateral steps are regular in duration
-            const bool opensBout = prev != lastLateralKeptEnd;  // before closeLateralBout
-            closeLateralBout(prev, centre);
-            if (opensBout) openLateralBout(prev, centre);
+            const bool opensBout = prev != ln.lastKeptEnd;  // before closeLateralBout
+            closeLateralBout(ln, prev, centre);
+            if (opensBout) openLateralBout(ln, prev, centre);
             return;
         }
-        Candidate c = makeCandidate(prev, centre, StepAxis::Lateral);
+        Candidate c = makeCandidate(prev, centre, StepAxis::Lateral, &ln);
         const StepEvidence& e = c.step.evidence;
         // A step that continues a lateral bout (it starts where the last kept lateral step
         // ended) may have its maximum near the centre, e.g. the last sidestep before walking
         // on: it keeps the bout's type instead of being dropped (lateralBoutContinuation).
         const bool central = std::abs(e.maxPosition - 0.5) < cfg.lateralCentralHalfWidth;
         const bool continues =
-            cfg.lateralBoutContinuation && prev == lastLateralKeptEnd &&
-            lastLateralType != StepType::Unknown &&
+            cfg.lateralBoutContinuation && prev == ln.lastKeptEnd &&
+            ln.lastType != StepType::Unknown &&
             e.frontalRange_ms2 <= cfg.lateralContinuationMaxFrontalRatio * e.lateralRange_ms2;
         const bool turns = sidestepTurns(c, prev, centre);
         // StepSettings::lateralOpeningMinMotion_ms2: a bout's first sidestep moves over its
         // first half; one that starts in stillness runs from a minimum of the standing
         // walker's noise to the first push.
         const bool still =
-            cfg.lateralOpeningMinMotion_ms2 > 0.0 && prev != lastLateralKeptEnd &&
+            cfg.lateralOpeningMinMotion_ms2 > 0.0 && prev != ln.lastKeptEnd &&
             span(&Sample::l, prev, prev + (centre - prev) / 2) < cfg.lateralOpeningMinMotion_ms2;
         const bool shape = lateralShape(e, cfg.lateralMaxFrontalRatio);
-        const bool keep = shape && (!central || continues) && !turns && !still;
-        if (still && shape && !central && !turns) eraseConflicting(c.step);
+        // The lane keeps the steps of its side (§6 slopes on its signal); a central one
+        // that continues the lane's bout takes the bout's type, which is the lane's side.
+        const bool ownSide = !cfg.lateralMirrorLane || c.step.type == ln.side;
+        const bool keep = shape && (central ? continues : ownSide) && !turns && !still;
+        if (still && shape && !central && !turns) eraseConflicting(c);
         if (!keep) {
             ++st.lateralRejected;
-            if (!shape) openLateralBout(prev, centre);
+            if (!shape) openLateralBout(ln, prev, centre);
             return;
         }
-        if (central) c.step.type = lastLateralType;
+        if (central) c.step.type = ln.lastType;
         const StepType type = c.step.type;
         if (accept(std::move(c))) {
-            lastLateralKeptEnd = centre;
-            lastLateralType = type;
+            ln.lastKeptEnd = centre;
+            ln.lastType = type;
         }
     }
 
@@ -589,8 +615,19 @@ struct StepDetector::Impl {
     /// the candidate's turn rate over samples [a, b]; true when it is above the limit.
     bool sidestepTurns(Candidate& c, std::int64_t a, std::int64_t b) const {
         c.step.evidence.turnRate_dps = turnRate_dps(a, b);
-        return cfg.lateralMaxTurnRate_dps > 0.0 &&
-               c.step.evidence.turnRate_dps > cfg.lateralMaxTurnRate_dps;
+        if (!(cfg.lateralMaxTurnRate_dps > 0.0)) return false;
+        // ... over the whole candidate, or over any of its consecutive parts of about
+        // lateralTurnRateWindow_s (a sidestep next to the pivot of a U-turn).
+        bool fast = c.step.evidence.turnRate_dps > cfg.lateralMaxTurnRate_dps;
+        if (cfg.lateralTurnRateWindow_s > 0.0) {
+            const double T = at(b).t - at(a).t;
+            const auto parts = static_cast<std::int64_t>(
+                std::max(1.0, std::round(T / cfg.lateralTurnRateWindow_s)));
+            for (std::int64_t i = 0; i < parts && !fast; ++i)
+                fast = turnRate_dps(a + (b - a) * i / parts, a + (b - a) * (i + 1) / parts) >
+                       cfg.lateralMaxTurnRate_dps;
+        }
+        return fast;
     }
 
     /// §7 range tests of a lateral candidate: lateral range at least lateralMinRange_ms2,
@@ -603,12 +640,12 @@ struct StepDetector::Impl {
 
     /// The lowest local minimum of the lateral signal among samples [lo, hi] (each needs
     /// its two neighbours in the history); -1 when there is none.
-    std::int64_t lowestLateralMinimum(std::int64_t lo, std::int64_t hi) const {
+    std::int64_t lowestLateralMinimum(const LateralLane& ln, std::int64_t lo,
+                                      std::int64_t hi) const {
+        auto l = [&](std::int64_t i) { return ln.sign * at(i).l; };
         std::int64_t best = -1;
         for (std::int64_t i = lo; i <= hi; ++i)
-            if (at(i).l < at(i - 1).l && at(i).l <= at(i + 1).l &&
-                (best < 0 || at(i).l < at(best).l))
-                best = i;
+            if (l(i) < l(i - 1) && l(i) <= l(i + 1) && (best < 0 || l(i) < l(best))) best = i;
         return best;
     }
 
@@ -618,18 +655,18 @@ struct StepDetector::Impl {
     /// lateralMaxDurationFactor] × lateralWindow_s before `next` (after `prev`) starts the
     /// bout's first step instead, when that step passes every lateral test (§5, §7).
     /// Without lateralMaxDurationFactor (0) the search reaches kOpeningSearchMax_windows.
-    void openLateralBout(std::int64_t prev, std::int64_t next) {
-        if (!cfg.lateralBoutStartSearch || prev == lastLateralKeptEnd) return;
+    void openLateralBout(LateralLane& ln, std::int64_t prev, std::int64_t next) {
+        if (!cfg.lateralBoutStartSearch || prev == ln.lastKeptEnd) return;
         const double longest = cfg.lateralMaxDurationFactor > 0.0 ? cfg.lateralMaxDurationFactor
                                                                   : kOpeningSearchMax_windows;
         const std::int64_t lo = std::max<std::int64_t>(
             prev + 1, next - std::llround(longest * cfg.lateralWindow_s * rate));
         const std::int64_t hi =
             next - std::llround(kOpeningSearchMin_windows * cfg.lateralWindow_s * rate);
-        const std::int64_t best = lowestLateralMinimum(lo, hi);
+        const std::int64_t best = lowestLateralMinimum(ln, lo, hi);
         if (best < 0) return;
         ++st.lateralCandidates;
-        Candidate c = makeCandidate(best, next, StepAxis::Lateral);
+        Candidate c = makeCandidate(best, next, StepAxis::Lateral, &ln);
         const StepEvidence& e = c.step.evidence;
         const bool turns = sidestepTurns(c, best, next);
         // The walk goes on sideways: a frontal step that does not overlap this one ends
@@ -643,23 +680,30 @@ struct StepDetector::Impl {
         double frontalRange = 0.0;
         int nf = 0;
         auto walked = [&](const Step& f) {
-            if (!frontalStep(f) || f.start_s >= c.step.start_s || conflicts(f, c.step)) return;
+            const bool otherSide = cfg.lateralMirrorLane && !frontalStep(f) && f.type != ln.side;
+            if ((!frontalStep(f) && !otherSide) || f.start_s >= c.step.start_s ||
+                conflicts(f, c.step))
+                return;
             if (std::abs(f.end_s - c.step.start_s) <= half) walking = true;
-            if (f.end_s <= c.step.start_s + half) frontalRange += f.evidence.frontalRange_ms2, ++nf;
+            if (f.end_s <= c.step.start_s + half)
+                frontalRange +=
+                    otherSide ? f.evidence.lateralRange_ms2 : f.evidence.frontalRange_ms2,
+                    ++nf;
         };
         for (const Step& f : emitted) walked(f);
         for (const Candidate& f : pending) walked(f.step);
         const bool large =
             nf > 0 && e.lateralRange_ms2 >= cfg.lateralOpeningMinRangeRatio * frontalRange / nf;
         if (!walking || !large || !lateralShape(e, cfg.lateralContinuationMaxFrontalRatio) ||
-            turns || std::abs(e.maxPosition - 0.5) < cfg.lateralCentralHalfWidth) {
+            turns || std::abs(e.maxPosition - 0.5) < cfg.lateralCentralHalfWidth ||
+            (cfg.lateralMirrorLane && c.step.type != ln.side)) {
             ++st.lateralRejected;
             return;
         }
         const StepType type = c.step.type;
         if (accept(std::move(c))) {
-            lastLateralKeptEnd = next;
-            lastLateralType = type;
+            ln.lastKeptEnd = next;
+            ln.lastType = type;
         }
     }
 
@@ -668,30 +712,34 @@ struct StepDetector::Impl {
     /// within half a window of the last step's end. The lowest local minimum of the lateral
     /// signal in [0.7, 1.3] × lateralWindow_s after `prev` ends the bout's last step, which
     /// takes the bout's type when it is clearly lateral.
-    void closeLateralBout(std::int64_t prev, std::int64_t next) {
-        if (!cfg.lateralBoutEndSearch || prev != lastLateralKeptEnd ||
-            lastLateralType == StepType::Unknown)
+    void closeLateralBout(LateralLane& ln, std::int64_t prev, std::int64_t next) {
+        if (!cfg.lateralBoutEndSearch || prev != ln.lastKeptEnd || ln.lastType == StepType::Unknown)
             return;
         const std::int64_t lo =
             prev + static_cast<std::int64_t>(std::llround(0.7 * cfg.lateralWindow_s * rate));
         const std::int64_t hi =
             std::min<std::int64_t>(next - 1, prev + std::llround(1.3 * cfg.lateralWindow_s * rate));
-        const std::int64_t best = lowestLateralMinimum(std::max(lo, prev + 2), hi);
+        const std::int64_t best = lowestLateralMinimum(ln, std::max(lo, prev + 2), hi);
         if (best < 0) return;
         ++st.lateralCandidates;
-        Candidate c = makeCandidate(prev, best, StepAxis::Lateral);
+        Candidate c = makeCandidate(prev, best, StepAxis::Lateral, &ln);
         const StepEvidence& e = c.step.evidence;
         if (!lateralShape(e, cfg.lateralContinuationMaxFrontalRatio)) {
             ++st.lateralRejected;
             return;
         }
-        c.step.type = lastLateralType;
-        if (accept(std::move(c))) lastLateralKeptEnd = best;
+        c.step.type = ln.lastType;
+        if (accept(std::move(c))) ln.lastKeptEnd = best;
     }
 
     // ---- features (§6-7) ------------------------------------------------------------
-    Candidate makeCandidate(std::int64_t s, std::int64_t e, StepAxis axis) const {
+    /// The §6-7 features of samples [s, e]; a lateral candidate is measured on its lane's
+    /// signal (sign × l: the maximum, slopes and type of its side).
+    Candidate makeCandidate(std::int64_t s, std::int64_t e, StepAxis axis,
+                            const LateralLane* ln = nullptr) const {
+        const double ls = ln ? ln->sign : 1.0;
         Candidate c;
+        c.lane = ln ? ln->id : 0;
         c.s = s;
         c.e = e;
         StepEvidence& ev = c.step.evidence;
@@ -702,10 +750,11 @@ struct StepDetector::Impl {
         for (std::int64_t i = s; i <= e; ++i) {
             const Sample& p = at(i);
             if (p.f > fmax) fmax = p.f, ifmax = i;
-            if (p.l > lmax) lmax = p.l, ilmax = i;
+            const double pl = ls * p.l;
+            if (pl > lmax) lmax = pl, ilmax = i;
             if (p.v > vmax) vmax = p.v, ivmax = i;
             fmin = std::min(fmin, p.f);
-            lmin = std::min(lmin, p.l);
+            lmin = std::min(lmin, pl);
             vmin = std::min(vmin, p.v);
         }
         ev.frontalRange_ms2 = fmax - fmin;
@@ -714,7 +763,7 @@ struct StepDetector::Impl {
         const double ts = at(s).t, te = at(e).t, T = te - ts;
         const bool frontal = axis == StepAxis::Frontal;
         const std::int64_t im = frontal ? ifmax : ilmax;
-        auto val = [&](std::int64_t i) { return frontal ? at(i).f : at(i).l; };
+        auto val = [&](std::int64_t i) { return frontal ? at(i).f : ls * at(i).l; };
         const double xs = val(s), xe = val(e), xm = val(im), tm = at(im).t;
         ev.areaDensity_ms2 =
             T > 0 ? 0.5 * std::abs((tm - ts) * (xe - xs) - (te - ts) * (xm - xs)) / T : 0.0;
@@ -737,7 +786,7 @@ struct StepDetector::Impl {
             c.ownRange = ev.frontalRange_ms2;
             ev.strength = ev.frontalRange_ms2 / std::max(ev.lateralRange_ms2, 1e-9);
         } else {
-            ev.slopeType = riseSteeper ? StepType::Left : StepType::Right;
+            ev.slopeType = riseSteeper == (ls > 0) ? StepType::Left : StepType::Right;
             c.step.type = ev.slopeType;
             c.ownRange = ev.lateralRange_ms2;
             ev.strength = ev.lateralRange_ms2 / std::max(ev.frontalRange_ms2, 1e-9);
@@ -756,10 +805,10 @@ struct StepDetector::Impl {
         return overlap(a, b) > cfg.overlapFraction * shorter;
     }
 
-    /// Drops the pending steps of the other axis that overlap `s` (§7 merge).
-    void eraseConflicting(const Step& s) {
+    /// Drops the pending steps of the other axis or lateral lane that overlap `c` (§7 merge).
+    void eraseConflicting(const Candidate& c) {
         for (auto it = pending.begin(); it != pending.end();) {
-            if (it->step.evidence.axis != s.evidence.axis && conflicts(it->step, s)) {
+            if (it->lane != c.lane && conflicts(it->step, c.step)) {
                 it = pending.erase(it);
                 ++st.mergeDropped;
             } else {
@@ -776,14 +825,14 @@ struct StepDetector::Impl {
         }
         double best = -1.0;
         for (const auto& p : pending)
-            if (p.step.evidence.axis != c.step.evidence.axis && conflicts(p.step, c.step))
+            if (p.lane != c.lane && conflicts(p.step, c.step))
                 best = std::max(best, p.step.evidence.strength);
         if (best >= 0.0) {
             if (c.step.evidence.strength <= best) {
                 ++st.mergeDropped;
                 return false;
             }
-            eraseConflicting(c.step);
+            eraseConflicting(c);
         }
         auto pos =
             std::upper_bound(pending.begin(), pending.end(), c.step.start_s,
@@ -941,7 +990,8 @@ struct StepDetector::Impl {
                 if (s.evidence.axis == StepAxis::Frontal)
                     check = s.evidence.slopeType;
                 else
-                    check = s.evidence.maxPosition < 0.5 ? StepType::Left : StepType::Right;
+                    check = (s.evidence.maxPosition < 0.5) == (c.lane != 2) ? StepType::Left
+                                                                            : StepType::Right;
                 if (check == t0) {
                     s.type = t0;
                     s.evidence.correction = StepCorrection::Reclassified;
@@ -949,6 +999,7 @@ struct StepDetector::Impl {
             }
         }
         if (cfg.gaitInitiationForward && !frontalStep(s)) gaitInitiationType(s);
+        if (cfg.gaitInitiationForward && frontalStep(s) && !turning) gaitInitiationFrontal(s);
         const bool startsBout = boutStart(s), endsBout = boutEnd(s);
         if (cfg.boutEdgeTypes && frontalStep(s) && !turning) boutEdgeType(s, startsBout, endsBout);
         finishStep(s);
@@ -1036,12 +1087,30 @@ struct StepDetector::Impl {
         if (!walkStart && frontalStep(emitted[n - 1]))  // the second step, after a frontal first
             walkStart = n == 1 || emitted[n - 1].start_s - emitted[n - 2].end_s >= pause;
         if (!walkStart || pending.empty() || pending[0].step.start_s - s.end_s >= pause) return;
-        const BoutAhead next = boutStepsAhead(0);  // frontal, without fragments
-        if (next.size < 2) return;
-        const Candidate &a = pending[next.index[0]], &b = pending[next.index[1]];
-        if (a.opening || b.opening || agreeing(a.step, b.step) != StepType::Forward) return;
+        if (!forwardAhead(0)) return;
         s.type = StepType::Forward;
         s.evidence.correction = StepCorrection::Reclassified;
+    }
+    /// gaitInitiationForward, the other order: frontal step s (about to be final) is a walk's
+    /// first step and the lateral step after it is the weight shift (gaitInitiationType
+    /// makes it forward): s takes the type of the two frontal steps after that one.
+    void gaitInitiationFrontal(Step& s) const {
+        const double pause = cfg.maxStepDuration_s;
+        if (!emitted.empty() && s.start_s - emitted.back().end_s < pause) return;
+        if (pending.size() < 3 || frontalStep(pending[0].step) ||
+            pending[0].step.start_s - s.end_s >= pause ||
+            pending[1].step.start_s - pending[0].step.end_s >= pause || !forwardAhead(1))
+            return;
+        s.type = StepType::Forward;
+        s.evidence.correction = StepCorrection::Reclassified;
+    }
+    /// The frontal steps of the bout that starts at pending step `from` (fragments skipped)
+    /// begin with two that agree on forward, and neither is an opening candidate.
+    bool forwardAhead(std::size_t from) const {
+        const BoutAhead next = boutStepsAhead(from);  // frontal, without fragments
+        if (next.size < 2) return false;
+        const Candidate &a = pending[next.index[0]], &b = pending[next.index[1]];
+        return !a.opening && !b.opening && agreeing(a.step, b.step) == StepType::Forward;
     }
 
     /// agreeing(), for two final steps that are not themselves a bout's first or last step
@@ -1122,7 +1191,10 @@ struct StepDetector::Impl {
     /// (the bound of §8), or the time for four steps of the bout's median duration, plus
     /// mergeWait_s, has passed since its end (`tNow`, delay-corrected; a slow walker's bout
     /// waits longer than maxStepDuration_s + mergeWait_s, a stopped one no longer).
+    /// gaitInitiationForward: so does a walk's first frontal step followed by a lateral one,
+    /// for the two frontal steps after that (gaitInitiationFrontal), within the same bounds.
     bool boutStartWaits(double tNow) const {
+        if (gaitInitiationWaits(tNow)) return true;
         if (!cfg.boutEdgeTypes || cfg.boutEdgeSteps < 2 || pending.size() < 2 ||
             pending.size() > 4 || !frontalStep(pending.front().step) ||
             !boutStart(pending.front().step) || pendingEndsBout(0))
@@ -1130,6 +1202,18 @@ struct StepDetector::Impl {
         const BoutAhead ahead = boutStepsAhead(1);
         if (ahead.size >= 3 || ahead.closed) return false;
         const Step& s = pending.front().step;
+        const double typical = std::max(ahead.medianDuration_s, s.end_s - s.start_s);
+        return tNow - s.end_s < 4.0 * typical + cfg.mergeWait_s;
+    }
+    bool gaitInitiationWaits(double tNow) const {
+        if (!cfg.gaitInitiationForward || pending.size() < 2 || pending.size() > 4) return false;
+        const Step &s = pending[0].step, &lat = pending[1].step;
+        const double pause = cfg.maxStepDuration_s;
+        if (!frontalStep(s) || frontalStep(lat) || lat.start_s - s.end_s >= pause ||
+            (!emitted.empty() && s.start_s - emitted.back().end_s < pause))
+            return false;
+        const BoutAhead ahead = boutStepsAhead(2);
+        if (ahead.size >= 2 || ahead.closed) return false;
         const double typical = std::max(ahead.medianDuration_s, s.end_s - s.start_s);
         return tNow - s.end_s < 4.0 * typical + cfg.mergeWait_s;
     }

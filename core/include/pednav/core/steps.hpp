@@ -120,9 +120,19 @@ struct StepSettings {
     /// turn itself shape the lateral signal, and people do not sidestep while turning fast.
     /// 0: off [°/s]
     double lateralMaxTurnRate_dps = 45.0;
+    /// (addition) lateralMaxTurnRate_dps also holds over each consecutive part of about
+    /// this length of the candidate (a sidestep found beside the pivot of a U-turn turns
+    /// slowly on average, fast over a third of it); 0: the whole candidate only [s]
+    double lateralTurnRateWindow_s = 0.3;
     /// (addition) A lateral candidate that continues a lateral bout (it starts where the
     /// last kept lateral step ended) is kept despite a central maximum, with the bout's type.
     bool lateralBoutContinuation = true;
+    /// (addition) Steps to the right have their own lateral lane: they run between two
+    /// minima of −l (a right step is the mirror image of a left one, so it starts at a
+    /// lateral maximum), and the lane of l keeps only steps to the left; mirroring the
+    /// lateral axis swaps the lanes (§6). false: one lane, between the minima of l, both
+    /// sides by the §6 slopes (published).
+    bool lateralMirrorLane = true;
     /// lateralBoutContinuation only for a clearly lateral step: frontal range at most this ×
     /// lateral range (the trunk's sway in forward walking stays out).
     double lateralContinuationMaxFrontalRatio = 0.5;
@@ -261,6 +271,8 @@ struct StepEvidence {
     /// phaseClassification: phase of the frontal fundamental ahead of the vertical one at the
     /// step frequency, (−180, 180] (> 0: forward, §6); NaN when not measured [°]
     double phase_deg = std::numeric_limits<double>::quiet_NaN();
+    /// On its axis: f, or the signal of its lateral lane (l, or −l for a step to the right:
+    /// StepSettings::lateralMirrorLane).
     double riseSlope_ms3 = 0.0;  ///< mean slope start→max on its axis (§6)
     double fallSlope_ms3 = 0.0;  ///< mean slope max→end on its axis, as a positive number
     double maxPosition = 0.0;    ///< position of the axis maximum in the step, 0..1 (§7)

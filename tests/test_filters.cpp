@@ -163,6 +163,8 @@ class TestFilters : public QObject {
         QVERIFY(outOfRange(R"({"turningStepRate_dps": -5})"));
         number("lateralTurnRateWindow_s", &StepSettings::lateralTurnRateWindow_s, 0.3, 0.0, -0.3);
         QVERIFY(outOfRange(R"({"lateralTurnRateWindow_s": 11})"));
+        QVERIFY(StepSettings{}.phaseVoteTransition);
+        QVERIFY(!stepSettingsFromJson(R"({"phaseVoteTransition": false})").phaseVoteTransition);
         QVERIFY(StepSettings{}.lateralMirrorLane);
         QVERIFY(!stepSettingsFromJson(R"({"lateralMirrorLane": false})").lateralMirrorLane);
         QVERIFY_EXCEPTION_THROWN(stepSettingsFromJson(R"({"lateralMirrorLane": 1})"),

@@ -125,9 +125,9 @@ class TestStepsSim : public QObject {
         /// type accuracy of the left and of the right steps (-1: none)
         QTest::addColumn<double>("minLeft");
         QTest::newRow("parking-loop") << "parking-loop" << 0.995 << 0.99 << -1.0;  // the target
-        QTest::newRow("backward") << "backward" << 0.995 << 0.90 << -1.0;          // the target
+        QTest::newRow("backward") << "backward" << 0.995 << 0.95 << -1.0;          // the target
         QTest::newRow("lateral") << "lateral" << 0.995 << 0.99 << 0.97;            // the targets
-        QTest::newRow("mixed") << "mixed" << 0.995 << 0.935 << 0.97;  // F1, sides: the targets
+        QTest::newRow("mixed") << "mixed" << 0.995 << 0.95 << 0.97;  // F1, sides: the targets
     }
     void scenarios() {
         QFETCH(QString, name);
@@ -194,6 +194,24 @@ class TestStepsSim : public QObject {
             fOff, fOn, f1Off, f1On);
         QVERIFY(fOn >= fOff + 0.0005);
         QVERIFY(f1On >= f1Off - 1e-9);
+    }
+    void directionChangesTakeTheNewType() {
+        // StepSettings::phaseVoteTransition: at a change from backward to forward walking the
+        // stride that ends with the first forward step still holds the last backward one, and
+        // the next stride is not yet clear of it: two ambiguous phases of opposite signs
+        // between clear ones. The first takes the sign of the steps after it.
+        // Forward typing gains at least this in each scenario (backward: 0.918 → 0.968).
+        for (const auto& [name, gain] : {std::pair{"backward", 0.03}, std::pair{"mixed", 0.01}}) {
+            const auto r = onOff(name, 10, [](StepSettings& o) { o.phaseVoteTransition = false; });
+            const auto [fOn, fOff] = typedAsItself(r, StepType::Forward);
+            const auto [bOn, bOff] = typedAsItself(r, StepType::Backward);
+            qInfo(
+                "%s: forward typed forward %.3f without the rule, %.3f with it; backward %.3f, "
+                "%.3f",
+                name, fOff, fOn, bOff, bOn);
+            QVERIFY(fOn >= fOff + gain);
+            QVERIFY(bOn >= bOff - 1e-9);
+        }
     }
     void walkingOnAfterSidesteps() {
         // §8 degenerate test: a step is short against its neighbours on its own axis. The

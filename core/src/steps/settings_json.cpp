@@ -122,6 +122,7 @@ StepSettings stepSettingsFromJson(const std::string& text, const StepSettings& b
                      : k == "areaDensityOnlyInOverlaps" ? &s.areaDensityOnlyInOverlaps
                      : k == "boutEdgeTypes"             ? &s.boutEdgeTypes
                      : k == "gaitInitiationForward"     ? &s.gaitInitiationForward
+                     : k == "phaseVoteTransition"       ? &s.phaseVoteTransition
                      : k == "lateralBoutContinuation"   ? &s.lateralBoutContinuation
                      : k == "lateralMirrorLane"         ? &s.lateralMirrorLane
                      : k == "lateralBoutEndSearch"      ? &s.lateralBoutEndSearch

@@ -1047,11 +1047,46 @@ struct StepDetector::Impl {
             edge = x.end_s;
         }
         if (voters == 0) return;
+        if (cfg.phaseVoteTransition) {
+            const double after = transitionPhase(s);
+            if (std::isfinite(after)) vote = std::sin(after * kRad);
+        }
         const StepType t = vote > 0.0 ? StepType::Forward : StepType::Backward;
         if (t != s.type) {
             s.type = t;
             s.evidence.correction = StepCorrection::Reclassified;
         }
+    }
+
+    /// StepSettings::phaseVoteTransition for ambiguous step s (about to be final): the phase
+    /// of the next step when the previous step is clear with s's sign, the next ambiguous
+    /// with the other sign and the one after it clear with that sign, all in one bout;
+    /// NaN otherwise.
+    double transitionPhase(const Step& s) const {
+        constexpr double kRad = M_PI / 180.0;
+        const double nan = std::numeric_limits<double>::quiet_NaN();
+        const double amb = cfg.phaseVoteAmbiguity_deg, pause = cfg.maxStepDuration_s;
+        if (pending.size() < 2 || emitted.empty()) return nan;
+        const Step &w = emitted.back(), &x = pending[0].step, &y = pending[1].step;
+        auto usable = [&](const Step& q) {
+            return frontalStep(q) && !q.evidence.turning && std::isfinite(q.evidence.phase_deg);
+        };
+        if (!usable(w) || !usable(x) || !usable(y) || s.start_s - w.end_s >= pause ||
+            x.start_s - s.end_s >= pause || y.start_s - x.end_s >= pause)
+            return nan;
+        auto clear = [&](const Step& q) {
+            const double p = std::abs(q.evidence.phase_deg);
+            return p >= amb && p <= 180.0 - amb;
+        };
+        auto positive = [&](const Step& q) { return std::sin(q.evidence.phase_deg * kRad) > 0.0; };
+        const bool own = positive(s);
+        // Both ambiguous at the same boundary (0° or ±180°), on either side of it.
+        const bool sameBoundary =
+            (std::abs(x.evidence.phase_deg) < amb) == (std::abs(s.evidence.phase_deg) < amb);
+        if (clear(x) || positive(x) == own || !sameBoundary || !clear(w) || positive(w) != own ||
+            !clear(y) || positive(y) != positive(x))
+            return nan;
+        return x.evidence.phase_deg;
     }
 
     static bool frontalStep(const Step& x) { return x.evidence.axis == StepAxis::Frontal; }

@@ -621,17 +621,15 @@ class TestHeading : public QObject {
     void parkingLoopSimulated_data() {
         QTest::addColumn<int>("firstSeed");
         QTest::addColumn<int>("seeds");
-        QTest::addColumn<double>("maxKalmanPct");  ///< bound on the Kalman filter's mean error
         // The issue's 10 seeds, then 30 more: the end error of one walk is mostly the drift
         // through the car park row, i.e. how far the bias random walk of that seed moved
         // (seed 1: 0.17 °/s in 120 s), so 10 seeds are a small sample of it.
-        QTest::newRow("seeds 1-10") << 1 << 10 << 1.25;
-        QTest::newRow("seeds 11-40") << 11 << 30 << 1.0;
+        QTest::newRow("seeds 1-10") << 1 << 10;
+        QTest::newRow("seeds 11-40") << 11 << 30;
     }
     void parkingLoopSimulated() {
         QFETCH(int, firstSeed);
         QFETCH(int, seeds);
-        QFETCH(double, maxKalmanPct);
         for (FusionMethod m : {FusionMethod::Exponential, FusionMethod::Kalman}) {
             double sumPct = 0, maxPct = 0, det = 0, fa = 0, gyroSum = 0, compassSum = 0;
             for (int seed = firstSeed; seed < firstSeed + seeds; ++seed) {
@@ -666,10 +664,9 @@ class TestHeading : public QObject {
                 compassSum / seeds, gyroSum / seeds, det, fa);
             // Issue 4 targets (docs/validation-heading.md): fused ≤ 1 % of the distance,
             // compass-only off by tens of metres, detection ≥ 95 %, false alarms ≤ 5 %.
-            // On the issue's seeds 1-10: exponential 0.81 % (the target); Kalman 1.01 %, NOT
-            // met (the §15 published figure is 1.4 %): regression bound 1.25 %. Seeds 11-40
-            // measure 0.58 % / 0.67 %: bound 1 %.
-            QVERIFY(sumPct <= (m == FusionMethod::Exponential ? 1.0 : maxKalmanPct));
+            // On the issue's seeds 1-10: exponential 0.81 %, Kalman 0.95 % (the §15 published
+            // figure is 1.4 %). Seeds 11-40: 0.58 % / 0.64 %.
+            QVERIFY(sumPct <= 1.0);
             QVERIFY(sumPct < gyroSum / seeds);  // better than the gyro alone on average
             QVERIFY(maxPct <= (m == FusionMethod::Kalman ? 5.5 : 3.2));
             QVERIFY(compassSum / seeds >= 15.0);  // the car park row pulls the compass

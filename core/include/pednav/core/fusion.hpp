@@ -118,14 +118,20 @@ struct ExponentialFusionSettings {
 
 /// §13 settings.
 struct KalmanFusionSettings {
-    double biasCorrelation_s = 600.0;    ///< Gauss–Markov correlation time of the bias [s]
-    double biasProcessSigma_dps = 0.02;  ///< steady-state std of the Gauss–Markov bias [°/s]
+    double biasCorrelation_s = 600.0;  ///< Gauss–Markov correlation time of the bias [s]
+    /// steady-state std of the Gauss–Markov bias [°/s]: with biasCorrelation_s 600 s a random
+    /// walk of 0.06 · √(2/600) = 0.0035 °/s/√s, about a consumer MEMS gyro's (the simulator's:
+    /// 0.005 per axis)
+    double biasProcessSigma_dps = 0.06;
     double observationInterval_s = 0.5;  ///< one compass observation every this [s]
-    double compassSigma_deg = 2.0;       ///< observation std (smoothed compass) [°]
-    double compassSmoothing_s = 1.0;     ///< time constant of the compass − gyro smoothing [s]
-    double minClean_s = 1.5;     ///< all flags clear for this long before an observation [s]
-    double gateSigma = 3.0;      ///< reject an innovation beyond gate·√S
-    double resyncClean_s = 4.0;  ///< field clear and gated this long: inflate P and accept [s]
+    /// observation std (smoothed compass) [°]: the compass's own error while walking is 1-3°,
+    /// but it is correlated over seconds (tilt, sub-threshold fields), so observations every
+    /// 0.5 s carry less than independent ones would; 4.5° weighs them as such
+    double compassSigma_deg = 4.5;
+    double compassSmoothing_s = 1.0;  ///< time constant of the compass − gyro smoothing [s]
+    double minClean_s = 1.5;          ///< all flags clear for this long before an observation [s]
+    double gateSigma = 3.0;           ///< reject an innovation beyond gate·√S
+    double resyncClean_s = 4.0;       ///< field clear and gated this long: inflate P and accept [s]
     GyroErrorModel gyro;
 };
 

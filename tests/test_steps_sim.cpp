@@ -200,7 +200,7 @@ class TestStepsSim : public QObject {
         // stride that ends with the first forward step still holds the last backward one, and
         // the next stride is not yet clear of it: two ambiguous phases of opposite signs
         // between clear ones. The first takes the sign of the steps after it.
-        // Forward typing gains at least this in each scenario (backward: 0.918 → 0.968).
+        // Forward typing gains at least this in each scenario (backward: 0.918 → 0.976).
         for (const auto& [name, gain] : {std::pair{"backward", 0.03}, std::pair{"mixed", 0.01}}) {
             const auto r = onOff(name, 10, [](StepSettings& o) { o.phaseVoteTransition = false; });
             const auto [fOn, fOff] = typedAsItself(r, StepType::Forward);

@@ -1059,9 +1059,8 @@ struct StepDetector::Impl {
     }
 
     /// StepSettings::phaseVoteTransition for ambiguous step s (about to be final): the phase
-    /// of the next step when the previous step is clear with s's sign, the next ambiguous
-    /// with the other sign and the one after it clear with that sign, all in one bout;
-    /// NaN otherwise.
+    /// of the next step when the previous step has s's sign, the next is ambiguous with the
+    /// other sign and the one after it clear with that sign, all in one bout; NaN otherwise.
     double transitionPhase(const Step& s) const {
         constexpr double kRad = M_PI / 180.0;
         const double nan = std::numeric_limits<double>::quiet_NaN();
@@ -1083,8 +1082,8 @@ struct StepDetector::Impl {
         // Both ambiguous at the same boundary (0° or ±180°), on either side of it.
         const bool sameBoundary =
             (std::abs(x.evidence.phase_deg) < amb) == (std::abs(s.evidence.phase_deg) < amb);
-        if (clear(x) || positive(x) == own || !sameBoundary || !clear(w) || positive(w) != own ||
-            !clear(y) || positive(y) != positive(x))
+        if (clear(x) || positive(x) == own || !sameBoundary || positive(w) != own || !clear(y) ||
+            positive(y) != positive(x))
             return nan;
         return x.evidence.phase_deg;
     }

@@ -222,8 +222,8 @@ struct StepSettings {
     /// two after), so each step votes with the weight of its own certainty. 0: off [°].
     double phaseVoteAmbiguity_deg = 30.0;
     /// (addition, with phaseVoteAmbiguity_deg) A direction change: an ambiguous step of one
-    /// sign after a clear step of that sign, followed by an ambiguous step of the other sign
-    /// and then a clear one of that sign (the phase turned through the boundary over two
+    /// sign after a step of that sign, followed by an ambiguous step of the other sign and
+    /// then a clear one of that sign (the phase turned through the boundary over two
     /// strides), takes the sign of the steps after it: the stride that ends with it still
     /// holds the step before the change, the next stride holds it with the new direction.
     /// The same holds at 0° and at ±180°, so reversing the frontal axis keeps it.

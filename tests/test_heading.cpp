@@ -502,20 +502,32 @@ class TestHeading : public QObject {
         QVERIFY(k.P00() > 0.0 && k.P11() > 0.0);
     }
     void kalmanGatesOutliersAndSkipsDisturbed() {
+        // A jump the field tests missed, for 3 s (below resyncClean_s): gated. 12° too: the
+        // gate uses the compass's own spread (gateCompassSigma_deg, 2°), not the larger
+        // compassSigma_deg that weighs the correlated observations (4.5°; a gate on that let
+        // 10-15° through and moved the azimuth by 1-1.6°).
+        for (double jump_deg : {12.0, 40.0}) {
+            KalmanFusion k;
+            k.initialise(0.0, 0.0);
+            for (int i = 0; i < 6000; ++i) {
+                k.predict(0.01, 0.0);
+                k.correct(0.01, true, 0.0, noFlags());
+            }
+            const int rejectedBefore = k.rejectedObservations();
+            FusionOutput o;
+            for (int i = 0; i < 300; ++i) {
+                k.predict(0.01, 0.0);
+                o = k.correct(0.01, true, jump_deg * kDeg, noFlags());
+            }
+            QVERIFY(k.rejectedObservations() > rejectedBefore);
+            QVERIFY2(std::abs(wrapPi(o.fused_rad)) < 0.5 * kDeg,
+                     qPrintable(QString("%1 deg: fused moved %2 deg")
+                                    .arg(jump_deg)
+                                    .arg(wrapPi(o.fused_rad) / kDeg)));
+        }
         KalmanFusion k;
         k.initialise(0.0, 0.0);
-        for (int i = 0; i < 6000; ++i) {
-            k.predict(0.01, 0.0);
-            k.correct(0.01, true, 0.0, noFlags());
-        }
-        const int rejectedBefore = k.rejectedObservations();
         FusionOutput o;
-        for (int i = 0; i < 200; ++i) {  // a 40° jump the field tests missed: gated
-            k.predict(0.01, 0.0);
-            o = k.correct(0.01, true, 40.0 * kDeg, noFlags());
-        }
-        QVERIFY(k.rejectedObservations() > rejectedBefore);
-        QVERIFY(std::abs(wrapPi(o.fused_rad)) < 0.5 * kDeg);
         DisturbanceFlags fl;
         fl.normStd = true;
         for (int i = 0; i < 500; ++i) {  // flagged: no observation at all
@@ -664,7 +676,7 @@ class TestHeading : public QObject {
                 compassSum / seeds, gyroSum / seeds, det, fa);
             // Issue 4 targets (docs/validation-heading.md): fused ≤ 1 % of the distance,
             // compass-only off by tens of metres, detection ≥ 95 %, false alarms ≤ 5 %.
-            // On the issue's seeds 1-10: exponential 0.81 %, Kalman 0.95 % (the §15 published
+            // On the issue's seeds 1-10: exponential 0.81 %, Kalman 0.97 % (the §15 published
             // figure is 1.4 %). Seeds 11-40: 0.58 % / 0.64 %.
             QVERIFY(sumPct <= 1.0);
             QVERIFY(sumPct < gyroSum / seeds);  // better than the gyro alone on average

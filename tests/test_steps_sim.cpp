@@ -194,6 +194,19 @@ class TestStepsSim : public QObject {
             fOff, fOn, f1Off, f1On);
         QVERIFY(fOn >= fOff + 0.0005);
         QVERIFY(f1On >= f1Off - 1e-9);
+        // A window below the sample period is one sample per part (not 10⁹ empty parts per
+        // candidate): the same steps as a window of one sample period.
+        const auto walk = sim::simulate(sim::scenario("lateral", 1));
+        StepSettings perSample = simSettings(walk.recording), tiny = perSample;
+        perSample.lateralTurnRateWindow_s = 0.99 / walk.recording.meanRate_hz();
+        tiny.lateralTurnRateWindow_s = 1e-9;
+        const auto a = detectSteps(walk.recording, perSample).steps;
+        const auto b = detectSteps(walk.recording, tiny).steps;
+        QCOMPARE(b.size(), a.size());
+        for (std::size_t i = 0; i < a.size(); ++i) {
+            QCOMPARE(b[i].start_s, a[i].start_s);
+            QCOMPARE(b[i].type, a[i].type);
+        }
     }
     void directionChangesTakeTheNewType() {
         // StepSettings::phaseVoteTransition: at a change from backward to forward walking the

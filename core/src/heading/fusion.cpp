@@ -290,10 +290,13 @@ const FusionOutput& KalmanFusion::correct(double dt, bool hasCompass, double com
     }
     sinceObs_s_ = 0.0;
     const double R = std::pow(s_.compassSigma_deg * kDeg, 2);
+    // The gate compares the innovation with the compass's own spread (gateCompassSigma_deg),
+    // not with R, which is inflated for the correlation between observations.
+    const double Rgate = std::pow(s_.gateCompassSigma_deg * kDeg, 2);
     const double nu = smooth_;  // observation (smoothed compass) − predicted azimuth
     double S = P_[0] + R;
     innovation_ = nu;
-    if (nu * nu > s_.gateSigma * s_.gateSigma * S) {
+    if (nu * nu > s_.gateSigma * s_.gateSigma * (P_[0] + Rgate)) {
         ++rejected_;
         gated_s_ += s_.observationInterval_s;
         if (fieldClean_s_ >= s_.resyncClean_s && gated_s_ >= s_.resyncClean_s) {

@@ -618,11 +618,13 @@ struct StepDetector::Impl {
         if (!(cfg.lateralMaxTurnRate_dps > 0.0)) return false;
         // ... over the whole candidate, or over any of its consecutive parts of about
         // lateralTurnRateWindow_s (a sidestep next to the pivot of a U-turn).
+        // At most one part per sample interval (a window below the sample period adds nothing).
         bool fast = c.step.evidence.turnRate_dps > cfg.lateralMaxTurnRate_dps;
-        if (cfg.lateralTurnRateWindow_s > 0.0) {
+        if (cfg.lateralTurnRateWindow_s > 0.0 && haveGyro && b > a) {
             const double T = at(b).t - at(a).t;
-            const auto parts = static_cast<std::int64_t>(
-                std::max(1.0, std::round(T / cfg.lateralTurnRateWindow_s)));
+            const auto parts = std::min<std::int64_t>(
+                b - a, static_cast<std::int64_t>(
+                           std::max(1.0, std::round(T / cfg.lateralTurnRateWindow_s))));
             for (std::int64_t i = 0; i < parts && !fast; ++i)
                 fast = turnRate_dps(a + (b - a) * i / parts, a + (b - a) * (i + 1) / parts) >
                        cfg.lateralMaxTurnRate_dps;

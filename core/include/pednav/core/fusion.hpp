@@ -130,8 +130,13 @@ struct KalmanFusionSettings {
     double compassSigma_deg = 4.5;
     double compassSmoothing_s = 1.0;  ///< time constant of the compass − gyro smoothing [s]
     double minClean_s = 1.5;          ///< all flags clear for this long before an observation [s]
-    double gateSigma = 3.0;           ///< reject an innovation beyond gate·√S
-    double resyncClean_s = 4.0;       ///< field clear and gated this long: inflate P and accept [s]
+    /// reject an innovation beyond gateSigma · √(P_ψ + gateCompassSigma_deg²)
+    double gateSigma = 3.0;
+    /// the compass's own spread while walking, for the gate [°]: compassSigma_deg is larger
+    /// because it weighs correlated observations, and a gate on it would let an undetected
+    /// disturbance of 10-15° through
+    double gateCompassSigma_deg = 2.0;
+    double resyncClean_s = 4.0;  ///< field clear and gated this long: inflate P and accept [s]
     GyroErrorModel gyro;
 };
 

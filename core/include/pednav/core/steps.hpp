@@ -209,7 +209,10 @@ struct StepSettings {
     /// that agree on forward is the first step of that walk, found on the lateral axis
     /// because the centre of gravity shifts over the stance leg before it: typed forward
     /// (IPOL's first steps from standing at L5; docs/validation.md). A sidestep bout has two
-    /// sidesteps or more, so its first step is not followed by frontal steps.
+    /// sidesteps or more, so its first step is not followed by frontal steps. The other
+    /// order too: a walk's first frontal step followed by such a lateral step takes the type
+    /// of the two frontal steps after that one, and waits for them (at most four pending
+    /// steps, four median step durations + mergeWait_s).
     bool gaitInitiationForward = true;
     /// boutEdgeTypes: how many frontal steps at each end of a bout it may retype (1 or 2).
     /// With 2, the first two take the type of the 3rd and 4th when those agree, the last two

@@ -40,8 +40,11 @@ struct Candidate {
     std::int64_t s = 0, e = 0;  ///< sample indices of start and end
     double ownRange = 0.0;      ///< range on its own axis
     bool opening = false;       ///< openBoutStep: kept only if its bout walks backward
-    int lane = 0;  ///< 0: frontal; 1, 2: the lateral lane of left, right steps (LateralLane)
+    int lane = 0;               ///< kFrontalLane, kLeftLane or kRightLane (LateralLane)
 };
+
+constexpr int kFrontalLane = 0, kLeftLane = 1, kRightLane = 2;  ///< Candidate::lane
+constexpr double kRad = M_PI / 180.0;                           ///< degrees to radians
 
 }  // namespace
 
@@ -143,7 +146,7 @@ struct StepDetector::Impl {
         for (int i = 0; i < 2; ++i) {
             lanes[i].sign = i == 0 ? 1.0 : -1.0;
             lanes[i].side = i == 0 ? StepType::Left : StepType::Right;
-            lanes[i].id = i + 1;
+            lanes[i].id = i == 0 ? kLeftLane : kRightLane;
             lanes[i].dq.assign(static_cast<std::size_t>(2 * halfWin + 2), 0);
         }
         ampAlpha = dt / (cfg.amplitudeMemory_s + dt);
@@ -617,8 +620,8 @@ struct StepDetector::Impl {
         c.step.evidence.turnRate_dps = turnRate_dps(a, b);
         if (!(cfg.lateralMaxTurnRate_dps > 0.0)) return false;
         // ... over the whole candidate, or over any of its consecutive parts of about
-        // lateralTurnRateWindow_s (a sidestep next to the pivot of a U-turn).
-        // At most one part per sample interval (a window below the sample period adds nothing).
+        // lateralTurnRateWindow_s (a sidestep next to the pivot of a U-turn); at most one part
+        // per sample interval (a window below the sample period adds nothing).
         bool fast = c.step.evidence.turnRate_dps > cfg.lateralMaxTurnRate_dps;
         if (cfg.lateralTurnRateWindow_s > 0.0 && haveGyro && b > a) {
             const double T = at(b).t - at(a).t;
@@ -741,7 +744,7 @@ struct StepDetector::Impl {
                             const LateralLane* ln = nullptr) const {
         const double ls = ln ? ln->sign : 1.0;
         Candidate c;
-        c.lane = ln ? ln->id : 0;
+        c.lane = ln ? ln->id : kFrontalLane;
         c.s = s;
         c.e = e;
         StepEvidence& ev = c.step.evidence;
@@ -992,8 +995,9 @@ struct StepDetector::Impl {
                 if (s.evidence.axis == StepAxis::Frontal)
                     check = s.evidence.slopeType;
                 else
-                    check = (s.evidence.maxPosition < 0.5) == (c.lane != 2) ? StepType::Left
-                                                                            : StepType::Right;
+                    check = (s.evidence.maxPosition < 0.5) == (c.lane != kRightLane)
+                                ? StepType::Left
+                                : StepType::Right;
                 if (check == t0) {
                     s.type = t0;
                     s.evidence.correction = StepCorrection::Reclassified;
@@ -1023,9 +1027,8 @@ struct StepDetector::Impl {
         const double amb = cfg.phaseVoteAmbiguity_deg;
         const double ph = s.evidence.phase_deg;
         if (!(amb > 0.0) || !std::isfinite(ph)) return;
-        if (std::abs(ph) >= amb && std::abs(ph) <= 180.0 - amb) return;  // clear on its own
+        if (phaseClear(ph)) return;  // clear on its own
         const double pause = cfg.maxStepDuration_s;
-        constexpr double kRad = M_PI / 180.0;
         double vote = std::sin(ph * kRad);
         int voters = 0;
         auto add = [&](const Step& x) {
@@ -1064,7 +1067,6 @@ struct StepDetector::Impl {
     /// of the next step when the previous step has s's sign, the next is ambiguous with the
     /// other sign and the one after it clear with that sign, all in one bout; NaN otherwise.
     double transitionPhase(const Step& s) const {
-        constexpr double kRad = M_PI / 180.0;
         const double nan = std::numeric_limits<double>::quiet_NaN();
         const double amb = cfg.phaseVoteAmbiguity_deg, pause = cfg.maxStepDuration_s;
         if (pending.size() < 2 || emitted.empty()) return nan;
@@ -1075,10 +1077,7 @@ struct StepDetector::Impl {
         if (!usable(w) || !usable(x) || !usable(y) || s.start_s - w.end_s >= pause ||
             x.start_s - s.end_s >= pause || y.start_s - x.end_s >= pause)
             return nan;
-        auto clear = [&](const Step& q) {
-            const double p = std::abs(q.evidence.phase_deg);
-            return p >= amb && p <= 180.0 - amb;
-        };
+        auto clear = [&](const Step& q) { return phaseClear(q.evidence.phase_deg); };
         auto positive = [&](const Step& q) { return std::sin(q.evidence.phase_deg * kRad) > 0.0; };
         const bool own = positive(s);
         // Both ambiguous at the same boundary (0° or ±180°), on either side of it.
@@ -1088,6 +1087,16 @@ struct StepDetector::Impl {
             positive(y) != positive(x))
             return nan;
         return x.evidence.phase_deg;
+    }
+
+    /// A phase at least phaseVoteAmbiguity_deg away from 0° and ±180° (phaseVote).
+    bool phaseClear(double phase_deg) const {
+        const double p = std::abs(phase_deg), amb = cfg.phaseVoteAmbiguity_deg;
+        return p >= amb && p <= 180.0 - amb;
+    }
+    /// s follows a pause (or nothing): it starts a walk.
+    bool afterPause(const Step& s) const {
+        return emitted.empty() || s.start_s - emitted.back().end_s >= cfg.maxStepDuration_s;
     }
 
     static bool frontalStep(const Step& x) { return x.evidence.axis == StepAxis::Frontal; }
@@ -1119,7 +1128,7 @@ struct StepDetector::Impl {
     void gaitInitiationType(Step& s) const {
         const double pause = cfg.maxStepDuration_s;
         const std::size_t n = emitted.size();
-        bool walkStart = n == 0 || s.start_s - emitted[n - 1].end_s >= pause;
+        bool walkStart = afterPause(s);
         if (!walkStart && frontalStep(emitted[n - 1]))  // the second step, after a frontal first
             walkStart = n == 1 || emitted[n - 1].start_s - emitted[n - 2].end_s >= pause;
         if (!walkStart || pending.empty() || pending[0].step.start_s - s.end_s >= pause) return;
@@ -1132,8 +1141,7 @@ struct StepDetector::Impl {
     /// makes it forward): s takes the type of the two frontal steps after that one.
     void gaitInitiationFrontal(Step& s) const {
         const double pause = cfg.maxStepDuration_s;
-        if (!emitted.empty() && s.start_s - emitted.back().end_s < pause) return;
-        if (pending.size() < 3 || frontalStep(pending[0].step) ||
+        if (!afterPause(s) || pending.size() < 3 || frontalStep(pending[0].step) ||
             pending[0].step.start_s - s.end_s >= pause ||
             pending[1].step.start_s - pending[0].step.end_s >= pause || !forwardAhead(1))
             return;
@@ -1235,21 +1243,23 @@ struct StepDetector::Impl {
             pending.size() > 4 || !frontalStep(pending.front().step) ||
             !boutStart(pending.front().step) || pendingEndsBout(0))
             return false;
-        const BoutAhead ahead = boutStepsAhead(1);
-        if (ahead.size >= 3 || ahead.closed) return false;
-        const Step& s = pending.front().step;
-        const double typical = std::max(ahead.medianDuration_s, s.end_s - s.start_s);
-        return tNow - s.end_s < 4.0 * typical + cfg.mergeWait_s;
+        return waitsFor(3, 1, tNow);
     }
     bool gaitInitiationWaits(double tNow) const {
         if (!cfg.gaitInitiationForward || pending.size() < 2 || pending.size() > 4) return false;
         const Step &s = pending[0].step, &lat = pending[1].step;
-        const double pause = cfg.maxStepDuration_s;
-        if (!frontalStep(s) || frontalStep(lat) || lat.start_s - s.end_s >= pause ||
-            (!emitted.empty() && s.start_s - emitted.back().end_s < pause))
+        if (!frontalStep(s) || frontalStep(lat) || lat.start_s - s.end_s >= cfg.maxStepDuration_s ||
+            !afterPause(s))
             return false;
-        const BoutAhead ahead = boutStepsAhead(2);
-        if (ahead.size >= 2 || ahead.closed) return false;
+        return waitsFor(2, 2, tNow);
+    }
+    /// The front pending step waits for `need` frontal steps of the bout that starts at
+    /// pending step `from`: not while they are found or the bout has ended, and no longer
+    /// than four of their median durations (or its own, if longer) + mergeWait_s after its end.
+    bool waitsFor(std::size_t need, std::size_t from, double tNow) const {
+        const BoutAhead ahead = boutStepsAhead(from);
+        if (ahead.size >= need || ahead.closed) return false;
+        const Step& s = pending.front().step;
         const double typical = std::max(ahead.medianDuration_s, s.end_s - s.start_s);
         return tNow - s.end_s < 4.0 * typical + cfg.mergeWait_s;
     }

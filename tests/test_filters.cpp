@@ -1,10 +1,12 @@
-// Unit tests of the §3 filters and the step settings (pns-method.md §3).
+// Unit tests of the §3 filters, the step settings and the automatic mounting's axis
+// (pns-method.md §2-3).
 #include <QtTest>
 
 #include <cmath>
 
 #include "pednav/core/filters.hpp"
 #include "pednav/core/steps.hpp"
+#include "pednav/core/walking_frame.hpp"
 
 using namespace pednav;
 
@@ -67,6 +69,34 @@ class TestFilters : public QObject {
         g.update(b);
         QVERIFY(std::abs(g.value()[0] - 2.0) < 1e-12);
         QVERIFY(std::abs(g.value()[2] - 10.0) < 1e-12);
+    }
+    void frontalAxisSignAtAnyRate() {
+        // §2 automatic mounting: a walker whose frontal fundamental leads the vertical one by
+        // φ (forward: 0 < φ < 180°), along sensor +y. The sign must come out +y at every
+        // rate, also for φ near 180° (an antiphase walker), where the half-sample lag of a
+        // backward-difference derivative (13° at 25 Hz and 1.8 Hz) used to flip it.
+        const double f_hz = 1.8, w = 2 * M_PI * f_hz;
+        for (double rate : {25.0, 30.0, 100.0, 400.0})
+            for (double phi_deg : {30.0, 90.0, 150.0, 170.0, -170.0, -90.0}) {
+                FrontalAxisEstimator est(f_hz);
+                const Eigen::Vector3d up = Eigen::Vector3d::UnitZ();
+                double vPrev = 0;
+                for (int k = 0; k < static_cast<int>(20 * rate); ++k) {
+                    const double t = k / rate;
+                    const double v = std::cos(w * t);
+                    const double h = 1.5 * std::cos(w * t + phi_deg * M_PI / 180.0);
+                    const Eigen::Vector3d acc(0.1 * std::cos(0.5 * w * t), h, 9.81 + v);
+                    est.update(acc, up, v, k > 0 ? (v - vPrev) * rate : 0.0);
+                    vPrev = v;
+                }
+                Eigen::Vector3d ax;
+                QVERIFY(est.axis(ax));
+                const double expected = phi_deg > 0 ? 1.0 : -1.0;  // a backward walk: −y
+                if (std::abs(ax.y() - expected) > 1e-3)
+                    qWarning("rate %.0f Hz, phase %.0f deg: axis (%.3f, %.3f, %.3f)", rate, phi_deg,
+                             ax.x(), ax.y(), ax.z());
+                QVERIFY(std::abs(ax.y() - expected) < 1e-3);
+            }
     }
     void settingsJson() {
         // A value that parses but that validateStepSettings refuses (docs/settings.md ranges).

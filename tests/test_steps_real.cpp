@@ -5,6 +5,8 @@
 // with QWARN when not met.
 #include <QtTest>
 
+#include <Eigen/Geometry>
+#include <cmath>
 #include <filesystem>
 
 #include "pednav/core/evaluation.hpp"
@@ -22,6 +24,41 @@ StepSettings autoSettings() {
     StepSettings s;
     s.mounting = Mounting::Auto;
     return s;
+}
+
+/// The same walk seen by a unit mounted another way: every 3-axis channel rotated by
+/// R_new_sensor (the walk, the truth and the time base unchanged).
+Recording rotated(const Recording& rec, const Eigen::Matrix3d& R_new_sensor) {
+    Recording out = rec;
+    for (Channel& c : out.channels) {
+        if (c.axisCount() != 3) continue;
+        for (std::size_t i = 0; i < c.size(); ++i) {
+            const Eigen::Vector3d x(c.axes[0][i], c.axes[1][i], c.axes[2][i]);
+            const Eigen::Vector3d y = R_new_sensor * x;
+            for (int k = 0; k < 3; ++k) c.axes[k][i] = y[k];
+        }
+    }
+    return out;
+}
+
+/// The same walk as a slower unit delivers it: the uniform 100 Hz recording averaged over
+/// each output interval (a MEMS part's output-data-rate averaging), then sampled at
+/// rate_hz. The truth is unchanged (its times are in seconds).
+Recording slower(const Recording& rec, double rate_hz) {
+    Recording u = resample(rec, ResampleSettings{100.0, 0.1}).recording;
+    const std::size_t k = static_cast<std::size_t>(std::lround(100.0 / rate_hz));
+    for (Channel& c : u.channels)
+        for (auto& axis : c.axes) {
+            std::vector<double> avg(axis.size());
+            double sum = 0;
+            for (std::size_t i = 0; i < axis.size(); ++i) {
+                sum += axis[i];
+                if (i >= k) sum -= axis[i - k];
+                avg[i] = sum / static_cast<double>(std::min(i + 1, k));
+            }
+            axis = avg;
+        }
+    return resample(u, ResampleSettings{rate_hz, 0.1}).recording;
 }
 
 /// Streaming over the same uniform samples detectSteps uses, one at a time.
@@ -214,9 +251,9 @@ class TestStepsReal : public QObject {
         QVERIFY(f1 > f1NoPivot);
         // lateralOpeningMinMotion_ms2: a lateral candidate that opens a bout from standing
         // (the standing walker's noise to the first push) is no sidestep, and the frontal
-        // fragments it overlaps go with it: F1 0.9748 → 0.9762.
+        // fragments it overlaps go with it: F1 0.9756 → 0.9770 (0.9748 → 0.9762 when added).
         // lateralTurnRateWindow_s: no sidestep beside the pivot of a U-turn either (the turn
-        // rate over each third of the candidate): F1 0.9747 → 0.9762.
+        // rate over each third of the candidate): F1 0.9755 → 0.9770 (0.9747 → 0.9762 when added).
         qInfo(
             "  without the lateral opening motion check: mean F1 %.4f; without the turn-rate "
             "window %.4f",
@@ -226,7 +263,7 @@ class TestStepsReal : public QObject {
         // boutEdgeSteps 2: the first two steps from standing take the type of the 3rd and
         // 4th (the first waits for them). gaitInitiationForward: a first step found on the
         // lateral axis (the weight shift before it) is forward. Of the trials' first two
-        // heel strikes, matched by a step typed forward: 29; 25 with one edge step, 27
+        // heel strikes, matched by a step typed forward: 29; 25 with one edge step, 26
         // without the gait-initiation rule.
         qInfo(
             "  first two steps of the trials typed forward: %d (%d with one edge step, %d "
@@ -240,6 +277,65 @@ class TestStepsReal : public QObject {
         QVERIFY(minF1 >= 0.93);  // the target
         QVERIFY(cnt <= 2.0);     // the target
         QVERIFY(fwd >= 0.98);    // the target
+    }
+    void ipolAnyMountingAndRate() {
+        // pns-method.md §1-2: the unit leans by an unknown tilt, its heading on the body is
+        // found automatically, and everything works from 25 to 400 Hz. The IPOL trials as
+        // three other units would record them: rotated by two fixed rotations (mounting
+        // auto must find the same frontal axis), and at 50 and 25 Hz.
+        PEDNAV_REQUIRE_SHARED_DATA(dir);
+        const fs::path folder = fs::path(dir) / "ipol-lowerback-gait" / "GaitData";
+        const Eigen::Matrix3d R1 =
+            Eigen::AngleAxisd(2.1, Eigen::Vector3d(1, -2, 0.5).normalized()).toRotationMatrix();
+        const Eigen::Matrix3d R2 =
+            Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+        double f1 = 0, f1R1 = 0, f1R2 = 0, f1At50 = 0, f1At25 = 0, min25 = 1;
+        double fwd25 = 0, matched25 = 0;
+        int n = 0;
+        for (const auto& e : fs::directory_iterator(folder)) {
+            const std::string name = e.path().filename().string();
+            if (name.size() < 7 || name.substr(name.size() - 7) != "_lb.txt") continue;
+            const Recording rec = importRecording(e.path().string());
+            auto score = [&](const Recording& r) {
+                const auto res = detectSteps(r, autoSettings());
+                return evaluateSteps(res.steps, r.truth);
+            };
+            const double base = score(rec).f1;
+            const double r1 = score(rotated(rec, R1)).f1, r2 = score(rotated(rec, R2)).f1;
+            const Recording at25 = slower(rec, 25.0);
+            QVERIFY(std::abs(at25.meta.nominalRate_hz - 25.0) < 1e-9);
+            const auto ev25 = score(at25);
+            f1 += base;
+            f1R1 += r1;
+            f1R2 += r2;
+            f1At50 += score(slower(rec, 50.0)).f1;
+            f1At25 += ev25.f1;
+            min25 = std::min(min25, ev25.f1);
+            fwd25 += ev25.typeAccuracy * ev25.matched;
+            matched25 += ev25.matched;
+            ++n;
+        }
+        QCOMPARE(n, 19);
+        f1 /= n;
+        f1R1 /= n;
+        f1R2 /= n;
+        f1At50 /= n;
+        f1At25 /= n;
+        qInfo(
+            "IPOL mean F1: as recorded %.4f; rotated %.4f / %.4f; at 50 Hz %.4f; at 25 Hz %.4f "
+            "(min %.4f, typed forward %.3f)",
+            f1, f1R1, f1R2, f1At50, f1At25, min25, fwd25 / matched25);
+        // Rotating the sensor frame changes nothing but rounding: the levelling, the learnt
+        // frontal axis and the gyro's vertical projection are frame-free.
+        QVERIFY(std::abs(f1R1 - f1) <= 0.002);
+        QVERIFY(std::abs(f1R2 - f1) <= 0.002);
+        // Measured: 50 Hz as at 100 Hz; 25 Hz a little lower (the 4 Hz low-pass and the
+        // turn-rate and window settings are in hertz and seconds, but a 0.5 s step is 12
+        // samples).
+        QVERIFY(f1At50 >= f1 - 0.005);
+        QVERIFY(f1At25 >= 0.96);
+        QVERIFY(min25 >= 0.90);
+        QVERIFY(fwd25 / matched25 >= 0.97);
     }
     void cliProcess() {
         PEDNAV_REQUIRE_SHARED_DATA(dir);

@@ -53,6 +53,8 @@ FrontalAxisEstimator::FrontalAxisEstimator(double stepFrequency_hz)
 void FrontalAxisEstimator::reset() {
     c0_.setZero();
     c1_.setZero();
+    c1Centred_.setZero();
+    hPrev_.setZero();
     n_ = 0;
 }
 
@@ -62,7 +64,7 @@ bool FrontalAxisEstimator::axis(Eigen::Vector3d& axis_sensor) const {
     if (!(M.trace() > 0)) return false;
     Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(M);
     Eigen::Vector3d d = es.eigenvectors().col(2);
-    const double ref = std::abs(d.dot(c1_)) > 1e-12 ? d.dot(c1_) : d.dot(c0_);
+    const double ref = std::abs(d.dot(c1Centred_)) > 1e-12 ? d.dot(c1Centred_) : d.dot(c0_);
     if (ref < 0) d = -d;
     axis_sensor = d;
     return true;

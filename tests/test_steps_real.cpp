@@ -316,11 +316,7 @@ class TestStepsReal : public QObject {
             ++n;
         }
         QCOMPARE(n, 19);
-        f1 /= n;
-        f1R1 /= n;
-        f1R2 /= n;
-        f1At50 /= n;
-        f1At25 /= n;
+        for (double* mean : {&f1, &f1R1, &f1R2, &f1At50, &f1At25}) *mean /= n;
         qInfo(
             "IPOL mean F1: as recorded %.4f; rotated %.4f / %.4f; at 50 Hz %.4f; at 25 Hz %.4f "
             "(min %.4f, typed forward %.3f)",

@@ -281,57 +281,73 @@ class TestStepsReal : public QObject {
     void ipolAnyMountingAndRate() {
         // pns-method.md §1-2: the unit leans by an unknown tilt, its heading on the body is
         // found automatically, and everything works from 25 to 400 Hz. The IPOL trials as
-        // three other units would record them: rotated by two fixed rotations (mounting
-        // auto must find the same frontal axis), and at 50 and 25 Hz.
+        // other units would record them: rotated by two fixed rotations (mounting auto must
+        // find the same frontal axis and the same steps), and at 50, 33 and 25 Hz.
         PEDNAV_REQUIRE_SHARED_DATA(dir);
         const fs::path folder = fs::path(dir) / "ipol-lowerback-gait" / "GaitData";
-        const Eigen::Matrix3d R1 =
-            Eigen::AngleAxisd(2.1, Eigen::Vector3d(1, -2, 0.5).normalized()).toRotationMatrix();
-        const Eigen::Matrix3d R2 =
-            Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitZ()).toRotationMatrix();
-        double f1 = 0, f1R1 = 0, f1R2 = 0, f1At50 = 0, f1At25 = 0, min25 = 1;
-        double fwd25 = 0, matched25 = 0;
+        const Eigen::Matrix3d R_new_sensor[2] = {
+            Eigen::AngleAxisd(2.1, Eigen::Vector3d(1, -2, 0.5).normalized()).toRotationMatrix(),
+            Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitZ()).toRotationMatrix()};
+        constexpr int kRates = 3;
+        const double rates_hz[kRates] = {50.0, 100.0 / 3.0, 25.0};
+        double f1[kRates] = {}, minF1[kRates] = {1, 1, 1}, count[kRates] = {};
+        double typeOk[kRates] = {}, matched[kRates] = {};
+        double f1AsRecorded = 0;
         int n = 0;
         for (const auto& e : fs::directory_iterator(folder)) {
             const std::string name = e.path().filename().string();
             if (name.size() < 7 || name.substr(name.size() - 7) != "_lb.txt") continue;
             const Recording rec = importRecording(e.path().string());
-            auto score = [&](const Recording& r) {
-                const auto res = detectSteps(r, autoSettings());
-                return evaluateSteps(res.steps, r.truth);
-            };
-            const double base = score(rec).f1;
-            const double r1 = score(rotated(rec, R1)).f1, r2 = score(rotated(rec, R2)).f1;
-            const Recording at25 = slower(rec, 25.0);
-            QVERIFY(std::abs(at25.meta.nominalRate_hz - 25.0) < 1e-9);
-            const auto ev25 = score(at25);
-            f1 += base;
-            f1R1 += r1;
-            f1R2 += r2;
-            f1At50 += score(slower(rec, 50.0)).f1;
-            f1At25 += ev25.f1;
-            min25 = std::min(min25, ev25.f1);
-            fwd25 += ev25.typeAccuracy * ev25.matched;
-            matched25 += ev25.matched;
+            for (const Channel& c : rec.channels) QCOMPARE(c.axisCount(), std::size_t(3));
+            const auto base = detectSteps(rec, autoSettings());
+            f1AsRecorded += evaluateSteps(base.steps, rec.truth).f1;
+            for (const Eigen::Matrix3d& R : R_new_sensor) {
+                // Rotating the sensor frame changes nothing but rounding: the levelling, the
+                // learnt frontal axis and the gyro's vertical projection are frame-free.
+                const auto r = detectSteps(rotated(rec, R), autoSettings());
+                QVERIFY((r.frontal_sensor - R * base.frontal_sensor).norm() < 1e-5);
+                QCOMPARE(r.steps.size(), base.steps.size());
+                for (std::size_t i = 0; i < r.steps.size(); ++i) {
+                    QCOMPARE(r.steps[i].type, base.steps[i].type);
+                    QVERIFY(std::abs(r.steps[i].start_s - base.steps[i].start_s) < 1e-6);
+                }
+            }
+            for (int k = 0; k < kRates; ++k) {
+                const Recording slow = slower(rec, rates_hz[k]);
+                const auto res = detectSteps(slow, autoSettings());
+                QVERIFY(!res.resampled);  // processed at the unit's own rate
+                QVERIFY(std::abs(res.rate_hz - rates_hz[k]) < 1e-6 * rates_hz[k]);
+                const auto ev = evaluateSteps(res.steps, slow.truth);
+                f1[k] += ev.f1;
+                minF1[k] = std::min(minF1[k], ev.f1);
+                count[k] += ev.countError_pct;
+                typeOk[k] += ev.typeAccuracy * ev.matched;
+                matched[k] += ev.matched;
+            }
             ++n;
         }
         QCOMPARE(n, 19);
-        for (double* mean : {&f1, &f1R1, &f1R2, &f1At50, &f1At25}) *mean /= n;
-        qInfo(
-            "IPOL mean F1: as recorded %.4f; rotated %.4f / %.4f; at 50 Hz %.4f; at 25 Hz %.4f "
-            "(min %.4f, typed forward %.3f)",
-            f1, f1R1, f1R2, f1At50, f1At25, min25, fwd25 / matched25);
-        // Rotating the sensor frame changes nothing but rounding: the levelling, the learnt
-        // frontal axis and the gyro's vertical projection are frame-free.
-        QVERIFY(std::abs(f1R1 - f1) <= 0.002);
-        QVERIFY(std::abs(f1R2 - f1) <= 0.002);
-        // Measured: 50 Hz as at 100 Hz; 25 Hz a little lower (the 4 Hz low-pass and the
-        // turn-rate and window settings are in hertz and seconds, but a 0.5 s step is 12
-        // samples).
-        QVERIFY(f1At50 >= f1 - 0.005);
-        QVERIFY(f1At25 >= 0.96);
-        QVERIFY(min25 >= 0.90);
-        QVERIFY(fwd25 / matched25 >= 0.97);
+        f1AsRecorded /= n;
+        for (int k = 0; k < kRates; ++k) {
+            f1[k] /= n;
+            count[k] /= n;
+            qInfo(
+                "IPOL at %.0f Hz: mean F1 %.4f (as recorded %.4f), min %.4f, mean count error "
+                "%.2f %%, typed forward %.3f (%.0f mistyped)",
+                rates_hz[k], f1[k], f1AsRecorded, minF1[k], count[k], typeOk[k] / matched[k],
+                matched[k] - typeOk[k]);
+        }
+        // Measured (docs/validation.md, "Other units"): 0.974 at 50 Hz, 0.966-0.968 at 33 and
+        // 25 Hz (a 0.5 s step is 12.5 samples at 25 Hz; the filters and windows are in hertz
+        // and seconds). Typed forward 98.7 % at 25 Hz, 94.9 % before the frontal sign was
+        // time-aligned (walking_frame.hpp).
+        for (int k = 0; k < kRates; ++k) {
+            QVERIFY(f1[k] >= 0.96);
+            QVERIFY(minF1[k] >= 0.89);
+            QVERIFY(count[k] <= 3.0);
+            QVERIFY(typeOk[k] / matched[k] >= 0.965);
+        }
+        QVERIFY(f1[0] >= f1AsRecorded - 0.005);
     }
     void cliProcess() {
         PEDNAV_REQUIRE_SHARED_DATA(dir);

@@ -20,7 +20,10 @@ bool isUniformTimeBase(const std::vector<double>& t, double tolerance, double mi
     const double span = t.back() - t.front();
     if (!(span > 0)) return false;
     const double rate = static_cast<double>(t.size() - 1) / span;
-    if (rate < minRate_hz || rate > maxRate_hz) return false;
+    // The range with the same relative tolerance: a 25 Hz unit's mean rate can come out as
+    // 24.999999999999996 Hz from its time stamps.
+    if (rate < minRate_hz * (1.0 - tolerance) || rate > maxRate_hz * (1.0 + tolerance))
+        return false;
     for (std::size_t i = 1; i < t.size(); ++i)
         if (!(std::abs((t[i] - t[i - 1]) * rate - 1.0) < tolerance)) return false;
     return true;

@@ -54,7 +54,7 @@ void FrontalAxisEstimator::reset() {
     c0_.setZero();
     c1_.setZero();
     c1Centred_.setZero();
-    hPrev_.setZero();
+    hPrevSensor_.setZero();
     n_ = 0;
 }
 

@@ -43,8 +43,9 @@ std::vector<Gap> findGaps(const std::vector<double>& time_s, double maxGap_s);
 
 /// Whether a time base can be processed as it is: its mean rate lies in
 /// [minRate_hz, maxRate_hz] and every interval is within `tolerance` (relative)
-/// of the mean one. The step and heading pipelines resample otherwise; they
-/// all use this one rule, so they see the same samples.
+/// of the mean one (the rate range is widened by the same relative tolerance, so a
+/// 25 Hz time base whose stamps give 24.9999 Hz is uniform). The step and heading pipelines
+/// resample otherwise; they all use this one rule, so they see the same samples.
 bool isUniformTimeBase(const std::vector<double>& time_s, double tolerance = 0.01,
                        double minRate_hz = 25.0, double maxRate_hz = 400.0);
 

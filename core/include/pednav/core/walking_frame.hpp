@@ -56,15 +56,15 @@ class FrontalAxisEstimator {
     void update(const Eigen::Vector3d& acc_sensor, const Eigen::Vector3d& up_sensor,
                 double vertical_ms2, double verticalRate_ms3) {
         const Eigen::Vector3d h = acc_sensor - acc_sensor.dot(up_sensor) * up_sensor;
-        if (n_ == 0) hPrev_ = h;
+        if (n_ == 0) hPrevSensor_ = h;
         c0_ += h * vertical_ms2;
         c1_ += h * (verticalRate_ms3 * invOmega_);
         // The backward difference is the derivative half a sample earlier: for the sign it
         // is paired with the mean of this and the previous horizontal acceleration. At 25 Hz
         // half a sample is 13° of a 1.8 Hz step, enough to flip the sign for a walker whose
         // frontal and vertical fundamentals are nearly in antiphase (IPOL subject 5).
-        c1Centred_ += (0.5 * (h + hPrev_)) * (verticalRate_ms3 * invOmega_);
-        hPrev_ = h;
+        c1Centred_ += (0.5 * (h + hPrevSensor_)) * (verticalRate_ms3 * invOmega_);
+        hPrevSensor_ = h;
         ++n_;
     }
     /// The axis (unit, sensor frame), sign such that the quadrature term is
@@ -76,8 +76,8 @@ class FrontalAxisEstimator {
     double invOmega_;
     Eigen::Vector3d c0_ = Eigen::Vector3d::Zero();
     Eigen::Vector3d c1_ = Eigen::Vector3d::Zero();
-    Eigen::Vector3d c1Centred_ = Eigen::Vector3d::Zero();  ///< quadrature, time-aligned (sign)
-    Eigen::Vector3d hPrev_ = Eigen::Vector3d::Zero();      ///< previous horizontal acceleration
+    Eigen::Vector3d c1Centred_ = Eigen::Vector3d::Zero();    ///< quadrature, time-aligned (sign)
+    Eigen::Vector3d hPrevSensor_ = Eigen::Vector3d::Zero();  ///< previous horizontal acceleration
     long long n_ = 0;
 };
 

@@ -151,11 +151,10 @@ class TestHeadingReal : public QObject {
                     median(closure[2]));
                 QVERIFY(std::abs(median(turn[0]) - 180.0) <= 5.0);
                 // Closure: the 5 % target is NOT met (measured 6.2 % with truth steps,
-                // 7.2 % with the detected steps; docs/validation-heading.md: the cross-track
-                // part, about the U-turn's diameter, dominates). Regression bounds; the
-                // detected-steps median's next value is 7.9 %, so one trial crossing it
-                // fails the bound:
-                QVERIFY(median(closure[0]) <= (useTruth ? 6.5 : 7.5));
+                // 6.0 % with the detected steps; docs/validation-heading.md: the cross-track
+                // part, about the U-turn's diameter, dominates; the detected-steps 9th-11th
+                // values are 5.9, 6.0 and 6.3 %). Regression bounds:
+                QVERIFY(median(closure[0]) <= (useTruth ? 6.5 : 7.0));
                 QVERIFY(median(closure[0]) < median(closure[1]));  // fused beats compass-only
             }
     }

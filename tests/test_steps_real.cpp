@@ -149,13 +149,15 @@ class TestStepsReal : public QObject {
         PEDNAV_REQUIRE_SHARED_DATA(dir);
         const fs::path folder = fs::path(dir) / "ipol-lowerback-gait" / "GaitData";
         double f1 = 0, cnt = 0, minF1 = 1, fwdOk = 0, matched = 0;
-        double fwdOkNoVote = 0, matchedNoVote = 0;  // ablation: phaseVoteAmbiguity_deg 0
-        double fwdOkNoTurn = 0, matchedNoTurn = 0;  // ablation: turningStepRate_dps 0
-        double f1NoPivot = 0, cntNoPivot = 0;       // ablation: pivotDensityFraction 0
-        double f1NoStill = 0;                       // ablation: lateralOpeningMinMotion_ms2 0
-        double f1NoTurnWindow = 0;                  // ablation: lateralTurnRateWindow_s 0
-        int startFwd = 0, startFwdOneEdge = 0;      // ablation: boutEdgeSteps 1
-        int startFwdNoInit = 0;                     // ablation: gaitInitiationForward off
+        double fwdOkNoVote = 0, matchedNoVote = 0;     // ablation: phaseVoteAmbiguity_deg 0
+        double fwdOkNoTurn = 0, matchedNoTurn = 0;     // ablation: turningStepRate_dps 0
+        double f1NoPivot = 0, cntNoPivot = 0;          // ablation: pivotDensityFraction 0
+        double f1NoStill = 0;                          // ablation: lateralOpeningMinMotion_ms2 0
+        double f1NoReplay = 0, f1NoReplayNoStill = 0;  // ablation: autoMountingReplay off
+        double fwdOkNoReplay = 0, matchedNoReplay = 0;
+        double f1NoTurnWindow = 0;              // ablation: lateralTurnRateWindow_s 0
+        int startFwd = 0, startFwdOneEdge = 0;  // ablation: boutEdgeSteps 1
+        int startFwdNoInit = 0;                 // ablation: gaitInitiationForward off
         int n = 0;
         // Of the first two true steps of the trial, those found (a step ending within the
         // tolerance of the heel strike, once the offset is removed) and typed forward.
@@ -210,6 +212,14 @@ class TestStepsReal : public QObject {
             StepSettings noStill = autoSettings();
             noStill.lateralOpeningMinMotion_ms2 = 0.0;
             f1NoStill += evaluateSteps(detectSteps(rec, noStill).steps, rec.truth).f1;
+            StepSettings noReplay = autoSettings();
+            noReplay.autoMountingReplay = false;
+            const auto ev3 = evaluateSteps(detectSteps(rec, noReplay).steps, rec.truth);
+            f1NoReplay += ev3.f1;
+            fwdOkNoReplay += ev3.typeAccuracy * ev3.matched;
+            matchedNoReplay += ev3.matched;
+            noReplay.lateralOpeningMinMotion_ms2 = 0.0;
+            f1NoReplayNoStill += evaluateSteps(detectSteps(rec, noReplay).steps, rec.truth).f1;
             StepSettings noTurnWindow = autoSettings();
             noTurnWindow.lateralTurnRateWindow_s = 0.0;
             f1NoTurnWindow += evaluateSteps(detectSteps(rec, noTurnWindow).steps, rec.truth).f1;
@@ -228,6 +238,8 @@ class TestStepsReal : public QObject {
         cnt /= n;
         f1NoPivot /= n;
         f1NoStill /= n;
+        f1NoReplay /= n;
+        f1NoReplayNoStill /= n;
         f1NoTurnWindow /= n;
         cntNoPivot /= n;
         const double fwd = fwdOk / matched;
@@ -240,9 +252,9 @@ class TestStepsReal : public QObject {
         qInfo("  without the turn pivots: mean F1 %.4f, mean count error %.2f %%", f1NoPivot,
               cntNoPivot);
         // The phase vote (docs/validation.md) is what takes the antiphase walkers' steps
-        // off the forward/backward boundary: 0.978 without it, 0.989 with it (today's
+        // off the forward/backward boundary: 0.984 without it, 0.995 with it (today's
         // other defaults). The turning steps (turningStepRate_dps) take the steps of the
-        // U-turn and of the turn at the trial's end: 0.975 without, 0.989 with.
+        // U-turn and of the turn at the trial's end: 0.980 without, 0.995 with.
         QVERIFY(fwd >= fwdNoVote + 0.005);
         QVERIFY(fwd >= fwdNoTurn + 0.008);
         // The turn pivots (pivotDensityFraction) join the double-support pivot of a U-turn to
@@ -251,26 +263,42 @@ class TestStepsReal : public QObject {
         QVERIFY(f1 > f1NoPivot);
         // lateralOpeningMinMotion_ms2: a lateral candidate that opens a bout from standing
         // (the standing walker's noise to the first push) is no sidestep, and the frontal
-        // fragments it overlaps go with it: F1 0.9756 → 0.9770 (0.9748 → 0.9762 when added).
+        // fragments it overlaps go with it: F1 0.9748 → 0.9762 when added; with
+        // autoMountingReplay it no longer changes IPOL (below).
         // lateralTurnRateWindow_s: no sidestep beside the pivot of a U-turn either (the turn
         // rate over each third of the candidate): F1 0.9755 → 0.9770 (0.9747 → 0.9762 when added).
         qInfo(
             "  without the lateral opening motion check: mean F1 %.4f; without the turn-rate "
             "window %.4f",
             f1NoStill, f1NoTurnWindow);
-        QVERIFY(f1 >= f1NoStill + 0.001);
+        // autoMountingReplay: the first seconds projected again on the learnt axis each time
+        // it moves (docs/validation.md, "The first seconds projected again"): typed forward
+        // 98.6 % -> 99.5 %, F1 0.9770 either way. With it, the lateral opening check no
+        // longer changes IPOL (the noise minima it held back came from samples projected on
+        // an unsettled axis); it still does without the replay.
+        const double fwdNoReplay = fwdOkNoReplay / matchedNoReplay;
+        qInfo(
+            "  without autoMountingReplay: mean F1 %.4f, typed forward %.3f; and without the "
+            "lateral opening motion check: mean F1 %.4f",
+            f1NoReplay, fwdNoReplay, f1NoReplayNoStill);
+        QVERIFY(fwd >= fwdNoReplay + 0.005);
+        QVERIFY(f1 >= f1NoReplay);
+        QVERIFY(f1 >= f1NoStill);
+        QVERIFY(f1NoReplay >= f1NoReplayNoStill + 0.001);
         QVERIFY(f1 >= f1NoTurnWindow + 0.001);
         // boutEdgeSteps 2: the first two steps from standing take the type of the 3rd and
         // 4th (the first waits for them). gaitInitiationForward: a first step found on the
         // lateral axis (the weight shift before it) is forward. Of the trials' first two
-        // heel strikes, matched by a step typed forward: 29; 25 with one edge step, 26
-        // without the gait-initiation rule.
+        // heel strikes, matched by a step typed forward: 35; 33 with one edge step, 35
+        // without the gait-initiation rule. Before autoMountingReplay: 29, 25, 26 (the
+        // first steps' samples were projected on the axes of the standing noise; the
+        // gait-initiation rule had retyped some of what that produced).
         qInfo(
             "  first two steps of the trials typed forward: %d (%d with one edge step, %d "
             "without gaitInitiationForward)",
             startFwd, startFwdOneEdge, startFwdNoInit);
-        QVERIFY(startFwd >= startFwdOneEdge + 3);
-        QVERIFY(startFwd >= startFwdNoInit + 2);
+        QVERIFY(startFwd >= startFwdOneEdge + 2);
+        QVERIFY(startFwd >= startFwdNoInit);
         if (f1 < 0.98 || minF1 < 0.93 || cnt > 2.0 || fwd < 0.98)
             QWARN("issue IPOL targets not reached");
         QVERIFY(f1 >= 0.97);
@@ -339,8 +367,8 @@ class TestStepsReal : public QObject {
         }
         // Measured (docs/validation.md, "Other units"): 0.974 at 50 Hz, 0.966-0.968 at 33 and
         // 25 Hz (a 0.5 s step is 12.5 samples at 25 Hz; the filters and windows are in hertz
-        // and seconds). Typed forward 98.7 % at 25 Hz, 94.9 % before the frontal sign was
-        // time-aligned (walking_frame.hpp).
+        // and seconds). Typed forward 99.1 % at 25 Hz (98.7 % without autoMountingReplay), 94.9 %
+        // before the frontal sign was time-aligned (walking_frame.hpp).
         for (int k = 0; k < kRates; ++k) {
             QVERIFY(f1[k] >= 0.96);
             QVERIFY(minF1[k] >= 0.89);

@@ -40,6 +40,7 @@ StepSettings stepSettingsFromJson(const std::string& text, const StepSettings& b
         PEDNAV_NUM(autoMountingLearn_s)
         PEDNAV_NUM(nominalStepFrequency_hz)
         PEDNAV_NUM(autoMountingUpdate_s)
+        PEDNAV_NUM(autoMountingReplayAngle_deg)
         PEDNAV_NUM(verticalHysteresisFraction)
         PEDNAV_NUM(verticalHysteresisMin_ms2)
         PEDNAV_NUM(amplitudeMemory_s)
@@ -118,6 +119,7 @@ StepSettings stepSettingsFromJson(const std::string& text, const StepSettings& b
         }
         bool* flag = k == "verticalPeakAnchor"          ? &s.verticalPeakAnchor
                      : k == "phaseClassification"       ? &s.phaseClassification
+                     : k == "autoMountingReplay"        ? &s.autoMountingReplay
                      : k == "closeBoutSteps"            ? &s.closeBoutSteps
                      : k == "areaDensityOnlyInOverlaps" ? &s.areaDensityOnlyInOverlaps
                      : k == "boutEdgeTypes"             ? &s.boutEdgeTypes
@@ -169,6 +171,7 @@ void validateStepSettings(const StepSettings& s) {
         throw std::invalid_argument("settings: lowPassOrder must be 1..8");
     range("gravityCutoff_hz", s.gravityCutoff_hz, 0.0, 5.0, true);
     range("autoMountingLearn_s", s.autoMountingLearn_s, 0.0, 3600.0, true);
+    range("autoMountingReplayAngle_deg", s.autoMountingReplayAngle_deg, 0.0, 180.0, true);
     range("nominalStepFrequency_hz", s.nominalStepFrequency_hz, 0.2, 5.0, false);
     range("autoMountingUpdate_s", s.autoMountingUpdate_s, 0.0, 60.0, true);
     range("verticalHysteresisFraction", s.verticalHysteresisFraction, 0.0, 2.0, false);

@@ -64,6 +64,11 @@ struct StepDetector::Impl {
     double frontalSign = 1.0;
     bool autoMounting = false, learning = false;
     double learnedWalk_s = 0.0, nextAxisUpdate_s = 0.0;
+    /// autoMountingReplay: time of the first sample, and of the first walking one (NaN: none)
+    double firstSample_s = 0.0, walkStart_s = std::numeric_limits<double>::quiet_NaN();
+    /// autoMountingReplay: the walk must start this long after the first sample (one time
+    /// constant of the gravity low-pass, 1 / (2π gravityCutoff_hz): its vertical settled)
+    double replaySettle_s = 0.0;
 
     // ring buffer of processed samples
     std::vector<Sample> ring;
@@ -71,9 +76,15 @@ struct StepDetector::Impl {
     StepDetectorState st;
 
     // StepSettings::turningStepRate_dps: the vertical angular rate, integrated
-    bool haveGyro = false;          ///< a gyro sample has been pushed
-    double yaw = 0.0;               ///< ∫ vertical rate [rad]
-    std::vector<double> yawRing;    ///< yaw at each sample of the ring (raw time), with a gyro
+    bool haveGyro = false;        ///< a gyro sample has been pushed
+    double yaw = 0.0;             ///< ∫ vertical rate [rad]
+    std::vector<double> yawRing;  ///< yaw at each sample of the ring (raw time), with a gyro
+    /// autoMountingReplay: the filtered specific force and the up vector of the first
+    /// samples (sensor frame), while the ring still holds every sample since the start
+    struct FrameSample {
+        Eigen::Vector3d acc_sensor, up_sensor;
+    };
+    std::vector<FrameSample> learnRing;
     std::int64_t delaySamples = 0;  ///< the filter delay in samples (raw gyro vs filtered signals)
 
     // amplitude trackers
@@ -140,6 +151,9 @@ struct StepDetector::Impl {
         while (cap < static_cast<std::int64_t>(history_s * rate) + 4) cap <<= 1;
         ring.assign(static_cast<std::size_t>(cap), Sample{0, 0, 0, 0});
         yawRing.assign(static_cast<std::size_t>(cap), 0.0);
+        if (cfg.mounting == Mounting::Auto && cfg.autoMountingReplay)
+            learnRing.assign(static_cast<std::size_t>(cap), FrameSample{});
+        replaySettle_s = 1.0 / (2.0 * M_PI * cfg.gravityCutoff_hz);
         delaySamples = std::llround(delay_s * rate);
         mask = cap - 1;
         halfWin = std::max<std::int64_t>(1, std::llround(0.5 * cfg.lateralWindow_s * rate));
@@ -165,11 +179,19 @@ struct StepDetector::Impl {
         frontalSign = 1.0;
         learnedWalk_s = 0.0;
         nextAxisUpdate_s = 0.0;
+        firstSample_s = 0.0;
+        walkStart_s = std::numeric_limits<double>::quiet_NaN();
         n = 0;
         haveGyro = false;
         yaw = 0.0;
         std::fill(yawRing.begin(), yawRing.end(), 0.0);
         st = StepDetectorState{};
+        resetDetection();
+        out.clear();
+    }
+
+    /// The §5-8 state (not the filters, the levelling, the learnt axis or the ring).
+    void resetDetection() {
         meanAbsV = 0.0;
         vPrev = 0.0;
         high = false;
@@ -184,7 +206,6 @@ struct StepDetector::Impl {
         emitted.clear();
         lastFinalStartedBout = false;
         lastEmittedEnd = -1e300;
-        out.clear();
     }
 
     const Sample& at(std::int64_t k) const { return ring[static_cast<std::size_t>(k & mask)]; }
@@ -201,6 +222,53 @@ struct StepDetector::Impl {
         const double ya = yawRing[static_cast<std::size_t>(ia & mask)];
         const double yb = yawRing[static_cast<std::size_t>(ib & mask)];
         return std::abs(yb - ya) / (double(ib - ia) * dt) * (180.0 / M_PI);
+    }
+
+    /// StepSettings::autoMountingReplay: the learnt frontal axis has just moved by more than
+    /// autoMountingReplayAngle_deg at sample k (already in the ring, projected on the old
+    /// axis). While the ring still holds every sample since the start, every sample is
+    /// projected again on the new axis (the filtered specific force and the up vector of each
+    /// were kept in learnRing) and the detection (§5-8) runs again over samples 0..k−1 from
+    /// its initial state, as if the new axis had been known from the start. Steps already
+    /// given out stay as they were: a replayed step that starts before the end of the last
+    /// of them is not given out again. Later in a walk nothing is replayed.
+    void replayFromStart(std::int64_t k) {
+        if (k + 3 > mask) return;
+        for (std::int64_t i = 0; i <= k; ++i) {
+            Sample& x = ring[static_cast<std::size_t>(i & mask)];
+            const FrameSample& y = learnRing[static_cast<std::size_t>(i)];
+            Eigen::Vector3d fr = frontalSign * frontalDir;
+            fr -= fr.dot(y.up_sensor) * y.up_sensor;
+            const double fn = fr.norm();
+            if (fn < cfg.frontalHorizontalMin)
+                fr = walkingFrameFromGravity(y.up_sensor, fr).row(0).transpose();
+            else
+                fr /= fn;
+            x.f = y.acc_sensor.dot(fr);
+            x.l = y.acc_sensor.dot(y.up_sensor.cross(fr));
+        }
+        const double givenOut = lastEmittedEnd;
+        const std::size_t outSize = out.size();
+        const double meanAbsVNow = meanAbsV;  // sample k's update included
+        resetDetection();
+        st.frontalCandidates = st.lateralCandidates = 0;  // counted again by the replay
+        st.frontalRejected = st.lateralRejected = st.mergeDropped = 0;
+        for (std::int64_t i = 0; i < k; ++i) {
+            const Sample& x = at(i);
+            meanAbsV += ampAlpha * (std::abs(x.v) - meanAbsV);
+            const double h =
+                std::max(cfg.verticalHysteresisMin_ms2, cfg.verticalHysteresisFraction * meanAbsV);
+            detectAt(i, x.v, h);
+            emitReady(x.t, false);
+        }
+        // The replay's final steps become the context of the next ones; those the first
+        // pass had given out already are not given out twice.
+        std::vector<Step> replayed(out.begin() + static_cast<std::ptrdiff_t>(outSize), out.end());
+        out.resize(outSize);
+        for (const Step& x : replayed)
+            if (x.start_s >= givenOut) out.push_back(x);
+        lastEmittedEnd = std::max(lastEmittedEnd, givenOut);
+        meanAbsV = meanAbsVNow;
     }
 
     /// StepSettings::turningStepRate_dps: a frontal step turning faster is forward.
@@ -242,6 +310,8 @@ struct StepDetector::Impl {
         const std::int64_t k = n++;
         ring[static_cast<std::size_t>(k & mask)] = Sample{t, f, l, v};
         if (haveGyro) yawRing[static_cast<std::size_t>(k & mask)] = yaw;
+        if (learning && k <= mask && !learnRing.empty())
+            learnRing[static_cast<std::size_t>(k)] = FrameSample{af, up};
 
         meanAbsV += ampAlpha * (std::abs(v) - meanAbsV);
         const double h =
@@ -250,25 +320,30 @@ struct StepDetector::Impl {
         if (learning) {
             const double vRate = k > 0 ? (v - vPrev) * rate : 0.0;
             axisEstimator.update(af, up, v, vRate);
-            if (meanAbsV > cfg.verticalHysteresisMin_ms2) learnedWalk_s += dt;
+            if (k == 0) firstSample_s = t;
+            if (meanAbsV > cfg.verticalHysteresisMin_ms2) {
+                learnedWalk_s += dt;
+                if (std::isnan(walkStart_s)) walkStart_s = t;
+            }
             if (t >= nextAxisUpdate_s || k == 0) {
                 Eigen::Vector3d ax;
-                if (axisEstimator.axis(ax) && ax.cross(up).norm() > cfg.frontalHorizontalMin)
+                if (axisEstimator.axis(ax) && ax.cross(up).norm() > cfg.frontalHorizontalMin) {
+                    const Eigen::Vector3d hNew = (ax - ax.dot(up) * up).normalized();
+                    const Eigen::Vector3d hOld =
+                        (frontalDir - frontalDir.dot(up) * up).normalized();
                     frontalDir = ax;
+                    // StepSettings::autoMountingReplay: the learnt axis moved.
+                    if (!learnRing.empty() && walkStart_s - firstSample_s >= replaySettle_s &&
+                        hNew.dot(hOld) < std::cos(cfg.autoMountingReplayAngle_deg * kRad))
+                        replayFromStart(k);
+                }
                 nextAxisUpdate_s = t + cfg.autoMountingUpdate_s;
             }
             if (learnedWalk_s >= cfg.autoMountingLearn_s) learning = false;
         }
 
         st.frontalStart = st.lateralStart = false;
-        frontalDetect(k, v, h);
-        if (frontalOpen && (k - lastFrontalStart) * dt > cfg.maxStepDuration_s) {
-            frontalOpen = false;
-            closeBoutStep(lastFrontalStart, lastFrontalAnchor, k);
-        }
-        lateralDetect(lanes[0], k);
-        if (cfg.lateralMirrorLane) lateralDetect(lanes[1], k);
-        vPrev = v;
+        detectAt(k, v, h);
 
         st.time_s = t;
         st.frontal_ms2 = f;
@@ -284,6 +359,18 @@ struct StepDetector::Impl {
         st.mountingLearning = learning;
         emitReady(t, false);
         st.pendingSteps = pending.size();
+    }
+
+    /// §5 on sample k of the ring (its vertical v, the hysteresis h): both axes' detection.
+    void detectAt(std::int64_t k, double v, double h) {
+        frontalDetect(k, v, h);
+        if (frontalOpen && (k - lastFrontalStart) * dt > cfg.maxStepDuration_s) {
+            frontalOpen = false;
+            closeBoutStep(lastFrontalStart, lastFrontalAnchor, k);
+        }
+        lateralDetect(lanes[0], k);
+        if (cfg.lateralMirrorLane) lateralDetect(lanes[1], k);
+        vPrev = v;
     }
 
     double areaThreshold() const {

@@ -42,6 +42,16 @@ struct StepSettings {
     double nominalStepFrequency_hz = 1.8;  ///< Auto: weight of the quadrature covariance
     double autoMountingUpdate_s =
         0.25;  ///< Auto: how often the learnt axis is refreshed while learning
+    /// (addition) Auto: when the learnt axis moves by more than autoMountingReplayAngle_deg
+    /// while the detector still holds every sample since the start (the first seconds of a
+    /// recording: standing noise, then the first strides, tip the axis and its sign), the
+    /// samples are projected on the new axis and the detection runs again over them; steps
+    /// already given out are kept. Only for a walk that starts at least one time constant
+    /// of the gravity low-pass (1 / (2π gravityCutoff_hz), 1.6 s) after the first sample:
+    /// before that the vertical is not settled. Without it the first steps of a walk mix
+    /// samples of several axes and the bout-edge rules see types that disagree.
+    bool autoMountingReplay = true;
+    double autoMountingReplayAngle_deg = 10.0;  ///< autoMountingReplay: axis change [°]
 
     // §5 detection
     double verticalHysteresisFraction =

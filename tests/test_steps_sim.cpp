@@ -304,6 +304,36 @@ class TestStepsSim : public QObject {
         QVERIFY(f1On >= f1Off + 0.003);
         QVERIFY(f1LatOn >= f1LatOff - 1e-9);
     }
+    void autoMountingReplaysTheFirstSeconds() {
+        // StepSettings::autoMountingReplay: with the mounting learnt (auto), the axis moves
+        // while the walker stands and at the first strides; the first steps were built from
+        // samples projected on those axes. The replay projects them again on each new axis
+        // and detects again. Measured, forward typed forward over seeds 1-10: lateral 0.9867
+        // → 0.9967, parking loop 0.9981 → 0.9997 (docs/validation.md).
+        for (const char* name : {"lateral", "parking-loop"}) {
+            std::vector<std::pair<StepEvaluation, StepEvaluation>> r;
+            for (int seed = 1; seed <= 10; ++seed) {
+                const auto walk =
+                    sim::simulate(sim::scenario(name, static_cast<std::uint64_t>(seed)));
+                StepSettings on;
+                on.mounting = Mounting::Auto;
+                StepSettings off = on;
+                off.autoMountingReplay = false;
+                r.emplace_back(
+                    evaluateSteps(detectSteps(walk.recording, on).steps, walk.recording.truth),
+                    evaluateSteps(detectSteps(walk.recording, off).steps, walk.recording.truth));
+            }
+            const auto [on, off] = typedAsItself(r, StepType::Forward);
+            const auto [f1On, f1Off] = meanOf(r, &StepEvaluation::f1);
+            qInfo(
+                "%s, mounting auto: forward typed forward %.4f without the replay, %.4f with "
+                "it; F1 %.4f, %.4f",
+                name, off, on, f1Off, f1On);
+            QVERIFY(on >= 0.99);  // the target for forward steps
+            QVERIFY(on >= off + 0.001);
+            QVERIFY(f1On >= f1Off - 1e-9);
+        }
+    }
     void lateralBoutsKeepTheirFirstStep() {
         // StepSettings::lateralBoutStartSearch: a sidestep bout straight out of a forward walk
         // has its first starting minimum hidden by the walk's lower sway minimum; the search

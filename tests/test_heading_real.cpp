@@ -154,7 +154,7 @@ class TestHeadingReal : public QObject {
                 // 6.0 % with the detected steps; docs/validation-heading.md: the cross-track
                 // part, about the U-turn's diameter, dominates; the detected-steps 9th-11th
                 // values are 5.9, 6.0 and 6.3 %). Regression bounds:
-                QVERIFY(median(closure[0]) <= (useTruth ? 6.5 : 7.0));
+                QVERIFY(median(closure[0]) <= 6.5);
                 QVERIFY(median(closure[0]) < median(closure[1]));  // fused beats compass-only
             }
     }

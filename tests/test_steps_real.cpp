@@ -344,6 +344,13 @@ class TestStepsReal : public QObject {
                 const Recording slow = slower(rec, rates_hz[k]);
                 const auto res = detectSteps(slow, autoSettings());
                 QVERIFY(!res.resampled);  // processed at the unit's own rate
+                // §7: no two steps given out overlap (autoMountingReplay gives none twice)
+                for (std::size_t i = 1; i < res.steps.size(); ++i) {
+                    const Step &a = res.steps[i - 1], &b = res.steps[i];
+                    const double shared = std::min(a.end_s, b.end_s) - b.start_s;
+                    const double shorter = std::min(a.end_s - a.start_s, b.end_s - b.start_s);
+                    QVERIFY(shared <= StepSettings{}.overlapFraction * shorter + 1e-9);
+                }
                 QVERIFY(std::abs(res.rate_hz - rates_hz[k]) < 1e-6 * rates_hz[k]);
                 const auto ev = evaluateSteps(res.steps, slow.truth);
                 f1[k] += ev.f1;
@@ -365,7 +372,7 @@ class TestStepsReal : public QObject {
                 rates_hz[k], f1[k], f1AsRecorded, minF1[k], count[k], typeOk[k] / matched[k],
                 matched[k] - typeOk[k]);
         }
-        // Measured (docs/validation.md, "Other units"): 0.974 at 50 Hz, 0.966-0.968 at 33 and
+        // Measured (docs/validation.md, "Other units"): 0.975 at 50 Hz, 0.968-0.969 at 33 and
         // 25 Hz (a 0.5 s step is 12.5 samples at 25 Hz; the filters and windows are in hertz
         // and seconds). Typed forward 99.1 % at 25 Hz (98.7 % without autoMountingReplay), 94.9 %
         // before the frontal sign was time-aligned (walking_frame.hpp).

@@ -364,8 +364,9 @@ class TestStepsSim : public QObject {
         // StepSettings::lateralOpeningMinMotion_ms2: after standing, the first lateral minimum
         // lies in the standing walker's noise, and the candidate from it to the first push is
         // no sidestep. Since each side has its lane, such a candidate mostly has the wrong
-        // side's shape and its lane drops it anyway: the check's gain is on the IPOL walkers
-        // (test_steps_real). Here: it loses no true step and adds no false one.
+        // side's shape and its lane drops it anyway: the check's gain was on the IPOL walkers,
+        // and with autoMountingReplay it is there only without the replay (test_steps_real).
+        // Here: it loses no true step and adds no false one.
         for (const char* name : {"mixed", "lateral"}) {
             const auto r =
                 onOff(name, 10, [](StepSettings& o) { o.lateralOpeningMinMotion_ms2 = 0.0; });

@@ -69,6 +69,9 @@ struct StepDetector::Impl {
     /// autoMountingReplay: the walk must start this long after the first sample (one time
     /// constant of the gravity low-pass, 1 / (2π gravityCutoff_hz): its vertical settled)
     double replaySettle_s = 0.0;
+    /// autoMountingReplay: end of the last step given out before the latest replay; steps
+    /// the replayed detection makes final that start before it are not given out again
+    double givenOutEnd = -1e300;
 
     // ring buffer of processed samples
     std::vector<Sample> ring;
@@ -181,6 +184,7 @@ struct StepDetector::Impl {
         nextAxisUpdate_s = 0.0;
         firstSample_s = 0.0;
         walkStart_s = std::numeric_limits<double>::quiet_NaN();
+        givenOutEnd = -1e300;
         n = 0;
         haveGyro = false;
         yaw = 0.0;
@@ -247,8 +251,7 @@ struct StepDetector::Impl {
             x.f = y.acc_sensor.dot(fr);
             x.l = y.acc_sensor.dot(y.up_sensor.cross(fr));
         }
-        const double givenOut = lastEmittedEnd;
-        const std::size_t outSize = out.size();
+        givenOutEnd = std::max(givenOutEnd, lastEmittedEnd);
         const double meanAbsVNow = meanAbsV;  // sample k's update included
         resetDetection();
         st.frontalCandidates = st.lateralCandidates = 0;  // counted again by the replay
@@ -261,13 +264,10 @@ struct StepDetector::Impl {
             detectAt(i, x.v, h);
             emitReady(x.t, false);
         }
-        // The replay's final steps become the context of the next ones; those the first
-        // pass had given out already are not given out twice.
-        std::vector<Step> replayed(out.begin() + static_cast<std::ptrdiff_t>(outSize), out.end());
-        out.resize(outSize);
-        for (const Step& x : replayed)
-            if (x.start_s >= givenOut) out.push_back(x);
-        lastEmittedEnd = std::max(lastEmittedEnd, givenOut);
+        // The replay's final steps are the context of the next ones; a step that starts
+        // before the end of one given out before the replay is not given out (givenOutEnd:
+        // also those it makes final later).
+        lastEmittedEnd = std::max(lastEmittedEnd, givenOutEnd);
         meanAbsV = meanAbsVNow;
     }
 
@@ -1100,7 +1100,7 @@ struct StepDetector::Impl {
             s.evidence.boutEdge = true;
             s.length_m *= cfg.boutEdgeLengthFactor;
         }
-        out.push_back(s);
+        if (s.start_s >= givenOutEnd) out.push_back(s);  // autoMountingReplay: not twice
         emitted.push_back(s);
         if (emitted.size() > 3) emitted.pop_front();
         lastFinalStartedBout = startsBout;

@@ -565,27 +565,33 @@ class TestStepsSim : public QObject {
         QVERIFY(start.f1 < 0.91);
     }
     void boundedDelay() {
-        // When a step becomes final, at most 4 later steps have ended (§8).
+        // When a step becomes final, at most 4 later steps have ended (§8); with the mounting
+        // given, and learnt (auto: the first seconds are replayed, autoMountingReplay).
         const auto walk = sim::simulate(sim::scenario("parking-loop", 2));
         const Recording& rec = walk.recording;
-        StepDetector det(rec.meanRate_hz(), simSettings(rec));
-        const StepInputReader input(rec);
-        std::vector<std::pair<Step, double>> emitted;
-        for (std::size_t i = 0; i < rec.size(); ++i) {
-            input.push(det, rec.time_s[i], i);
-            for (auto& st : det.takeSteps())
-                emitted.emplace_back(st, rec.time_s[i] - det.filterDelay_s());
+        for (bool learnt : {false, true}) {
+            StepSettings s = simSettings(rec);
+            if (learnt) s.mounting = Mounting::Auto;
+            StepDetector det(rec.meanRate_hz(), s);
+            const StepInputReader input(rec);
+            std::vector<std::pair<Step, double>> emitted;
+            for (std::size_t i = 0; i < rec.size(); ++i) {
+                input.push(det, rec.time_s[i], i);
+                for (auto& st : det.takeSteps())
+                    emitted.emplace_back(st, rec.time_s[i] - det.filterDelay_s());
+            }
+            QVERIFY(emitted.size() > 100);
+            int worst = 0;
+            for (std::size_t i = 0; i < emitted.size(); ++i) {
+                int later = 0;
+                for (std::size_t j = i + 1; j < emitted.size(); ++j)
+                    if (emitted[j].first.end_s <= emitted[i].second) ++later;
+                worst = std::max(worst, later);
+            }
+            qInfo("mounting %s: worst delay: %d later steps ended before a step was final",
+                  learnt ? "auto" : "given", worst);
+            QVERIFY(worst <= 4);
         }
-        QVERIFY(emitted.size() > 100);
-        int worst = 0;
-        for (std::size_t i = 0; i < emitted.size(); ++i) {
-            int later = 0;
-            for (std::size_t j = i + 1; j < emitted.size(); ++j)
-                if (emitted[j].first.end_s <= emitted[i].second) ++later;
-            worst = std::max(worst, later);
-        }
-        qInfo("worst delay: %d later steps ended before a step was final", worst);
-        QVERIFY(worst <= 4);
     }
     void mirrorLateralSwapsLeftRight() {
         // Each side has its lateral lane (left: between minima of l, right: between minima of

@@ -69,6 +69,7 @@ struct StepDetector::Impl {
     /// autoMountingReplay: the walk must start this long after the first sample (one time
     /// constant of the gravity low-pass, 1 / (2π gravityCutoff_hz): its vertical settled)
     double replaySettle_s = 0.0;
+    double replayCos = 1.0;  ///< cos(autoMountingReplayAngle_deg)
     /// autoMountingReplay: end of the last step given out before the latest replay; steps
     /// the replayed detection makes final that start before it are not given out again
     double givenOutEnd = -1e300;
@@ -157,6 +158,7 @@ struct StepDetector::Impl {
         if (cfg.mounting == Mounting::Auto && cfg.autoMountingReplay)
             learnRing.assign(static_cast<std::size_t>(cap), FrameSample{});
         replaySettle_s = 1.0 / (2.0 * M_PI * cfg.gravityCutoff_hz);
+        replayCos = std::cos(cfg.autoMountingReplayAngle_deg * kRad);
         delaySamples = std::llround(delay_s * rate);
         mask = cap - 1;
         halfWin = std::max<std::int64_t>(1, std::llround(0.5 * cfg.lateralWindow_s * rate));
@@ -228,6 +230,22 @@ struct StepDetector::Impl {
         return std::abs(yb - ya) / (double(ib - ia) * dt) * (180.0 / M_PI);
     }
 
+    /// The frontal unit vector (sensor frame): the mounting's (or the learnt) axis on the
+    /// horizontal plane of `up_sensor`, or the most horizontal sensor axis when it is nearly
+    /// vertical (§2, frontalHorizontalMin).
+    Eigen::Vector3d frontalUnit(const Eigen::Vector3d& up_sensor) const {
+        Eigen::Vector3d fr = frontalSign * frontalDir;
+        fr -= fr.dot(up_sensor) * up_sensor;
+        const double fn = fr.norm();
+        if (fn < cfg.frontalHorizontalMin)
+            return walkingFrameFromGravity(up_sensor, fr).row(0).transpose();
+        return fr / fn;
+    }
+    /// §5 vertical hysteresis from the tracked mean |v| [m/s²].
+    double hysteresis() const {
+        return std::max(cfg.verticalHysteresisMin_ms2, cfg.verticalHysteresisFraction * meanAbsV);
+    }
+
     /// StepSettings::autoMountingReplay: the learnt frontal axis has just moved by more than
     /// autoMountingReplayAngle_deg at sample k (already in the ring, projected on the old
     /// axis). While the ring still holds every sample since the start, every sample is
@@ -241,13 +259,7 @@ struct StepDetector::Impl {
         for (std::int64_t i = 0; i <= k; ++i) {
             Sample& x = ring[static_cast<std::size_t>(i & mask)];
             const FrameSample& y = learnRing[static_cast<std::size_t>(i)];
-            Eigen::Vector3d fr = frontalSign * frontalDir;
-            fr -= fr.dot(y.up_sensor) * y.up_sensor;
-            const double fn = fr.norm();
-            if (fn < cfg.frontalHorizontalMin)
-                fr = walkingFrameFromGravity(y.up_sensor, fr).row(0).transpose();
-            else
-                fr /= fn;
+            const Eigen::Vector3d fr = frontalUnit(y.up_sensor);
             x.f = y.acc_sensor.dot(fr);
             x.l = y.acc_sensor.dot(y.up_sensor.cross(fr));
         }
@@ -259,9 +271,7 @@ struct StepDetector::Impl {
         for (std::int64_t i = 0; i < k; ++i) {
             const Sample& x = at(i);
             meanAbsV += ampAlpha * (std::abs(x.v) - meanAbsV);
-            const double h =
-                std::max(cfg.verticalHysteresisMin_ms2, cfg.verticalHysteresisFraction * meanAbsV);
-            detectAt(i, x.v, h);
+            detectAt(i, x.v, hysteresis());
             emitReady(x.t, false);
         }
         // The replay's final steps are the context of the next ones; a step that starts
@@ -291,15 +301,7 @@ struct StepDetector::Impl {
         const Eigen::Vector3d g(gravityLp.value()[0], gravityLp.value()[1], gravityLp.value()[2]);
         const double gn = g.norm();
         const Eigen::Vector3d up = gn > 0 ? Eigen::Vector3d(g / gn) : Eigen::Vector3d::UnitZ();
-        Eigen::Vector3d fr = frontalSign * frontalDir;
-        fr -= fr.dot(up) * up;
-        double fn = fr.norm();
-        if (fn < cfg.frontalHorizontalMin) {
-            const Eigen::Matrix3d R = walkingFrameFromGravity(g, fr);
-            fr = R.row(0).transpose();
-        } else {
-            fr /= fn;
-        }
+        const Eigen::Vector3d fr = frontalUnit(up);
         const Eigen::Vector3d lat = up.cross(fr);
         const double v = af.dot(up) - gn;
         const double f = af.dot(fr), l = af.dot(lat);
@@ -314,8 +316,7 @@ struct StepDetector::Impl {
             learnRing[static_cast<std::size_t>(k)] = FrameSample{af, up};
 
         meanAbsV += ampAlpha * (std::abs(v) - meanAbsV);
-        const double h =
-            std::max(cfg.verticalHysteresisMin_ms2, cfg.verticalHysteresisFraction * meanAbsV);
+        const double h = hysteresis();
 
         if (learning) {
             const double vRate = k > 0 ? (v - vPrev) * rate : 0.0;
@@ -334,7 +335,7 @@ struct StepDetector::Impl {
                     frontalDir = ax;
                     // StepSettings::autoMountingReplay: the learnt axis moved.
                     if (!learnRing.empty() && walkStart_s - firstSample_s >= replaySettle_s &&
-                        hNew.dot(hOld) < std::cos(cfg.autoMountingReplayAngle_deg * kRad))
+                        hNew.dot(hOld) < replayCos)
                         replayFromStart(k);
                 }
                 nextAxisUpdate_s = t + cfg.autoMountingUpdate_s;

@@ -271,6 +271,7 @@ class TestStepsReal : public QObject {
             "  without the lateral opening motion check: mean F1 %.4f; without the turn-rate "
             "window %.4f",
             f1NoStill, f1NoTurnWindow);
+        QVERIFY(f1 >= f1NoTurnWindow + 0.001);
         // autoMountingReplay: the first seconds projected again on the learnt axis each time
         // it moves (docs/validation.md, "The first seconds projected again"): typed forward
         // 98.6 % -> 99.5 %, F1 0.9770 either way. With it, the lateral opening check no
@@ -285,7 +286,6 @@ class TestStepsReal : public QObject {
         QVERIFY(f1 >= f1NoReplay);
         QVERIFY(f1 >= f1NoStill);
         QVERIFY(f1NoReplay >= f1NoReplayNoStill + 0.001);
-        QVERIFY(f1 >= f1NoTurnWindow + 0.001);
         // boutEdgeSteps 2: the first two steps from standing take the type of the 3rd and
         // 4th (the first waits for them). gaitInitiationForward: a first step found on the
         // lateral axis (the weight shift before it) is forward. Of the trials' first two

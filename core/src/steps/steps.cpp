@@ -86,7 +86,7 @@ struct StepDetector::Impl {
     /// autoMountingReplay: the filtered specific force and the up vector of the first
     /// samples (sensor frame), while the ring still holds every sample since the start
     struct FrameSample {
-        Eigen::Vector3d acc_sensor, up_sensor;
+        Eigen::Vector3d acc_sensor = Eigen::Vector3d::Zero(), up_sensor = Eigen::Vector3d::UnitZ();
     };
     std::vector<FrameSample> learnRing;
     std::int64_t delaySamples = 0;  ///< the filter delay in samples (raw gyro vs filtered signals)
@@ -155,8 +155,6 @@ struct StepDetector::Impl {
         while (cap < static_cast<std::int64_t>(history_s * rate) + 4) cap <<= 1;
         ring.assign(static_cast<std::size_t>(cap), Sample{0, 0, 0, 0});
         yawRing.assign(static_cast<std::size_t>(cap), 0.0);
-        if (cfg.mounting == Mounting::Auto && cfg.autoMountingReplay)
-            learnRing.assign(static_cast<std::size_t>(cap), FrameSample{});
         replaySettle_s = 1.0 / (2.0 * M_PI * cfg.gravityCutoff_hz);
         replayCos = std::cos(cfg.autoMountingReplayAngle_deg * kRad);
         delaySamples = std::llround(delay_s * rate);
@@ -180,6 +178,13 @@ struct StepDetector::Impl {
         axisEstimator.reset();
         autoMounting = cfg.mounting == Mounting::Auto;
         learning = autoMounting;
+        // StepSettings::autoMountingReplay: the filtered specific force and up vector of every
+        // sample since the start, while the ring holds them all (released once no replay can
+        // run: learning over, or the ring full).
+        if (autoMounting && cfg.autoMountingReplay)
+            learnRing.assign(ring.size(), FrameSample{});
+        else
+            std::vector<FrameSample>().swap(learnRing);
         frontalDir = mountingAxis_sensor(cfg.mounting);
         frontalSign = 1.0;
         learnedWalk_s = 0.0;
@@ -254,8 +259,9 @@ struct StepDetector::Impl {
     /// its initial state, as if the new axis had been known from the start. Steps already
     /// given out stay as they were: a replayed step that starts before the end of the last
     /// of them is not given out again. Later in a walk nothing is replayed.
-    void replayFromStart(std::int64_t k) {
-        if (k + 3 > mask) return;
+    /// Returns whether it ran.
+    bool replayFromStart(std::int64_t k) {
+        if (k + 3 > mask) return false;
         for (std::int64_t i = 0; i <= k; ++i) {
             Sample& x = ring[static_cast<std::size_t>(i & mask)];
             const FrameSample& y = learnRing[static_cast<std::size_t>(i)];
@@ -279,6 +285,7 @@ struct StepDetector::Impl {
         // also those it makes final later).
         lastEmittedEnd = std::max(lastEmittedEnd, givenOutEnd);
         meanAbsV = meanAbsVNow;
+        return true;
     }
 
     /// StepSettings::turningStepRate_dps: a frontal step turning faster is forward.
@@ -301,10 +308,10 @@ struct StepDetector::Impl {
         const Eigen::Vector3d g(gravityLp.value()[0], gravityLp.value()[1], gravityLp.value()[2]);
         const double gn = g.norm();
         const Eigen::Vector3d up = gn > 0 ? Eigen::Vector3d(g / gn) : Eigen::Vector3d::UnitZ();
-        const Eigen::Vector3d fr = frontalUnit(up);
-        const Eigen::Vector3d lat = up.cross(fr);
+        Eigen::Vector3d fr = frontalUnit(up);
+        Eigen::Vector3d lat = up.cross(fr);
         const double v = af.dot(up) - gn;
-        const double f = af.dot(fr), l = af.dot(lat);
+        double f = af.dot(fr), l = af.dot(lat);
         if (gyroAxes > 0) {
             yaw += verticalRate_rps(w, gyroAxes, up) * dt;
             haveGyro = true;
@@ -335,12 +342,19 @@ struct StepDetector::Impl {
                     frontalDir = ax;
                     // StepSettings::autoMountingReplay: the learnt axis moved.
                     if (!learnRing.empty() && walkStart_s - firstSample_s >= replaySettle_s &&
-                        hNew.dot(hOld) < replayCos)
-                        replayFromStart(k);
+                        hNew.dot(hOld) < replayCos && replayFromStart(k)) {
+                        // This sample too is now on the new axis (the live state shows it).
+                        fr = frontalUnit(up);
+                        lat = up.cross(fr);
+                        f = at(k).f;
+                        l = at(k).l;
+                    }
                 }
                 nextAxisUpdate_s = t + cfg.autoMountingUpdate_s;
             }
             if (learnedWalk_s >= cfg.autoMountingLearn_s) learning = false;
+            if (!learnRing.empty() && (!learning || k + 4 > mask))
+                std::vector<FrameSample>().swap(learnRing);  // no replay can run any more
         }
 
         st.frontalStart = st.lateralStart = false;

@@ -648,6 +648,39 @@ class TestStepsSim : public QObject {
         QVERIFY(frontal > 50);
         QVERIFY(swapped >= 0.96 * frontal);
     }
+    void anyForwardWalker() {
+        // pns-method.md §4: every rule must hold for any walker. The parking loop walked by
+        // brisk to very slow walkers (forward steps of 0.44-1.1 s) with strong to weak trunk
+        // accelerations (× 1 to × 0.3 on every axis), the mounting given and learnt.
+        for (double durationFactor : {0.8, 1.3, 2.0})
+            for (double amplitudeFactor : {1.0, 0.5, 0.3})
+                for (bool learnt : {false, true}) {
+                    double f1 = 0.0, forward = 0.0, duration_s = 0.0;
+                    const int seeds = 3;
+                    for (int seed = 1; seed <= seeds; ++seed) {
+                        auto sc = sim::scenario("parking-loop", static_cast<std::uint64_t>(seed));
+                        sc.stepDuration_s *= durationFactor;
+                        duration_s = sc.stepDuration_s;
+                        sim::GaitSettings& g = sc.gait;
+                        for (double* a : {&g.forwardFrontal_ms2, &g.forwardVertical_ms2,
+                                          &g.forwardSway_ms2, &g.heelStrike_ms2})
+                            *a *= amplitudeFactor;
+                        const auto walk = sim::simulate(sc);
+                        StepSettings s = simSettings(walk.recording);
+                        if (learnt) s.mounting = Mounting::Auto;
+                        const auto ev = evaluateSteps(detectSteps(walk.recording, s).steps,
+                                                      walk.recording.truth);
+                        f1 += ev.f1 / seeds;
+                        forward += ev.typeAccuracyOf(StepType::Forward) / seeds;
+                    }
+                    qInfo(
+                        "steps %.2f s, accelerations x %.1f, mounting %s: F1 %.4f, forward "
+                        "typed forward %.3f",
+                        duration_s, amplitudeFactor, learnt ? "auto" : "given", f1, forward);
+                    QVERIFY(f1 >= 0.995);
+                    QVERIFY(forward >= (amplitudeFactor >= 0.5 ? 0.98 : 0.97));
+                }
+    }
     void rateIndependence() {
         for (double rate : {25.0, 60.0, 200.0, 400.0}) {
             auto sc = sim::scenario("parking-loop", 4);

@@ -681,6 +681,41 @@ class TestStepsSim : public QObject {
                     QVERIFY(forward >= (amplitudeFactor >= 0.5 ? 0.98 : 0.97));
                 }
     }
+    void slowSidestepsWithTheirWindow() {
+        // §5: the lateral window is the walker's typical sidestep duration (0.9 s by default).
+        // A slower walker (the lateral scenario with every step 1.3 and 1.6 times longer:
+        // sidesteps of 1.11 and 1.36 s) is found again when lateralWindow_s is set to their
+        // duration; with the default, sidesteps longer than lateralMaxDurationFactor × 0.9 s
+        // are not sidesteps (printed beside it, docs/validation.md).
+        for (double factor : {1.3, 1.6}) {
+            std::vector<std::pair<StepEvaluation, StepEvaluation>> r;
+            double window_s = 0.0;
+            for (int seed = 1; seed <= 5; ++seed) {
+                auto sc = sim::scenario("lateral", static_cast<std::uint64_t>(seed));
+                sc.stepDuration_s *= factor;
+                sc.lateralStepDuration_s *= factor;
+                window_s = sc.lateralStepDuration_s;
+                const auto walk = sim::simulate(sc);
+                StepSettings own = simSettings(walk.recording);
+                own.lateralWindow_s = window_s;
+                const StepSettings byDefault = simSettings(walk.recording);
+                r.emplace_back(
+                    evaluateSteps(detectSteps(walk.recording, own).steps, walk.recording.truth),
+                    evaluateSteps(detectSteps(walk.recording, byDefault).steps,
+                                  walk.recording.truth));
+            }
+            const auto [f1Own, f1Default] = meanOf(r, &StepEvaluation::f1);
+            const auto [leftOwn, leftDefault] = typedAsItself(r, StepType::Left);
+            const auto [rightOwn, rightDefault] = typedAsItself(r, StepType::Right);
+            qInfo(
+                "sidesteps of %.2f s: window %.2f s: F1 %.4f, left %.3f, right %.3f; default "
+                "window: F1 %.4f, left %.3f, right %.3f",
+                window_s, window_s, f1Own, leftOwn, rightOwn, f1Default, leftDefault, rightDefault);
+            QVERIFY(f1Own >= 0.995);
+            QVERIFY(leftOwn >= 0.97);
+            QVERIFY(rightOwn >= 0.97);
+        }
+    }
     void rateIndependence() {
         for (double rate : {25.0, 60.0, 200.0, 400.0}) {
             auto sc = sim::scenario("parking-loop", 4);

@@ -258,10 +258,9 @@ struct StepDetector::Impl {
     /// were kept in learnRing) and the detection (§5-8) runs again over samples 0..k−1 from
     /// its initial state, as if the new axis had been known from the start. Steps already
     /// given out stay as they were: a replayed step that starts before the end of the last
-    /// of them is not given out again. Later in a walk nothing is replayed.
-    /// Returns whether it ran.
-    bool replayFromStart(std::int64_t k) {
-        if (k + 3 > mask) return false;
+    /// of them is not given out again. Later in a walk nothing is replayed: learnRing is
+    /// released before the ring wraps (update()), so here k + 3 <= mask.
+    void replayFromStart(std::int64_t k) {
         for (std::int64_t i = 0; i <= k; ++i) {
             Sample& x = ring[static_cast<std::size_t>(i & mask)];
             const FrameSample& y = learnRing[static_cast<std::size_t>(i)];
@@ -285,7 +284,6 @@ struct StepDetector::Impl {
         // also those it makes final later).
         lastEmittedEnd = std::max(lastEmittedEnd, givenOutEnd);
         meanAbsV = meanAbsVNow;
-        return true;
     }
 
     /// StepSettings::turningStepRate_dps: a frontal step turning faster is forward.
@@ -319,7 +317,7 @@ struct StepDetector::Impl {
         const std::int64_t k = n++;
         ring[static_cast<std::size_t>(k & mask)] = Sample{t, f, l, v};
         if (haveGyro) yawRing[static_cast<std::size_t>(k & mask)] = yaw;
-        if (learning && k <= mask && !learnRing.empty())
+        if (!learnRing.empty())  // only while learning, and k <= mask − 3 (released below)
             learnRing[static_cast<std::size_t>(k)] = FrameSample{af, up};
 
         meanAbsV += ampAlpha * (std::abs(v) - meanAbsV);
@@ -342,7 +340,8 @@ struct StepDetector::Impl {
                     frontalDir = ax;
                     // StepSettings::autoMountingReplay: the learnt axis moved.
                     if (!learnRing.empty() && walkStart_s - firstSample_s >= replaySettle_s &&
-                        hNew.dot(hOld) < replayCos && replayFromStart(k)) {
+                        hNew.dot(hOld) < replayCos) {
+                        replayFromStart(k);
                         // This sample too is now on the new axis (the live state shows it).
                         fr = frontalUnit(up);
                         lat = up.cross(fr);
@@ -353,8 +352,10 @@ struct StepDetector::Impl {
                 nextAxisUpdate_s = t + cfg.autoMountingUpdate_s;
             }
             if (learnedWalk_s >= cfg.autoMountingLearn_s) learning = false;
+            // No replay can run any more: learning is over, or the next sample's replay would
+            // need the ring to hold samples 0..k+1 plus three (k + 1 + 3 > mask).
             if (!learnRing.empty() && (!learning || k + 4 > mask))
-                std::vector<FrameSample>().swap(learnRing);  // no replay can run any more
+                std::vector<FrameSample>().swap(learnRing);
         }
 
         st.frontalStart = st.lateralStart = false;

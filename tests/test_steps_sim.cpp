@@ -40,15 +40,28 @@ StepSettings simSettings(const Recording& rec) {
     return s;
 }
 
-/// Seeds 1..seeds of a scenario, scored with the defaults (first) and with `off` applied to
-/// them (second): the on → off comparison of one addition.
-template <class Off>
+/// onOff()'s defaults: the scenario as it is, the test settings as they are.
+struct AsScenario {
+    void operator()(sim::ScenarioSettings&) const {}
+};
+struct AsSimSettings {
+    void operator()(StepSettings&, const sim::ScenarioSettings&) const {}
+};
+
+/// Seeds 1..seeds of a scenario (changed by `walker` before it is simulated), scored with
+/// the test settings (changed by `on`, which sees the seed's scenario) first and with `off`
+/// applied to those second: the on → off comparison of one addition.
+template <class Off, class On = AsSimSettings, class Walker = AsScenario>
 std::vector<std::pair<StepEvaluation, StepEvaluation>> onOff(const char* scenario, int seeds,
-                                                             Off off) {
+                                                             Off off, On onChange = {},
+                                                             Walker walker = {}) {
     std::vector<std::pair<StepEvaluation, StepEvaluation>> out;
     for (int seed = 1; seed <= seeds; ++seed) {
-        const auto walk = sim::simulate(sim::scenario(scenario, static_cast<std::uint64_t>(seed)));
-        const StepSettings on = simSettings(walk.recording);
+        sim::ScenarioSettings sc = sim::scenario(scenario, static_cast<std::uint64_t>(seed));
+        walker(sc);
+        const auto walk = sim::simulate(sc);
+        StepSettings on = simSettings(walk.recording);
+        onChange(on, sc);
         StepSettings o = on;
         off(o);
         out.emplace_back(evaluateSteps(detectSteps(walk.recording, on).steps, walk.recording.truth),
@@ -311,18 +324,11 @@ class TestStepsSim : public QObject {
         // and detects again. Measured, forward typed forward over seeds 1-10: lateral 0.9867
         // → 0.9967, parking loop 0.9981 → 0.9997 (docs/validation.md).
         for (const char* name : {"lateral", "parking-loop"}) {
-            std::vector<std::pair<StepEvaluation, StepEvaluation>> r;
-            for (int seed = 1; seed <= 10; ++seed) {
-                const auto walk =
-                    sim::simulate(sim::scenario(name, static_cast<std::uint64_t>(seed)));
-                StepSettings on;
-                on.mounting = Mounting::Auto;
-                StepSettings off = on;
-                off.autoMountingReplay = false;
-                r.emplace_back(
-                    evaluateSteps(detectSteps(walk.recording, on).steps, walk.recording.truth),
-                    evaluateSteps(detectSteps(walk.recording, off).steps, walk.recording.truth));
-            }
+            const auto r = onOff(
+                name, 10, [](StepSettings& o) { o.autoMountingReplay = false; },
+                [](StepSettings& on, const sim::ScenarioSettings&) {
+                    on.mounting = Mounting::Auto;
+                });
             const auto [on, off] = typedAsItself(r, StepType::Forward);
             const auto [f1On, f1Off] = meanOf(r, &StepEvaluation::f1);
             qInfo(
@@ -688,22 +694,19 @@ class TestStepsSim : public QObject {
         // duration; with the default, sidesteps longer than lateralMaxDurationFactor × 0.9 s
         // are not sidesteps (printed beside it, docs/validation.md).
         for (double factor : {1.3, 1.6}) {
-            std::vector<std::pair<StepEvaluation, StepEvaluation>> r;
-            double window_s = 0.0;
-            for (int seed = 1; seed <= 5; ++seed) {
-                auto sc = sim::scenario("lateral", static_cast<std::uint64_t>(seed));
-                sc.stepDuration_s *= factor;
-                sc.lateralStepDuration_s *= factor;
-                window_s = sc.lateralStepDuration_s;
-                const auto walk = sim::simulate(sc);
-                StepSettings own = simSettings(walk.recording);
-                own.lateralWindow_s = window_s;
-                const StepSettings byDefault = simSettings(walk.recording);
-                r.emplace_back(
-                    evaluateSteps(detectSteps(walk.recording, own).steps, walk.recording.truth),
-                    evaluateSteps(detectSteps(walk.recording, byDefault).steps,
-                                  walk.recording.truth));
-            }
+            double window_s = 0.0;  // the last seed's sidestep duration (printed)
+            const auto r = onOff(
+                "lateral", 5,
+                [](StepSettings& byDefault) {
+                    byDefault.lateralWindow_s = StepSettings{}.lateralWindow_s;
+                },
+                [&](StepSettings& own, const sim::ScenarioSettings& sc) {
+                    own.lateralWindow_s = window_s = sc.lateralStepDuration_s;
+                },
+                [&](sim::ScenarioSettings& sc) {
+                    sc.stepDuration_s *= factor;
+                    sc.lateralStepDuration_s *= factor;
+                });
             const auto [f1Own, f1Default] = meanOf(r, &StepEvaluation::f1);
             const auto [leftOwn, leftDefault] = typedAsItself(r, StepType::Left);
             const auto [rightOwn, rightDefault] = typedAsItself(r, StepType::Right);

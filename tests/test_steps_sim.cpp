@@ -126,6 +126,38 @@ std::pair<double, double> typedAsItself(
     return {double(okOn) / double(nOn), double(okOff) / double(nOff)};
 }
 
+/// Mean F1 and pooled confusion of a scenario's seeds first..last with the test settings,
+/// checking that no two steps start together (a bout's last step, closed when no boundary
+/// followed it within maxStepDuration_s, is not emitted again when its boundary comes late).
+struct SeedScores {
+    double f1 = 0.0;
+    std::size_t ok[5] = {}, tot[5] = {};  ///< per true type: typed as itself, matched
+    QString twoStarts;                    ///< the first seed and time where two steps start
+    double typed(StepType t) const {
+        const auto k = static_cast<std::size_t>(t);
+        return tot[k] ? double(ok[k]) / double(tot[k]) : NAN;
+    }
+};
+SeedScores scoreSeeds(const std::string& name, std::uint64_t first, std::uint64_t last) {
+    SeedScores r;
+    for (std::uint64_t seed = first; seed <= last; ++seed) {
+        const auto walk = sim::simulate(sim::scenario(name, seed));
+        const auto res = detectSteps(walk.recording, simSettings(walk.recording));
+        for (std::size_t i = 1; i < res.steps.size(); ++i)
+            if (!(res.steps[i].start_s > res.steps[i - 1].start_s + 1e-9) && r.twoStarts.isEmpty())
+                r.twoStarts =
+                    QString("seed %1: two steps start at %2 s").arg(seed).arg(res.steps[i].start_s);
+        const auto ev = evaluateSteps(res.steps, walk.recording.truth);
+        r.f1 += ev.f1 / double(last - first + 1);
+        for (int t = 0; t < 5; ++t)
+            for (int d = 0; d < 5; ++d) {
+                r.tot[t] += ev.confusion[t][d];
+                if (t == d) r.ok[t] += ev.confusion[t][d];
+            }
+    }
+    return r;
+}
+
 }  // namespace
 
 class TestStepsSim : public QObject {
@@ -147,38 +179,54 @@ class TestStepsSim : public QObject {
         QFETCH(double, minF1);
         QFETCH(double, minForward);
         QFETCH(double, minLeft);
-        double f1 = 0;
-        std::size_t ok[5] = {}, tot[5] = {};
-        for (std::uint64_t seed = 1; seed <= 10; ++seed) {
-            const auto walk = sim::simulate(sim::scenario(name.toStdString(), seed));
-            const auto res = detectSteps(walk.recording, simSettings(walk.recording));
-            // One step per start: a bout's last step, closed when no boundary followed it
-            // within maxStepDuration_s, is not emitted again when its boundary comes late.
-            for (std::size_t i = 1; i < res.steps.size(); ++i)
-                QVERIFY2(res.steps[i].start_s > res.steps[i - 1].start_s + 1e-9,
-                         qPrintable(QString("seed %1: two steps start at %2 s")
-                                        .arg(seed)
-                                        .arg(res.steps[i].start_s)));
-            const auto ev = evaluateSteps(res.steps, walk.recording.truth);
-            f1 += ev.f1 / 10.0;
-            for (int t = 0; t < 5; ++t)
-                for (int d = 0; d < 5; ++d) {
-                    tot[t] += ev.confusion[t][d];
-                    if (t == d) ok[t] += ev.confusion[t][d];
-                }
-        }
-        const double fwd = tot[0] ? double(ok[0]) / tot[0] : 1.0;
+        const SeedScores sc = scoreSeeds(name.toStdString(), 1, 10);
+        QVERIFY2(sc.twoStarts.isEmpty(), qPrintable(sc.twoStarts));
+        const double fwd = sc.typed(StepType::Forward);
         qInfo("%s: mean F1 %.4f, forward %.3f, backward %.3f, left %.3f, right %.3f",
-              qPrintable(name), f1, fwd, tot[1] ? double(ok[1]) / tot[1] : NAN,
-              tot[2] ? double(ok[2]) / tot[2] : NAN, tot[3] ? double(ok[3]) / tot[3] : NAN);
-        if (f1 < 0.995) QWARN("issue target F1 >= 0.995 not reached (docs/validation.md)");
-        QVERIFY2(f1 >= minF1, qPrintable(QString("F1 %1").arg(f1)));
+              qPrintable(name), sc.f1, fwd, sc.typed(StepType::Backward), sc.typed(StepType::Left),
+              sc.typed(StepType::Right));
+        if (sc.f1 < 0.995) QWARN("issue target F1 >= 0.995 not reached (docs/validation.md)");
+        QVERIFY2(sc.f1 >= minF1, qPrintable(QString("F1 %1").arg(sc.f1)));
         QVERIFY2(fwd >= minForward, qPrintable(QString("forward %1").arg(fwd)));
         if (minLeft >= 0.0) {
-            const double left = tot[2] ? double(ok[2]) / tot[2] : 0.0;
-            const double right = tot[3] ? double(ok[3]) / tot[3] : 0.0;
-            QVERIFY2(left >= minLeft, qPrintable(QString("left %1").arg(left)));
-            QVERIFY2(right >= minLeft, qPrintable(QString("right %1").arg(right)));
+            QVERIFY2(sc.typed(StepType::Left) >= minLeft,
+                     qPrintable(QString("left %1").arg(sc.typed(StepType::Left))));
+            QVERIFY2(sc.typed(StepType::Right) >= minLeft,
+                     qPrintable(QString("right %1").arg(sc.typed(StepType::Right))));
+        }
+    }
+    void heldOutSeeds_data() {
+        // Minimum type accuracies per true type (forward, backward, left, right; -1: none)
+        // on seeds 11-40, which no rule was tuned on before the eleventh session measured
+        // them (docs/validation.md, "Seeds 11-40"): today's levels less about two points.
+        QTest::addColumn<QString>("name");
+        QTest::addColumn<QVector<double>>("minTyped");
+        QTest::newRow("parking-loop") << "parking-loop" << QVector<double>{0.99, -1, -1, -1};
+        QTest::newRow("backward") << "backward" << QVector<double>{0.95, 0.96, -1, -1};
+        QTest::newRow("lateral") << "lateral" << QVector<double>{0.98, -1, 0.97, 0.97};
+        QTest::newRow("mixed") << "mixed" << QVector<double>{0.91, 0.92, 0.94, 0.96};
+    }
+    void heldOutSeeds() {
+        // The scenarios' seeds 1-10 are those of the issue's targets and of every measurement
+        // in docs/validation.md; 30 further seeds (new walkers, tilts, durations, bouts) show
+        // how far the figures hold for walks no rule was tuned on. F1 must stay at the issue's
+        // target; type accuracies are floors below today's levels (a regression fails).
+        QFETCH(QString, name);
+        QFETCH(QVector<double>, minTyped);
+        const SeedScores sc = scoreSeeds(name.toStdString(), 11, 40);
+        QVERIFY2(sc.twoStarts.isEmpty(), qPrintable(sc.twoStarts));
+        qInfo("%s, seeds 11-40: mean F1 %.4f, forward %.3f, backward %.3f, left %.3f, right %.3f",
+              qPrintable(name), sc.f1, sc.typed(StepType::Forward), sc.typed(StepType::Backward),
+              sc.typed(StepType::Left), sc.typed(StepType::Right));
+        QVERIFY2(sc.f1 >= 0.995, qPrintable(QString("F1 %1").arg(sc.f1)));
+        for (int t = 0; t < 4; ++t) {
+            if (minTyped[t] < 0) continue;
+            const double typed = sc.typed(static_cast<StepType>(t));
+            QVERIFY2(typed >= minTyped[t],
+                     qPrintable(QString("%1 typed as itself %2 (floor %3)")
+                                    .arg(stepTypeName(static_cast<StepType>(t)))
+                                    .arg(typed)
+                                    .arg(minTyped[t])));
         }
     }
     void noSidestepsInFastTurns() {

@@ -179,6 +179,12 @@ class TestFilters : public QObject {
         };
         number("lateralOpeningMinRangeRatio", &StepSettings::lateralOpeningMinRangeRatio, 1.0, 0.7,
                -1.0);
+        number("lateralOpeningConfirmRangeRatio", &StepSettings::lateralOpeningConfirmRangeRatio,
+               0.5, 0.8, -1.0);
+        QVERIFY(StepSettings{}.lateralOpeningConfirm);
+        QVERIFY(!stepSettingsFromJson(R"({"lateralOpeningConfirm": false})").lateralOpeningConfirm);
+        QVERIFY_EXCEPTION_THROWN(stepSettingsFromJson(R"({"lateralOpeningConfirm": 1})"),
+                                 std::invalid_argument);
         number("closingMinVerticalFraction", &StepSettings::closingMinVerticalFraction, 0.2, 0.0,
                1.5);
         QVERIFY(outOfRange(R"({"closingMinVerticalFraction": -0.1})"));

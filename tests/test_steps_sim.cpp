@@ -48,15 +48,16 @@ struct AsSimSettings {
     void operator()(StepSettings&, const sim::ScenarioSettings&) const {}
 };
 
-/// Seeds 1..seeds of a scenario (changed by `walker` before it is simulated), scored with
-/// the test settings (changed by `on`, which sees the seed's scenario) first and with `off`
-/// applied to those second: the on → off comparison of one addition.
+/// Seeds firstSeed.. (`seeds` of them) of a scenario (changed by `walker` before it is
+/// simulated), scored with the test settings (changed by `on`, which sees the seed's scenario)
+/// first and with `off` applied to those second: the on → off comparison of one addition.
 template <class Off, class On = AsSimSettings, class Walker = AsScenario>
 std::vector<std::pair<StepEvaluation, StepEvaluation>> onOff(const char* scenario, int seeds,
                                                              Off off, On onChange = {},
-                                                             Walker walker = {}) {
+                                                             Walker walker = {},
+                                                             int firstSeed = 1) {
     std::vector<std::pair<StepEvaluation, StepEvaluation>> out;
-    for (int seed = 1; seed <= seeds; ++seed) {
+    for (int seed = firstSeed; seed < firstSeed + seeds; ++seed) {
         sim::ScenarioSettings sc = sim::scenario(scenario, static_cast<std::uint64_t>(seed));
         walker(sc);
         const auto walk = sim::simulate(sc);
@@ -204,7 +205,7 @@ class TestStepsSim : public QObject {
         QTest::newRow("parking-loop") << "parking-loop" << QVector<double>{0.99, -1, -1, -1};
         QTest::newRow("backward") << "backward" << QVector<double>{0.95, 0.96, -1, -1};
         QTest::newRow("lateral") << "lateral" << QVector<double>{0.98, -1, 0.97, 0.97};
-        QTest::newRow("mixed") << "mixed" << QVector<double>{0.91, 0.92, 0.94, 0.96};
+        QTest::newRow("mixed") << "mixed" << QVector<double>{0.91, 0.92, 0.96, 0.96};
     }
     void heldOutSeeds() {
         // The scenarios' seeds 1-10 are those of the issue's targets and of every measurement
@@ -388,6 +389,29 @@ class TestStepsSim : public QObject {
             QVERIFY(f1On >= f1Off - 1e-9);
         }
     }
+    void secondSidestepConfirmsTheFirst() {
+        // StepSettings::lateralOpeningConfirm: a bout's first sidestep found by the start
+        // search but smaller than lateralOpeningMinRangeRatio × the walk's steps (lateral range
+        // 0.8-1.0 × on some walkers) is kept when the next sidestep continues the bout; the
+        // frontal steps it overlaps wait for that decision. Measured on the mixed walk's
+        // held-out seeds 11-40 (docs/validation.md): left 0.965 → 0.987, F1 0.9960 → 0.9971;
+        // seeds 1-10, IPOL and Oxford unchanged (no second sidestep after a stop).
+        const auto r = onOff(
+            "mixed", 30, [](StepSettings& o) { o.lateralOpeningConfirm = false; }, AsSimSettings{},
+            AsScenario{}, 11);
+        const auto [f1On, f1Off] = meanOf(r, &StepEvaluation::f1);
+        const auto [leftOn, leftOff] = typedAsItself(r, StepType::Left);
+        const auto [rightOn, rightOff] = typedAsItself(r, StepType::Right);
+        const auto [fwdOn, fwdOff] = typedAsItself(r, StepType::Forward);
+        qInfo(
+            "mixed seeds 11-40: left typed left %.3f without the confirmation, %.3f with it; "
+            "right %.3f, %.3f; forward %.3f, %.3f; F1 %.4f, %.4f",
+            leftOff, leftOn, rightOff, rightOn, fwdOff, fwdOn, f1Off, f1On);
+        QVERIFY(leftOn >= leftOff + 0.01);
+        QVERIFY(rightOn >= rightOff - 1e-9);
+        QVERIFY(fwdOn >= fwdOff - 1e-9);
+        QVERIFY(f1On >= f1Off + 0.0005);
+    }
     void lateralBoutsKeepTheirFirstStep() {
         // StepSettings::lateralBoutStartSearch: a sidestep bout straight out of a forward walk
         // has its first starting minimum hidden by the walk's lower sway minimum; the search
@@ -404,15 +428,23 @@ class TestStepsSim : public QObject {
             QVERIFY(f1On >= f1Off);
         }
         // lateralOpeningMinRangeRatio reaches the detector: asking the first sidestep to be
-        // five times the frontal steps' size leaves those steps to the frontal detector.
+        // five times the frontal steps' size leaves those steps to the frontal detector, unless
+        // the next sidestep confirms them (lateralOpeningConfirm, whose floor is its own).
         const auto walk = sim::simulate(sim::scenario("lateral", 1));
-        StepSettings five = stepSettingsFromJson(R"({"lateralOpeningMinRangeRatio": 5})");
-        five.mounting = Mounting::PlusX;
-        const auto strict =
-            evaluateSteps(detectSteps(walk.recording, five).steps, walk.recording.truth);
         const auto byDefault = evaluateSteps(
             detectSteps(walk.recording, simSettings(walk.recording)).steps, walk.recording.truth);
-        QVERIFY(strict.typeAccuracyOf(StepType::Left) < byDefault.typeAccuracyOf(StepType::Left));
+        for (const char* strictJson : {R"({"lateralOpeningMinRangeRatio": 5,
+                                           "lateralOpeningConfirm": false})",
+                                       R"({"lateralOpeningMinRangeRatio": 5,
+                                           "lateralOpeningConfirmRangeRatio": 5})"}) {
+            StepSettings five = stepSettingsFromJson(strictJson);
+            five.mounting = Mounting::PlusX;
+            const auto strict =
+                evaluateSteps(detectSteps(walk.recording, five).steps, walk.recording.truth);
+            QVERIFY2(
+                strict.typeAccuracyOf(StepType::Left) < byDefault.typeAccuracyOf(StepType::Left),
+                strictJson);
+        }
     }
     void sidestepsStartMoving() {
         // StepSettings::lateralOpeningMinMotion_ms2: after standing, the first lateral minimum

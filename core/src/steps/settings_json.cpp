@@ -63,6 +63,7 @@ StepSettings stepSettingsFromJson(const std::string& text, const StepSettings& b
         PEDNAV_NUM(degenerateVerticalKeepFraction)
         PEDNAV_NUM(closingMinVerticalFraction)
         PEDNAV_NUM(phaseVoteAmbiguity_deg)
+        PEDNAV_NUM(lateralOpeningConfirmRangeRatio)
         PEDNAV_NUM(turningStepRate_dps)
         PEDNAV_NUM(closingMinMotion_ms2)
         PEDNAV_NUM(openingMinMotion_ms2)
@@ -129,6 +130,7 @@ StepSettings stepSettingsFromJson(const std::string& text, const StepSettings& b
                      : k == "lateralMirrorLane"         ? &s.lateralMirrorLane
                      : k == "lateralBoutEndSearch"      ? &s.lateralBoutEndSearch
                      : k == "lateralBoutStartSearch"    ? &s.lateralBoutStartSearch
+                     : k == "lateralOpeningConfirm"     ? &s.lateralOpeningConfirm
                                                         : nullptr;
         if (flag) {
             if (!v.is_boolean())
@@ -197,6 +199,7 @@ void validateStepSettings(const StepSettings& s) {
     range("lateralContinuationMaxFrontalRatio", s.lateralContinuationMaxFrontalRatio, 0.0, 10.0,
           false);
     range("lateralOpeningMinRangeRatio", s.lateralOpeningMinRangeRatio, 0.0, 10.0, false);
+    range("lateralOpeningConfirmRangeRatio", s.lateralOpeningConfirmRangeRatio, 0.0, 10.0, false);
     range("lateralOpeningMinMotion_ms2", s.lateralOpeningMinMotion_ms2, 0.0, 10.0, false);
     range("closingMinVerticalFraction", s.closingMinVerticalFraction, 0.0, 1.0, false);
     range("degenerateVerticalKeepFraction", s.degenerateVerticalKeepFraction, 0.0, 10.0, false);

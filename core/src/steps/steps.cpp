@@ -124,9 +124,13 @@ struct StepDetector::Impl {
         std::int64_t lastStart = -1;
         std::int64_t lastKeptEnd = -1;  ///< end (sample) of the last candidate kept
         StepType lastType = StepType::Unknown;
+        /// lateralOpeningConfirm: a bout's first step that was too small on its own, waiting
+        /// for the lane's next candidate (tentativeEnd: its end sample; -1: none)
+        Candidate tentative;
+        std::int64_t tentativeEnd = -1;
         void reset() {
             dqHead = dqSize = 0;
-            lastStart = lastKeptEnd = -1;
+            lastStart = lastKeptEnd = tentativeEnd = -1;
             lastType = StepType::Unknown;
         }
     };
@@ -665,6 +669,10 @@ struct StepDetector::Impl {
         st.lateralStart = true;
         const std::int64_t prev = ln.lastStart;
         ln.lastStart = centre;
+        // StepSettings::lateralOpeningConfirm: the candidate after a tentative opening decides
+        // on it, whatever becomes of the candidate itself.
+        const bool confirming = ln.tentativeEnd >= 0 && prev == ln.tentativeEnd;
+        ln.tentativeEnd = -1;
         if (prev < 0) return;
         const double dur = at(centre).t - at(prev).t;
         if (dur <= 0) return;
@@ -683,6 +691,14 @@ struct StepDetector::Impl {
         }
         Candidate c = makeCandidate(prev, centre, StepAxis::Lateral, &ln);
         const StepEvidence& e = c.step.evidence;
+        // A candidate that starts where a tentative opening ended: if it is kept as the
+        // bout's continuation, the opening was the bout's first step (lateralOpeningConfirm).
+        const std::int64_t keptEnd = ln.lastKeptEnd;
+        const StepType keptType = ln.lastType;
+        if (confirming) {
+            ln.lastKeptEnd = prev;
+            ln.lastType = ln.tentative.step.type;
+        }
         // A step that continues a lateral bout (it starts where the last kept lateral step
         // ended) may have its maximum near the centre, e.g. the last sidestep before walking
         // on: it keeps the bout's type instead of being dropped (lateralBoutContinuation).
@@ -702,8 +718,21 @@ struct StepDetector::Impl {
         // The lane keeps the steps of its side (§6 slopes on its signal); a central one
         // that continues the lane's bout takes the bout's type, which is the lane's side.
         const bool ownSide = !cfg.lateralMirrorLane || c.step.type == ln.side;
-        const bool keep = shape && (central ? continues : ownSide) && !turns && !still;
+        bool keep = shape && (central ? continues : ownSide) && !turns && !still;
         if (still && shape && !central && !turns) eraseConflicting(c);
+        if (confirming) {
+            ln.lastKeptEnd = keptEnd;
+            ln.lastType = keptType;
+            if (keep) {
+                const StepType openingType = ln.tentative.step.type;
+                if (accept(std::move(ln.tentative))) {
+                    ln.lastKeptEnd = prev;
+                    ln.lastType = openingType;
+                } else if (central) {
+                    keep = false;  // it continued a bout whose first step lost its merge
+                }
+            }
+        }
         if (!keep) {
             ++st.lateralRejected;
             if (!shape) openLateralBout(ln, prev, centre);
@@ -806,6 +835,16 @@ struct StepDetector::Impl {
             turns || std::abs(e.maxPosition - 0.5) < cfg.lateralCentralHalfWidth ||
             (cfg.lateralMirrorLane && c.step.type != ln.side)) {
             ++st.lateralRejected;
+            // StepSettings::lateralOpeningConfirm: too small alone, but a sidestep in every
+            // other respect; the lane's next candidate decides.
+            if (cfg.lateralOpeningConfirm && walking && !large && nf > 0 &&
+                e.lateralRange_ms2 >= cfg.lateralOpeningConfirmRangeRatio * frontalRange / nf &&
+                lateralShape(e, cfg.lateralContinuationMaxFrontalRatio) && !turns &&
+                std::abs(e.maxPosition - 0.5) >= cfg.lateralCentralHalfWidth &&
+                (!cfg.lateralMirrorLane || c.step.type == ln.side)) {
+                ln.tentative = std::move(c);
+                ln.tentativeEnd = next;
+            }
             return;
         }
         const StepType type = c.step.type;
@@ -950,6 +989,21 @@ struct StepDetector::Impl {
     }
 
     // ---- §8 corrections and emission --------------------------------------------------
+    /// StepSettings::lateralOpeningConfirm: a step that a tentative bout opening overlaps
+    /// waits until the lane's next candidate has decided on the opening.
+    /// The next candidate is due within lateralMaxDurationFactor (1.3 by default) windows of
+    /// the opening's end and is known half a window later; at most that long.
+    bool heldByOpening(const Step& x, double tNow) const {
+        const double factor = cfg.lateralMaxDurationFactor > 0.0 ? cfg.lateralMaxDurationFactor
+                                                                 : kOpeningSearchMax_windows;
+        const double wait_s = (factor + 0.5) * cfg.lateralWindow_s;
+        for (const auto& ln : lanes)
+            if (ln.tentativeEnd >= 0 && tNow - ln.tentative.step.end_s < wait_s &&
+                conflicts(x, ln.tentative.step))
+                return true;
+        return false;
+    }
+
     void emitReady(double now, bool all) {
         const double tNow = now - delay_s;
         while (!pending.empty()) {
@@ -959,7 +1013,7 @@ struct StepDetector::Impl {
             const bool ready =
                 all || (((pending.size() >= 3 && tNow - pending[2].step.end_s >= cfg.mergeWait_s) ||
                          tNow - pending[0].step.end_s >= cfg.maxStepDuration_s + cfg.mergeWait_s) &&
-                        !boutStartWaits(tNow));
+                        !boutStartWaits(tNow) && !heldByOpening(pending.front().step, tNow));
             if (!ready) break;
             finalizeFront();
         }

@@ -172,6 +172,13 @@ struct StepSettings {
     /// mean frontal range of the frontal steps before it (final or pending, ending at most
     /// half a window after its start, not overlapping it)
     double lateralOpeningMinRangeRatio = 1.0;
+    /// (addition) lateralBoutStartSearch: a found first step below lateralOpeningMinRangeRatio
+    /// (but at least lateralOpeningConfirmRangeRatio × those frontal steps) that passes every
+    /// other test is kept when the lane's next candidate starts at its end and is kept as the
+    /// bout's continuation: the second sidestep confirms the first. A walker who stops after
+    /// a walk has no second one.
+    bool lateralOpeningConfirm = true;
+    double lateralOpeningConfirmRangeRatio = 0.5;  ///< lateralOpeningConfirm: its floor
     double overlapFraction =
         0.5;  ///< merge: two steps overlap when they share this fraction of the shorter
     double mergeWait_s = 0.7;  ///< merge: how long after its end a step may still be challenged [s]

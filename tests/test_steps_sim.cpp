@@ -389,6 +389,41 @@ class TestStepsSim : public QObject {
             QVERIFY(f1On >= f1Off - 1e-9);
         }
     }
+    void learntMountingAtAnyYaw() {
+        // §2: the frontal axis learnt (mounting auto) whichever way the unit is turned on the
+        // trunk: the sensor's x axis lateral (90°, 270°), backward (180°) or between (135°)
+        // gives the figures of the unit worn with x frontal (0°), within 0.01 (seeds 1-10).
+        auto learntAt = [](const char* name, double yaw) {
+            return onOff(
+                name, 10, [](StepSettings&) {},
+                [](StepSettings& on, const sim::ScenarioSettings&) {
+                    on.mounting = Mounting::Auto;
+                },
+                [yaw](sim::ScenarioSettings& sc) { sc.mountingYaw_deg = yaw; });
+        };
+        for (const char* name : {"backward", "lateral", "mixed"}) {
+            const auto atZero = learntAt(name, 0.0);
+            for (double yaw : {90.0, 135.0, 180.0, 270.0}) {
+                const auto turned = learntAt(name, yaw);
+                const double f1 = meanOf(turned, &StepEvaluation::f1).first;
+                qInfo("%s, unit turned %.0f deg, mounting auto: F1 %.4f (at 0 deg: %.4f)", name,
+                      yaw, f1, meanOf(atZero, &StepEvaluation::f1).first);
+                QVERIFY(f1 >= 0.995);
+                for (StepType t :
+                     {StepType::Forward, StepType::Backward, StepType::Left, StepType::Right}) {
+                    const double ref = typedAsItself(atZero, t).first;
+                    if (std::isnan(ref)) continue;
+                    const double got = typedAsItself(turned, t).first;
+                    QVERIFY2(got >= ref - 0.01,
+                             qPrintable(QString("%1 at %2 deg: %3 typed as itself, at 0 deg %4")
+                                            .arg(stepTypeName(t))
+                                            .arg(yaw)
+                                            .arg(got)
+                                            .arg(ref)));
+                }
+            }
+        }
+    }
     void secondSidestepConfirmsTheFirst() {
         // StepSettings::lateralOpeningConfirm: a bout's first sidestep found by the start
         // search but smaller than lateralOpeningMinRangeRatio × the walk's steps (lateral range

@@ -444,6 +444,20 @@ class TestStepsSim : public QObject {
             leftOff, leftOn, rightOff, rightOn, fwdOff, fwdOn, f1Off, f1On);
         QVERIFY(leftOn >= leftOff + 0.01);
         QVERIFY(rightOn >= rightOff - 1e-9);
+        // The case that showed it: mixed seed 14's left bout after a forward walk (true left
+        // steps from 28.07 s). Its first sidestep is 0.99 × the walk's steps; it is found, and
+        // its evidence says why.
+        const auto walk = sim::simulate(sim::scenario("mixed", 14));
+        const auto steps = detectSteps(walk.recording, simSettings(walk.recording)).steps;
+        const auto first = std::find_if(steps.begin(), steps.end(), [](const Step& x) {
+            return x.evidence.correction == StepCorrection::ConfirmedOpening;
+        });
+        QVERIFY(first != steps.end());
+        QCOMPARE(first->type, StepType::Left);
+        QCOMPARE(first->evidence.axis, StepAxis::Lateral);
+        QVERIFY(std::abs(first->start_s - 28.07) < 0.1);
+        QCOMPARE(QString(stepCorrectionName(first->evidence.correction)),
+                 QString("confirmed_opening"));
         QVERIFY(fwdOn >= fwdOff - 1e-9);
         QVERIFY(f1On >= f1Off + 0.0005);
     }

@@ -23,6 +23,8 @@ const char* stepCorrectionName(StepCorrection c) {
             return "reclassified";
         case StepCorrection::MergedPivot:
             return "merged_pivot";
+        case StepCorrection::ConfirmedOpening:
+            return "confirmed_opening";
         default:
             return "none";
     }
@@ -725,6 +727,7 @@ struct StepDetector::Impl {
             ln.lastType = keptType;
             if (keep) {
                 const StepType openingType = ln.tentative.step.type;
+                ln.tentative.step.evidence.correction = StepCorrection::ConfirmedOpening;
                 if (accept(std::move(ln.tentative))) {
                     ln.lastKeptEnd = prev;
                     ln.lastType = openingType;

@@ -284,9 +284,10 @@ struct StepSettings {
 enum class StepAxis { Frontal, Lateral };
 const char* stepAxisName(StepAxis a);  ///< "frontal", "lateral"
 
-enum class StepCorrection { None, MergedDegenerate, Reclassified, MergedPivot };
+enum class StepCorrection { None, MergedDegenerate, Reclassified, MergedPivot, ConfirmedOpening };
 /// "none", "merged", "reclassified", "merged_pivot" (a turn's pivot joined it:
-/// StepSettings::pivotDensityFraction)
+/// StepSettings::pivotDensityFraction), "confirmed_opening" (a sidestep bout's first step,
+/// kept because the next sidestep continued the bout: StepSettings::lateralOpeningConfirm)
 const char* stepCorrectionName(StepCorrection c);
 
 /// What decided a step (§5-8).

@@ -693,28 +693,23 @@ struct StepDetector::Impl {
         }
         Candidate c = makeCandidate(prev, centre, StepAxis::Lateral, &ln);
         const StepEvidence& e = c.step.evidence;
-        // A candidate that starts where a tentative opening ended: if it is kept as the
-        // bout's continuation, the opening was the bout's first step (lateralOpeningConfirm).
-        const std::int64_t keptEnd = ln.lastKeptEnd;
-        const StepType keptType = ln.lastType;
-        if (confirming) {
-            ln.lastKeptEnd = prev;
-            ln.lastType = ln.tentative.step.type;
-        }
+        // The lane's bout so far: after a tentative opening (lateralOpeningConfirm), as if it
+        // had been kept; if this candidate is kept as its continuation, it was the first step.
+        const std::int64_t boutEnd = confirming ? prev : ln.lastKeptEnd;
+        const StepType boutType = confirming ? ln.tentative.step.type : ln.lastType;
         // A step that continues a lateral bout (it starts where the last kept lateral step
         // ended) may have its maximum near the centre, e.g. the last sidestep before walking
         // on: it keeps the bout's type instead of being dropped (lateralBoutContinuation).
         const bool central = std::abs(e.maxPosition - 0.5) < cfg.lateralCentralHalfWidth;
         const bool continues =
-            cfg.lateralBoutContinuation && prev == ln.lastKeptEnd &&
-            ln.lastType != StepType::Unknown &&
+            cfg.lateralBoutContinuation && prev == boutEnd && boutType != StepType::Unknown &&
             e.frontalRange_ms2 <= cfg.lateralContinuationMaxFrontalRatio * e.lateralRange_ms2;
         const bool turns = sidestepTurns(c, prev, centre);
         // StepSettings::lateralOpeningMinMotion_ms2: a bout's first sidestep moves over its
         // first half; one that starts in stillness runs from a minimum of the standing
         // walker's noise to the first push.
         const bool still =
-            cfg.lateralOpeningMinMotion_ms2 > 0.0 && prev != ln.lastKeptEnd &&
+            cfg.lateralOpeningMinMotion_ms2 > 0.0 && prev != boutEnd &&
             span(&Sample::l, prev, prev + (centre - prev) / 2) < cfg.lateralOpeningMinMotion_ms2;
         const bool shape = lateralShape(e, cfg.lateralMaxFrontalRatio);
         // The lane keeps the steps of its side (§6 slopes on its signal); a central one
@@ -722,18 +717,13 @@ struct StepDetector::Impl {
         const bool ownSide = !cfg.lateralMirrorLane || c.step.type == ln.side;
         bool keep = shape && (central ? continues : ownSide) && !turns && !still;
         if (still && shape && !central && !turns) eraseConflicting(c);
-        if (confirming) {
-            ln.lastKeptEnd = keptEnd;
-            ln.lastType = keptType;
-            if (keep) {
-                const StepType openingType = ln.tentative.step.type;
-                ln.tentative.step.evidence.correction = StepCorrection::ConfirmedOpening;
-                if (accept(std::move(ln.tentative))) {
-                    ln.lastKeptEnd = prev;
-                    ln.lastType = openingType;
-                } else if (central) {
-                    keep = false;  // it continued a bout whose first step lost its merge
-                }
+        if (confirming && keep) {
+            ln.tentative.step.evidence.correction = StepCorrection::ConfirmedOpening;
+            if (accept(std::move(ln.tentative))) {
+                ln.lastKeptEnd = boutEnd;
+                ln.lastType = boutType;
+            } else if (central) {
+                keep = false;  // it continued a bout whose first step lost its merge
             }
         }
         if (!keep) {
@@ -789,6 +779,13 @@ struct StepDetector::Impl {
         return best;
     }
 
+    /// The longest sidestep, in lateral windows: lateralMaxDurationFactor, or
+    /// kOpeningSearchMax_windows without it (the bout-start search's reach).
+    double longestSidestep_windows() const {
+        return cfg.lateralMaxDurationFactor > 0.0 ? cfg.lateralMaxDurationFactor
+                                                  : kOpeningSearchMax_windows;
+    }
+
     /// StepSettings::lateralBoutStartSearch: the candidate [prev, next] that would open a
     /// lateral bout was no sidestep (too long, or failing the §7 range tests); the lowest
     /// local minimum of the lateral signal in [kOpeningSearchMin_windows,
@@ -797,10 +794,8 @@ struct StepDetector::Impl {
     /// Without lateralMaxDurationFactor (0) the search reaches kOpeningSearchMax_windows.
     void openLateralBout(LateralLane& ln, std::int64_t prev, std::int64_t next) {
         if (!cfg.lateralBoutStartSearch || prev == ln.lastKeptEnd) return;
-        const double longest = cfg.lateralMaxDurationFactor > 0.0 ? cfg.lateralMaxDurationFactor
-                                                                  : kOpeningSearchMax_windows;
         const std::int64_t lo = std::max<std::int64_t>(
-            prev + 1, next - std::llround(longest * cfg.lateralWindow_s * rate));
+            prev + 1, next - std::llround(longestSidestep_windows() * cfg.lateralWindow_s * rate));
         const std::int64_t hi =
             next - std::llround(kOpeningSearchMin_windows * cfg.lateralWindow_s * rate);
         const std::int64_t best = lowestLateralMinimum(ln, lo, hi);
@@ -832,19 +827,18 @@ struct StepDetector::Impl {
         };
         for (const Step& f : emitted) walked(f);
         for (const Candidate& f : pending) walked(f.step);
-        const bool large =
-            nf > 0 && e.lateralRange_ms2 >= cfg.lateralOpeningMinRangeRatio * frontalRange / nf;
-        if (!walking || !large || !lateralShape(e, cfg.lateralContinuationMaxFrontalRatio) ||
-            turns || std::abs(e.maxPosition - 0.5) < cfg.lateralCentralHalfWidth ||
-            (cfg.lateralMirrorLane && c.step.type != ln.side)) {
+        const bool sidestep = walking && lateralShape(e, cfg.lateralContinuationMaxFrontalRatio) &&
+                              !turns &&
+                              std::abs(e.maxPosition - 0.5) >= cfg.lateralCentralHalfWidth &&
+                              (!cfg.lateralMirrorLane || c.step.type == ln.side);
+        // Its size against the walk's steps (lateralOpeningMinRangeRatio; 0 without them).
+        const double size = nf > 0 ? e.lateralRange_ms2 * nf / frontalRange : 0.0;
+        if (!sidestep || !(size >= cfg.lateralOpeningMinRangeRatio)) {
             ++st.lateralRejected;
             // StepSettings::lateralOpeningConfirm: too small alone, but a sidestep in every
             // other respect; the lane's next candidate decides.
-            if (cfg.lateralOpeningConfirm && walking && !large && nf > 0 &&
-                e.lateralRange_ms2 >= cfg.lateralOpeningConfirmRangeRatio * frontalRange / nf &&
-                lateralShape(e, cfg.lateralContinuationMaxFrontalRatio) && !turns &&
-                std::abs(e.maxPosition - 0.5) >= cfg.lateralCentralHalfWidth &&
-                (!cfg.lateralMirrorLane || c.step.type == ln.side)) {
+            if (sidestep && cfg.lateralOpeningConfirm &&
+                size >= cfg.lateralOpeningConfirmRangeRatio) {
                 ln.tentative = std::move(c);
                 ln.tentativeEnd = next;
             }
@@ -997,9 +991,7 @@ struct StepDetector::Impl {
     /// The next candidate is due within lateralMaxDurationFactor (1.3 by default) windows of
     /// the opening's end and is known half a window later; at most that long.
     bool heldByOpening(const Step& x, double tNow) const {
-        const double factor = cfg.lateralMaxDurationFactor > 0.0 ? cfg.lateralMaxDurationFactor
-                                                                 : kOpeningSearchMax_windows;
-        const double wait_s = (factor + 0.5) * cfg.lateralWindow_s;
+        const double wait_s = (longestSidestep_windows() + 0.5) * cfg.lateralWindow_s;
         for (const auto& ln : lanes)
             if (ln.tentativeEnd >= 0 && tNow - ln.tentative.step.end_s < wait_s &&
                 conflicts(x, ln.tentative.step))

@@ -110,21 +110,32 @@ std::pair<double, double> meanOf(const std::vector<std::pair<StepEvaluation, Ste
     return {on, off};
 }
 
+/// e's confusion added to sum's: StepEvaluation::typeAccuracyOf() of the sum is pooled over
+/// the matched steps of every evaluation added.
+void addConfusion(StepEvaluation& sum, const StepEvaluation& e) {
+    for (std::size_t t = 0; t < 5; ++t)
+        for (std::size_t d = 0; d < 5; ++d) sum.confusion[t][d] += e.confusion[t][d];
+}
+
 /// Pooled over the seeds of onOff(): the share of the matched true steps of type `t` typed
-/// `t`, with the addition, then without it.
+/// `t`, with the addition, then without it (NaN: no such step).
 std::pair<double, double> typedAsItself(
     const std::vector<std::pair<StepEvaluation, StepEvaluation>>& r, StepType t) {
-    const auto k = static_cast<std::size_t>(t);
-    std::size_t okOn = 0, okOff = 0, nOn = 0, nOff = 0;
+    StepEvaluation on, off;
     for (const auto& [a, b] : r) {
-        for (std::size_t d = 0; d < 5; ++d) {
-            nOn += a.confusion[k][d];
-            nOff += b.confusion[k][d];
-        }
-        okOn += a.confusion[k][k];
-        okOff += b.confusion[k][k];
+        addConfusion(on, a);
+        addConfusion(off, b);
     }
-    return {double(okOn) / double(nOn), double(okOff) / double(nOff)};
+    return {on.typeAccuracyOf(t), off.typeAccuracyOf(t)};
+}
+
+/// onOff()'s mean F1 and its pooled left and right typing: with the addition, then without.
+struct Sides {
+    std::pair<double, double> f1, left, right;
+};
+Sides sidesOf(const std::vector<std::pair<StepEvaluation, StepEvaluation>>& r) {
+    return {meanOf(r, &StepEvaluation::f1), typedAsItself(r, StepType::Left),
+            typedAsItself(r, StepType::Right)};
 }
 
 /// Mean F1 and pooled confusion of a scenario's seeds first..last with the test settings,
@@ -132,12 +143,9 @@ std::pair<double, double> typedAsItself(
 /// followed it within maxStepDuration_s, is not emitted again when its boundary comes late).
 struct SeedScores {
     double f1 = 0.0;
-    std::size_t ok[5] = {}, tot[5] = {};  ///< per true type: typed as itself, matched
-    QString twoStarts;                    ///< the first seed and time where two steps start
-    double typed(StepType t) const {
-        const auto k = static_cast<std::size_t>(t);
-        return tot[k] ? double(ok[k]) / double(tot[k]) : NAN;
-    }
+    StepEvaluation pooled;  ///< the seeds' confusions summed (addConfusion)
+    QString twoStarts;      ///< the first seed and time where two steps start
+    double typed(StepType t) const { return pooled.typeAccuracyOf(t); }
 };
 SeedScores scoreSeeds(const std::string& name, std::uint64_t first, std::uint64_t last) {
     SeedScores r;
@@ -150,11 +158,7 @@ SeedScores scoreSeeds(const std::string& name, std::uint64_t first, std::uint64_
                     QString("seed %1: two steps start at %2 s").arg(seed).arg(res.steps[i].start_s);
         const auto ev = evaluateSteps(res.steps, walk.recording.truth);
         r.f1 += ev.f1 / double(last - first + 1);
-        for (int t = 0; t < 5; ++t)
-            for (int d = 0; d < 5; ++d) {
-                r.tot[t] += ev.confusion[t][d];
-                if (t == d) r.ok[t] += ev.confusion[t][d];
-            }
+        addConfusion(r.pooled, ev);
     }
     return r;
 }
@@ -434,9 +438,10 @@ class TestStepsSim : public QObject {
         const auto r = onOff(
             "mixed", 30, [](StepSettings& o) { o.lateralOpeningConfirm = false; }, AsSimSettings{},
             AsScenario{}, 11);
-        const auto [f1On, f1Off] = meanOf(r, &StepEvaluation::f1);
-        const auto [leftOn, leftOff] = typedAsItself(r, StepType::Left);
-        const auto [rightOn, rightOff] = typedAsItself(r, StepType::Right);
+        const auto [f1, left, right] = sidesOf(r);
+        const auto [f1On, f1Off] = f1;
+        const auto [leftOn, leftOff] = left;
+        const auto [rightOn, rightOff] = right;
         const auto [fwdOn, fwdOff] = typedAsItself(r, StepType::Forward);
         qInfo(
             "mixed seeds 11-40: left typed left %.3f without the confirmation, %.3f with it; "
@@ -836,9 +841,10 @@ class TestStepsSim : public QObject {
                     sc.stepDuration_s *= factor;
                     sc.lateralStepDuration_s *= factor;
                 });
-            const auto [f1Own, f1Default] = meanOf(r, &StepEvaluation::f1);
-            const auto [leftOwn, leftDefault] = typedAsItself(r, StepType::Left);
-            const auto [rightOwn, rightDefault] = typedAsItself(r, StepType::Right);
+            const Sides sides = sidesOf(r);
+            const auto [f1Own, f1Default] = sides.f1;
+            const auto [leftOwn, leftDefault] = sides.left;
+            const auto [rightOwn, rightDefault] = sides.right;
             qInfo(
                 "sidesteps of %.2f s: window %.2f s: F1 %.4f, left %.3f, right %.3f; default "
                 "window: F1 %.4f, left %.3f, right %.3f",

@@ -57,6 +57,7 @@ class TestCli : public QObject {
         QCOMPARE(cli({"info"}).exitCode, 1);
         QCOMPARE(cli({"info", "x", "--bogus"}).exitCode, 1);
         QCOMPARE(cli({"simulate", "no-such-scenario", "--out", "/tmp/x"}).exitCode, 1);
+        QCOMPARE(cli({"simulate", "mixed", "--lean", "1.5", "--out", "/tmp/x"}).exitCode, 1);
         QCOMPARE(cli({"--help"}).exitCode, 0);
     }
     void badInputIsExitTwoWithPlace() {
@@ -90,6 +91,25 @@ class TestCli : public QObject {
         QVERIFY(!r.crashed);
         QCOMPARE(r.exitCode, 2);
         QVERIFY2(r.err.contains("huge.csv"), r.err.constData());
+    }
+    void simulateLeaningWalker() {
+        // --lean: the same walk and truth, another trunk attitude (and its metadata).
+        QTemporaryDir dir;
+        for (const char* lean : {"0", "0.8"}) {
+            const Run r = cli({"simulate", "backward", "--seed", "2", "--lean", lean, "--out",
+                               dir.filePath(QString("l") + lean)});
+            QVERIFY2(r.exitCode == 0, r.err.constData());
+        }
+        auto read = [&](const QString& f) {
+            QFile file(dir.filePath(f));
+            return file.open(QIODevice::ReadOnly) ? file.readAll() : QByteArray();
+        };
+        QCOMPARE(read("l0/truth_steps.csv"), read("l0.8/truth_steps.csv"));
+        QVERIFY(!read("l0/truth_steps.csv").isEmpty());
+        const QByteArray upright = read("l0/recording.csv"), leaning = read("l0.8/recording.csv");
+        QVERIFY(upright != leaning);
+        QVERIFY(!upright.contains("# acceleration_lean:"));
+        QVERIFY2(leaning.contains("# acceleration_lean: 0.80"), leaning.left(600).constData());
     }
     void simulateInfoConvert() {
         QTemporaryDir dir;

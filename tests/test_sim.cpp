@@ -4,6 +4,7 @@
 #include <QtTest>
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -569,6 +570,57 @@ class TestSim : public QObject {
                 maxDiff, std::abs(acc->axes[2][i] - s.acc.gravity_ms2 - w.track[i].walkAcc_ms2[2]));
         }
         QVERIFY2(maxDiff < 1e-9, std::to_string(maxDiff).c_str());
+    }
+
+    void trunkLeansIntoItsAcceleration() {
+        // GaitSettings::accelerationLean: 1 is a rigid inverted pendulum, whose frontal
+        // accelerometer does not see the walker speeding up; 0 an upright trunk, whose frontal
+        // reading over the first step holds the speed gained. The kinematics are the same.
+        auto run = [](double lean) {
+            ScenarioSettings s = quiet(scenario("backward", 1));
+            s.tilt_deg = s.roll_deg = 0.0;
+            s.gait.trunkPitch_deg = s.gait.trunkRoll_deg = s.gait.trunkYaw_deg = 0.0;
+            s.gait.accelerationLean = lean;
+            return simulate(s);
+        };
+        const SimulatedWalk upright = run(0.0), pendulum = run(1.0), half = run(0.5);
+        QCOMPARE(pendulum.track.size(), upright.track.size());
+        double maxKinematic = 0.0, maxPitch = 0.0;
+        for (std::size_t i = 0; i < upright.track.size(); ++i) {
+            for (int k = 0; k < 3; ++k)
+                maxKinematic = std::max(maxKinematic, std::abs(pendulum.track[i].walkAcc_ms2[k] -
+                                                               upright.track[i].walkAcc_ms2[k]));
+            const Eigen::Quaterniond q(pendulum.track[i].attitude[0], pendulum.track[i].attitude[1],
+                                       pendulum.track[i].attitude[2],
+                                       pendulum.track[i].attitude[3]);
+            const Eigen::Vector3d x = q * Eigen::Vector3d::UnitX();  // sensor frontal, in ENU
+            maxPitch = std::max(maxPitch, std::asin(std::clamp(-x.z(), -1.0, 1.0)) / kDeg);
+        }
+        QVERIFY2(maxKinematic < 1e-12, std::to_string(maxKinematic).c_str());
+        QVERIFY2(maxPitch > 3.0 && maxPitch < 30.0, std::to_string(maxPitch).c_str());
+        // Mean sensor-x reading over the first forward step (from rest).
+        const auto& truth = upright.recording.truth.steps;
+        QVERIFY(truth.size() > 2);
+        const double t0 = truth[0].time_s, t1 = truth[1].time_s;
+        auto meanFrontal = [&](const SimulatedWalk& w) {
+            const Channel* acc = w.recording.find(ChannelKind::Acceleration);
+            double sum = 0.0;
+            int n = 0;
+            for (std::size_t i = 0; i < w.recording.size(); ++i)
+                if (w.recording.time_s[i] >= t0 && w.recording.time_s[i] < t1) {
+                    sum += acc->axes[0][i];
+                    ++n;
+                }
+            return sum / std::max(n, 1);
+        };
+        const double up = meanFrontal(upright), pe = meanFrontal(pendulum), ha = meanFrontal(half);
+        qInfo("first step's mean frontal reading: upright %.3f, half lean %.3f, pendulum %.3f m/s2",
+              up, ha, pe);
+        // What the pendulum does not see is the speed gained (the rest is the gait's own swing,
+        // which both trunks see); half the lean hides half of it.
+        const double gained = up - pe;
+        QVERIFY2(gained > 0.5 && pe < 0.3 * up, std::to_string(gained).c_str());
+        QVERIFY2(std::abs((up - ha) - 0.5 * gained) < 0.1 * gained, std::to_string(ha).c_str());
     }
 
     void writesTheFolder() {

@@ -6,6 +6,7 @@
 #include <QtTest>
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 
@@ -84,6 +85,57 @@ void checkBatchEqualsStreaming(const Recording& rec) {
     }
 }
 
+/// How far the trunk leans into its own acceleration at one start or stop of an IPOL trial
+/// (sim::GaitSettings::accelerationLean): over `window` samples from `from`, the frontal
+/// acceleration the trunk's accelerometer reads as if it stayed upright, against the true
+/// horizontal one (the specific force rotated by the gyro into the attitude of the standing
+/// seconds `ref`, gravity removed). The attitude is integrated forward from `a` to `b`, or
+/// backward from `b` when the walker stands after the window. Returns {true, trunk} [m/s²].
+std::pair<double, double> leanAt(const Recording& rec, std::size_t a, std::size_t b,
+                                 std::size_t refFrom, std::size_t refTo, std::size_t from,
+                                 std::size_t window, bool backward) {
+    const Channel* acc = rec.find(ChannelKind::Acceleration);
+    const Channel* gyr = rec.find(ChannelKind::AngularRate);
+    auto at = [](const Channel* c, std::size_t i) {
+        return Eigen::Vector3d(c->axes[0][i], c->axes[1][i], c->axes[2][i]);
+    };
+    Eigen::Vector3d g0 = Eigen::Vector3d::Zero();
+    for (std::size_t i = refFrom; i < refTo; ++i) g0 += at(acc, i);
+    g0 /= double(refTo - refFrom);
+    const Eigen::Vector3d up = g0.normalized();
+    const double dt = (rec.time_s[b] - rec.time_s[a]) / double(b - a);
+    std::vector<Eigen::Matrix3d> R(b - a + 1, Eigen::Matrix3d::Identity());
+    auto step = [&](std::size_t i, double sign) {
+        const Eigen::Vector3d w = at(gyr, i);
+        return w.norm() > 0
+                   ? Eigen::Matrix3d(Eigen::AngleAxisd(sign * w.norm() * dt, w.normalized()))
+                   : Eigen::Matrix3d::Identity();
+    };
+    if (backward)
+        for (std::size_t k = b - a; k-- > 0;) R[k] = R[k + 1] * step(a + k, -1.0);
+    else
+        for (std::size_t k = 1; k <= b - a; ++k) R[k] = R[k - 1] * step(a + k - 1, 1.0);
+    std::vector<Eigen::Vector3d> lin(b - a + 1);
+    Eigen::Vector3d v = Eigen::Vector3d::Zero(), vSum = Eigen::Vector3d::Zero();
+    for (std::size_t k = 0; k <= b - a; ++k) {
+        const Eigen::Vector3d l = R[k] * at(acc, a + k) - g0;
+        lin[k] = l - l.dot(up) * up;
+        v += lin[k] * dt;
+        vSum += v;
+    }
+    const Eigen::Vector3d frontal = (vSum - vSum.dot(up) * up).normalized();  // the walk's way
+    double truth = 0.0, trunk = 0.0;
+    for (std::size_t i = from; i < from + window; ++i) {
+        truth += lin[i - a].dot(frontal);
+        trunk += (at(acc, i) - g0).dot(frontal);
+    }
+    return {truth / double(window), trunk / double(window)};
+}
+
+double median(std::vector<double> x) {
+    std::sort(x.begin(), x.end());
+    return x.empty() ? std::nan("") : x[x.size() / 2];
+}
 }  // namespace
 
 class TestStepsReal : public QObject {
@@ -305,6 +357,57 @@ class TestStepsReal : public QObject {
         QVERIFY(minF1 >= 0.93);  // the issue's target
         QVERIFY(cnt <= 2.0);     // the issue's target
         QVERIFY(fwd >= 0.98);    // the issue's target
+    }
+    void trunkLeansIntoItsAcceleration() {
+        // The evidence for sim::GaitSettings::accelerationLean (docs/validation.md, "Does the
+        // trunk lean into its acceleration?"): at each IPOL trial's start (0.8 s from the
+        // first toe-off) and stop (0.8 s to the last heel strike), the share of the true
+        // horizontal acceleration that an accelerometer on the trunk does not see because the
+        // trunk pitched into it, 1 − trunk / true.
+        PEDNAV_REQUIRE_SHARED_DATA(dir);
+        const fs::path folder = fs::path(dir) / "ipol-lowerback-gait" / "GaitData";
+        std::vector<double> starts, stops, startTrue, stopTrue;
+        for (const auto& e : fs::directory_iterator(folder)) {
+            const std::string name = e.path().filename().string();
+            if (name.size() < 7 || name.substr(name.size() - 7) != "_lb.txt") continue;
+            const Recording rec = importRecording(e.path().string());
+            QVERIFY(!rec.truth.trials.empty() && rec.find(ChannelKind::AngularRate));
+            const double rate = 1.0 / (rec.time_s[1] - rec.time_s[0]);
+            auto index = [&](double t) {
+                return std::size_t(std::lround((t - rec.time_s.front()) * rate));
+            };
+            const std::size_t n = rec.size(), w = std::size_t(std::lround(0.8 * rate));
+            const std::size_t before = std::size_t(std::lround(1.2 * rate)),
+                              after = std::size_t(std::lround(2.0 * rate)),
+                              ref = std::size_t(std::lround(0.5 * rate));
+            const std::size_t i0 = index(rec.truth.trials.front().start_s);
+            if (i0 >= before + ref && i0 + after < n) {  // stands before its first toe-off
+                const auto [t, k] = leanAt(rec, i0 - before, i0 + after, i0 - before - ref,
+                                           i0 - before, i0, w, false);
+                starts.push_back(1.0 - k / t);
+                startTrue.push_back(t);
+            }
+            const std::size_t i1 = index(rec.truth.trials.back().end_s);
+            if (i1 >= after && i1 + before + ref < n) {  // stands after its last heel strike
+                const auto [t, k] = leanAt(rec, i1 - after, i1 + before, i1 + before,
+                                           i1 + before + ref, i1 - w, w, true);
+                stops.push_back(1.0 - k / t);
+                stopTrue.push_back(t);
+            }
+        }
+        qInfo(
+            "IPOL: trunk lean share at %zu starts: median %.2f (true acceleration median %.2f "
+            "m/s2); at %zu stops: median %.2f (%.2f m/s2)",
+            starts.size(), median(starts), median(startTrue), stops.size(), median(stops),
+            median(stopTrue));
+        QVERIFY(starts.size() >= 15 && stops.size() >= 10);
+        // An upright trunk would read the whole acceleration (share 0). Today: 0.84 at the
+        // starts, 0.61 at the stops.
+        QVERIFY2(median(starts) > 0.6 && median(starts) < 1.1,
+                 qPrintable(QString::number(median(starts))));
+        QVERIFY2(median(stops) > 0.4 && median(stops) < 0.8,
+                 qPrintable(QString::number(median(stops))));
+        QVERIFY(median(startTrue) > 0.5);
     }
     void ipolAnyMountingAndRate() {
         // pns-method.md §1-2: the unit leans by an unknown tilt, its heading on the body is

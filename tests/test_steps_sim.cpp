@@ -147,10 +147,13 @@ struct SeedScores {
     QString twoStarts;      ///< the first seed and time where two steps start
     double typed(StepType t) const { return pooled.typeAccuracyOf(t); }
 };
-SeedScores scoreSeeds(const std::string& name, std::uint64_t first, std::uint64_t last) {
+SeedScores scoreSeeds(const std::string& name, std::uint64_t first, std::uint64_t last,
+                      double lean = 0.0) {
     SeedScores r;
     for (std::uint64_t seed = first; seed <= last; ++seed) {
-        const auto walk = sim::simulate(sim::scenario(name, seed));
+        sim::ScenarioSettings sc = sim::scenario(name, seed);
+        sc.gait.accelerationLean = lean;  // sim::GaitSettings::accelerationLean
+        const auto walk = sim::simulate(sc);
         const auto res = detectSteps(walk.recording, simSettings(walk.recording));
         for (std::size_t i = 1; i < res.steps.size(); ++i)
             if (!(res.steps[i].start_s > res.steps[i - 1].start_s + 1e-9) && r.twoStarts.isEmpty())
@@ -221,6 +224,39 @@ class TestStepsSim : public QObject {
         const SeedScores sc = scoreSeeds(name.toStdString(), 11, 40);
         QVERIFY2(sc.twoStarts.isEmpty(), qPrintable(sc.twoStarts));
         qInfo("%s, seeds 11-40: mean F1 %.4f, forward %.3f, backward %.3f, left %.3f, right %.3f",
+              qPrintable(name), sc.f1, sc.typed(StepType::Forward), sc.typed(StepType::Backward),
+              sc.typed(StepType::Left), sc.typed(StepType::Right));
+        QVERIFY2(sc.f1 >= 0.995, qPrintable(QString("F1 %1").arg(sc.f1)));
+        for (int t = 0; t < 4; ++t) {
+            if (minTyped[t] < 0) continue;
+            const double typed = sc.typed(static_cast<StepType>(t));
+            QVERIFY2(typed >= minTyped[t],
+                     qPrintable(QString("%1 typed as itself %2 (floor %3)")
+                                    .arg(stepTypeName(static_cast<StepType>(t)))
+                                    .arg(typed)
+                                    .arg(minTyped[t])));
+        }
+    }
+    void leaningTrunk_data() {
+        // Minimum type accuracies per true type (forward, backward, left, right; -1: none)
+        // when the trunk pitches into its acceleration as IPOL's does (accelerationLean 0.7,
+        // docs/validation.md, "Does the trunk lean into its acceleration?"): today's levels
+        // less about two points.
+        QTest::addColumn<QString>("name");
+        QTest::addColumn<QVector<double>>("minTyped");
+        QTest::newRow("parking-loop") << "parking-loop" << QVector<double>{0.99, -1, -1, -1};
+        QTest::newRow("backward") << "backward" << QVector<double>{0.92, 0.88, -1, -1};
+        QTest::newRow("lateral") << "lateral" << QVector<double>{0.98, -1, 0.97, 0.97};
+        QTest::newRow("mixed") << "mixed" << QVector<double>{0.94, 0.89, 0.96, 0.97};
+    }
+    void leaningTrunk() {
+        // A trunk that leans into its starts and stops hides most of the speed it gains
+        // from its own accelerometer; the steps must still be found.
+        QFETCH(QString, name);
+        QFETCH(QVector<double>, minTyped);
+        const SeedScores sc = scoreSeeds(name.toStdString(), 1, 10, 0.7);
+        QVERIFY2(sc.twoStarts.isEmpty(), qPrintable(sc.twoStarts));
+        qInfo("%s, lean 0.7: mean F1 %.4f, forward %.3f, backward %.3f, left %.3f, right %.3f",
               qPrintable(name), sc.f1, sc.typed(StepType::Forward), sc.typed(StepType::Backward),
               sc.typed(StepType::Left), sc.typed(StepType::Right));
         QVERIFY2(sc.f1 >= 0.995, qPrintable(QString("F1 %1").arg(sc.f1)));

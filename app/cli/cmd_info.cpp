@@ -150,9 +150,10 @@ int cmdConvert(int argc, char** argv) {
 }
 
 int cmdSimulate(int argc, char** argv) {
-    Args a = parseArgs(argc, argv, 2, {"--seed", "--out", "--rate"});
+    Args a = parseArgs(argc, argv, 2, {"--seed", "--out", "--rate", "--lean"});
     if (a.positional.size() != 1 || !a.has("--out"))
-        throw UsageError("usage: pednav-cli simulate SCENARIO --seed N --out DIR [--rate HZ]");
+        throw UsageError(
+            "usage: pednav-cli simulate SCENARIO --seed N --out DIR [--rate HZ] [--lean F]");
     long long seed = a.getInt("--seed", 1);
     if (seed < 0) throw UsageError("--seed must be a non-negative integer");
     sim::ScenarioSettings s;
@@ -165,6 +166,11 @@ int cmdSimulate(int argc, char** argv) {
         double r = a.getDouble("--rate", s.rate_hz);
         if (r < 25 || r > 400) throw UsageError("--rate must be between 25 and 400 Hz");
         s.rate_hz = r;
+    }
+    if (a.has("--lean")) {
+        const double c = a.getDouble("--lean", s.gait.accelerationLean);
+        if (!(c >= 0.0 && c <= 1.0)) throw UsageError("--lean must be between 0 and 1");
+        s.gait.accelerationLean = c;
     }
     sim::SimulatedWalk walk = sim::simulate(s);
     sim::writeSimulation(walk, a.get("--out"));

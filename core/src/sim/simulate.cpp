@@ -276,6 +276,16 @@ class Kinematics {
             g.roll += x.roll;
             g.yaw += x.yaw;
         }
+        // The trunk pitches into the mean path's frontal acceleration
+        // (GaitSettings::accelerationLean): a = g·tan(lean) for c = 1.
+        if (s_.gait.accelerationLean > 0.0) {
+            Eigen::Vector2d p, v, a;
+            path(t, p, v, a);
+            const double frontal =
+                (bodyToWorld(plan_.azimuth(t)).transpose() * Eigen::Vector3d(a.x(), a.y(), 0.0))
+                    .x();
+            g.pitch += std::atan(s_.gait.accelerationLean * frontal / s_.acc.gravity_ms2);
+        }
         return g;
     }
 
@@ -588,6 +598,8 @@ SimulatedWalk simulate(const ScenarioSettings& s) {
         {"gyro_bias_dps", triple(bias0, 4)},
         {"disturbance_threshold_uT", fmt(s.mag.disturbanceThreshold_uT)},
     };
+    if (s.gait.accelerationLean > 0.0)
+        meta.extra.emplace_back("acceleration_lean", fmt(s.gait.accelerationLean, 2));
     return walk;
 }
 

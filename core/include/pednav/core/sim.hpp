@@ -75,6 +75,13 @@ struct GaitSettings {
     double trunkPitch_deg = 1.0;  ///< trunk pitch oscillation, once per step [°]
     double trunkRoll_deg = 1.5;   ///< trunk roll oscillation [°]
     double trunkYaw_deg = 2.0;    ///< trunk yaw oscillation, once per stride [°]
+    /// The trunk pitches into the frontal acceleration a of the mean path (starting,
+    /// stopping, reversing) by atan(accelerationLean · a / g): 1 is a rigid inverted pendulum,
+    /// whose frontal accelerometer does not see its own acceleration; 0 (the default) keeps
+    /// the trunk upright. IPOL's lower-back stops and starts lean by 0.61 and 0.84 of that
+    /// (docs/validation.md, "Does the trunk lean into its acceleration?"); lateral
+    /// accelerations (turns, sidesteps) keep the trunk upright [fraction, 0-1].
+    double accelerationLean = 0.0;
 };
 
 /// A magnetic dipole along the route (a car): B = μ0/(4π)·(3(m·r̂)r̂ − m)/r³.

@@ -90,10 +90,14 @@ void checkBatchEqualsStreaming(const Recording& rec) {
 /// acceleration the trunk's accelerometer reads as if it stayed upright, against the true
 /// horizontal one (the specific force rotated by the gyro into the attitude of the standing
 /// seconds `ref`, gravity removed). The attitude is integrated forward from `a` to `b`, or
-/// backward from `b` when the walker stands after the window. Returns {true, trunk} [m/s²].
-std::pair<double, double> leanAt(const Recording& rec, std::size_t a, std::size_t b,
-                                 std::size_t refFrom, std::size_t refTo, std::size_t from,
-                                 std::size_t window, bool backward) {
+/// backward from `b` when the walker stands after the window.
+struct LeanFigures {
+    double truth_ms2 = 0.0, trunk_ms2 = 0.0;  ///< means over the window
+    double peakLean_deg = 0.0;                ///< largest pitch from the standing attitude
+    double peakAcc_ms2 = 0.0;                 ///< largest 0.1 s mean |true acceleration|
+};
+LeanFigures leanAt(const Recording& rec, std::size_t a, std::size_t b, std::size_t refFrom,
+                   std::size_t refTo, std::size_t from, std::size_t window, bool backward) {
     const Channel* acc = rec.find(ChannelKind::Acceleration);
     const Channel* gyr = rec.find(ChannelKind::AngularRate);
     auto at = [](const Channel* c, std::size_t i) {
@@ -124,12 +128,18 @@ std::pair<double, double> leanAt(const Recording& rec, std::size_t a, std::size_
         vSum += v;
     }
     const Eigen::Vector3d frontal = (vSum - vSum.dot(up) * up).normalized();  // the walk's way
-    double truth = 0.0, trunk = 0.0;
+    LeanFigures out;
+    const std::size_t smooth = std::max<std::size_t>(1, std::size_t(std::lround(0.1 / dt)));
     for (std::size_t i = from; i < from + window; ++i) {
-        truth += lin[i - a].dot(frontal);
-        trunk += (at(acc, i) - g0).dot(frontal);
+        out.truth_ms2 += lin[i - a].dot(frontal) / double(window);
+        out.trunk_ms2 += (at(acc, i) - g0).dot(frontal) / double(window);
+        const double tilt = std::asin(std::clamp((R[i - a] * up).dot(frontal), -1.0, 1.0));
+        out.peakLean_deg = std::max(out.peakLean_deg, std::abs(tilt) * 180.0 / M_PI);
+        double m = 0.0;
+        for (std::size_t j = i; j < i + smooth && j <= b; ++j) m += lin[j - a].dot(frontal);
+        out.peakAcc_ms2 = std::max(out.peakAcc_ms2, std::abs(m) / double(smooth));
     }
-    return {truth / double(window), trunk / double(window)};
+    return out;
 }
 
 double median(std::vector<double> x) {
@@ -366,7 +376,7 @@ class TestStepsReal : public QObject {
         // trunk pitched into it, 1 − trunk / true.
         PEDNAV_REQUIRE_SHARED_DATA(dir);
         const fs::path folder = fs::path(dir) / "ipol-lowerback-gait" / "GaitData";
-        std::vector<double> starts, stops, startTrue, stopTrue;
+        std::vector<double> starts, stops, startTrue, stopTrue, peakLean, peakAcc;
         for (const auto& e : fs::directory_iterator(folder)) {
             const std::string name = e.path().filename().string();
             if (name.size() < 7 || name.substr(name.size() - 7) != "_lb.txt") continue;
@@ -382,17 +392,19 @@ class TestStepsReal : public QObject {
                               ref = std::size_t(std::lround(0.5 * rate));
             const std::size_t i0 = index(rec.truth.trials.front().start_s);
             if (i0 >= before + ref && i0 + after < n) {  // stands before its first toe-off
-                const auto [t, k] = leanAt(rec, i0 - before, i0 + after, i0 - before - ref,
-                                           i0 - before, i0, w, false);
-                starts.push_back(1.0 - k / t);
-                startTrue.push_back(t);
+                const LeanFigures f = leanAt(rec, i0 - before, i0 + after, i0 - before - ref,
+                                             i0 - before, i0, w, false);
+                starts.push_back(1.0 - f.trunk_ms2 / f.truth_ms2);
+                startTrue.push_back(f.truth_ms2);
+                peakLean.push_back(f.peakLean_deg);
+                peakAcc.push_back(f.peakAcc_ms2);
             }
             const std::size_t i1 = index(rec.truth.trials.back().end_s);
             if (i1 >= after && i1 + before + ref < n) {  // stands after its last heel strike
-                const auto [t, k] = leanAt(rec, i1 - after, i1 + before, i1 + before,
-                                           i1 + before + ref, i1 - w, w, true);
-                stops.push_back(1.0 - k / t);
-                stopTrue.push_back(t);
+                const LeanFigures f = leanAt(rec, i1 - after, i1 + before, i1 + before,
+                                             i1 + before + ref, i1 - w, w, true);
+                stops.push_back(1.0 - f.trunk_ms2 / f.truth_ms2);
+                stopTrue.push_back(f.truth_ms2);
             }
         }
         qInfo(
@@ -400,6 +412,10 @@ class TestStepsReal : public QObject {
             "m/s2); at %zu stops: median %.2f (%.2f m/s2)",
             starts.size(), median(starts), median(startTrue), stops.size(), median(stops),
             median(stopTrue));
+        qInfo(
+            "IPOL starts: peak pitch from standing median %.1f deg, peak acceleration (0.1 s "
+            "mean) median %.2f m/s2",
+            median(peakLean), median(peakAcc));
         QVERIFY(starts.size() >= 15 && stops.size() >= 10);
         // An upright trunk would read the whole acceleration (share 0). Today: 0.84 at the
         // starts, 0.61 at the stops.

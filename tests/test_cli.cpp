@@ -58,6 +58,7 @@ class TestCli : public QObject {
         QCOMPARE(cli({"info", "x", "--bogus"}).exitCode, 1);
         QCOMPARE(cli({"simulate", "no-such-scenario", "--out", "/tmp/x"}).exitCode, 1);
         QCOMPARE(cli({"simulate", "mixed", "--lean", "1.5", "--out", "/tmp/x"}).exitCode, 1);
+        QCOMPARE(cli({"simulate", "mixed", "--smoothing", "-1", "--out", "/tmp/x"}).exitCode, 1);
         QCOMPARE(cli({"--help"}).exitCode, 0);
     }
     void badInputIsExitTwoWithPlace() {
@@ -93,7 +94,8 @@ class TestCli : public QObject {
         QVERIFY2(r.err.contains("huge.csv"), r.err.constData());
     }
     void simulateLeaningWalker() {
-        // --lean: the same walk and truth, another trunk attitude (and its metadata).
+        // --lean: the same steps and truth, another trunk attitude (and its metadata);
+        // --smoothing: the same steps, a gentler speed-up.
         QTemporaryDir dir;
         for (const char* lean : {"0", "0.8"}) {
             const Run r = cli({"simulate", "backward", "--seed", "2", "--lean", lean, "--out",
@@ -110,6 +112,19 @@ class TestCli : public QObject {
         QVERIFY(upright != leaning);
         QVERIFY(!upright.contains("# acceleration_lean:"));
         QVERIFY2(leaning.contains("# acceleration_lean: 0.80"), leaning.left(600).constData());
+        const Run r = cli({"simulate", "backward", "--seed", "2", "--smoothing", "0.4", "--out",
+                           dir.filePath("s")});
+        QVERIFY2(r.exitCode == 0, r.err.constData());
+        // The same steps: a truth step's time is the minimum of the kinematic acceleration
+        // near its double support, which the gentler speed-up moves by milliseconds.
+        auto types = [&](const QString& f) {
+            QStringList out;
+            for (const QString& row : QString(read(f)).trimmed().split('\n'))
+                out << row.section(',', 1);
+            return out;
+        };
+        QCOMPARE(types("s/truth_steps.csv"), types("l0/truth_steps.csv"));
+        QVERIFY(read("s/recording.csv").contains("# path_smoothing_s: 0.40"));
     }
     void simulateInfoConvert() {
         QTemporaryDir dir;

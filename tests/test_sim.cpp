@@ -623,6 +623,55 @@ class TestSim : public QObject {
         QVERIFY2(std::abs((up - ha) - 0.5 * gained) < 0.1 * gained, std::to_string(ha).c_str());
     }
 
+    void smoothedPathStartsBeforeTheFirstStep() {
+        // GaitSettings::pathSmoothing_s: the same steps, the same route and length, but the
+        // walker starts moving before the first step and speeds up more gently. The mean
+        // path's frontal acceleration is read from the trunk's pitch with accelerationLean 1
+        // and the trunk's own oscillations off (tan(pitch) = a / g).
+        auto run = [](double h) {
+            ScenarioSettings s = quiet(scenario("parking-loop", 2));
+            s.tilt_deg = s.roll_deg = 0.0;
+            s.gait.trunkPitch_deg = s.gait.trunkRoll_deg = s.gait.trunkYaw_deg = 0.0;
+            s.gait.accelerationLean = 1.0;
+            s.gait.pathSmoothing_s = h;
+            return simulate(s);
+        };
+        const SimulatedWalk quintic = run(0.0), smooth = run(0.4);
+        QCOMPARE(smooth.recording.truth.steps.size(), quintic.recording.truth.steps.size());
+        auto length = [](const SimulatedWalk& w) {
+            double l = 0.0;
+            for (std::size_t i = 1; i < w.track.size(); ++i)
+                l += std::hypot(w.track[i].east_m - w.track[i - 1].east_m,
+                                w.track[i].north_m - w.track[i - 1].north_m);
+            return l;
+        };
+        const double lq = length(quintic), ls = length(smooth);
+        QVERIFY2(std::abs(ls - lq) < 0.01 * lq, qPrintable(QString("%1 %2").arg(ls).arg(lq)));
+        const auto& endQ = quintic.track.back();
+        const auto& endS = smooth.track.back();
+        QVERIFY(std::hypot(endS.east_m - endQ.east_m, endS.north_m - endQ.north_m) < 1e-6);
+        const double t0 = quintic.recording.truth.steps.front().time_s;
+        const auto& before = smooth.track[sampleAt(smooth, t0 - 0.2)];
+        QVERIFY(std::hypot(before.east_m, before.north_m) > 1e-3);  // moving already
+        const auto& still = quintic.track[sampleAt(quintic, t0 - 0.2)];
+        QCOMPARE(std::hypot(still.east_m, still.north_m), 0.0);
+        auto peakAcceleration = [&](const SimulatedWalk& w) {
+            double peak = 0.0;
+            for (const auto& tp : w.track) {
+                if (tp.time_s < t0 - 0.5 || tp.time_s > t0 + 0.8) continue;
+                const Eigen::Quaterniond q(tp.attitude[0], tp.attitude[1], tp.attitude[2],
+                                           tp.attitude[3]);
+                const Eigen::Vector3d x = q * Eigen::Vector3d::UnitX();
+                peak = std::max(peak, std::abs(std::tan(std::asin(-x.z()))) * 9.80665);
+            }
+            return peak;
+        };
+        const double pq = peakAcceleration(quintic), ps = peakAcceleration(smooth);
+        qInfo("first start's peak mean-path acceleration: quintic %.2f, smoothed 0.4 s %.2f m/s2",
+              pq, ps);
+        QVERIFY2(pq > 2.0 && ps < 0.5 * pq, qPrintable(QString("%1 %2").arg(pq).arg(ps)));
+    }
+
     void writesTheFolder() {
         const SimulatedWalk w = simulate(scenario("mixed", 1));
         const std::filesystem::path dir =

@@ -150,10 +150,11 @@ int cmdConvert(int argc, char** argv) {
 }
 
 int cmdSimulate(int argc, char** argv) {
-    Args a = parseArgs(argc, argv, 2, {"--seed", "--out", "--rate", "--lean"});
+    Args a = parseArgs(argc, argv, 2, {"--seed", "--out", "--rate", "--lean", "--smoothing"});
     if (a.positional.size() != 1 || !a.has("--out"))
         throw UsageError(
-            "usage: pednav-cli simulate SCENARIO --seed N --out DIR [--rate HZ] [--lean F]");
+            "usage: pednav-cli simulate SCENARIO --seed N --out DIR [--rate HZ] [--lean F] "
+            "[--smoothing S]");
     long long seed = a.getInt("--seed", 1);
     if (seed < 0) throw UsageError("--seed must be a non-negative integer");
     sim::ScenarioSettings s;
@@ -171,6 +172,11 @@ int cmdSimulate(int argc, char** argv) {
         const double c = a.getDouble("--lean", s.gait.accelerationLean);
         if (!(c >= 0.0 && c <= 1.0)) throw UsageError("--lean must be between 0 and 1");
         s.gait.accelerationLean = c;
+    }
+    if (a.has("--smoothing")) {
+        const double h = a.getDouble("--smoothing", s.gait.pathSmoothing_s);
+        if (!(h >= 0.0 && h <= 2.0)) throw UsageError("--smoothing must be between 0 and 2 s");
+        s.gait.pathSmoothing_s = h;
     }
     sim::SimulatedWalk walk = sim::simulate(s);
     sim::writeSimulation(walk, a.get("--out"));

@@ -118,6 +118,23 @@ void quintic(double u, double h[4], double d1[4], double d2[4]) {
     d2[3] = -24.0 * u + 84.0 * u2 - 60.0 * u3;
 }
 
+// A raised-cosine kernel of half-width h (unit area), its integral C and the integral D
+// of C: the velocity of a box of unit speed over [0, T] smoothed by the kernel is
+// C(t) − C(t − T), its displacement D(t) − D(t − T).
+double kernelK(double x, double h) {
+    return std::abs(x) >= h ? 0.0 : (1.0 + std::cos(kPi * x / h)) / (2.0 * h);
+}
+double kernelC(double x, double h) {
+    if (x <= -h) return 0.0;
+    if (x >= h) return 1.0;
+    return (x + h) / (2.0 * h) + std::sin(kPi * x / h) / (2.0 * kPi);
+}
+double kernelD(double x, double h) {
+    if (x <= -h) return 0.0;
+    if (x >= h) return x;
+    return (x + h) * (x + h) / (4.0 * h) - h / (2.0 * kPi * kPi) * (std::cos(kPi * x / h) + 1.0);
+}
+
 }  // namespace
 
 double motionOffset(StepType type) {
@@ -207,6 +224,30 @@ void Bout::meanPath(double t, Eigen::Vector2d& p, Eigen::Vector2d& v, Eigen::Vec
     p = h[0] * p0 + h[1] * v0 + h[2] * p1 + h[3] * v1;
     v = (d1[0] * p0 + d1[1] * v0 + d1[2] * p1 + d1[3] * v1) / T;
     a = (d2[0] * p0 + d2[1] * v0 + d2[2] * p1 + d2[3] * v1) / (T * T);
+}
+
+void Bout::smoothDisplacement(double t, double h, Eigen::Vector2d& d, Eigen::Vector2d& v,
+                              Eigen::Vector2d& a) const {
+    d.setZero();
+    v.setZero();
+    a.setZero();
+    const std::size_t n = steps.size();
+    if (t <= knotT_[0] - h) return;
+    if (t >= knotT_[n] + h) {
+        d = knotP_[n] - knotP_[0];
+        return;
+    }
+    // Steps that ended more than h ago have moved the walker by their whole length.
+    const auto it = std::upper_bound(knotT_.begin() + 1, knotT_.end(), t - h);
+    const std::size_t k0 = static_cast<std::size_t>(it - knotT_.begin()) - 1;
+    d = knotP_[k0] - knotP_[0];
+    for (std::size_t k = k0; k < n && knotT_[k] - h < t; ++k) {
+        const double x0 = t - knotT_[k], x1 = t - knotT_[k + 1];
+        const Eigen::Vector2d V = (knotP_[k + 1] - knotP_[k]) / (knotT_[k + 1] - knotT_[k]);
+        d += V * (kernelD(x0, h) - kernelD(x1, h));
+        v += V * (kernelC(x0, h) - kernelC(x1, h));
+        a += V * (kernelK(x0, h) - kernelK(x1, h));
+    }
 }
 
 double Bout::envelope(double phi) const {

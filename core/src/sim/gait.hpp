@@ -72,6 +72,12 @@ class Bout {
     double phase(double t) const;
     /// Mean path (ENU horizontal): position, velocity, acceleration.
     void meanPath(double t, Eigen::Vector2d& p, Eigen::Vector2d& v, Eigen::Vector2d& a) const;
+    /// Displacement of the mean path from the bout's start position, its velocity and its
+    /// acceleration, when each step's mean velocity (its length over its duration) is
+    /// smoothed by a raised-cosine kernel of half-width h (GaitSettings::pathSmoothing_s):
+    /// the walker starts moving h before the first step and comes to rest h after the last.
+    void smoothDisplacement(double t, double h, Eigen::Vector2d& d, Eigen::Vector2d& v,
+                            Eigen::Vector2d& a) const;
     /// Gait signals at t (zero far from the bout).
     GaitSample gait(double t, const GaitSettings& g, double rate_hz) const;
     const Eigen::Vector2d& knotPosition(int k) const { return knotP_[static_cast<std::size_t>(k)]; }

@@ -255,6 +255,18 @@ class Kinematics {
         v.setZero();
         a.setZero();
         const auto& bouts = plan_.bouts;
+        const double h = s_.gait.pathSmoothing_s;
+        if (h > 0.0 && !bouts.empty()) {
+            p = bouts.front().knotPosition(0);
+            Eigen::Vector2d dp, dv, da;
+            for (const auto& b : bouts) {
+                b.smoothDisplacement(t, h, dp, dv, da);
+                p += dp;
+                v += dv;
+                a += da;
+            }
+            return;
+        }
         auto it = std::upper_bound(bouts.begin(), bouts.end(), t,
                                    [](double x, const Bout& b) { return x < b.start(); });
         if (it == bouts.begin()) {
@@ -600,6 +612,8 @@ SimulatedWalk simulate(const ScenarioSettings& s) {
     };
     if (s.gait.accelerationLean > 0.0)
         meta.extra.emplace_back("acceleration_lean", fmt(s.gait.accelerationLean, 2));
+    if (s.gait.pathSmoothing_s > 0.0)
+        meta.extra.emplace_back("path_smoothing_s", fmt(s.gait.pathSmoothing_s, 2));
     return walk;
 }
 

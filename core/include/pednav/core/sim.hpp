@@ -82,6 +82,12 @@ struct GaitSettings {
     /// (docs/validation.md, "Does the trunk lean into its acceleration?"); lateral
     /// accelerations (turns, sidesteps) keep the trunk upright [fraction, 0-1].
     double accelerationLean = 0.0;
+    /// 0: the mean path is a quintic through the step boundaries, at rest at the bout's ends
+    /// and at direction changes, with no acceleration at any step boundary. > 0: each step's
+    /// mean velocity smoothed by a raised-cosine kernel of this half-width, so the walker
+    /// starts moving this long before the first step (the weight shift) and the speed builds
+    /// up over the first steps [s].
+    double pathSmoothing_s = 0.0;
 };
 
 /// A magnetic dipole along the route (a car): B = μ0/(4π)·(3(m·r̂)r̂ − m)/r³.

@@ -1,5 +1,8 @@
 // The main window, offscreen: opens recordings, shows every channel, reports bad files.
 #include <qwt_plot.h>
+#include <QAbstractSpinBox>
+#include <QComboBox>
+#include <QScrollArea>
 #include <QSettings>
 #include <QSignalSpy>
 #include <QStandardPaths>
@@ -67,6 +70,28 @@ class TestMainWindow : public QObject {
         QVERIFY(w.openPathBlocking(QString::fromStdString(path)));
         QCOMPARE(w.recordingView()->curveCount(), 3);
         QVERIFY(!w.grab().isNull());
+    }
+    void settingsFieldsAreNotCutOff() {
+        // The settings dock opens wide enough for every field: its scroll area has no
+        // horizontal scroll bar, so a narrower dock would cut the fields at its right edge.
+        app::MainWindow w;
+        w.resize(1600, 1000);
+        w.show();
+        QVERIFY(QTest::qWaitForWindowExposed(&w));
+        auto* scroll = w.findChild<QScrollArea*>();
+        QVERIFY(scroll && scroll->widget());
+        const int visible = scroll->viewport()->width();
+        int fields = 0;
+        for (QWidget* f : scroll->widget()->findChildren<QWidget*>()) {
+            if (!qobject_cast<QComboBox*>(f) && !qobject_cast<QAbstractSpinBox*>(f)) continue;
+            const int right = f->mapTo(scroll->widget(), QPoint(f->width(), 0)).x();
+            QVERIFY2(right <= visible, qPrintable(QString("%1: right edge %2, visible width %3")
+                                                      .arg(f->toolTip().left(40))
+                                                      .arg(right)
+                                                      .arg(visible)));
+            ++fields;
+        }
+        QVERIFY(fields > 10);
     }
 };
 

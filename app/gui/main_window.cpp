@@ -139,8 +139,7 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
     dock->setFeatures(QDockWidget::DockWidgetMovable | QDockWidget::DockWidgetClosable |
                       QDockWidget::DockWidgetFloatable);
     addDockWidget(Qt::LeftDockWidgetArea, dock);
-    settingsPanel_->setMinimumWidth(300);
-    resizeDocks({dock}, {250}, Qt::Horizontal);
+    resizeDocks({dock}, {settingsPanel_->minimumWidth()}, Qt::Horizontal);
 
     info_ = new QLabel(this);
     progress_ = new QProgressBar(this);

@@ -11,6 +11,7 @@
 #include <QLineEdit>
 #include <QPushButton>
 #include <QScrollArea>
+#include <QScrollBar>
 #include <QToolButton>
 #include <QVBoxLayout>
 
@@ -175,6 +176,10 @@ SettingsPanel::SettingsPanel(QWidget* parent) : QWidget(parent) {
     v->addWidget(reset);
     v->addStretch(1);
     applyToWidgets(base_);
+    // Wide enough for every label and field: the horizontal scroll bar is off, so a
+    // narrower panel would cut the fields off at its right edge.
+    setMinimumWidth(inner->minimumSizeHint().width() +
+                    scroll->verticalScrollBar()->sizeHint().width() + 2);
 }
 
 SettingsPanel::~SettingsPanel() = default;

@@ -166,6 +166,26 @@ SeedScores scoreSeeds(const std::string& name, std::uint64_t first, std::uint64_
     return r;
 }
 
+/// "mean F1 …, forward …, backward …, left …, right …" of pooled seed scores.
+QString figuresOf(const SeedScores& sc) {
+    return QString::asprintf("mean F1 %.4f, forward %.3f, backward %.3f, left %.3f, right %.3f",
+                             sc.f1, sc.typed(StepType::Forward), sc.typed(StepType::Backward),
+                             sc.typed(StepType::Left), sc.typed(StepType::Right));
+}
+/// The first type typed as itself below its floor (floors per true type: forward, backward,
+/// left, right; −1: none), as a message; empty when every type reaches its floor.
+QString belowFloors(const SeedScores& sc, const QVector<double>& minTyped) {
+    for (int t = 0; t < 4; ++t) {
+        const double typed = sc.typed(static_cast<StepType>(t));
+        if (minTyped[t] >= 0 && !(typed >= minTyped[t]))
+            return QString("%1 typed as itself %2 (floor %3)")
+                .arg(stepTypeName(static_cast<StepType>(t)))
+                .arg(typed)
+                .arg(minTyped[t]);
+    }
+    return {};
+}
+
 }  // namespace
 
 class TestStepsSim : public QObject {
@@ -223,19 +243,10 @@ class TestStepsSim : public QObject {
         QFETCH(QVector<double>, minTyped);
         const SeedScores sc = scoreSeeds(name.toStdString(), 11, 40);
         QVERIFY2(sc.twoStarts.isEmpty(), qPrintable(sc.twoStarts));
-        qInfo("%s, seeds 11-40: mean F1 %.4f, forward %.3f, backward %.3f, left %.3f, right %.3f",
-              qPrintable(name), sc.f1, sc.typed(StepType::Forward), sc.typed(StepType::Backward),
-              sc.typed(StepType::Left), sc.typed(StepType::Right));
+        qInfo("%s, seeds 11-40: %s", qPrintable(name), qPrintable(figuresOf(sc)));
         QVERIFY2(sc.f1 >= 0.995, qPrintable(QString("F1 %1").arg(sc.f1)));
-        for (int t = 0; t < 4; ++t) {
-            if (minTyped[t] < 0) continue;
-            const double typed = sc.typed(static_cast<StepType>(t));
-            QVERIFY2(typed >= minTyped[t],
-                     qPrintable(QString("%1 typed as itself %2 (floor %3)")
-                                    .arg(stepTypeName(static_cast<StepType>(t)))
-                                    .arg(typed)
-                                    .arg(minTyped[t])));
-        }
+        const QString low = belowFloors(sc, minTyped);
+        QVERIFY2(low.isEmpty(), qPrintable(low));
     }
     void leaningTrunk_data() {
         // Minimum type accuracies per true type (forward, backward, left, right; -1: none)
@@ -256,19 +267,10 @@ class TestStepsSim : public QObject {
         QFETCH(QVector<double>, minTyped);
         const SeedScores sc = scoreSeeds(name.toStdString(), 1, 10, 0.7);
         QVERIFY2(sc.twoStarts.isEmpty(), qPrintable(sc.twoStarts));
-        qInfo("%s, lean 0.7: mean F1 %.4f, forward %.3f, backward %.3f, left %.3f, right %.3f",
-              qPrintable(name), sc.f1, sc.typed(StepType::Forward), sc.typed(StepType::Backward),
-              sc.typed(StepType::Left), sc.typed(StepType::Right));
+        qInfo("%s, lean 0.7: %s", qPrintable(name), qPrintable(figuresOf(sc)));
         QVERIFY2(sc.f1 >= 0.995, qPrintable(QString("F1 %1").arg(sc.f1)));
-        for (int t = 0; t < 4; ++t) {
-            if (minTyped[t] < 0) continue;
-            const double typed = sc.typed(static_cast<StepType>(t));
-            QVERIFY2(typed >= minTyped[t],
-                     qPrintable(QString("%1 typed as itself %2 (floor %3)")
-                                    .arg(stepTypeName(static_cast<StepType>(t)))
-                                    .arg(typed)
-                                    .arg(minTyped[t])));
-        }
+        const QString low = belowFloors(sc, minTyped);
+        QVERIFY2(low.isEmpty(), qPrintable(low));
     }
     void noSidestepsInFastTurns() {
         // StepSettings::lateralMaxTurnRate_dps: in the walked turns of the mixed walks the

@@ -142,10 +142,7 @@ LeanFigures leanAt(const Recording& rec, std::size_t a, std::size_t b, std::size
     return out;
 }
 
-double median(std::vector<double> x) {
-    std::sort(x.begin(), x.end());
-    return x.empty() ? std::nan("") : x[x.size() / 2];
-}
+using test::median;
 }  // namespace
 
 class TestStepsReal : public QObject {
@@ -377,11 +374,15 @@ class TestStepsReal : public QObject {
         PEDNAV_REQUIRE_SHARED_DATA(dir);
         const fs::path folder = fs::path(dir) / "ipol-lowerback-gait" / "GaitData";
         std::vector<double> starts, stops, startTrue, stopTrue, peakLean, peakAcc;
+        test::EdgeFrontal edges;  // what the detector's frontal axis reads there
         for (const auto& e : fs::directory_iterator(folder)) {
             const std::string name = e.path().filename().string();
             if (name.size() < 7 || name.substr(name.size() - 7) != "_lb.txt") continue;
             const Recording rec = importRecording(e.path().string());
             QVERIFY(!rec.truth.trials.empty() && rec.find(ChannelKind::AngularRate));
+            const test::EdgeFrontal ed = test::edgeStepFrontal(rec, autoSettings());
+            edges.first_ms2.insert(edges.first_ms2.end(), ed.first_ms2.begin(), ed.first_ms2.end());
+            edges.last_ms2.insert(edges.last_ms2.end(), ed.last_ms2.begin(), ed.last_ms2.end());
             const double rate = 1.0 / (rec.time_s[1] - rec.time_s[0]);
             auto index = [&](double t) {
                 return std::size_t(std::lround((t - rec.time_s.front()) * rate));
@@ -416,6 +417,11 @@ class TestStepsReal : public QObject {
             "IPOL starts: peak pitch from standing median %.1f deg, peak acceleration (0.1 s "
             "mean) median %.2f m/s2",
             median(peakLean), median(peakAcc));
+        qInfo(
+            "IPOL: mean filtered frontal over a walk's first step median %.2f m/s2 (%zu), over "
+            "its last %.2f m/s2 (%zu)",
+            median(edges.first_ms2), edges.first_ms2.size(), median(edges.last_ms2),
+            edges.last_ms2.size());
         QVERIFY(starts.size() >= 15 && stops.size() >= 10);
         // An upright trunk would read the whole acceleration (share 0). Today: 0.84 at the
         // starts, 0.61 at the stops.

@@ -9,6 +9,7 @@
 #include "pednav/core/evaluation.hpp"
 #include "pednav/core/sim.hpp"
 #include "pednav/core/steps.hpp"
+#include "test_support.hpp"
 
 using namespace pednav;
 
@@ -259,6 +260,32 @@ class TestStepsSim : public QObject {
         QTest::newRow("backward") << "backward" << QVector<double>{0.92, 0.88, -1, -1};
         QTest::newRow("lateral") << "lateral" << QVector<double>{0.98, -1, 0.97, 0.97};
         QTest::newRow("mixed") << "mixed" << QVector<double>{0.94, 0.89, 0.96, 0.97};
+    }
+    void leaningTrunkHidesTheSpeedUp() {
+        // What the detector's frontal axis reads over a walk's first and last step, upright
+        // and leaning (lateral walk, seeds 1-20: its forward bouts start and end at rest);
+        // IPOL's lower back reads about −0.1 and −0.4 m/s2 (test_steps_real).
+        double first[2], last[2];
+        for (int lean = 0; lean < 2; ++lean) {
+            test::EdgeFrontal all;
+            for (std::uint64_t seed = 1; seed <= 20; ++seed) {
+                sim::ScenarioSettings sc = sim::scenario("lateral", seed);
+                sc.gait.accelerationLean = lean ? 0.7 : 0.0;
+                const auto walk = sim::simulate(sc);
+                const auto e = test::edgeStepFrontal(walk.recording, simSettings(walk.recording));
+                all.first_ms2.insert(all.first_ms2.end(), e.first_ms2.begin(), e.first_ms2.end());
+                all.last_ms2.insert(all.last_ms2.end(), e.last_ms2.begin(), e.last_ms2.end());
+            }
+            first[lean] = test::median(all.first_ms2);
+            last[lean] = test::median(all.last_ms2);
+            qInfo(
+                "lateral seeds 1-20, lean %.1f: mean filtered frontal over a walk's first step "
+                "median %.2f m/s2 (%zu), over its last %.2f m/s2 (%zu)",
+                lean ? 0.7 : 0.0, first[lean], all.first_ms2.size(), last[lean],
+                all.last_ms2.size());
+        }
+        QVERIFY(first[0] > 0.8 && last[0] < -0.6);  // the upright trunk reads the speed change
+        QVERIFY(first[1] < 0.6 * first[0] && last[1] > 0.6 * last[0]);
     }
     void leaningTrunk() {
         // A trunk that leans into its starts and stops hides most of the speed it gains

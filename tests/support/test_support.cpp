@@ -1,7 +1,10 @@
 #include "test_support.hpp"
 
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
+#include <limits>
+#include <vector>
 
 namespace pednav::test {
 
@@ -24,6 +27,48 @@ std::string sourceDir() {
 }
 std::string cliPath() {
     return env("PEDNAV_CLI");
+}
+
+EdgeFrontal edgeStepFrontal(const Recording& rec, const StepSettings& settings) {
+    const StepDetectionResult res = detectSteps(rec, settings);
+    StepDetector det(res.rate_hz, settings);
+    const StepInputReader reader(rec);
+    std::vector<double> t, f;
+    for (std::size_t i = 0; i < rec.size(); ++i) {
+        reader.push(det, rec.time_s[i], i);
+        t.push_back(det.state().time_s - det.filterDelay_s());  // on the steps' clock
+        f.push_back(det.state().frontal_ms2);
+    }
+    auto meanOver = [&](const Step& s) {
+        const auto a = std::lower_bound(t.begin(), t.end(), s.start_s);
+        const auto b = std::lower_bound(t.begin(), t.end(), s.end_s);
+        double sum = 0.0;
+        for (auto it = a; it != b; ++it) sum += f[static_cast<std::size_t>(it - t.begin())];
+        return b > a ? sum / double(b - a) : std::numeric_limits<double>::quiet_NaN();
+    };
+    const auto& s = res.steps;
+    auto forward = [&](std::size_t k) {
+        return s[k].type == StepType::Forward && s[k].evidence.axis == StepAxis::Frontal;
+    };
+    auto walking = [&](std::size_t k) {
+        return s[k].type == StepType::Forward || s[k].type == StepType::Backward;
+    };
+    EdgeFrontal out;
+    for (std::size_t k = 0; k < s.size(); ++k) {
+        if (!forward(k)) continue;
+        const bool first = k == 0 || !walking(k - 1) || s[k].start_s - s[k - 1].end_s > 1.0;
+        const bool last =
+            k + 1 == s.size() || !walking(k + 1) || s[k + 1].start_s - s[k].end_s > 1.0;
+        if (first && !last) out.first_ms2.push_back(meanOver(s[k]));
+        if (last && !first) out.last_ms2.push_back(meanOver(s[k]));
+    }
+    return out;
+}
+
+double median(std::vector<double> x) {
+    if (x.empty()) return std::numeric_limits<double>::quiet_NaN();
+    std::nth_element(x.begin(), x.begin() + x.size() / 2, x.end());
+    return x[x.size() / 2];
 }
 
 }  // namespace pednav::test

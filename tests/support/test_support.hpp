@@ -3,6 +3,10 @@
 
 #include <QProcess>
 #include <string>
+#include <vector>
+
+#include "pednav/core/recording.hpp"
+#include "pednav/core/steps.hpp"
 
 namespace pednav::test {
 
@@ -24,6 +28,17 @@ std::string sharedDataDir();
 std::string sourceDir();
 /// The pednav-cli executable (env PEDNAV_CLI).
 std::string cliPath();
+
+/// What the detector's filtered frontal axis reads over the edges of walks
+/// (docs/validation.md, "Does the trunk lean into its acceleration?"): over each bout of
+/// detected forward steps (less than 1 s apart, two steps or more), the mean filtered frontal
+/// acceleration (StepDetector::state()) over its first and over its last step [m/s²].
+struct EdgeFrontal {
+    std::vector<double> first_ms2, last_ms2;
+};
+EdgeFrontal edgeStepFrontal(const Recording& rec, const StepSettings& settings);
+/// The median (the upper one of an even count), NaN when empty.
+double median(std::vector<double> x);
 
 }  // namespace pednav::test
 

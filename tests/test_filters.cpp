@@ -201,6 +201,8 @@ class TestFilters : public QObject {
         QVERIFY(outOfRange(R"({"lateralTurnRateWindow_s": 11})"));
         QVERIFY(StepSettings{}.phaseVoteTransition);
         QVERIFY(!stepSettingsFromJson(R"({"phaseVoteTransition": false})").phaseVoteTransition);
+        QVERIFY(StepSettings{}.phaseVoteNewDirection);
+        QVERIFY(!stepSettingsFromJson(R"({"phaseVoteNewDirection": false})").phaseVoteNewDirection);
         QVERIFY(StepSettings{}.lateralMirrorLane);
         QVERIFY(!stepSettingsFromJson(R"({"lateralMirrorLane": false})").lateralMirrorLane);
         QVERIFY_EXCEPTION_THROWN(stepSettingsFromJson(R"({"lateralMirrorLane": 1})"),

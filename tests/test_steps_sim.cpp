@@ -257,9 +257,9 @@ class TestStepsSim : public QObject {
         QTest::addColumn<QString>("name");
         QTest::addColumn<QVector<double>>("minTyped");
         QTest::newRow("parking-loop") << "parking-loop" << QVector<double>{0.99, -1, -1, -1};
-        QTest::newRow("backward") << "backward" << QVector<double>{0.92, 0.88, -1, -1};
+        QTest::newRow("backward") << "backward" << QVector<double>{0.98, 0.98, -1, -1};
         QTest::newRow("lateral") << "lateral" << QVector<double>{0.98, -1, 0.97, 0.97};
-        QTest::newRow("mixed") << "mixed" << QVector<double>{0.94, 0.89, 0.96, 0.97};
+        QTest::newRow("mixed") << "mixed" << QVector<double>{0.97, 0.95, 0.97, 0.97};
     }
     void leaningTrunkHidesTheSpeedUp() {
         // What the detector's frontal axis reads over a walk's first and last step, upright
@@ -339,12 +339,38 @@ class TestStepsSim : public QObject {
             QCOMPARE(b[i].type, a[i].type);
         }
     }
+    void newDirectionWithALeaningTrunk() {
+        // StepSettings::phaseVoteNewDirection: a trunk leaning into its acceleration
+        // (accelerationLean 0.7, as IPOL's lower back) leaves the first step of a new
+        // direction ambiguous, between a clear step of the old one and clear steps of the
+        // new; it takes the new direction. Both types gain at least 0.03 in both walks
+        // (backward: forward 0.940 → 1.000, backward 0.907 → 1.000), detection unchanged. With
+        // the upright trunk the ambiguous step is not always that one: printed, with F1 kept.
+        auto lean = [](sim::ScenarioSettings& sc) { sc.gait.accelerationLean = 0.7; };
+        auto off = [](StepSettings& o) { o.phaseVoteNewDirection = false; };
+        for (const char* name : {"backward", "mixed"}) {
+            const auto r = onOff(name, 10, off, AsSimSettings{}, lean);
+            const auto [fOn, fOff] = typedAsItself(r, StepType::Forward);
+            const auto [bOn, bOff] = typedAsItself(r, StepType::Backward);
+            const auto [f1On, f1Off] = meanOf(r, &StepEvaluation::f1);
+            const auto u = onOff(name, 10, off);
+            const auto [ufOn, ufOff] = typedAsItself(u, StepType::Forward);
+            const auto [ubOn, ubOff] = typedAsItself(u, StepType::Backward);
+            const auto [uf1On, uf1Off] = meanOf(u, &StepEvaluation::f1);
+            qInfo(
+                "%s, leaning: forward %.3f without the rule, %.3f with it; backward %.3f, %.3f; "
+                "upright: forward %.3f, %.3f; backward %.3f, %.3f",
+                name, fOff, fOn, bOff, bOn, ufOff, ufOn, ubOff, ubOn);
+            QVERIFY(fOn >= fOff + 0.03 && bOn >= bOff + 0.03);
+            QVERIFY(std::abs(f1On - f1Off) < 1e-9 && std::abs(uf1On - uf1Off) < 1e-9);
+        }
+    }
     void directionChangesTakeTheNewType() {
         // StepSettings::phaseVoteTransition: at a change from backward to forward walking the
         // stride that ends with the first forward step still holds the last backward one, and
         // the next stride is not yet clear of it: two ambiguous phases of opposite signs
         // between clear ones. The first takes the sign of the steps after it.
-        // Forward typing gains at least this in each scenario (backward: 0.918 → 0.976).
+        // Forward typing gains at least this in each scenario (backward: 0.905 → 0.963).
         for (const auto& [name, gain] : {std::pair{"backward", 0.03}, std::pair{"mixed", 0.01}}) {
             const auto r = onOff(name, 10, [](StepSettings& o) { o.phaseVoteTransition = false; });
             const auto [fOn, fOff] = typedAsItself(r, StepType::Forward);

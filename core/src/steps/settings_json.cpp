@@ -126,6 +126,7 @@ StepSettings stepSettingsFromJson(const std::string& text, const StepSettings& b
                      : k == "boutEdgeTypes"             ? &s.boutEdgeTypes
                      : k == "gaitInitiationForward"     ? &s.gaitInitiationForward
                      : k == "phaseVoteTransition"       ? &s.phaseVoteTransition
+                     : k == "phaseVoteNewDirection"     ? &s.phaseVoteNewDirection
                      : k == "lateralBoutContinuation"   ? &s.lateralBoutContinuation
                      : k == "lateralMirrorLane"         ? &s.lateralMirrorLane
                      : k == "lateralBoutEndSearch"      ? &s.lateralBoutEndSearch

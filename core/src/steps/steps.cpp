@@ -47,6 +47,7 @@ struct Candidate {
 
 constexpr int kFrontalLane = 0, kLeftLane = 1, kRightLane = 2;  ///< Candidate::lane
 constexpr double kRad = M_PI / 180.0;                           ///< degrees to radians
+constexpr double kNan = std::numeric_limits<double>::quiet_NaN();
 
 }  // namespace
 
@@ -1204,10 +1205,9 @@ struct StepDetector::Impl {
             edge = x.end_s;
         }
         if (voters == 0) return;
-        if (cfg.phaseVoteTransition) {
-            const double after = transitionPhase(s);
-            if (std::isfinite(after)) vote = std::sin(after * kRad);
-        }
+        double after = cfg.phaseVoteNewDirection ? newDirectionPhase(s) : kNan;
+        if (!std::isfinite(after) && cfg.phaseVoteTransition) after = transitionPhase(s);
+        if (std::isfinite(after)) vote = std::sin(after * kRad);
         const StepType t = vote > 0.0 ? StepType::Forward : StepType::Backward;
         if (t != s.type) {
             s.type = t;
@@ -1219,16 +1219,9 @@ struct StepDetector::Impl {
     /// of the next step when the previous step has s's sign, the next is ambiguous with the
     /// other sign and the one after it clear with that sign, all in one bout; NaN otherwise.
     double transitionPhase(const Step& s) const {
-        const double nan = std::numeric_limits<double>::quiet_NaN();
-        const double amb = cfg.phaseVoteAmbiguity_deg, pause = cfg.maxStepDuration_s;
-        if (pending.size() < 2 || emitted.empty()) return nan;
+        const double amb = cfg.phaseVoteAmbiguity_deg;
+        if (!changeNeighbours(s)) return kNan;
         const Step &w = emitted.back(), &x = pending[0].step, &y = pending[1].step;
-        auto usable = [&](const Step& q) {
-            return frontalStep(q) && !q.evidence.turning && std::isfinite(q.evidence.phase_deg);
-        };
-        if (!usable(w) || !usable(x) || !usable(y) || s.start_s - w.end_s >= pause ||
-            x.start_s - s.end_s >= pause || y.start_s - x.end_s >= pause)
-            return nan;
         auto clear = [&](const Step& q) { return phaseClear(q.evidence.phase_deg); };
         auto positive = [&](const Step& q) { return std::sin(q.evidence.phase_deg * kRad) > 0.0; };
         const bool own = positive(s);
@@ -1237,8 +1230,33 @@ struct StepDetector::Impl {
             (std::abs(x.evidence.phase_deg) < amb) == (std::abs(s.evidence.phase_deg) < amb);
         if (clear(x) || positive(x) == own || !sameBoundary || positive(w) != own || !clear(y) ||
             positive(y) != positive(x))
-            return nan;
+            return kNan;
         return x.evidence.phase_deg;
+    }
+
+    /// StepSettings::phaseVoteNewDirection for ambiguous step s (about to be final): the phase
+    /// of the next step when the previous step is clear with one sign and the next two are
+    /// clear with the other, all in one bout; NaN otherwise.
+    double newDirectionPhase(const Step& s) const {
+        if (!changeNeighbours(s)) return kNan;
+        const Step &w = emitted.back(), &x = pending[0].step, &y = pending[1].step;
+        auto positive = [](const Step& q) { return std::sin(q.evidence.phase_deg * kRad) > 0.0; };
+        for (const Step* q : {&w, &x, &y})
+            if (!phaseClear(q->evidence.phase_deg)) return kNan;
+        if (positive(x) != positive(y) || positive(w) == positive(x)) return kNan;
+        return x.evidence.phase_deg;
+    }
+    /// The neighbours the direction-change rules read (the last final step and the next two
+    /// pending ones) are frontal, not turning, with a phase, and in one bout with s.
+    bool changeNeighbours(const Step& s) const {
+        const double pause = cfg.maxStepDuration_s;
+        if (pending.size() < 2 || emitted.empty()) return false;
+        const Step &w = emitted.back(), &x = pending[0].step, &y = pending[1].step;
+        auto usable = [&](const Step& q) {
+            return frontalStep(q) && !q.evidence.turning && std::isfinite(q.evidence.phase_deg);
+        };
+        return usable(w) && usable(x) && usable(y) && s.start_s - w.end_s < pause &&
+               x.start_s - s.end_s < pause && y.start_s - x.end_s < pause;
     }
 
     /// A phase at least phaseVoteAmbiguity_deg away from 0° and ±180° (phaseVote).

@@ -248,6 +248,14 @@ struct StepSettings {
     /// holds the step before the change, the next stride holds it with the new direction.
     /// The same holds at 0° and at ±180°, so reversing the frontal axis keeps it.
     bool phaseVoteTransition = true;
+    /// (addition, with phaseVoteAmbiguity_deg) The first step of a new direction: an
+    /// ambiguous step after a clear step of one sign and before two clear steps of the other
+    /// takes their sign. A trunk that leans into its acceleration, as IPOL's lower back does
+    /// at its starts and stops, hides the speed change from its frontal axis, and the step
+    /// whose stride still holds the old direction's swing is then the first one of the new
+    /// direction (docs/validation.md, "Does the trunk lean into its acceleration?"). Checked
+    /// before phaseVoteTransition; time order only, so reversing the frontal axis keeps it.
+    bool phaseVoteNewDirection = true;
     /// (addition) With a gyro: a frontal step during which the trunk turns faster than this
     /// (the mean vertical angular rate over the step) is forward, and no vote or check
     /// retypes it. In a turn on the spot or a sharp corner the trunk's rotation shapes the

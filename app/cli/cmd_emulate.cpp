@@ -112,6 +112,13 @@ class UnitLink {
         if (fd_ >= 0) ::close(fd_);
         fd_ = -1;
     }
+    /// A hangup: the link name goes first, then the pty. Once closed, its device number is
+    /// free for the system to give to another terminal; a reader reopening the link during
+    /// the hangup must find nothing there, not that terminal.
+    void hangUp() {
+        if (pty_ && !link_.empty()) ::unlink(link_.c_str());
+        close();
+    }
     /// True when someone has the pty slave open (always true for a port).
     bool readerPresent() const {
         if (!pty_ || fd_ < 0) return fd_ >= 0;
@@ -219,7 +226,7 @@ int cmdEmulate(int argc, char** argv) {
             flushBatch();
             if (e.hangup) {
                 ++hangups;
-                link.close();
+                link.hangUp();
                 std::cerr << "pednav-cli emulate: hung up " << link.path() << " for " << e.length_s
                           << " s\n";
                 sleepFor(e.length_s);

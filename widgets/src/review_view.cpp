@@ -69,13 +69,15 @@ ReviewView::ReviewView(QWidget* parent)
     details_->setOpenLinks(false);
     details_->setPlaceholderText(tr("Click a step to see its evidence."));
     sideSplit_->setStretchFactor(0, 5);
-    sideSplit_->setStretchFactor(1, 2);
-    sideSplit_->setStretchFactor(2, 2);
+    sideSplit_->setStretchFactor(1, 3);
+    sideSplit_->setStretchFactor(2, 1);
     hsplit_->setStretchFactor(0, 3);
     hsplit_->setStretchFactor(1, 2);
     hsplit_->setSizes({600, 400});
     timeSplit_->setSizes({300, 220, 220});
-    sideSplit_->setSizes({500, 170, 170});
+    // The summary's rows need the room more than the evidence panel, empty until a step is
+    // picked (a 1400 x 900 window shows all but the filter's second line).
+    sideSplit_->setSizes({380, 330, 90});
     // Small minimum sizes: the window fits any screen, the splitters share the rest.
     for (QWidget* w : std::initializer_list<QWidget*>{accPlot_, magPlot_, azPlot_})
         w->setMinimumSize(160, 90);

@@ -621,6 +621,12 @@ class TestSim : public QObject {
         const double gained = up - pe;
         QVERIFY2(gained > 0.5 && pe < 0.3 * up, std::to_string(gained).c_str());
         QVERIFY2(std::abs((up - ha) - 0.5 * gained) < 0.1 * gained, std::to_string(ha).c_str());
+        ScenarioSettings bad = scenario("backward", 1);
+        bad.gait.accelerationLean = 1.5;
+        QVERIFY_EXCEPTION_THROWN(simulate(bad), std::invalid_argument);
+        bad.gait.accelerationLean = 0.0;
+        bad.gait.pathSmoothing_s = -0.1;
+        QVERIFY_EXCEPTION_THROWN(simulate(bad), std::invalid_argument);
     }
 
     void smoothedPathStartsBeforeTheFirstStep() {

@@ -398,6 +398,10 @@ void checkSettings(const ScenarioSettings& s) {
         !(g.forwardVerticalPeakPhase > 0.5 && g.forwardVerticalPeakPhase < 1.0) ||
         !(g.lateralPeakPhase > 0.0 && g.lateralPeakPhase < 0.5))
         throw std::invalid_argument("gait peak phases out of range");
+    if (!(g.accelerationLean >= 0.0 && g.accelerationLean <= 1.0))
+        throw std::invalid_argument("accelerationLean must be in [0, 1]");
+    if (!(g.pathSmoothing_s >= 0.0 && g.pathSmoothing_s <= 2.0))
+        throw std::invalid_argument("pathSmoothing_s must be in [0, 2] s");
     if (s.rate_hz * (s.initialStand_s + s.finalStand_s) < 1.0 && s.segments.empty())
         throw std::invalid_argument("empty walk");
 }

@@ -58,6 +58,8 @@ class TestCli : public QObject {
         QCOMPARE(cli({"info", "x", "--bogus"}).exitCode, 1);
         QCOMPARE(cli({"simulate", "no-such-scenario", "--out", "/tmp/x"}).exitCode, 1);
         QCOMPARE(cli({"simulate", "mixed", "--lean", "1.5", "--out", "/tmp/x"}).exitCode, 1);
+        QCOMPARE(cli({"simulate", "mixed", "--lean", "0.5,2", "--out", "/tmp/x"}).exitCode, 1);
+        QCOMPARE(cli({"simulate", "mixed", "--lean", "0.5,", "--out", "/tmp/x"}).exitCode, 1);
         QCOMPARE(cli({"simulate", "mixed", "--smoothing", "-1", "--out", "/tmp/x"}).exitCode, 1);
         QCOMPARE(cli({"--help"}).exitCode, 0);
     }
@@ -112,6 +114,13 @@ class TestCli : public QObject {
         QVERIFY(upright != leaning);
         QVERIFY(!upright.contains("# acceleration_lean:"));
         QVERIFY2(leaning.contains("# acceleration_lean: 0.80"), leaning.left(600).constData());
+        QVERIFY(!leaning.contains("# deceleration_lean:"));  // the same while slowing down
+        const Run two = cli({"simulate", "backward", "--seed", "2", "--lean", "0.84,0.61", "--out",
+                             dir.filePath("two")});
+        QVERIFY2(two.exitCode == 0, two.err.constData());
+        const QByteArray asym = read("two/recording.csv");
+        QVERIFY(asym.contains("# acceleration_lean: 0.84") &&
+                asym.contains("# deceleration_lean: 0.61"));
         const Run r = cli({"simulate", "backward", "--seed", "2", "--smoothing", "0.4", "--out",
                            dir.filePath("s")});
         QVERIFY2(r.exitCode == 0, r.err.constData());

@@ -576,14 +576,16 @@ class TestSim : public QObject {
         // GaitSettings::accelerationLean: 1 is a rigid inverted pendulum, whose frontal
         // accelerometer does not see the walker speeding up; 0 an upright trunk, whose frontal
         // reading over the first step holds the speed gained. The kinematics are the same.
-        auto run = [](double lean) {
+        auto run = [](double lean, double slowing = -1.0) {
             ScenarioSettings s = quiet(scenario("backward", 1));
             s.tilt_deg = s.roll_deg = 0.0;
             s.gait.trunkPitch_deg = s.gait.trunkRoll_deg = s.gait.trunkYaw_deg = 0.0;
             s.gait.accelerationLean = lean;
+            s.gait.decelerationLean = slowing;
             return simulate(s);
         };
         const SimulatedWalk upright = run(0.0), pendulum = run(1.0), half = run(0.5);
+        const SimulatedWalk startsOnly = run(1.0, 0.0);  // leans speeding up only
         QCOMPARE(pendulum.track.size(), upright.track.size());
         double maxKinematic = 0.0, maxPitch = 0.0;
         for (std::size_t i = 0; i < upright.track.size(); ++i) {
@@ -601,8 +603,7 @@ class TestSim : public QObject {
         // Mean sensor-x reading over the first forward step (from rest).
         const auto& truth = upright.recording.truth.steps;
         QVERIFY(truth.size() > 2);
-        const double t0 = truth[0].time_s, t1 = truth[1].time_s;
-        auto meanFrontal = [&](const SimulatedWalk& w) {
+        auto meanFrontal = [&](const SimulatedWalk& w, double t0, double t1) {
             const Channel* acc = w.recording.find(ChannelKind::Acceleration);
             double sum = 0.0;
             int n = 0;
@@ -613,7 +614,9 @@ class TestSim : public QObject {
                 }
             return sum / std::max(n, 1);
         };
-        const double up = meanFrontal(upright), pe = meanFrontal(pendulum), ha = meanFrontal(half);
+        const double t0 = truth[0].time_s, t1 = truth[1].time_s;
+        const double up = meanFrontal(upright, t0, t1), pe = meanFrontal(pendulum, t0, t1),
+                     ha = meanFrontal(half, t0, t1);
         qInfo("first step's mean frontal reading: upright %.3f, half lean %.3f, pendulum %.3f m/s2",
               up, ha, pe);
         // What the pendulum does not see is the speed gained (the rest is the gait's own swing,
@@ -621,10 +624,31 @@ class TestSim : public QObject {
         const double gained = up - pe;
         QVERIFY2(gained > 0.5 && pe < 0.3 * up, std::to_string(gained).c_str());
         QVERIFY2(std::abs((up - ha) - 0.5 * gained) < 0.1 * gained, std::to_string(ha).c_str());
+        // decelerationLean: leaning while speeding up only hides most of the start but not
+        // the stop (the last forward step before the first direction change). Not all of the
+        // start: the generator's first step ends slowing a little, and its last step before a
+        // change starts speeding up a little (velocity overshoot of its quintic path).
+        std::size_t k = 0;
+        while (k + 2 < truth.size() && truth[k + 1].type == truth[k].type) ++k;
+        const double s0 = truth[k].time_s, s1 = truth[k + 1].time_s;
+        const double lost = meanFrontal(upright, s0, s1) - meanFrontal(pendulum, s0, s1);
+        const double first = meanFrontal(startsOnly, t0, t1),
+                     last = meanFrontal(startsOnly, s0, s1);
+        qInfo(
+            "leaning speeding up only: first step %.3f (pendulum %.3f), last forward step %.3f "
+            "(upright %.3f, pendulum %.3f) m/s2",
+            first, pe, last, meanFrontal(upright, s0, s1), meanFrontal(pendulum, s0, s1));
+        QVERIFY2(std::abs(lost) > 0.3, std::to_string(lost).c_str());
+        QVERIFY(std::abs(first - pe) < 0.3 * gained);
+        QVERIFY(std::abs(last - meanFrontal(upright, s0, s1)) <
+                std::abs(last - meanFrontal(pendulum, s0, s1)));
         ScenarioSettings bad = scenario("backward", 1);
         bad.gait.accelerationLean = 1.5;
         QVERIFY_EXCEPTION_THROWN(simulate(bad), std::invalid_argument);
         bad.gait.accelerationLean = 0.0;
+        bad.gait.decelerationLean = 1.2;
+        QVERIFY_EXCEPTION_THROWN(simulate(bad), std::invalid_argument);
+        bad.gait.decelerationLean = -1.0;
         bad.gait.pathSmoothing_s = -0.1;
         QVERIFY_EXCEPTION_THROWN(simulate(bad), std::invalid_argument);
     }

@@ -153,7 +153,7 @@ int cmdSimulate(int argc, char** argv) {
     Args a = parseArgs(argc, argv, 2, {"--seed", "--out", "--rate", "--lean", "--smoothing"});
     if (a.positional.size() != 1 || !a.has("--out"))
         throw UsageError(
-            "usage: pednav-cli simulate SCENARIO --seed N --out DIR [--rate HZ] [--lean F] "
+            "usage: pednav-cli simulate SCENARIO --seed N --out DIR [--rate HZ] [--lean F[,G]] "
             "[--smoothing S]");
     long long seed = a.getInt("--seed", 1);
     if (seed < 0) throw UsageError("--seed must be a non-negative integer");
@@ -169,9 +169,18 @@ int cmdSimulate(int argc, char** argv) {
         s.rate_hz = r;
     }
     if (a.has("--lean")) {
-        const double c = a.getDouble("--lean", s.gait.accelerationLean);
-        if (!(c >= 0.0 && c <= 1.0)) throw UsageError("--lean must be between 0 and 1");
-        s.gait.accelerationLean = c;
+        // F (speeding up and slowing down) or F,G (speeding up, slowing down).
+        const std::string v = a.get("--lean");
+        const std::size_t comma = v.find(',');
+        double c[2] = {0.0, -1.0};
+        for (int k = 0; k < (comma == std::string::npos ? 1 : 2); ++k) {
+            const std::string part =
+                k == 0 ? v.substr(0, comma) : v.substr(comma + 1, std::string::npos);
+            if (!parseDouble(part, c[k]) || !(c[k] >= 0.0 && c[k] <= 1.0))
+                throw UsageError("--lean needs F or F,G between 0 and 1, got '" + v + "'");
+        }
+        s.gait.accelerationLean = c[0];
+        s.gait.decelerationLean = c[1];
     }
     if (a.has("--smoothing")) {
         const double h = a.getDouble("--smoothing", s.gait.pathSmoothing_s);

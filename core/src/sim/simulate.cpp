@@ -16,6 +16,9 @@ namespace {
 
 /// Duration of the rise and fall of the turn rate [s] (shorter turns: half each).
 constexpr double kTurnEdge_s = 1.0;
+/// GaitSettings::decelerationLean: the trunk's lean passes from its speeding-up share to its
+/// slowing-down share over a·v within ±this of zero [m²/s³].
+constexpr double kLeanBlend_m2s3 = 0.05;
 
 using detail::Bout;
 using detail::GaitSample;
@@ -289,14 +292,20 @@ class Kinematics {
             g.yaw += x.yaw;
         }
         // The trunk pitches into the mean path's frontal acceleration
-        // (GaitSettings::accelerationLean): a = g·tan(lean) for c = 1.
-        if (s_.gait.accelerationLean > 0.0) {
+        // (GaitSettings::accelerationLean, decelerationLean): a = g·tan(lean) for 1.
+        const double cUp = s_.gait.accelerationLean,
+                     cDown = s_.gait.decelerationLean < 0.0 ? cUp : s_.gait.decelerationLean;
+        if (cUp > 0.0 || cDown > 0.0) {
             Eigen::Vector2d p, v, a;
             path(t, p, v, a);
-            const double frontal =
-                (bodyToWorld(plan_.azimuth(t)).transpose() * Eigen::Vector3d(a.x(), a.y(), 0.0))
-                    .x();
-            g.pitch += std::atan(s_.gait.accelerationLean * frontal / s_.acc.gravity_ms2);
+            const Eigen::Matrix3d toBody = bodyToWorld(plan_.azimuth(t)).transpose();
+            const double af = (toBody * Eigen::Vector3d(a.x(), a.y(), 0.0)).x();
+            const double vf = (toBody * Eigen::Vector3d(v.x(), v.y(), 0.0)).x();
+            // Slowing down when a·v < 0; blended over ±kLeanBlend_m2s3 (no jump in attitude
+            // where the speed passes through zero with an acceleration, as in a reversal).
+            const double slowing = 0.5 * (1.0 - std::tanh(af * vf / kLeanBlend_m2s3));
+            const double c = cUp + (cDown - cUp) * slowing;
+            g.pitch += std::atan(c * af / s_.acc.gravity_ms2);
         }
         return g;
     }
@@ -400,6 +409,9 @@ void checkSettings(const ScenarioSettings& s) {
         throw std::invalid_argument("gait peak phases out of range");
     if (!(g.accelerationLean >= 0.0 && g.accelerationLean <= 1.0))
         throw std::invalid_argument("accelerationLean must be in [0, 1]");
+    if (!(g.decelerationLean <= 1.0) || std::isnan(g.decelerationLean))
+        throw std::invalid_argument(
+            "decelerationLean must be in [0, 1] (negative: accelerationLean)");
     if (!(g.pathSmoothing_s >= 0.0 && g.pathSmoothing_s <= 2.0))
         throw std::invalid_argument("pathSmoothing_s must be in [0, 2] s");
     if (s.rate_hz * (s.initialStand_s + s.finalStand_s) < 1.0 && s.segments.empty())
@@ -616,6 +628,8 @@ SimulatedWalk simulate(const ScenarioSettings& s) {
     };
     if (s.gait.accelerationLean > 0.0)
         meta.extra.emplace_back("acceleration_lean", fmt(s.gait.accelerationLean, 2));
+    if (s.gait.decelerationLean >= 0.0)
+        meta.extra.emplace_back("deceleration_lean", fmt(s.gait.decelerationLean, 2));
     if (s.gait.pathSmoothing_s > 0.0)
         meta.extra.emplace_back("path_smoothing_s", fmt(s.gait.pathSmoothing_s, 2));
     return walk;

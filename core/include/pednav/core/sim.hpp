@@ -82,6 +82,10 @@ struct GaitSettings {
     /// (docs/validation.md, "Does the trunk lean into its acceleration?"); lateral
     /// accelerations (turns, sidesteps) keep the trunk upright [fraction, 0-1].
     double accelerationLean = 0.0;
+    /// The same while the walker slows down (the frontal acceleration against the motion);
+    /// negative: accelerationLean. IPOL's lower back: 0.84 speeding up, 0.61 slowing down
+    /// [fraction, 0-1, or negative].
+    double decelerationLean = -1.0;
     /// 0: the mean path is a quintic through the step boundaries, at rest at the bout's ends
     /// and at direction changes, with no acceleration at any step boundary. > 0: each step's
     /// mean velocity smoothed by a raised-cosine kernel of this half-width, so the walker

@@ -149,11 +149,12 @@ struct SeedScores {
     double typed(StepType t) const { return pooled.typeAccuracyOf(t); }
 };
 SeedScores scoreSeeds(const std::string& name, std::uint64_t first, std::uint64_t last,
-                      double lean = 0.0) {
+                      double lean = 0.0, double slowingLean = -1.0) {
     SeedScores r;
     for (std::uint64_t seed = first; seed <= last; ++seed) {
         sim::ScenarioSettings sc = sim::scenario(name, seed);
         sc.gait.accelerationLean = lean;  // sim::GaitSettings::accelerationLean
+        sc.gait.decelerationLean = slowingLean;
         const auto walk = sim::simulate(sc);
         const auto res = detectSteps(walk.recording, simSettings(walk.recording));
         for (std::size_t i = 1; i < res.steps.size(); ++i)
@@ -250,16 +251,38 @@ class TestStepsSim : public QObject {
         QVERIFY2(low.isEmpty(), qPrintable(low));
     }
     void leaningTrunk_data() {
-        // Minimum type accuracies per true type (forward, backward, left, right; -1: none)
-        // when the trunk pitches into its acceleration as IPOL's does (accelerationLean 0.7,
-        // docs/validation.md, "Does the trunk lean into its acceleration?"): today's levels
-        // less about two points.
+        // The trunk pitching into its acceleration (docs/validation.md, "Does the trunk lean
+        // into its acceleration?"): by 0.7 both ways, with type floors at today's levels less
+        // about two points; and by IPOL's measured shares (0.84 speeding up, 0.61 slowing
+        // down), where the floors are the issue's targets. Floors per true type: forward,
+        // backward, left, right (-1: none).
         QTest::addColumn<QString>("name");
+        QTest::addColumn<double>("lean");
+        QTest::addColumn<double>("slowingLean");
+        QTest::addColumn<int>("firstSeed");
+        QTest::addColumn<int>("lastSeed");
         QTest::addColumn<QVector<double>>("minTyped");
-        QTest::newRow("parking-loop") << "parking-loop" << QVector<double>{0.99, -1, -1, -1};
-        QTest::newRow("backward") << "backward" << QVector<double>{0.98, 0.98, -1, -1};
-        QTest::newRow("lateral") << "lateral" << QVector<double>{0.98, -1, 0.97, 0.97};
-        QTest::newRow("mixed") << "mixed" << QVector<double>{0.97, 0.95, 0.97, 0.97};
+        const QVector<double> forwardOnly{0.99, -1, -1, -1}, targetsFB{0.99, 0.97, -1, -1},
+            targetsL{0.99, -1, 0.97, 0.97}, targetsAll{0.99, 0.97, 0.97, 0.97};
+        QTest::newRow("parking-loop, 0.7")
+            << "parking-loop" << 0.7 << -1.0 << 1 << 10 << forwardOnly;
+        QTest::newRow("backward, 0.7")
+            << "backward" << 0.7 << -1.0 << 1 << 10 << QVector<double>{0.98, 0.98, -1, -1};
+        QTest::newRow("lateral, 0.7")
+            << "lateral" << 0.7 << -1.0 << 1 << 10 << QVector<double>{0.98, -1, 0.97, 0.97};
+        QTest::newRow("mixed, 0.7")
+            << "mixed" << 0.7 << -1.0 << 1 << 10 << QVector<double>{0.97, 0.95, 0.97, 0.97};
+        for (const auto& [first, last] : {std::pair{1, 10}, std::pair{11, 40}}) {
+            const QString seeds = QString(", IPOL's lean, seeds %1-%2").arg(first).arg(last);
+            QTest::newRow(qPrintable("parking-loop" + seeds))
+                << "parking-loop" << 0.84 << 0.61 << first << last << forwardOnly;
+            QTest::newRow(qPrintable("backward" + seeds))
+                << "backward" << 0.84 << 0.61 << first << last << targetsFB;
+            QTest::newRow(qPrintable("lateral" + seeds))
+                << "lateral" << 0.84 << 0.61 << first << last << targetsL;
+            QTest::newRow(qPrintable("mixed" + seeds))
+                << "mixed" << 0.84 << 0.61 << first << last << targetsAll;
+        }
     }
     void leaningTrunkHidesTheSpeedUp() {
         // What the detector's frontal axis reads over a walk's first and last step, upright
@@ -291,10 +314,16 @@ class TestStepsSim : public QObject {
         // A trunk that leans into its starts and stops hides most of the speed it gains
         // from its own accelerometer; the steps must still be found.
         QFETCH(QString, name);
+        QFETCH(double, lean);
+        QFETCH(double, slowingLean);
+        QFETCH(int, firstSeed);
+        QFETCH(int, lastSeed);
         QFETCH(QVector<double>, minTyped);
-        const SeedScores sc = scoreSeeds(name.toStdString(), 1, 10, 0.7);
+        const SeedScores sc = scoreSeeds(name.toStdString(), std::uint64_t(firstSeed),
+                                         std::uint64_t(lastSeed), lean, slowingLean);
         QVERIFY2(sc.twoStarts.isEmpty(), qPrintable(sc.twoStarts));
-        qInfo("%s, lean 0.7: %s", qPrintable(name), qPrintable(figuresOf(sc)));
+        qInfo("%s, lean %.2f/%.2f, seeds %d-%d: %s", qPrintable(name), lean,
+              slowingLean < 0 ? lean : slowingLean, firstSeed, lastSeed, qPrintable(figuresOf(sc)));
         QVERIFY2(sc.f1 >= 0.995, qPrintable(QString("F1 %1").arg(sc.f1)));
         const QString low = belowFloors(sc, minTyped);
         QVERIFY2(low.isEmpty(), qPrintable(low));

@@ -1205,9 +1205,11 @@ struct StepDetector::Impl {
             edge = x.end_s;
         }
         if (voters == 0) return;
-        double after = cfg.phaseVoteNewDirection ? newDirectionPhase(s) : kNan;
-        if (!std::isfinite(after) && cfg.phaseVoteTransition) after = transitionPhase(s);
-        if (std::isfinite(after)) vote = std::sin(after * kRad);
+        if (changeNeighbours(s)) {
+            double after = cfg.phaseVoteNewDirection ? newDirectionPhase() : kNan;
+            if (!std::isfinite(after) && cfg.phaseVoteTransition) after = transitionPhase(s);
+            if (std::isfinite(after)) vote = std::sin(after * kRad);
+        }
         const StepType t = vote > 0.0 ? StepType::Forward : StepType::Backward;
         if (t != s.type) {
             s.type = t;
@@ -1217,13 +1219,13 @@ struct StepDetector::Impl {
 
     /// StepSettings::phaseVoteTransition for ambiguous step s (about to be final): the phase
     /// of the next step when the previous step has s's sign, the next is ambiguous with the
-    /// other sign and the one after it clear with that sign, all in one bout; NaN otherwise.
+    /// other sign and the one after it clear with that sign; NaN otherwise. Needs
+    /// changeNeighbours(s).
     double transitionPhase(const Step& s) const {
         const double amb = cfg.phaseVoteAmbiguity_deg;
-        if (!changeNeighbours(s)) return kNan;
         const Step &w = emitted.back(), &x = pending[0].step, &y = pending[1].step;
         auto clear = [&](const Step& q) { return phaseClear(q.evidence.phase_deg); };
-        auto positive = [&](const Step& q) { return std::sin(q.evidence.phase_deg * kRad) > 0.0; };
+        const auto positive = phasePositive;
         const bool own = positive(s);
         // Both ambiguous at the same boundary (0° or ±180°), on either side of it.
         const bool sameBoundary =
@@ -1236,16 +1238,17 @@ struct StepDetector::Impl {
 
     /// StepSettings::phaseVoteNewDirection for ambiguous step s (about to be final): the phase
     /// of the next step when the previous step is clear with one sign and the next two are
-    /// clear with the other, all in one bout; NaN otherwise.
-    double newDirectionPhase(const Step& s) const {
-        if (!changeNeighbours(s)) return kNan;
+    /// clear with the other; NaN otherwise. Needs changeNeighbours(s).
+    double newDirectionPhase() const {
         const Step &w = emitted.back(), &x = pending[0].step, &y = pending[1].step;
-        auto positive = [](const Step& q) { return std::sin(q.evidence.phase_deg * kRad) > 0.0; };
+        const auto positive = phasePositive;
         for (const Step* q : {&w, &x, &y})
             if (!phaseClear(q->evidence.phase_deg)) return kNan;
         if (positive(x) != positive(y) || positive(w) == positive(x)) return kNan;
         return x.evidence.phase_deg;
     }
+    /// A step's phase on the forward side of the boundary (sin > 0).
+    static bool phasePositive(const Step& q) { return std::sin(q.evidence.phase_deg * kRad) > 0.0; }
     /// The neighbours the direction-change rules read (the last final step and the next two
     /// pending ones) are frontal, not turning, with a phase, and in one bout with s.
     bool changeNeighbours(const Step& s) const {

@@ -291,22 +291,6 @@ class Kinematics {
             g.roll += x.roll;
             g.yaw += x.yaw;
         }
-        // The trunk pitches into the mean path's frontal acceleration
-        // (GaitSettings::accelerationLean, decelerationLean): a = g·tan(lean) for 1.
-        const double cUp = s_.gait.accelerationLean,
-                     cDown = s_.gait.decelerationLean < 0.0 ? cUp : s_.gait.decelerationLean;
-        if (cUp > 0.0 || cDown > 0.0) {
-            Eigen::Vector2d p, v, a;
-            path(t, p, v, a);
-            const Eigen::Matrix3d toBody = bodyToWorld(plan_.azimuth(t)).transpose();
-            const double af = (toBody * Eigen::Vector3d(a.x(), a.y(), 0.0)).x();
-            const double vf = (toBody * Eigen::Vector3d(v.x(), v.y(), 0.0)).x();
-            // Slowing down when a·v < 0; blended over ±kLeanBlend_m2s3 (no jump in attitude
-            // where the speed passes through zero with an acceleration, as in a reversal).
-            const double slowing = 0.5 * (1.0 - std::tanh(af * vf / kLeanBlend_m2s3));
-            const double c = cUp + (cDown - cUp) * slowing;
-            g.pitch += std::atan(c * af / s_.acc.gravity_ms2);
-        }
         return g;
     }
 
@@ -327,8 +311,27 @@ class Kinematics {
         return attitude(t, g);
     }
     Eigen::Matrix3d attitude(double t, const GaitSample& g) const {
-        const Eigen::Matrix3d trunk = rotZ(g.yaw) * rotY(g.pitch) * rotX(g.roll);
+        const Eigen::Matrix3d trunk = rotZ(g.yaw) * rotY(g.pitch + leanPitch(t)) * rotX(g.roll);
         return bodyToWorld(plan_.azimuth(t)) * trunk * sensorToBody_;
+    }
+
+    /// The trunk's pitch into the mean path's frontal acceleration [rad]
+    /// (GaitSettings::accelerationLean, decelerationLean): a = g·tan(lean) for 1. Part of the
+    /// attitude only: the walking-frame accelerations do not depend on it.
+    double leanPitch(double t) const {
+        const double cUp = s_.gait.accelerationLean,
+                     cDown = s_.gait.decelerationLean < 0.0 ? cUp : s_.gait.decelerationLean;
+        if (!(cUp > 0.0 || cDown > 0.0)) return 0.0;
+        Eigen::Vector2d p, v, a;
+        path(t, p, v, a);
+        const Eigen::Matrix3d toBody = bodyToWorld(plan_.azimuth(t)).transpose();
+        const double af = (toBody * Eigen::Vector3d(a.x(), a.y(), 0.0)).x();
+        const double vf = (toBody * Eigen::Vector3d(v.x(), v.y(), 0.0)).x();
+        // Slowing down when a·v < 0; blended over ±kLeanBlend_m2s3 (no jump in attitude
+        // where the speed passes through zero with an acceleration, as in a reversal).
+        const double slowing = 0.5 * (1.0 - std::tanh(af * vf / kLeanBlend_m2s3));
+        const double c = cUp + (cDown - cUp) * slowing;
+        return std::atan(c * af / s_.acc.gravity_ms2);
     }
 
     /// Angular rate in the sensor frame [rad/s] (central difference of the attitude).

@@ -171,16 +171,15 @@ int cmdSimulate(int argc, char** argv) {
     if (a.has("--lean")) {
         // F (speeding up and slowing down) or F,G (speeding up, slowing down).
         const std::string v = a.get("--lean");
-        const std::size_t comma = v.find(',');
-        double c[2] = {0.0, -1.0};
-        for (int k = 0; k < (comma == std::string::npos ? 1 : 2); ++k) {
-            const std::string part =
-                k == 0 ? v.substr(0, comma) : v.substr(comma + 1, std::string::npos);
-            if (!parseDouble(part, c[k]) || !(c[k] >= 0.0 && c[k] <= 1.0))
+        auto share = [&v](const std::string& part) {
+            double c = 0.0;
+            if (!parseDouble(part, c) || !(c >= 0.0 && c <= 1.0))
                 throw UsageError("--lean needs F or F,G between 0 and 1, got '" + v + "'");
-        }
-        s.gait.accelerationLean = c[0];
-        s.gait.decelerationLean = c[1];
+            return c;
+        };
+        const std::size_t comma = v.find(',');
+        s.gait.accelerationLean = share(v.substr(0, comma));
+        s.gait.decelerationLean = comma == std::string::npos ? -1.0 : share(v.substr(comma + 1));
     }
     if (a.has("--smoothing")) {
         const double h = a.getDouble("--smoothing", s.gait.pathSmoothing_s);

@@ -24,12 +24,7 @@ constexpr double kDeg = 3.14159265358979323846 / 180.0;
 /// (the ±0.2 s step matching tolerance plus the median offset of the detections).
 constexpr double kClosureMargin_s = 0.3;
 
-double median(std::vector<double> v) {
-    if (v.empty()) return NAN;
-    std::sort(v.begin(), v.end());
-    const std::size_t n = v.size();
-    return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
+using test::median;
 
 /// Circular mean of a track azimuth column over [a, b].
 double meanAz(const HeadingResult& r, int src, double a, double b) {

@@ -30,6 +30,8 @@ std::string cliPath() {
 }
 
 EdgeFrontal edgeStepFrontal(const Recording& rec, const StepSettings& settings) {
+    // The steps from the batch entry point (its rate and resampling decide them); the
+    // filtered frontal signal from a detector streamed at that rate.
     const StepDetectionResult res = detectSteps(rec, settings);
     StepDetector det(res.rate_hz, settings);
     const StepInputReader reader(rec);
@@ -67,8 +69,9 @@ EdgeFrontal edgeStepFrontal(const Recording& rec, const StepSettings& settings) 
 
 double median(std::vector<double> x) {
     if (x.empty()) return std::numeric_limits<double>::quiet_NaN();
-    std::nth_element(x.begin(), x.begin() + x.size() / 2, x.end());
-    return x[x.size() / 2];
+    std::sort(x.begin(), x.end());
+    const std::size_t n = x.size();
+    return n % 2 ? x[n / 2] : 0.5 * (x[n / 2 - 1] + x[n / 2]);
 }
 
 }  // namespace pednav::test

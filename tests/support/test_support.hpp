@@ -37,7 +37,7 @@ struct EdgeFrontal {
     std::vector<double> first_ms2, last_ms2;
 };
 EdgeFrontal edgeStepFrontal(const Recording& rec, const StepSettings& settings);
-/// The median (the upper one of an even count), NaN when empty.
+/// The median (the mean of the middle two of an even count), NaN when empty.
 double median(std::vector<double> x);
 
 }  // namespace pednav::test

@@ -552,6 +552,44 @@ class TestSim : public QObject {
                  std::to_string(rms / expected).c_str());
     }
 
+    void gyroIntegratesToTheAttitude() {
+        // The simulated gyro is the sensor's rate averaged over each sample period, so
+        // that strapdown integration, sample by sample as the heading does (rate i over
+        // the period ending at sample i), returns the simulated attitude. A point sample
+        // of the rate aliased the kinks of the trunk's motion at the step boundaries: this
+        // walk's integrated attitude drifted by 0.60° upright; with the measured lean the
+        // heading's gyro levelling, without its pull to gravity, was off by 1.7° rms on the
+        // parking loop (docs/validation.md, "The simulated gyro").
+        for (double lean : {0.0, 0.84}) {
+            ScenarioSettings s = quiet(scenario("parking-loop", 3));
+            s.gyro.bias_dps = s.gyro.biasX_dps = s.gyro.biasY_dps = 0.0;
+            s.gait.accelerationLean = lean;
+            s.gait.decelerationLean = lean > 0.0 ? 0.61 : -1.0;
+            const SimulatedWalk w = simulate(s);
+            const Channel* g = w.recording.find(ChannelKind::AngularRate);
+            QVERIFY(g);
+            const auto att = [&](std::size_t i) {
+                const auto& a = w.track[i].attitude;
+                return Eigen::Quaterniond(a[0], a[1], a[2], a[3]);
+            };
+            Eigen::Quaterniond q = att(0);
+            double maxErr_deg = 0.0;
+            for (std::size_t i = 1; i < w.recording.size(); ++i) {
+                const double dt = w.recording.time_s[i] - w.recording.time_s[i - 1];
+                const Eigen::Vector3d rate(g->axes[0][i], g->axes[1][i], g->axes[2][i]);
+                if (rate.norm() > 0.0)
+                    q = q *
+                        Eigen::Quaterniond(Eigen::AngleAxisd(rate.norm() * dt, rate.normalized()));
+                q.normalize();
+                maxErr_deg = std::max(maxErr_deg, q.angularDistance(att(i)) / kDeg);
+            }
+            if (std::getenv("PEDNAV_VERBOSE"))
+                qInfo("lean %.2f: integrated gyro vs simulated attitude, max %.4f deg over %.0f s",
+                      lean, maxErr_deg, w.recording.duration_s());
+            QVERIFY2(maxErr_deg < 0.05, std::to_string(maxErr_deg).c_str());
+        }
+    }
+
     void mountingYawAndTilt() {
         ScenarioSettings s = quiet(scenario("backward", 2));
         s.mountingYaw_deg = 90.0;

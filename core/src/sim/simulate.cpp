@@ -334,12 +334,14 @@ class Kinematics {
         return std::atan(c * af / s_.acc.gravity_ms2);
     }
 
-    /// Angular rate in the sensor frame [rad/s] (central difference of the attitude).
-    Eigen::Vector3d angularRate(double t) const {
-        const double h = 1e-4;
-        const Eigen::Matrix3d r0 = attitude(t - h), r1 = attitude(t + h);
-        const Eigen::AngleAxisd d(r0.transpose() * r1);
-        return d.axis() * d.angle() / (2.0 * h);
+    /// Mean angular rate in the sensor frame over [t0, t1] [rad/s]: the rotation between
+    /// the two attitudes over the time between them. A gyro sample is its rate averaged over
+    /// the sample period (its anti-alias filter); a point sample of the rate would alias the
+    /// kinks the trunk's lean takes from the mean path's jerk, and the integrated attitude
+    /// would drift from the simulated one (docs/validation.md, "The simulated gyro").
+    Eigen::Vector3d meanRate(double t0, double t1) const {
+        const Eigen::AngleAxisd d(attitude(t0).transpose() * attitude(t1));
+        return d.axis() * (d.angle() / (t1 - t0));
     }
 
   private:
@@ -539,7 +541,7 @@ SimulatedWalk simulate(const ScenarioSettings& s) {
         // Specific force: kinematic acceleration minus gravity (g points down).
         const Eigen::Vector3d f =
             R.transpose() * (rwb * walkAcc + Eigen::Vector3d(0.0, 0.0, s.acc.gravity_ms2));
-        const Eigen::Vector3d w = kin.angularRate(t);
+        const Eigen::Vector3d w = kin.meanRate(t - dt, t);  // over the sample period ending at t
         Eigen::Vector3d b = earth;
         Eigen::Vector3d dist = Eigen::Vector3d::Zero();
         for (const auto& d : walk.dipoles) {

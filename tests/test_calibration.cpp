@@ -205,14 +205,15 @@ class TestCalibration : public QObject {
             const CalibrationResult ra = calibrateRecording(cal, cs);
             const HeadingErrors ha = headingErrors(w, s, ra, tEnd);
             std::printf(
-                "seed %2d: tilt %5.1f, verdict %-8s residual %.2f %% coverage %.0f %% "
+                "seed %2d: tilt %5.1f, verdict %-8s residual %.2f %% (%.2f %% beyond the sway, "
+                "vertical field %.1f uT) coverage %.0f %% "
                 "cond %.1f | heading rms (calibration) %.3f deg (true attitude %.2f), end to end "
                 "%.2f deg "
                 "(mean %.2f) | published ellipse2d %.2f deg, verdict %s\n",
-                int(seed), s.tilt_deg, verdictName(r.verdict), r.residualPct, r.coveragePct,
-                r.condition, h.calibration_rms_deg, h.calibrationTrueAttitude_rms_deg,
-                h.endToEnd_rms_deg, h.endToEnd_mean_deg, ha.calibration_rms_deg,
-                verdictName(ra.verdict));
+                int(seed), s.tilt_deg, verdictName(r.verdict), r.residualPct, r.swayFreeResidualPct,
+                r.swayVerticalField, r.coveragePct, r.condition, h.calibration_rms_deg,
+                h.calibrationTrueAttitude_rms_deg, h.endToEnd_rms_deg, h.endToEnd_mean_deg,
+                ha.calibration_rms_deg, verdictName(ra.verdict));
             for (const auto& why : r.reasons) std::printf("    reason: %s\n", why.c_str());
             worstCal = std::max(worstCal, h.calibration_rms_deg);
             worstStep = std::max(worstStep, h.endToEnd_rms_deg);
@@ -227,6 +228,58 @@ class TestCalibration : public QObject {
             "circles: worst heading rms %.3f deg (calibration), %.2f deg end to end; "
             "published axis-aligned model worst %.2f deg\n",
             worstCal, worstStep, worstAligned);
+    }
+
+    void swayIsTakenOutOfTheResidual() {
+        // CalibrationSettings::swayWindow_s: on a walked circle much of the residual is the
+        // vertical field the trunk's sway tilts into the levelled plane; the gyro measures
+        // the sway, and the regression's coefficient is that vertical field. A field error
+        // the sway does not explain stays in the residual the verdict reads.
+        const double vertical_uT = kEarth_uT * std::sin(63.0 * kDeg);  // the simulator's dip
+        for (std::uint64_t seed = 1; seed <= 5; ++seed) {
+            sim::ScenarioSettings s = harshCircle(seed);
+            s.gait.accelerationLean = 0.84;  // the trunk IPOL measured (docs/validation.md)
+            s.gait.decelerationLean = 0.61;
+            const sim::SimulatedWalk w = sim::simulate(s);
+            const Recording cal = until(w.recording, calibrationEnd(w.recording));
+            const CalibrationResult r = calibrateRecording(cal, {});
+            QVERIFY(r.valid && std::isfinite(r.swayFreeResidualPct));
+            QVERIFY2(r.swayFreeResidualPct < 0.6 * r.residualPct,
+                     qPrintable(QString("seed %1: %2 of %3 %")
+                                    .arg(seed)
+                                    .arg(r.swayFreeResidualPct)
+                                    .arg(r.residualPct)));
+            QVERIFY2(std::abs(r.swayVerticalField) > 0.6 * vertical_uT &&
+                         std::abs(r.swayVerticalField) < 1.4 * vertical_uT,
+                     qPrintable(QString("seed %1: %2 uT").arg(seed).arg(r.swayVerticalField)));
+            QCOMPARE(r.verdict, Verdict::Good);
+            // Without the gyro the verdict reads the whole residual (the still periods, and so
+            // the levelling, are found without the gyro too: not quite the same fit).
+            Recording noGyro = cal;
+            for (std::size_t i = 0; i < noGyro.channels.size(); ++i)
+                if (noGyro.channels[i].kind == ChannelKind::AngularRate)
+                    noGyro.channels.erase(noGyro.channels.begin() + static_cast<long>(i));
+            const CalibrationResult rn = calibrateRecording(noGyro, {});
+            QVERIFY(std::isnan(rn.swayFreeResidualPct));
+            QVERIFY(rn.residualPct > 1.5 * r.swayFreeResidualPct);
+            // A field error the sway does not explain: the norm swelling by ±12 % every 5.3 s.
+            Recording bad = cal;
+            Channel* mag = nullptr;
+            for (auto& c : bad.channels)
+                if (c.kind == ChannelKind::MagneticField) mag = &c;
+            QVERIFY(mag);
+            for (std::size_t i = 0; i < bad.size(); ++i) {
+                const double f = 1.0 + 0.12 * std::sin(2.0 * kPi * bad.time_s[i] / 5.3);
+                for (int k = 0; k < 3; ++k)
+                    mag->axes[static_cast<std::size_t>(k)][i] =
+                        s.mag.hardIron_uT[k] +
+                        f * (mag->axes[static_cast<std::size_t>(k)][i] - s.mag.hardIron_uT[k]);
+            }
+            const CalibrationResult rb = calibrateRecording(bad, {});
+            QVERIFY2(rb.swayFreeResidualPct > CalibrationSettings{}.goodResidual_pct,
+                     qPrintable(QString("seed %1: %2 %").arg(seed).arg(rb.swayFreeResidualPct)));
+            QVERIFY(rb.verdict != Verdict::Good);
+        }
     }
 
     void gyroBiasFromWalkAndStill() {
@@ -295,6 +348,14 @@ class TestCalibration : public QObject {
         QCOMPARE(classify(r, s, 0, &why), Verdict::Marginal);
         QVERIFY(!why.empty() && why.front().find("residual") != std::string::npos);
         QCOMPARE(classify(r, s, s.hysteresisMargin, nullptr), Verdict::Good);  // held
+        // With a gyro the verdict reads the residual beyond the trunk's sway.
+        r.swayFreeResidualPct = 1.0;
+        QCOMPARE(classify(r, s, 0, nullptr), Verdict::Good);
+        r.swayFreeResidualPct = s.goodResidual_pct * 1.05;
+        why.clear();
+        QCOMPARE(classify(r, s, 0, &why), Verdict::Marginal);
+        QVERIFY(!why.empty() && why.front().find("beyond the trunk's sway") != std::string::npos);
+        r.swayFreeResidualPct = NAN;
         r.model = CompassModel::Ellipsoid;
         r.coveragePct = 80;
         r.fieldNorm = 12;

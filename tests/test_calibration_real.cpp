@@ -112,15 +112,16 @@ class TestCalibrationReal : public QObject {
             }
             const double turned = total * 180.0 / kPi;
             std::printf(
-                "z rotation, %s: heading turned %.1f deg; residual %.2f %% (all %.2f %%), "
+                "z rotation, %s: heading turned %.1f deg; residual %.2f %% (all %.2f %%, %.2f %% "
+                "beyond the sway), "
                 "coverage %.0f %%, horizontal %.2f uT, norm %.2f uT, dip %.1f deg, tilt %.1f "
                 "deg, cond %.1f, implied heading error %.2f deg, verdict %s; gyro bias walk "
                 "%.3f +- %.3f dps, still %s %.3f dps\n",
-                compassModelName(model), turned, r.residualPct, r.residualAllPct, r.coveragePct,
-                r.horizontalNorm, r.fieldNorm, r.dip_deg, r.tilt_deg, r.condition,
-                r.headingError_deg, verdictName(r.verdict), r.gyroWalk.bias_rps * 180 / kPi,
-                r.gyroWalk.sigma_rps * 180 / kPi, r.gyroStill.valid ? "valid" : "none",
-                r.gyroStill.bias_rps * 180 / kPi);
+                compassModelName(model), turned, r.residualPct, r.residualAllPct,
+                r.swayFreeResidualPct, r.coveragePct, r.horizontalNorm, r.fieldNorm, r.dip_deg,
+                r.tilt_deg, r.condition, r.headingError_deg, verdictName(r.verdict),
+                r.gyroWalk.bias_rps * 180 / kPi, r.gyroWalk.sigma_rps * 180 / kPi,
+                r.gyroStill.valid ? "valid" : "none", r.gyroStill.bias_rps * 180 / kPi);
             for (const auto& why : r.reasons) std::printf("    reason: %s\n", why.c_str());
             QVERIFY2(std::abs(std::abs(turned) - 720.0) <= 10.0,
                      qPrintable(QString::number(turned)));

@@ -1,5 +1,6 @@
 // pednav-cli calibrate (issue 5): compass / gyro calibration profile of a
 // calibration walk (docs/formats.md §Calibration profile, pns-method.md §14).
+#include <cmath>
 #include <cstdio>
 #include <iostream>
 
@@ -62,6 +63,13 @@ int cmdCalibrate(int argc, char** argv) {
         verdictName(r.verdict), compassModelName(r.model), r.residualPct, r.coveragePct,
         r.fieldNorm, mag->unit.c_str(), r.dip_deg, r.headingError_deg, r.condition);
     std::cerr << line << "\n";
+    if (std::isfinite(r.swayFreeResidualPct)) {
+        std::snprintf(line, sizeof line,
+                      "calibrate: residual beyond the trunk's sway %.2f%% (the gyro-measured sway "
+                      "explains the rest; vertical field %.1f %s)",
+                      r.swayFreeResidualPct, std::abs(r.swayVerticalField), mag->unit.c_str());
+        std::cerr << line << "\n";
+    }
     for (const auto& why : r.reasons) std::cerr << "calibrate: reason: " << why << "\n";
     if (r.gyroBias.valid) {
         std::snprintf(line, sizeof line, "calibrate: gyro bias %.3f +- %.3f deg/s",

@@ -33,6 +33,79 @@ std::string fmt(const char* f, double a, double b, double c) {
     return buf;
 }
 
+/// CalibrationSettings::swayWindow_s: the 2-D fit's radial residual regressed on the
+/// horizontal field the sway tilts in, b·(ẑ × θ)·ĥ, with θ the gyro-measured sway in the
+/// level frame and ĥ the calibrated horizontal direction; b is the vertical field. Sets
+/// r.swayFreeResidualPct (std of what is left, over the radius) and r.swayVerticalField;
+/// leaves them NaN without a 3-axis gyro on every sample or with too few samples.
+template <class LevelOf>
+void swayFreeResidual(CalibrationResult& r, const std::vector<ImuSample>& samples,
+                      const CalibrationSettings& st, const std::vector<std::size_t>& fitIdx,
+                      const Eigen::Vector3d& up_sensor, const LevelOf& levelOf) {
+    const std::size_t n = samples.size();
+    if (!(st.swayWindow_s > 0.0) || n < 3 || fitIdx.size() < 3) return;
+    // θ: the rotation about the horizontal axes since the first sample (sensor frame).
+    std::vector<Eigen::Vector3d> theta(n);
+    Eigen::Vector3d th = Eigen::Vector3d::Zero(), prev = Eigen::Vector3d::Zero();
+    for (std::size_t i = 0; i < n; ++i) {
+        const ImuSample& s = samples[i];
+        if (s.gyroVerticalOnly || !s.gyro_rps.allFinite()) return;
+        const Eigen::Vector3d w = s.gyro_rps - s.gyro_rps.dot(up_sensor) * up_sensor;
+        if (i > 0) th += 0.5 * (w + prev) * std::clamp(s.time_s - samples[i - 1].time_s, 0.0, 1.0);
+        prev = w;
+        theta[i] = th;
+    }
+    // Minus the centred mean over the window: the sway, without the drift of the gyro's
+    // horizontal bias (a linear trend, which a centred mean removes).
+    std::vector<Eigen::Vector3d> prefix(n + 1, Eigen::Vector3d::Zero());
+    for (std::size_t i = 0; i < n; ++i) prefix[i + 1] = prefix[i] + theta[i];
+    const Eigen::Matrix3d& R = r.R_level_sensor;
+    const double half = 0.5 * st.swayWindow_s;
+    std::size_t lo = 0, hi = 0;
+    double sxx = 0, sxd = 0, sd = 0, sx = 0;
+    std::size_t cnt = 0, k = 0;
+    std::vector<std::pair<double, double>> dx;
+    dx.reserve(fitIdx.size());
+    for (std::size_t i = 0; i < n && k < fitIdx.size(); ++i) {
+        const double t = samples[i].time_s;
+        while (lo < i && samples[lo].time_s < t - half) ++lo;
+        while (hi < n && samples[hi].time_s <= t + half) ++hi;
+        if (fitIdx[k] != i) continue;
+        const bool inlier = r.fit.weights[k] > 0;
+        ++k;
+        if (!inlier) continue;
+        const Eigen::Vector3d sway =
+            R * (theta[i] - (prefix[hi] - prefix[lo]) / static_cast<double>(hi - lo));
+        const Eigen::Vector3d hl = r.fit.apply(levelOf(i) * samples[i].mag);
+        const Eigen::Vector2d h = hl.head<2>();
+        const double rad = h.norm();
+        if (!(rad > 0)) continue;
+        const double x = Eigen::Vector3d::UnitZ().cross(sway).head<2>().dot(h) / rad;
+        const double d = rad - r.fit.radius;
+        dx.emplace_back(d, x);
+        sxx += x * x;
+        sxd += x * d;
+        sx += x;
+        sd += d;
+        ++cnt;
+    }
+    if (cnt < 3) return;
+    const double m = static_cast<double>(cnt);
+    // Least squares d ≈ a + b·x (the residual's mean is the fit's; keep it out of b).
+    const double vxx = sxx / m - (sx / m) * (sx / m);
+    if (!(vxx > 0)) return;
+    const double b = (sxd / m - (sx / m) * (sd / m)) / vxx;
+    double s1 = 0, s2 = 0;
+    for (const auto& [d, x] : dx) {
+        const double e = d - b * x;
+        s1 += e;
+        s2 += e * e;
+    }
+    const double var = std::max(0.0, s2 / m - (s1 / m) * (s1 / m));
+    r.swayVerticalField = b;
+    r.swayFreeResidualPct = 100.0 * std::sqrt(var) / std::max(r.fit.radius, 1e-12);
+}
+
 /// Stand-still flags: |acc| and each gyro axis steady over a centred window,
 /// the magnetometer steady too (a slow, constant turn keeps the gyro and the
 /// accelerometer steady but not the field), and the vertical rate small.
@@ -203,14 +276,17 @@ Verdict classify(const CalibrationResult& r, const CalibrationSettings& s, doubl
     }
     const double goodRes = s.goodResidual_pct * (1 + relax),
                  badRes = s.badResidual_pct * (1 + relax);
-    if (r.residualPct > badRes) {
+    const bool swayFree = std::isfinite(r.swayFreeResidualPct);
+    const double res = swayFree ? r.swayFreeResidualPct : r.residualPct;
+    const char* beyond = swayFree ? " beyond the trunk's sway" : "";
+    if (res > badRes) {
         worse(Verdict::Bad);
-        say(fmt("residual too large: calibrated norm varies by %.2f%% (std/mean; bad above %.1f%%)",
-                r.residualPct, badRes));
-    } else if (r.residualPct > goodRes) {
+        say(fmt("residual too large: calibrated norm varies by %.2f%%", res) + beyond +
+            fmt(" (std/mean; bad above %.1f%%)", badRes));
+    } else if (res > goodRes) {
         worse(Verdict::Marginal);
-        say(fmt("residual high: calibrated norm varies by %.2f%% (good up to %.1f%%)",
-                r.residualPct, goodRes));
+        say(fmt("residual high: calibrated norm varies by %.2f%%", res) + beyond +
+            fmt(" (good up to %.1f%%)", goodRes));
     }
     const double goodH = s.goodHeadingError_deg * (1 + relax),
                  badH = s.badHeadingError_deg * (1 + relax);
@@ -472,7 +548,10 @@ const CalibrationResult& Calibrator::refit() {
         r.dip_deg = cntDip > 0 ? sumDip / static_cast<double>(cntDip) * kRad2Deg : NAN;
         if (horizontal) {
             r.horizontalNorm = cnt > 0 ? sumH / static_cast<double>(cnt) : 0.0;
-            r.headingError_deg = r.fit.residualStd / std::max(r.fit.radius, 1e-12) * kRad2Deg;
+            swayFreeResidual(r, samples_, st, fitIdx, up, levelOfSample);
+            r.headingError_deg =
+                (std::isfinite(r.swayFreeResidualPct) ? r.swayFreeResidualPct : r.residualPct) /
+                100.0 * kRad2Deg;
         } else {
             const double cd = std::isfinite(r.dip_deg) ? std::cos(r.dip_deg / kRad2Deg) : 1.0;
             r.horizontalNorm = r.fieldNorm * cd;

@@ -240,10 +240,15 @@ void CalibrationView::refresh() {
     verdict_->setText(r.samples == 0 ? tr("waiting for samples")
                                      : QString(verdictName(r.verdict)).toUpper());
     verdict_->setStyleSheet(QString("color: %1").arg(verdictColour(r.verdict).name()));
-    metrics_->setText(QString("model %1\nresidual %2 %\ncoverage %3 %\nfield %4 (dip %5°)\n"
+    const QString residual = std::isfinite(r.swayFreeResidualPct)
+                                 ? tr("%1 % (%2 % beyond the sway)")
+                                       .arg(r.residualPct, 0, 'f', 2)
+                                       .arg(r.swayFreeResidualPct, 0, 'f', 2)
+                                 : QString("%1 %").arg(r.residualPct, 0, 'f', 2);
+    metrics_->setText(QString("model %1\nresidual %2\ncoverage %3 %\nfield %4 (dip %5°)\n"
                               "heading error ≈ %6°\ncondition %7\nsamples %8 (inliers %9)")
                           .arg(compassModelName(r.model))
-                          .arg(r.residualPct, 0, 'f', 2)
+                          .arg(residual)
                           .arg(r.coveragePct, 0, 'f', 0)
                           .arg(r.fieldNorm, 0, 'f', 1)
                           .arg(r.dip_deg, 0, 'f', 1)

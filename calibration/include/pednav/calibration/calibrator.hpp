@@ -62,6 +62,13 @@ struct CalibrationSettings {
     /// on the trunk has a constant tilt, and the stand-still or mean tilt is free of
     /// the step accelerations). The profile always stores the mean levelling.
     bool levelEachSample = false;
+    /// 2-D models with a 3-axis gyro: the trunk's sway at each step tilts the unit by
+    /// 1-2° about the one levelling of the walk, which moves that much of the vertical
+    /// field into the levelled horizontal field. The gyro measures the sway (its rotation
+    /// about the horizontal axes, minus its centred mean over this window); the part of
+    /// the fit's residual it explains is removed before the verdict
+    /// (CalibrationResult::swayFreeResidualPct). 0: off [s] (default 2 s).
+    double swayWindow_s = 2.0;
 
     // Incremental use.
     std::size_t refitEvery =
@@ -145,7 +152,14 @@ struct CalibrationResult {
     double dip_deg = 0.0;         ///< inclination, positive down (reference dip, §10)
     double residualPct = 0.0;     ///< std/mean of the calibrated norm (horizontal for 2-D), inliers
     double residualAllPct = 0.0;  ///< the same over every sample
-    double coveragePct = 0.0;     ///< sectors (2-D) or sphere bins (ellipsoid) visited
+    /// residualPct without the part the gyro-measured sway explains (2-D models with a
+    /// 3-axis gyro; NaN otherwise). The verdict and headingError_deg use it when finite.
+    double swayFreeResidualPct = NAN;
+    /// The regression coefficient of the residual on the sway: the vertical field the
+    /// sway tilted into the horizontal plane (its magnitude should be near |B|·sin(dip))
+    /// [field unit; NaN without the sway fit].
+    double swayVerticalField = NAN;
+    double coveragePct = 0.0;       ///< sectors (2-D) or sphere bins (ellipsoid) visited
     double headingError_deg = 0.0;  ///< heading error implied by the residual
     double condition = 0.0;
     std::size_t samples = 0, inliers = 0;

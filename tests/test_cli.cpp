@@ -121,6 +121,11 @@ class TestCli : public QObject {
         const QByteArray asym = read("two/recording.csv");
         QVERIFY(asym.contains("# acceleration_lean: 0.84") &&
                 asym.contains("# deceleration_lean: 0.61"));
+        // The default walker is that one, IPOL's lower back.
+        const Run def =
+            cli({"simulate", "backward", "--seed", "2", "--out", dir.filePath("default")});
+        QVERIFY2(def.exitCode == 0, def.err.constData());
+        QCOMPARE(read("default/recording.csv"), asym);
         const Run r = cli({"simulate", "backward", "--seed", "2", "--smoothing", "0.4", "--out",
                            dir.filePath("s")});
         QVERIFY2(r.exitCode == 0, r.err.constData());

@@ -596,6 +596,7 @@ class TestSim : public QObject {
         s.tilt_deg = 0.0;
         s.roll_deg = 0.0;
         s.gait.trunkPitch_deg = s.gait.trunkRoll_deg = s.gait.trunkYaw_deg = 0.0;
+        s.gait.accelerationLean = s.gait.decelerationLean = 0.0;  // an unmoving trunk
         const SimulatedWalk w = simulate(s);
         QCOMPARE(w.recording.meta.mounting, Mounting::PlusY);
         // With the unit level and sensor +y frontal, the sensor y axis carries

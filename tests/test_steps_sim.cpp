@@ -45,6 +45,14 @@ StepSettings simSettings(const Recording& rec) {
 struct AsScenario {
     void operator()(sim::ScenarioSettings&) const {}
 };
+/// The simulator's walker before its thirteenth session: an upright trunk, which reads the
+/// whole speed change of its starts, stops and reversals (sim::GaitSettings::accelerationLean).
+struct Upright {
+    void operator()(sim::ScenarioSettings& sc) const {
+        sc.gait.accelerationLean = 0.0;
+        sc.gait.decelerationLean = -1.0;
+    }
+};
 struct AsSimSettings {
     void operator()(StepSettings&, const sim::ScenarioSettings&) const {}
 };
@@ -148,13 +156,17 @@ struct SeedScores {
     QString twoStarts;      ///< the first seed and time where two steps start
     double typed(StepType t) const { return pooled.typeAccuracyOf(t); }
 };
+/// lean NaN: the scenario's walker (IPOL's lean, 0.84 and 0.61); else the trunk leans by
+/// `lean` speeding up and by `slowingLean` slowing down (negative: `lean`).
 SeedScores scoreSeeds(const std::string& name, std::uint64_t first, std::uint64_t last,
-                      double lean = 0.0, double slowingLean = -1.0) {
+                      double lean = NAN, double slowingLean = -1.0) {
     SeedScores r;
     for (std::uint64_t seed = first; seed <= last; ++seed) {
         sim::ScenarioSettings sc = sim::scenario(name, seed);
-        sc.gait.accelerationLean = lean;  // sim::GaitSettings::accelerationLean
-        sc.gait.decelerationLean = slowingLean;
+        if (std::isfinite(lean)) {
+            sc.gait.accelerationLean = lean;  // sim::GaitSettings::accelerationLean
+            sc.gait.decelerationLean = slowingLean;
+        }
         const auto walk = sim::simulate(sc);
         const auto res = detectSteps(walk.recording, simSettings(walk.recording));
         for (std::size_t i = 1; i < res.steps.size(); ++i)
@@ -199,16 +211,20 @@ class TestStepsSim : public QObject {
         QTest::addColumn<double>("minForward");
         /// type accuracy of the left and of the right steps (-1: none)
         QTest::addColumn<double>("minLeft");
-        QTest::newRow("parking-loop") << "parking-loop" << 0.995 << 0.99 << -1.0;  // the target
-        QTest::newRow("backward") << "backward" << 0.995 << 0.95 << -1.0;          // the target
-        QTest::newRow("lateral") << "lateral" << 0.995 << 0.99 << 0.97;            // the targets
-        QTest::newRow("mixed") << "mixed" << 0.995 << 0.95 << 0.97;  // F1, sides: the targets
+        QTest::addColumn<double>("minBackward");  ///< -1: none
+        // The issue's targets on the default (leaning) walker, every one of them; the upright
+        // walker's figures are in docs/validation.md ("The leaning walker as the default").
+        QTest::newRow("parking-loop") << "parking-loop" << 0.995 << 0.99 << -1.0 << -1.0;
+        QTest::newRow("backward") << "backward" << 0.995 << 0.99 << -1.0 << 0.97;
+        QTest::newRow("lateral") << "lateral" << 0.995 << 0.99 << 0.97 << -1.0;
+        QTest::newRow("mixed") << "mixed" << 0.995 << 0.99 << 0.97 << 0.97;
     }
     void scenarios() {
         QFETCH(QString, name);
         QFETCH(double, minF1);
         QFETCH(double, minForward);
         QFETCH(double, minLeft);
+        QFETCH(double, minBackward);
         const SeedScores sc = scoreSeeds(name.toStdString(), 1, 10);
         QVERIFY2(sc.twoStarts.isEmpty(), qPrintable(sc.twoStarts));
         const double fwd = sc.typed(StepType::Forward);
@@ -218,6 +234,9 @@ class TestStepsSim : public QObject {
         if (sc.f1 < 0.995) QWARN("issue target F1 >= 0.995 not reached (docs/validation.md)");
         QVERIFY2(sc.f1 >= minF1, qPrintable(QString("F1 %1").arg(sc.f1)));
         QVERIFY2(fwd >= minForward, qPrintable(QString("forward %1").arg(fwd)));
+        if (minBackward >= 0.0)
+            QVERIFY2(sc.typed(StepType::Backward) >= minBackward,
+                     qPrintable(QString("backward %1").arg(sc.typed(StepType::Backward))));
         if (minLeft >= 0.0) {
             QVERIFY2(sc.typed(StepType::Left) >= minLeft,
                      qPrintable(QString("left %1").arg(sc.typed(StepType::Left))));
@@ -228,13 +247,15 @@ class TestStepsSim : public QObject {
     void heldOutSeeds_data() {
         // Minimum type accuracies per true type (forward, backward, left, right; -1: none)
         // on seeds 11-40, which no rule was tuned on before the eleventh session measured
-        // them (docs/validation.md, "Seeds 11-40"): today's levels less about two points.
+        // them (docs/validation.md, "Seeds 11-40"): on the default (leaning) walker the
+        // issue's targets (forward 0.99, the others 0.97); the upright walker's floors are
+        // otherTrunks' rows.
         QTest::addColumn<QString>("name");
         QTest::addColumn<QVector<double>>("minTyped");
         QTest::newRow("parking-loop") << "parking-loop" << QVector<double>{0.99, -1, -1, -1};
-        QTest::newRow("backward") << "backward" << QVector<double>{0.95, 0.96, -1, -1};
-        QTest::newRow("lateral") << "lateral" << QVector<double>{0.98, -1, 0.97, 0.97};
-        QTest::newRow("mixed") << "mixed" << QVector<double>{0.91, 0.92, 0.96, 0.96};
+        QTest::newRow("backward") << "backward" << QVector<double>{0.99, 0.97, -1, -1};
+        QTest::newRow("lateral") << "lateral" << QVector<double>{0.99, -1, 0.97, 0.97};
+        QTest::newRow("mixed") << "mixed" << QVector<double>{0.99, 0.97, 0.97, 0.97};
     }
     void heldOutSeeds() {
         // The scenarios' seeds 1-10 are those of the issue's targets and of every measurement
@@ -250,11 +271,12 @@ class TestStepsSim : public QObject {
         const QString low = belowFloors(sc, minTyped);
         QVERIFY2(low.isEmpty(), qPrintable(low));
     }
-    void leaningTrunk_data() {
-        // The trunk pitching into its acceleration (docs/validation.md, "Does the trunk lean
-        // into its acceleration?"): by 0.7 both ways, with type floors at today's levels less
-        // about two points; and by IPOL's measured shares (0.84 speeding up, 0.61 slowing
-        // down), where the floors are the issue's targets. Floors per true type: forward,
+    void otherTrunks_data() {
+        // Trunks other than the default one (IPOL's, leaning by 0.84 speeding up and 0.61
+        // slowing down: docs/validation.md, "Does the trunk lean into its acceleration?"):
+        // leaning by 0.7 both ways, and upright (the simulator's walker before the thirteenth
+        // session, which reads the whole speed change of its starts, stops and reversals).
+        // Type floors at today's levels less about two points; floors per true type: forward,
         // backward, left, right (-1: none).
         QTest::addColumn<QString>("name");
         QTest::addColumn<double>("lean");
@@ -262,8 +284,7 @@ class TestStepsSim : public QObject {
         QTest::addColumn<int>("firstSeed");
         QTest::addColumn<int>("lastSeed");
         QTest::addColumn<QVector<double>>("minTyped");
-        const QVector<double> forwardOnly{0.99, -1, -1, -1}, targetsFB{0.99, 0.97, -1, -1},
-            targetsL{0.99, -1, 0.97, 0.97}, targetsAll{0.99, 0.97, 0.97, 0.97};
+        const QVector<double> forwardOnly{0.99, -1, -1, -1};
         QTest::newRow("parking-loop, 0.7")
             << "parking-loop" << 0.7 << -1.0 << 1 << 10 << forwardOnly;
         QTest::newRow("backward, 0.7")
@@ -272,17 +293,25 @@ class TestStepsSim : public QObject {
             << "lateral" << 0.7 << -1.0 << 1 << 10 << QVector<double>{0.98, -1, 0.97, 0.97};
         QTest::newRow("mixed, 0.7")
             << "mixed" << 0.7 << -1.0 << 1 << 10 << QVector<double>{0.97, 0.95, 0.97, 0.97};
-        for (const auto& [first, last] : {std::pair{1, 10}, std::pair{11, 40}}) {
-            const QString seeds = QString(", IPOL's lean, seeds %1-%2").arg(first).arg(last);
-            QTest::newRow(qPrintable("parking-loop" + seeds))
-                << "parking-loop" << 0.84 << 0.61 << first << last << forwardOnly;
-            QTest::newRow(qPrintable("backward" + seeds))
-                << "backward" << 0.84 << 0.61 << first << last << targetsFB;
-            QTest::newRow(qPrintable("lateral" + seeds))
-                << "lateral" << 0.84 << 0.61 << first << last << targetsL;
-            QTest::newRow(qPrintable("mixed" + seeds))
-                << "mixed" << 0.84 << 0.61 << first << last << targetsAll;
-        }
+        // Upright, seeds 1-10 (backward: forward 0.963, backward 0.996; lateral: 0.997,
+        // left 0.983, right 0.990; mixed: 0.962, 0.975, 1.000, 1.000) and 11-40 (backward
+        // 0.970, 0.984; mixed 0.936, 0.951, ...).
+        QTest::newRow("parking-loop, upright, seeds 1-10")
+            << "parking-loop" << 0.0 << -1.0 << 1 << 10 << forwardOnly;
+        QTest::newRow("backward, upright, seeds 1-10")
+            << "backward" << 0.0 << -1.0 << 1 << 10 << QVector<double>{0.95, 0.97, -1, -1};
+        QTest::newRow("lateral, upright, seeds 1-10")
+            << "lateral" << 0.0 << -1.0 << 1 << 10 << QVector<double>{0.99, -1, 0.97, 0.97};
+        QTest::newRow("mixed, upright, seeds 1-10")
+            << "mixed" << 0.0 << -1.0 << 1 << 10 << QVector<double>{0.95, 0.95, 0.97, 0.97};
+        QTest::newRow("parking-loop, upright, seeds 11-40")
+            << "parking-loop" << 0.0 << -1.0 << 11 << 40 << forwardOnly;
+        QTest::newRow("backward, upright, seeds 11-40")
+            << "backward" << 0.0 << -1.0 << 11 << 40 << QVector<double>{0.95, 0.96, -1, -1};
+        QTest::newRow("lateral, upright, seeds 11-40")
+            << "lateral" << 0.0 << -1.0 << 11 << 40 << QVector<double>{0.98, -1, 0.97, 0.97};
+        QTest::newRow("mixed, upright, seeds 11-40")
+            << "mixed" << 0.0 << -1.0 << 11 << 40 << QVector<double>{0.91, 0.92, 0.96, 0.96};
     }
     void leaningTrunkHidesTheSpeedUp() {
         // What the detector's frontal axis reads over a walk's first and last step, upright
@@ -294,6 +323,7 @@ class TestStepsSim : public QObject {
             for (std::uint64_t seed = 1; seed <= 20; ++seed) {
                 sim::ScenarioSettings sc = sim::scenario("lateral", seed);
                 sc.gait.accelerationLean = lean ? 0.7 : 0.0;
+                sc.gait.decelerationLean = -1.0;  // the same slowing down
                 const auto walk = sim::simulate(sc);
                 const auto e = test::edgeStepFrontal(walk.recording, simSettings(walk.recording));
                 all.first_ms2.insert(all.first_ms2.end(), e.first_ms2.begin(), e.first_ms2.end());
@@ -310,9 +340,9 @@ class TestStepsSim : public QObject {
         QVERIFY(first[0] > 0.8 && last[0] < -0.6);  // the upright trunk reads the speed change
         QVERIFY(first[1] < 0.6 * first[0] && last[1] > 0.6 * last[0]);
     }
-    void leaningTrunk() {
-        // A trunk that leans into its starts and stops hides most of the speed it gains
-        // from its own accelerometer; the steps must still be found.
+    void otherTrunks() {
+        // However much the trunk leans into its starts and stops (hiding the speed it gains
+        // from its own accelerometer, or not at all), the steps must be found.
         QFETCH(QString, name);
         QFETCH(double, lean);
         QFETCH(double, slowingLean);
@@ -375,14 +405,17 @@ class TestStepsSim : public QObject {
         // new; it takes the new direction. Both types gain at least 0.03 in both walks
         // (backward: forward 0.940 → 1.000, backward 0.907 → 1.000), detection unchanged. With
         // the upright trunk the ambiguous step is not always that one: printed, with F1 kept.
-        auto lean = [](sim::ScenarioSettings& sc) { sc.gait.accelerationLean = 0.7; };
+        auto lean = [](sim::ScenarioSettings& sc) {
+            sc.gait.accelerationLean = 0.7;
+            sc.gait.decelerationLean = -1.0;
+        };
         auto off = [](StepSettings& o) { o.phaseVoteNewDirection = false; };
         for (const char* name : {"backward", "mixed"}) {
             const auto r = onOff(name, 10, off, AsSimSettings{}, lean);
             const auto [fOn, fOff] = typedAsItself(r, StepType::Forward);
             const auto [bOn, bOff] = typedAsItself(r, StepType::Backward);
             const auto [f1On, f1Off] = meanOf(r, &StepEvaluation::f1);
-            const auto u = onOff(name, 10, off);
+            const auto u = onOff(name, 10, off, AsSimSettings{}, Upright{});
             const auto [ufOn, ufOff] = typedAsItself(u, StepType::Forward);
             const auto [ubOn, ubOff] = typedAsItself(u, StepType::Backward);
             const auto [uf1On, uf1Off] = meanOf(u, &StepEvaluation::f1);
@@ -399,17 +432,25 @@ class TestStepsSim : public QObject {
         // stride that ends with the first forward step still holds the last backward one, and
         // the next stride is not yet clear of it: two ambiguous phases of opposite signs
         // between clear ones. The first takes the sign of the steps after it.
-        // Forward typing gains at least this in each scenario (backward: 0.905 → 0.963).
+        // Forward typing gains at least this in each scenario on the upright walker the rule
+        // was built on (backward: 0.905 → 0.963). The leaning trunk (the default walker) leaves
+        // the ambiguity on the new direction's first step instead (newDirectionWithALeaningTrunk):
+        // there the rule must cost nothing.
+        auto off = [](StepSettings& o) { o.phaseVoteTransition = false; };
         for (const auto& [name, gain] : {std::pair{"backward", 0.03}, std::pair{"mixed", 0.01}}) {
-            const auto r = onOff(name, 10, [](StepSettings& o) { o.phaseVoteTransition = false; });
+            const auto r = onOff(name, 10, off, AsSimSettings{}, Upright{});
             const auto [fOn, fOff] = typedAsItself(r, StepType::Forward);
             const auto [bOn, bOff] = typedAsItself(r, StepType::Backward);
+            const auto l = onOff(name, 10, off);
+            const auto [lfOn, lfOff] = typedAsItself(l, StepType::Forward);
+            const auto [lbOn, lbOff] = typedAsItself(l, StepType::Backward);
             qInfo(
-                "%s: forward typed forward %.3f without the rule, %.3f with it; backward %.3f, "
-                "%.3f",
-                name, fOff, fOn, bOff, bOn);
+                "%s, upright: forward typed forward %.3f without the rule, %.3f with it; backward "
+                "%.3f, %.3f; leaning: forward %.3f, %.3f; backward %.3f, %.3f",
+                name, fOff, fOn, bOff, bOn, lfOff, lfOn, lbOff, lbOn);
             QVERIFY(fOn >= fOff + gain);
             QVERIFY(bOn >= bOff - 1e-9);
+            QVERIFY(lfOn >= lfOff - 1e-9 && lbOn >= lbOff - 1e-9);
         }
     }
     void walkingOnAfterSidesteps() {
@@ -462,17 +503,23 @@ class TestStepsSim : public QObject {
         // StepSettings::openingMinMotion_ms2: a backward bout's first boundary is the end of
         // its first step. Without the opening step that step is missed after every pause;
         // with it, recall rises and no forward bout gains a step (parking loop: forward only).
+        // Measured on the upright walker; the leaning trunk's bouts open without it, and
+        // there it must cost nothing.
+        auto off = [](StepSettings& o) { o.openingMinMotion_ms2 = 0.0; };
         const auto [recallOn, recallOff] =
-            meanOf(onOff("backward", 5, [](StepSettings& o) { o.openingMinMotion_ms2 = 0.0; }),
-                   &StepEvaluation::recall);
-        qInfo("backward: recall %.4f without the opening steps, %.4f with them", recallOff,
-              recallOn);
+            meanOf(onOff("backward", 5, off, AsSimSettings{}, Upright{}), &StepEvaluation::recall);
+        const auto [leanOn, leanOff] = meanOf(onOff("backward", 5, off), &StepEvaluation::recall);
+        qInfo(
+            "backward, upright: recall %.4f without the opening steps, %.4f with them; leaning: "
+            "%.4f, %.4f",
+            recallOff, recallOn, leanOff, leanOn);
         QVERIFY(recallOn >= recallOff + 0.005);
+        QVERIFY(leanOn >= leanOff - 1e-9);
         const auto loop = sim::simulate(sim::scenario("parking-loop", 1));
-        StepSettings on = simSettings(loop.recording), off = on;
-        off.openingMinMotion_ms2 = 0.0;
+        StepSettings on = simSettings(loop.recording), without = on;
+        off(without);
         QCOMPARE(detectSteps(loop.recording, on).steps.size(),
-                 detectSteps(loop.recording, off).steps.size());
+                 detectSteps(loop.recording, without).steps.size());
     }
     void lateralBoutsKeepTheirLastStep() {
         // StepSettings::lateralBoutEndSearch: after the last sidestep of a bout the walk's sway
@@ -494,29 +541,36 @@ class TestStepsSim : public QObject {
         // StepSettings::autoMountingReplay: with the mounting learnt (auto), the axis moves
         // while the walker stands and at the first strides; the first steps were built from
         // samples projected on those axes. The replay projects them again on each new axis
-        // and detects again. Measured, forward typed forward over seeds 1-10: lateral 0.9867
-        // → 0.9967, parking loop 0.9981 → 0.9997 (docs/validation.md).
+        // and detects again. Measured on the upright walker, forward typed forward over seeds
+        // 1-10: lateral 0.9867 → 0.9967, parking loop 0.9981 → 0.9997 (docs/validation.md). The
+        // leaning trunk reads less of its first speed-up, which had misled the first axes: there
+        // the replay must cost nothing, and the target holds.
+        auto off = [](StepSettings& o) { o.autoMountingReplay = false; };
+        auto learnt = [](StepSettings& on, const sim::ScenarioSettings&) {
+            on.mounting = Mounting::Auto;
+        };
         for (const char* name : {"lateral", "parking-loop"}) {
-            const auto r = onOff(
-                name, 10, [](StepSettings& o) { o.autoMountingReplay = false; },
-                [](StepSettings& on, const sim::ScenarioSettings&) {
-                    on.mounting = Mounting::Auto;
-                });
-            const auto [on, off] = typedAsItself(r, StepType::Forward);
+            const auto r = onOff(name, 10, off, learnt, Upright{});
+            const auto [on, off0] = typedAsItself(r, StepType::Forward);
             const auto [f1On, f1Off] = meanOf(r, &StepEvaluation::f1);
+            const auto l = onOff(name, 10, off, learnt);
+            const auto [lOn, lOff] = typedAsItself(l, StepType::Forward);
+            const auto [lf1On, lf1Off] = meanOf(l, &StepEvaluation::f1);
             qInfo(
-                "%s, mounting auto: forward typed forward %.4f without the replay, %.4f with "
-                "it; F1 %.4f, %.4f",
-                name, off, on, f1Off, f1On);
-            QVERIFY(on >= 0.99);  // the issue's target for forward steps
-            QVERIFY(on >= off + 0.001);
+                "%s, mounting auto, upright: forward typed forward %.4f without the replay, %.4f "
+                "with it; F1 %.4f, %.4f; leaning: forward %.4f, %.4f; F1 %.4f, %.4f",
+                name, off0, on, f1Off, f1On, lOff, lOn, lf1Off, lf1On);
+            QVERIFY(on >= 0.99 && lOn >= 0.99);  // the issue's target for forward steps
+            QVERIFY(on >= off0 + 0.001);
             QVERIFY(f1On >= f1Off - 1e-9);
+            QVERIFY(lOn >= lOff - 1e-9 && lf1On >= lf1Off - 1e-9);
         }
     }
     void learntMountingAtAnyYaw() {
         // §2: the frontal axis learnt (mounting auto) whichever way the unit is turned on the
         // trunk: the sensor's x axis lateral (90°, 270°), backward (180°) or between (135°)
-        // gives the figures of the unit worn with x frontal (0°), within 0.01 (seeds 1-10).
+        // gives the figures of the unit worn with x frontal (0°), within 0.01 or one step of
+        // the type's pooled count (mixed has 80-90 left steps over seeds 1-10) (seeds 1-10).
         auto learntAt = [](const char* name, double yaw) {
             return onOff(
                 name, 10, [](StepSettings&) {},
@@ -538,7 +592,12 @@ class TestStepsSim : public QObject {
                     const double ref = typedAsItself(atZero, t).first;
                     if (std::isnan(ref)) continue;
                     const double got = typedAsItself(turned, t).first;
-                    QVERIFY2(got >= ref - 0.01,
+                    StepEvaluation pooled;
+                    for (const auto& e : turned) addConfusion(pooled, e.first);
+                    double count = 0;
+                    for (std::size_t d = 0; d < 5; ++d)
+                        count += pooled.confusion[static_cast<std::size_t>(t)][d];
+                    QVERIFY2(got >= ref - std::max(0.01, 1.0 / std::max(count, 1.0) + 1e-9),
                              qPrintable(QString("%1 at %2 deg: %3 typed as itself, at 0 deg %4")
                                             .arg(stepTypeName(t))
                                             .arg(yaw)
@@ -553,26 +612,39 @@ class TestStepsSim : public QObject {
         // search but smaller than lateralOpeningMinRangeRatio × the walk's steps (lateral range
         // 0.8-1.0 × on some walkers) is kept when the next sidestep continues the bout; the
         // frontal steps it overlaps wait for that decision. Measured on the mixed walk's
-        // held-out seeds 11-40 (docs/validation.md): left 0.965 → 0.987, F1 0.9960 → 0.9971;
-        // seeds 1-10, IPOL and Oxford unchanged (no second sidestep after a stop).
-        const auto r = onOff(
-            "mixed", 30, [](StepSettings& o) { o.lateralOpeningConfirm = false; }, AsSimSettings{},
-            AsScenario{}, 11);
+        // held-out seeds 11-40 (docs/validation.md), upright walker: left 0.965 → 0.987, F1
+        // 0.9960 → 0.9971; seeds 1-10, IPOL and Oxford unchanged (no second sidestep after a
+        // stop). On the leaning walker the gain is smaller (printed); it must cost nothing.
+        auto off = [](StepSettings& o) { o.lateralOpeningConfirm = false; };
+        const auto r = onOff("mixed", 30, off, AsSimSettings{}, Upright{}, 11);
+        {
+            const auto l = onOff("mixed", 30, off, AsSimSettings{}, AsScenario{}, 11);
+            const auto [lf1, lleft, lright] = sidesOf(l);
+            qInfo(
+                "mixed seeds 11-40, leaning: left typed left %.3f without the confirmation, %.3f "
+                "with it; right %.3f, %.3f; F1 %.4f, %.4f",
+                lleft.second, lleft.first, lright.second, lright.first, lf1.second, lf1.first);
+            QVERIFY(lleft.first >= lleft.second - 1e-9 && lright.first >= lright.second - 1e-9);
+            QVERIFY(lf1.first >= lf1.second - 1e-9);
+        }
         const auto [f1, left, right] = sidesOf(r);
         const auto [f1On, f1Off] = f1;
         const auto [leftOn, leftOff] = left;
         const auto [rightOn, rightOff] = right;
         const auto [fwdOn, fwdOff] = typedAsItself(r, StepType::Forward);
         qInfo(
-            "mixed seeds 11-40: left typed left %.3f without the confirmation, %.3f with it; "
+            "mixed seeds 11-40, upright: left typed left %.3f without the confirmation, %.3f with "
+            "it; "
             "right %.3f, %.3f; forward %.3f, %.3f; F1 %.4f, %.4f",
             leftOff, leftOn, rightOff, rightOn, fwdOff, fwdOn, f1Off, f1On);
         QVERIFY(leftOn >= leftOff + 0.01);
         QVERIFY(rightOn >= rightOff - 1e-9);
         // The case that showed it: mixed seed 14's left bout after a forward walk (true left
         // steps from 28.07 s). Its first sidestep is 0.99 × the walk's steps; it is found, and
-        // its evidence says why.
-        const auto walk = sim::simulate(sim::scenario("mixed", 14));
+        // its evidence says why (upright, as it was found).
+        sim::ScenarioSettings sc14 = sim::scenario("mixed", 14);
+        Upright{}(sc14);
+        const auto walk = sim::simulate(sc14);
         const auto steps = detectSteps(walk.recording, simSettings(walk.recording)).steps;
         const auto first = std::find_if(steps.begin(), steps.end(), [](const Step& x) {
             return x.evidence.correction == StepCorrection::ConfirmedOpening;

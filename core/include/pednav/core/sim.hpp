@@ -77,15 +77,15 @@ struct GaitSettings {
     double trunkYaw_deg = 2.0;    ///< trunk yaw oscillation, once per stride [°]
     /// The trunk pitches into the frontal acceleration a of the mean path (starting,
     /// stopping, reversing) by atan(accelerationLean · a / g): 1 is a rigid inverted pendulum,
-    /// whose frontal accelerometer does not see its own acceleration; 0 (the default) keeps
-    /// the trunk upright. IPOL's lower-back stops and starts lean by 0.61 and 0.84 of that
-    /// (docs/validation.md, "Does the trunk lean into its acceleration?"); lateral
-    /// accelerations (turns, sidesteps) keep the trunk upright [fraction, 0-1].
-    double accelerationLean = 0.0;
+    /// whose frontal accelerometer does not see its own acceleration; 0 keeps the trunk
+    /// upright. The default, 0.84, is what IPOL's lower backs lean at their starts (0.61 at
+    /// their stops: decelerationLean; docs/validation.md, "Does the trunk lean into its
+    /// acceleration?" and "The leaning walker as the default"); lateral accelerations
+    /// (turns, sidesteps) keep the trunk upright [fraction, 0-1].
+    double accelerationLean = 0.84;
     /// The same while the walker slows down (the frontal acceleration against the motion);
-    /// negative: accelerationLean. IPOL's lower back: 0.84 speeding up, 0.61 slowing down
-    /// [fraction, 0-1, or negative].
-    double decelerationLean = -1.0;
+    /// negative: accelerationLean. Default 0.61, IPOL's stops [fraction, 0-1, or negative].
+    double decelerationLean = 0.61;
     /// 0: the mean path is a quintic through the step boundaries, at rest at the bout's ends
     /// and at direction changes, with no acceleration at any step boundary. > 0: each step's
     /// mean velocity smoothed by a raised-cosine kernel of this half-width, so the walker

@@ -276,8 +276,20 @@ class TestCalibration : public QObject {
                         f * (mag->axes[static_cast<std::size_t>(k)][i] - s.mag.hardIron_uT[k]);
             }
             const CalibrationResult rb = calibrateRecording(bad, {});
-            QVERIFY2(rb.swayFreeResidualPct > CalibrationSettings{}.goodResidual_pct,
-                     qPrintable(QString("seed %1: %2 %").arg(seed).arg(rb.swayFreeResidualPct)));
+            std::printf(
+                "seed %d: residual %.2f %% (%.2f %% beyond the sway); swelling field: %.2f %% "
+                "(%.2f %%)\n",
+                int(seed), r.residualPct, r.swayFreeResidualPct, rb.residualPct,
+                rb.swayFreeResidualPct);
+            // The sway takes none of it: what is left is the walk's own residual beyond the
+            // sway and the swelling's (12/√2 % rms) together, within 15 %.
+            const double expected = std::hypot(r.swayFreeResidualPct, 12.0 / std::sqrt(2.0));
+            QVERIFY2(rb.swayFreeResidualPct > 0.85 * expected,
+                     qPrintable(QString("seed %1: %2 %, expected about %3 %")
+                                    .arg(seed)
+                                    .arg(rb.swayFreeResidualPct)
+                                    .arg(expected)));
+            QVERIFY(rb.swayFreeResidualPct > CalibrationSettings{}.goodResidual_pct);
             QVERIFY(rb.verdict != Verdict::Good);
         }
     }
@@ -404,6 +416,11 @@ class TestCalibration : public QObject {
         QCOMPARE(q.verdict, p.verdict);
         QVERIFY(q.gyroBias_dps.has_value() && std::abs(*q.gyroBias_dps - *p.gyroBias_dps) < 1e-9);
         QCOMPARE(*q.stepK, 0.48);
+        QVERIFY(std::isfinite(p.swayFreeResidualPct));  // a 3-axis gyro: the sway taken out
+        QVERIFY(std::abs(q.swayFreeResidualPct - p.swayFreeResidualPct) < 1e-9);
+        Profile noSway = p;  // as written before the key existed, or without a 3-axis gyro
+        noSway.swayFreeResidualPct = NAN;
+        QVERIFY(std::isnan(profileFromJson(profileToJson(noSway)).swayFreeResidualPct));
 
         const auto dir = std::filesystem::temp_directory_path() / "pednav_test_calibration";
         std::filesystem::create_directories(dir);

@@ -633,19 +633,23 @@ class TestHeading : public QObject {
     void parkingLoopSimulated_data() {
         QTest::addColumn<int>("firstSeed");
         QTest::addColumn<int>("seeds");
+        QTest::addColumn<bool>("upright");  ///< the trunk upright, not leaning (sim default)
         // The issue's 10 seeds, then 30 more: the end error of one walk is mostly the drift
         // through the car park row, i.e. how far the bias random walk of that seed moved
         // (seed 1: 0.17 °/s in 120 s), so 10 seeds are a small sample of it.
-        QTest::newRow("seeds 1-10") << 1 << 10;
-        QTest::newRow("seeds 11-40") << 11 << 30;
+        QTest::newRow("seeds 1-10") << 1 << 10 << false;
+        QTest::newRow("seeds 11-40") << 11 << 30 << false;
+        QTest::newRow("seeds 1-10, upright trunk") << 1 << 10 << true;
     }
     void parkingLoopSimulated() {
         QFETCH(int, firstSeed);
         QFETCH(int, seeds);
+        QFETCH(bool, upright);
         for (FusionMethod m : {FusionMethod::Exponential, FusionMethod::Kalman}) {
             double sumPct = 0, maxPct = 0, det = 0, fa = 0, gyroSum = 0, compassSum = 0;
             for (int seed = firstSeed; seed < firstSeed + seeds; ++seed) {
-                const auto sc = sim::scenario("parking-loop", static_cast<std::uint64_t>(seed));
+                auto sc = sim::scenario("parking-loop", static_cast<std::uint64_t>(seed));
+                if (upright) sc.gait.accelerationLean = sc.gait.decelerationLean = 0.0;
                 const sim::SimulatedWalk w = sim::simulate(sc);
                 HeadingSettings hs = calibratedFor(sc, w.recording);
                 hs.fusion = m;
@@ -670,10 +674,10 @@ class TestHeading : public QObject {
             det /= seeds;
             fa /= seeds;
             qInfo(
-                "%s, seeds %d-%d: fused end error mean %.2f %% (max %.2f %%), compass-only mean "
-                "%.1f m, gyro-only mean %.2f %%, detected %.1f %%, false alarms %.1f %%",
-                fusionMethodName(m), firstSeed, firstSeed + seeds - 1, sumPct, maxPct,
-                compassSum / seeds, gyroSum / seeds, det, fa);
+                "%s, seeds %d-%d%s: fused end error mean %.2f %% (max %.2f %%), compass-only "
+                "mean %.1f m, gyro-only mean %.2f %%, detected %.1f %%, false alarms %.1f %%",
+                fusionMethodName(m), firstSeed, firstSeed + seeds - 1, upright ? ", upright" : "",
+                sumPct, maxPct, compassSum / seeds, gyroSum / seeds, det, fa);
             // Issue 4 targets (docs/validation-heading.md): fused ≤ 1 % of the distance,
             // compass-only off by tens of metres, detection ≥ 95 %, false alarms ≤ 5 %.
             // On the issue's seeds 1-10 with the default (leaning) walker: exponential 0.93 %,
@@ -682,7 +686,9 @@ class TestHeading : public QObject {
             // since the walker leans (a trunk pitching and rolling at once turns by other than
             // its vertical rate's integral: docs/validation.md, "The simulated gyro"); its
             // bound there is today's figure plus 0.04, so a regression still fails.
-            const bool kalmanIssueSeeds = m == FusionMethod::Kalman && firstSeed == 1;
+            const bool kalmanIssueSeeds = m == FusionMethod::Kalman && firstSeed == 1 && !upright;
+            if (sumPct > 1.0)
+                QWARN("issue target fused <= 1 % not reached (docs/validation-heading.md)");
             QVERIFY2(sumPct <= (kalmanIssueSeeds ? 1.1 : 1.0), qPrintable(QString::number(sumPct)));
             QVERIFY(sumPct < gyroSum / seeds);  // better than the gyro alone on average
             QVERIFY(maxPct <= (m == FusionMethod::Kalman ? 5.5 : 3.2));

@@ -66,8 +66,8 @@ int cmdCalibrate(int argc, char** argv) {
     if (std::isfinite(r.swayFreeResidualPct)) {
         std::snprintf(line, sizeof line,
                       "calibrate: residual beyond the trunk's sway %.2f%% (the gyro-measured sway "
-                      "explains the rest; vertical field %.1f %s)",
-                      r.swayFreeResidualPct, std::abs(r.swayVerticalField), mag->unit.c_str());
+                      "explains the difference; its coefficient, the vertical field: %.1f %s)",
+                      r.swayFreeResidualPct, r.swayVerticalField, mag->unit.c_str());
         std::cerr << line << "\n";
     }
     for (const auto& why : r.reasons) std::cerr << "calibrate: reason: " << why << "\n";

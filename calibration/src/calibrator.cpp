@@ -36,8 +36,11 @@ std::string fmt(const char* f, double a, double b, double c) {
 /// CalibrationSettings::swayWindow_s: the 2-D fit's radial residual regressed on the
 /// horizontal field the sway tilts in, b·(ẑ × θ)·ĥ, with θ the gyro-measured sway in the
 /// level frame and ĥ the calibrated horizontal direction; b is the vertical field. Sets
-/// r.swayFreeResidualPct (std of what is left, over the radius) and r.swayVerticalField;
-/// leaves them NaN without a 3-axis gyro on every sample or with too few samples.
+/// r.swayFreeResidualPct (std of what is left, over the radius) and r.swayVerticalField.
+/// Leaves the residual NaN without a 3-axis gyro (a single vertical one, or more than 5 % of
+/// the samples without a rate: a missing rate holds the last one), with too few samples, or
+/// when the coefficient is no vertical field (|b| above swayMaxVerticalRatio × the horizontal
+/// norm: the regression then fits something else than the sway).
 template <class LevelOf>
 void swayFreeResidual(CalibrationResult& r, const std::vector<ImuSample>& samples,
                       const CalibrationSettings& st, const std::vector<std::size_t>& fitIdx,
@@ -47,10 +50,14 @@ void swayFreeResidual(CalibrationResult& r, const std::vector<ImuSample>& sample
     // θ: the rotation about the horizontal axes since the first sample (sensor frame).
     std::vector<Eigen::Vector3d> theta(n);
     Eigen::Vector3d th = Eigen::Vector3d::Zero(), prev = Eigen::Vector3d::Zero();
+    std::size_t missing = 0;
     for (std::size_t i = 0; i < n; ++i) {
         const ImuSample& s = samples[i];
-        if (s.gyroVerticalOnly || !s.gyro_rps.allFinite()) return;
-        const Eigen::Vector3d w = s.gyro_rps - s.gyro_rps.dot(up_sensor) * up_sensor;
+        if (s.gyroVerticalOnly) return;
+        const bool have = s.gyro_rps.allFinite();
+        if (!have) ++missing;
+        const Eigen::Vector3d w =
+            have ? Eigen::Vector3d(s.gyro_rps - s.gyro_rps.dot(up_sensor) * up_sensor) : prev;
         if (i > 0) th += 0.5 * (w + prev) * std::clamp(s.time_s - samples[i - 1].time_s, 0.0, 1.0);
         prev = w;
         theta[i] = th;
@@ -89,7 +96,7 @@ void swayFreeResidual(CalibrationResult& r, const std::vector<ImuSample>& sample
         sd += d;
         ++cnt;
     }
-    if (cnt < 3) return;
+    if (cnt < 3 || missing * 20 > n) return;
     const double m = static_cast<double>(cnt);
     // Least squares d ≈ a + b·x (the residual's mean is the fit's; keep it out of b).
     const double vxx = sxx / m - (sx / m) * (sx / m);
@@ -103,6 +110,7 @@ void swayFreeResidual(CalibrationResult& r, const std::vector<ImuSample>& sample
     }
     const double var = std::max(0.0, s2 / m - (s1 / m) * (s1 / m));
     r.swayVerticalField = b;
+    if (!(std::abs(b) <= st.swayMaxVerticalRatio * r.horizontalNorm)) return;
     r.swayFreeResidualPct = 100.0 * std::sqrt(var) / std::max(r.fit.radius, 1e-12);
 }
 

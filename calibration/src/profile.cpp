@@ -100,6 +100,7 @@ Profile profileFromResult(const CalibrationResult& r, const std::string& source,
     p.fieldNorm = r.fieldNorm;
     p.dip_deg = r.dip_deg;
     p.residualPct = r.residualPct;
+    p.swayFreeResidualPct = r.swayFreeResidualPct;
     p.coveragePct = r.coveragePct;
     p.headingError_deg = r.headingError_deg;
     p.condition = r.condition;
@@ -124,6 +125,7 @@ std::string profileToJson(const Profile& p) {
     j["field_norm"] = num(p.fieldNorm);
     j["dip_deg"] = num(p.dip_deg);
     j["residual_pct"] = num(p.residualPct);
+    j["sway_free_residual_pct"] = num(p.swayFreeResidualPct);
     j["coverage_pct"] = num(p.coveragePct);
     j["heading_error_deg"] = num(p.headingError_deg);
     j["condition"] = num(p.condition);
@@ -180,6 +182,7 @@ Profile profileFromObject(const json& j, const std::string& file) {
     p.fieldNorm = readNum(j, file, "field_norm", NAN);
     p.dip_deg = readNum(j, file, "dip_deg", NAN);
     p.residualPct = readNum(j, file, "residual_pct", NAN);
+    p.swayFreeResidualPct = readNum(j, file, "sway_free_residual_pct", NAN);
     p.coveragePct = readNum(j, file, "coverage_pct", NAN);
     p.headingError_deg = readNum(j, file, "heading_error_deg", NAN);
     p.condition = readNum(j, file, "condition", NAN);

@@ -69,6 +69,10 @@ struct CalibrationSettings {
     /// the fit's residual it explains is removed before the verdict
     /// (CalibrationResult::swayFreeResidualPct). 0: off [s] (default 2 s).
     double swayWindow_s = 2.0;
+    /// The sway's regression coefficient is the vertical field; above this × the horizontal
+    /// norm (a dip of 80.5° for 6) it is not one, and the verdict reads the whole residual
+    /// (default 6).
+    double swayMaxVerticalRatio = 6.0;
 
     // Incremental use.
     std::size_t refitEvery =

@@ -36,6 +36,9 @@ struct Profile {
     double fieldNorm = 0.0;  ///< reference norm for the disturbance tests (§10)
     double dip_deg = 0.0;    ///< reference dip (§10); NaN when unknown
     double residualPct = 0.0;
+    /// CalibrationResult::swayFreeResidualPct; NaN without a 3-axis gyro (or in profiles
+    /// written before it existed).
+    double swayFreeResidualPct = NAN;
     double coveragePct = 0.0;
     double headingError_deg = 0.0;
     double condition = 0.0;

@@ -203,6 +203,11 @@ class TestFilters : public QObject {
         QVERIFY(!stepSettingsFromJson(R"({"phaseVoteTransition": false})").phaseVoteTransition);
         QVERIFY(StepSettings{}.phaseVoteNewDirection);
         QVERIFY(!stepSettingsFromJson(R"({"phaseVoteNewDirection": false})").phaseVoteNewDirection);
+        QVERIFY(StepSettings{}.openingForward);
+        QVERIFY(!stepSettingsFromJson(R"({"openingForward": false})").openingForward);
+        number("openingForwardMinVerticalFraction",
+               &StepSettings::openingForwardMinVerticalFraction, 0.6, 0.0, -0.1);
+        QVERIFY(outOfRange(R"({"openingForwardMinVerticalFraction": 11})"));
         QVERIFY(StepSettings{}.lateralMirrorLane);
         QVERIFY(!stepSettingsFromJson(R"({"lateralMirrorLane": false})").lateralMirrorLane);
         QVERIFY_EXCEPTION_THROWN(stepSettingsFromJson(R"({"lateralMirrorLane": 1})"),

@@ -521,6 +521,34 @@ class TestStepsSim : public QObject {
         QCOMPARE(detectSteps(loop.recording, on).steps.size(),
                  detectSteps(loop.recording, without).steps.size());
     }
+    void forwardBoutsKeepTheirFirstStep() {
+        // StepSettings::openingForward: a forward bout that starts from rest after a reversal
+        // can have its first boundary at the end of its first step, as a backward bout has;
+        // its opening step is kept when its vertical range is a step's. Recall rises in the
+        // backward walk on both trunks; IPOL and Oxford are unchanged (test_steps_real: their
+        // weight shifts before the first heel strike reach about 0.3 of a step's range).
+        auto off = [](StepSettings& o) { o.openingForward = false; };
+        const auto lean = onOff("backward", 10, off);
+        const auto up = onOff("backward", 10, off, AsSimSettings{}, Upright{});
+        const auto [rOn, rOff] = meanOf(lean, &StepEvaluation::recall);
+        const auto [f1On, f1Off] = meanOf(lean, &StepEvaluation::f1);
+        const auto [uOn, uOff] = meanOf(up, &StepEvaluation::recall);
+        const auto [uf1On, uf1Off] = meanOf(up, &StepEvaluation::f1);
+        const auto [fOn, fOff] = typedAsItself(lean, StepType::Forward);
+        qInfo(
+            "backward, leaning: recall %.4f without forward openings, %.4f with them (F1 %.4f, "
+            "%.4f); upright: recall %.4f, %.4f (F1 %.4f, %.4f)",
+            rOff, rOn, f1Off, f1On, uOff, uOn, uf1Off, uf1On);
+        QVERIFY(rOn >= rOff + 0.002 && f1On >= f1Off + 0.001);
+        QVERIFY(uOn >= uOff + 0.001 && uf1On >= uf1Off);
+        QVERIFY(fOn >= fOff - 1e-9);
+        // Forward walks from standing gain nothing: no opening before their first heel strike.
+        for (const char* name : {"parking-loop", "lateral"}) {
+            const auto r = onOff(name, 10, off);
+            const auto [on, off0] = meanOf(r, &StepEvaluation::f1);
+            QVERIFY2(std::abs(on - off0) < 1e-9, name);
+        }
+    }
     void lateralBoutsKeepTheirLastStep() {
         // StepSettings::lateralBoutEndSearch: after the last sidestep of a bout the walk's sway
         // hides the lateral minimum that ends it; searching the lowest local minimum near one
@@ -978,7 +1006,9 @@ class TestStepsSim : public QObject {
         }
         qInfo("frontal steps %d, swapped by reversal %d", frontal, swapped);
         QVERIFY(frontal > 50);
-        QVERIFY(swapped >= 0.96 * frontal);
+        // The target: every one (207 of 208 before openingForward: the reversed
+        // backward bout's first step, its boundary late as a backward walker's).
+        QCOMPARE(swapped, frontal);
     }
     void anyForwardWalker() {
         // pns-method.md §4: every rule must hold for any walker. The parking loop walked by

@@ -67,6 +67,7 @@ StepSettings stepSettingsFromJson(const std::string& text, const StepSettings& b
         PEDNAV_NUM(turningStepRate_dps)
         PEDNAV_NUM(closingMinMotion_ms2)
         PEDNAV_NUM(openingMinMotion_ms2)
+        PEDNAV_NUM(openingForwardMinVerticalFraction)
         PEDNAV_NUM(boutEdgeLengthFactor)
         PEDNAV_NUM(maxStepDurationFactor)
         PEDNAV_NUM(lateralMaxDurationFactor)
@@ -127,6 +128,7 @@ StepSettings stepSettingsFromJson(const std::string& text, const StepSettings& b
                      : k == "gaitInitiationForward"     ? &s.gaitInitiationForward
                      : k == "phaseVoteTransition"       ? &s.phaseVoteTransition
                      : k == "phaseVoteNewDirection"     ? &s.phaseVoteNewDirection
+                     : k == "openingForward"            ? &s.openingForward
                      : k == "lateralBoutContinuation"   ? &s.lateralBoutContinuation
                      : k == "lateralMirrorLane"         ? &s.lateralMirrorLane
                      : k == "lateralBoutEndSearch"      ? &s.lateralBoutEndSearch
@@ -208,6 +210,8 @@ void validateStepSettings(const StepSettings& s) {
     range("turningStepRate_dps", s.turningStepRate_dps, 0.0, 3600.0, false);
     range("closingMinMotion_ms2", s.closingMinMotion_ms2, 0.0, 10.0, false);
     range("openingMinMotion_ms2", s.openingMinMotion_ms2, 0.0, 10.0, false);
+    range("openingForwardMinVerticalFraction", s.openingForwardMinVerticalFraction, 0.0, 10.0,
+          false);
     range("overlapFraction", s.overlapFraction, 0.0, 1.0, true);
     range("mergeWait_s", s.mergeWait_s, 0.0, 5.0, false);
     range("degenerateDurationFraction", s.degenerateDurationFraction, 0.0, 1.0, false);

@@ -1021,13 +1021,28 @@ struct StepDetector::Impl {
         Step& s = c.step;
         // An opening step (openBoutStep) stays only when the two next frontal steps of its
         // bout agree on backward: a forward walker's first boundary is its first heel strike.
+        // Or on forward (StepSettings::openingForward), when its vertical range is a step's:
+        // the trunk's weight shift before a forward walker's first heel strike moves it too,
+        // but lifts no foot.
         if (c.opening) {
-            if (pending.size() < 2 || pending[0].step.start_s - s.end_s >= cfg.maxStepDuration_s ||
-                agreeing(pending[0].step, pending[1].step) != StepType::Backward) {
+            const StepType next =
+                pending.size() < 2 ? StepType::Unknown : agreeing(pending[0].step, pending[1].step);
+            bool keep = pending.size() >= 2 &&
+                        pending[0].step.start_s - s.end_s < cfg.maxStepDuration_s &&
+                        next == StepType::Backward;
+            if (!keep && cfg.openingForward && pending.size() >= 2 &&
+                pending[0].step.start_s - s.end_s < cfg.maxStepDuration_s &&
+                next == StepType::Forward) {
+                const double nextVertical = 0.5 * (pending[0].step.evidence.verticalRange_ms2 +
+                                                   pending[1].step.evidence.verticalRange_ms2);
+                keep = s.evidence.verticalRange_ms2 >=
+                       cfg.openingForwardMinVerticalFraction * nextVertical;
+            }
+            if (!keep) {
                 ++st.frontalRejected;
                 return;
             }
-            s.type = StepType::Backward;
+            s.type = next;
         }
         // Neighbours: the two previous (final) and the two next (pending).
         std::vector<const Step*> nb;

@@ -94,6 +94,14 @@ struct StepSettings {
     /// frontal acceleration varies by at least this over the first half of its window and
     /// the bout's next two frontal steps agree on backward; 0: off [m/s²]
     double openingMinMotion_ms2 = 0.2;
+    /// (addition) The same opening step in a bout whose next two frontal steps agree on
+    /// forward: a forward walker whose first boundary is the end of its first step (the
+    /// vertical peak late, as a backward walker's; the frontal axis reversed makes one). Kept
+    /// only when its vertical range is at least openingForwardMinVerticalFraction × the mean
+    /// of the next two steps': the trunk's weight shift before a first heel strike moves the
+    /// frontal axis but lifts no foot (IPOL: 0.3 of its steps' vertical range).
+    bool openingForward = true;
+    double openingForwardMinVerticalFraction = 0.6;  ///< [fraction of the next steps' range]
     /// phaseClassification with verticalPeakAnchor: the phase is measured over
     /// the last 1 or 2 steps (the stride ending with the step), 2 by default:
     /// the stride cancels the left/right asymmetry of a walker's steps.

@@ -628,7 +628,8 @@ struct StepDetector::Impl {
     /// first step for a forward walker (the heel strike) but the end of it for a backward one
     /// (a backward step's vertical peak comes late in the step). The step that ends at the
     /// boundary, one typical duration long, becomes a candidate when the trunk moved over the
-    /// first half of that window; finalizeFront keeps it only in a backward bout.
+    /// first half of that window; finalizeFront keeps it in a backward bout, and in a forward
+    /// one when its vertical range is a step's (StepSettings::openingForward).
     void openBoutStep(std::int64_t s, std::int64_t anchor, std::int64_t now) {
         if (!(cfg.openingMinMotion_ms2 > 0.0)) return;
         const std::int64_t len = std::max<std::int64_t>(2, std::llround(typicalDuration() * rate));

@@ -92,7 +92,8 @@ struct StepSettings {
     /// vertical peak comes late in the step), so a backward bout lost its first step. A step
     /// ending at that boundary, one typical duration long, is emitted when the filtered
     /// frontal acceleration varies by at least this over the first half of its window and
-    /// the bout's next two frontal steps agree on backward; 0: off [m/s²]
+    /// the bout's next two frontal steps agree on backward (or on forward: openingForward);
+    /// 0: off [m/s²]
     double openingMinMotion_ms2 = 0.2;
     /// (addition) The same opening step in a bout whose next two frontal steps agree on
     /// forward: a forward walker whose first boundary is the end of its first step (the

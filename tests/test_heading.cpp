@@ -538,6 +538,49 @@ class TestHeading : public QObject {
         QCOMPARE(o.cell, FusionCell::GyroDisturbed);
     }
 
+    void kalmanOpensItsBiasModelToAFastBias() {
+        // KalmanFusionSettings::biasAdapt*: a bias that walks faster than the Gauss–Markov
+        // model allows (0.3 °/s in 60 s, ten times its 1σ drift) leaves one-sided innovations;
+        // the filter then raises its bias process noise and follows. A bias the model
+        // allows (constant) changes nothing. Compass: the true azimuth plus 1.5° noise,
+        // correlated over 1 s as a walking compass's is.
+        auto run = [](bool adapt, bool ramp) {
+            KalmanFusionSettings ks;
+            if (!adapt) ks.biasAdaptObservations = 0.0;
+            KalmanFusion k(ks);
+            const double b0 = 0.5 * kDeg;
+            k.initialise(0.0, b0);
+            std::mt19937_64 rng(7);
+            std::normal_distribution<double> white(0.0, 1.0);
+            double err = 0.0, sum2 = 0.0, truth = 0.0;
+            int n = 0;
+            for (int i = 0; i < 18000; ++i) {  // 180 s at 100 Hz, turning at 10 °/s
+                const double t = 0.01 * i;
+                const double bias =
+                    b0 + (ramp ? 0.3 * kDeg * std::clamp((t - 30.0) / 60.0, 0.0, 1.0) : 0.0);
+                const double rate = 10.0 * kDeg;
+                truth += rate * 0.01;
+                err += 0.01 * (white(rng) * 1.5 * kDeg * std::sqrt(2.0 / 0.01) - err);  // ~1.5°
+                k.predict(0.01, rate + bias);
+                const FusionOutput& o = k.correct(0.01, true, wrapTwoPi(truth + err), noFlags());
+                if (t > 30.0) {
+                    const double e = wrapPi(o.fused_rad - truth);
+                    sum2 += e * e;
+                    ++n;
+                }
+            }
+            return std::sqrt(sum2 / n) / kDeg;
+        };
+        const double rampOn = run(true, true), rampOff = run(false, true);
+        const double flatOn = run(true, false), flatOff = run(false, false);
+        qInfo(
+            "fused azimuth rms after 30 s: bias ramp %.2f deg adapted, %.2f deg not; constant "
+            "bias %.2f, %.2f deg",
+            rampOn, rampOff, flatOn, flatOff);
+        QVERIFY(rampOn < 0.8 * rampOff);
+        QVERIFY(std::abs(flatOn - flatOff) < 0.1 * flatOff);
+    }
+
     // ---- §9 trajectories.
     void trajectoryStepTypes() {
         TrajectoryBuilder tb;
@@ -681,18 +724,16 @@ class TestHeading : public QObject {
             // Issue 4 targets (docs/validation-heading.md): fused ≤ 1 % of the distance,
             // compass-only off by tens of metres, detection ≥ 95 %, false alarms ≤ 5 %.
             // On the issue's seeds 1-10 with the default (leaning) walker: exponential 0.93 %,
-            // Kalman 1.06 % (the §15 published figure is 1.4 %); upright 0.82 % / 0.96 %.
-            // Seeds 11-40: 0.58 % / 0.67 %. The Kalman filter misses the 1 % on seeds 1-10
-            // since the walker leans (a trunk pitching and rolling at once turns by other than
-            // its vertical rate's integral: docs/validation.md, "The simulated gyro"); its
-            // bound there is today's figure plus 0.04, so a regression still fails.
-            const bool kalmanIssueSeeds = m == FusionMethod::Kalman && firstSeed == 1 && !upright;
+            // Kalman 0.96 % (1.06 % before biasAdapt*: the lean's coning, docs/validation.md
+            // "The simulated gyro"); upright 0.82 % / 0.87 %; seeds 11-40 0.58 % / 0.62 %. The
+            // §15 published figure is 1.4 %.
             if (sumPct > 1.0)
                 QWARN("issue target fused <= 1 % not reached (docs/validation-heading.md)");
-            QVERIFY2(sumPct <= (kalmanIssueSeeds ? 1.1 : 1.0), qPrintable(QString::number(sumPct)));
+            QVERIFY2(sumPct <= 1.0, qPrintable(QString::number(sumPct)));
             QVERIFY(sumPct < gyroSum / seeds);  // better than the gyro alone on average
-            QVERIFY(maxPct <= (m == FusionMethod::Kalman ? 5.5 : 3.2));
-            QVERIFY(compassSum / seeds >= 15.0);  // the car park row pulls the compass
+            QVERIFY(maxPct <=
+                    (m == FusionMethod::Kalman ? 3.5 : 3.2));  // Kalman 4.6 % before biasAdapt*
+            QVERIFY(compassSum / seeds >= 15.0);               // the car park row pulls the compass
             QVERIFY(det >= 95.0);
             QVERIFY(fa <= 5.0);
         }

@@ -243,6 +243,7 @@ void KalmanFusion::initialise(double azimuth_rad, double bias_rps) {
     clean_s_ = fieldClean_s_ = sinceObs_s_ = gated_s_ = 0.0;
     innovation_ = 0.0;
     rejected_ = 0;
+    innovationMean_ = 0.0;
 }
 
 void KalmanFusion::predict(double dt, double rate) {
@@ -259,7 +260,11 @@ void KalmanFusion::predict(double dt, double rate) {
     // P = F P Fᵀ + Q with F = [[1, −dt], [0, φ]] on the error state δb = b_true − b_est.
     const double p00 = P_[0], p01 = P_[1], p11 = P_[2];
     const double n = s_.gyro.rateNoise_dps_per_sqrt_hz * kDeg;
-    const double sgm = s_.biasProcessSigma_dps * kDeg;
+    // KalmanFusionSettings::biasAdaptThreshold: one-sided innovations open the bias model.
+    const bool adapt =
+        s_.biasAdaptObservations > 0.0 && std::abs(innovationMean_) > s_.biasAdaptThreshold;
+    const double sgm =
+        s_.biasProcessSigma_dps * kDeg * (adapt ? std::max(1.0, s_.biasAdaptFactor) : 1.0);
     P_[0] = p00 - 2.0 * dt * p01 + dt * dt * p11 + n * n * dt;
     P_[1] = phi * (p01 - dt * p11);
     P_[2] = phi * phi * p11 + sgm * sgm * (1.0 - phi * phi);
@@ -310,6 +315,9 @@ const FusionOutput& KalmanFusion::correct(double dt, bool hasCompass, double com
         }
     }
     gated_s_ = 0.0;
+    if (s_.biasAdaptObservations > 0.0)
+        innovationMean_ +=
+            (nu / std::sqrt(S) - innovationMean_) / std::max(1.0, s_.biasAdaptObservations);
     const double k0 = P_[0] / S, k1 = P_[1] / S;
     const double dpsi = k0 * nu, db = k1 * nu;
     out_.gyro_rad = wrapTwoPi(out_.gyro_rad + dpsi);

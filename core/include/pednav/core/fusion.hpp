@@ -137,6 +137,16 @@ struct KalmanFusionSettings {
     /// disturbance of 10-15° through
     double gateCompassSigma_deg = 2.0;
     double resyncClean_s = 4.0;  ///< field clear and gated this long: inflate P and accept [s]
+    /// (addition) Innovation-based adaptation of the bias model: the normalised innovations
+    /// ν/√S of the accepted observations average to zero when the bias moves as the
+    /// Gauss–Markov model allows. Their running mean over about this many observations
+    /// (0: off; 20 = 10 s at observationInterval_s) [observations]
+    double biasAdaptObservations = 20.0;
+    /// beyond this in magnitude (a run of one-sided innovations: the bias moved faster than
+    /// modelled) the bias process sigma is multiplied by biasAdaptFactor until it falls back
+    /// [normalised innovation]
+    double biasAdaptThreshold = 0.15;
+    double biasAdaptFactor = 3.0;  ///< [×, ≥ 1]
     GyroErrorModel gyro;
 };
 
@@ -236,6 +246,7 @@ class KalmanFusion final : public AzimuthFilter {
     double clean_s_ = 0.0, fieldClean_s_ = 0.0, sinceObs_s_ = 0.0, gated_s_ = 0.0;
     double innovation_ = 0.0;
     int rejected_ = 0;
+    double innovationMean_ = 0.0;      ///< running mean of ν/√S (biasAdaptObservations)
     double phiDt_ = -1.0, phi_ = 1.0;  ///< cached e^(−dt/τ_b) and its dt
 };
 

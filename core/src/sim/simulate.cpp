@@ -311,20 +311,28 @@ class Kinematics {
         return attitude(t, g);
     }
     Eigen::Matrix3d attitude(double t, const GaitSample& g) const {
-        const Eigen::Matrix3d trunk = rotZ(g.yaw) * rotY(g.pitch + leanPitch(t)) * rotX(g.roll);
-        return bodyToWorld(plan_.azimuth(t)) * trunk * sensorToBody_;
+        Eigen::Vector2d p, v, a;
+        path(t, p, v, a);
+        return attitude(t, g, v, a);
+    }
+    /// The same with the mean path's velocity v and acceleration a at t already known.
+    Eigen::Matrix3d attitude(double t, const GaitSample& g, const Eigen::Vector2d& v,
+                             const Eigen::Vector2d& a) const {
+        const double psi = plan_.azimuth(t);
+        const Eigen::Matrix3d trunk =
+            rotZ(g.yaw) * rotY(g.pitch + leanPitch(psi, v, a)) * rotX(g.roll);
+        return bodyToWorld(psi) * trunk * sensorToBody_;
     }
 
     /// The trunk's pitch into the mean path's frontal acceleration [rad]
     /// (GaitSettings::accelerationLean, decelerationLean): a = g·tan(lean) for 1. Part of the
     /// attitude only: the walking-frame accelerations do not depend on it.
-    double leanPitch(double t) const {
+    /// psi: the walking azimuth; v, a: the mean path's velocity and acceleration (ENU).
+    double leanPitch(double psi, const Eigen::Vector2d& v, const Eigen::Vector2d& a) const {
         const double cUp = s_.gait.accelerationLean,
                      cDown = s_.gait.decelerationLean < 0.0 ? cUp : s_.gait.decelerationLean;
         if (!(cUp > 0.0 || cDown > 0.0)) return 0.0;
-        Eigen::Vector2d p, v, a;
-        path(t, p, v, a);
-        const Eigen::Matrix3d toBody = bodyToWorld(plan_.azimuth(t)).transpose();
+        const Eigen::Matrix3d toBody = bodyToWorld(psi).transpose();
         const double af = (toBody * Eigen::Vector3d(a.x(), a.y(), 0.0)).x();
         const double vf = (toBody * Eigen::Vector3d(v.x(), v.y(), 0.0)).x();
         // Slowing down when a·v < 0; blended over ±kLeanBlend_m2s3 (no jump in attitude
@@ -334,14 +342,15 @@ class Kinematics {
         return std::atan(c * af / s_.acc.gravity_ms2);
     }
 
-    /// Mean angular rate in the sensor frame over [t0, t1] [rad/s]: the rotation between
-    /// the two attitudes over the time between them. A gyro sample is its rate averaged over
-    /// the sample period (its anti-alias filter); a point sample of the rate would alias the
-    /// kinks the trunk's lean takes from the mean path's jerk, and the integrated attitude
-    /// would drift from the simulated one (docs/validation.md, "The simulated gyro").
-    Eigen::Vector3d meanRate(double t0, double t1) const {
-        const Eigen::AngleAxisd d(attitude(t0).transpose() * attitude(t1));
-        return d.axis() * (d.angle() / (t1 - t0));
+    /// Mean angular rate in the sensor frame between two attitudes (sensor to ENU) dt apart
+    /// [rad/s]. A gyro sample is its rate averaged over the sample period (its anti-alias
+    /// filter); a point sample of the rate would alias the kinks the trunk's lean takes from
+    /// the mean path's jerk, and the integrated attitude would drift from the simulated one
+    /// (docs/validation.md, "The simulated gyro").
+    static Eigen::Vector3d meanRate(const Eigen::Matrix3d& R0, const Eigen::Matrix3d& R1,
+                                    double dt) {
+        const Eigen::AngleAxisd d(R0.transpose() * R1);
+        return d.axis() * (d.angle() / dt);
     }
 
   private:
@@ -528,6 +537,8 @@ SimulatedWalk simulate(const ScenarioSettings& s) {
     const double walkStep = s.gyro.biasRandomWalk_dps_per_sqrt_s * kDeg * std::sqrt(dt);
     walk.track.resize(n);
     std::vector<bool> disturbed(n, false);
+    // The attitude one sample period before the first sample, then the previous sample's.
+    Eigen::Matrix3d Rprev = n > 0 ? kin.attitude(rec.time_s[0] - dt) : Eigen::Matrix3d::Identity();
     for (std::size_t i = 0; i < n; ++i) {
         const double t = rec.time_s[i];
         Eigen::Vector2d p, v, a;
@@ -537,11 +548,14 @@ SimulatedWalk simulate(const ScenarioSettings& s) {
         const Eigen::Matrix3d rwb = bodyToWorld(psi);
         const Eigen::Vector3d walkAcc =
             rwb.transpose() * Eigen::Vector3d(a.x(), a.y(), 0.0) + g.acc + g.heel;
-        const Eigen::Matrix3d R = kin.attitude(t, g);
+        const Eigen::Matrix3d R = kin.attitude(t, g, v, a);
         // Specific force: kinematic acceleration minus gravity (g points down).
         const Eigen::Vector3d f =
             R.transpose() * (rwb * walkAcc + Eigen::Vector3d(0.0, 0.0, s.acc.gravity_ms2));
-        const Eigen::Vector3d w = kin.meanRate(t - dt, t);  // over the sample period ending at t
+        // The gyro: the mean rate over the sample period ending at t.
+        const Eigen::Vector3d w =
+            Kinematics::meanRate(Rprev, R, i > 0 ? t - rec.time_s[i - 1] : dt);
+        Rprev = R;
         Eigen::Vector3d b = earth;
         Eigen::Vector3d dist = Eigen::Vector3d::Zero();
         for (const auto& d : walk.dipoles) {

@@ -1026,19 +1026,16 @@ struct StepDetector::Impl {
         // the trunk's weight shift before a forward walker's first heel strike moves it too,
         // but lifts no foot.
         if (c.opening) {
+            const bool inBout =
+                pending.size() >= 2 && pending[0].step.start_s - s.end_s < cfg.maxStepDuration_s;
             const StepType next =
-                pending.size() < 2 ? StepType::Unknown : agreeing(pending[0].step, pending[1].step);
-            bool keep = pending.size() >= 2 &&
-                        pending[0].step.start_s - s.end_s < cfg.maxStepDuration_s &&
-                        next == StepType::Backward;
-            if (!keep && cfg.openingForward && pending.size() >= 2 &&
-                pending[0].step.start_s - s.end_s < cfg.maxStepDuration_s &&
-                next == StepType::Forward) {
-                const double nextVertical = 0.5 * (pending[0].step.evidence.verticalRange_ms2 +
-                                                   pending[1].step.evidence.verticalRange_ms2);
-                keep = s.evidence.verticalRange_ms2 >=
-                       cfg.openingForwardMinVerticalFraction * nextVertical;
-            }
+                inBout ? agreeing(pending[0].step, pending[1].step) : StepType::Unknown;
+            const bool keep =
+                next == StepType::Backward ||
+                (next == StepType::Forward && cfg.openingForward &&
+                 s.evidence.verticalRange_ms2 >= cfg.openingForwardMinVerticalFraction * 0.5 *
+                                                     (pending[0].step.evidence.verticalRange_ms2 +
+                                                      pending[1].step.evidence.verticalRange_ms2));
             if (!keep) {
                 ++st.frontalRejected;
                 return;

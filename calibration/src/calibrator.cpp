@@ -33,6 +33,14 @@ std::string fmt(const char* f, double a, double b, double c) {
     return buf;
 }
 
+/// The gyro's rotation since the first sample, per sample, as Calibrator::add keeps it.
+struct GyroAngles {
+    const std::vector<Eigen::Vector3d>& angle;  ///< ∫ω dt at each sample (sensor frame)
+    const std::vector<Eigen::Vector3d>& sum;    ///< prefix sums of angle (one more entry)
+    std::size_t missing = 0;                    ///< samples without a rate
+    bool verticalOnly = false;                  ///< a single vertical gyro
+};
+
 /// CalibrationSettings::swayWindow_s: the 2-D fit's radial residual regressed on the
 /// horizontal field the sway tilts in, b·(ẑ × θ)·ĥ, with θ the gyro-measured sway in the
 /// level frame and ĥ the calibrated horizontal direction; b is the vertical field. Sets
@@ -43,29 +51,16 @@ std::string fmt(const char* f, double a, double b, double c) {
 /// norm: the regression then fits something else than the sway).
 template <class LevelOf>
 void swayFreeResidual(CalibrationResult& r, const std::vector<ImuSample>& samples,
-                      const CalibrationSettings& st, const std::vector<std::size_t>& fitIdx,
-                      const Eigen::Vector3d& up_sensor, const LevelOf& levelOf) {
+                      const GyroAngles& gyro, const CalibrationSettings& st,
+                      const std::vector<std::size_t>& fitIdx, const Eigen::Vector3d& up_sensor,
+                      const LevelOf& levelOf) {
     const std::size_t n = samples.size();
-    if (!(st.swayWindow_s > 0.0) || n < 3 || fitIdx.size() < 3) return;
-    // θ: the rotation about the horizontal axes since the first sample (sensor frame).
-    std::vector<Eigen::Vector3d> theta(n);
-    Eigen::Vector3d th = Eigen::Vector3d::Zero(), prev = Eigen::Vector3d::Zero();
-    std::size_t missing = 0;
-    for (std::size_t i = 0; i < n; ++i) {
-        const ImuSample& s = samples[i];
-        if (s.gyroVerticalOnly) return;
-        const bool have = s.gyro_rps.allFinite();
-        if (!have) ++missing;
-        const Eigen::Vector3d w =
-            have ? Eigen::Vector3d(s.gyro_rps - s.gyro_rps.dot(up_sensor) * up_sensor) : prev;
-        if (i > 0) th += 0.5 * (w + prev) * std::clamp(s.time_s - samples[i - 1].time_s, 0.0, 1.0);
-        prev = w;
-        theta[i] = th;
-    }
-    // Minus the centred mean over the window: the sway, without the drift of the gyro's
-    // horizontal bias (a linear trend, which a centred mean removes).
-    std::vector<Eigen::Vector3d> prefix(n + 1, Eigen::Vector3d::Zero());
-    for (std::size_t i = 0; i < n; ++i) prefix[i + 1] = prefix[i] + theta[i];
+    if (!(st.swayWindow_s > 0.0) || n < 3 || fitIdx.size() < 3 || gyro.verticalOnly ||
+        gyro.missing * 20 > n || gyro.angle.size() != n)
+        return;
+    // θ: the rotation since the first sample minus its centred mean over the window, on the
+    // horizontal axes: the sway, without the drift of the gyro's horizontal bias (a linear
+    // trend, which a centred mean removes).
     const Eigen::Matrix3d& R = r.R_level_sensor;
     const double half = 0.5 * st.swayWindow_s;
     std::size_t lo = 0, hi = 0;
@@ -81,8 +76,10 @@ void swayFreeResidual(CalibrationResult& r, const std::vector<ImuSample>& sample
         const bool inlier = r.fit.weights[k] > 0;
         ++k;
         if (!inlier) continue;
-        const Eigen::Vector3d sway =
-            R * (theta[i] - (prefix[hi] - prefix[lo]) / static_cast<double>(hi - lo));
+        Eigen::Vector3d theta =
+            gyro.angle[i] - (gyro.sum[hi] - gyro.sum[lo]) / static_cast<double>(hi - lo);
+        theta -= theta.dot(up_sensor) * up_sensor;
+        const Eigen::Vector3d sway = R * theta;
         const Eigen::Vector3d hl = r.fit.apply(levelOf(i) * samples[i].mag);
         const Eigen::Vector2d h = hl.head<2>();
         const double rad = h.norm();
@@ -96,7 +93,7 @@ void swayFreeResidual(CalibrationResult& r, const std::vector<ImuSample>& sample
         sd += d;
         ++cnt;
     }
-    if (cnt < 3 || missing * 20 > n) return;
+    if (cnt < 3) return;
     const double m = static_cast<double>(cnt);
     // Least squares d ≈ a + b·x (the residual's mean is the fit's; keep it out of b).
     const double vxx = sxx / m - (sx / m) * (sx / m);
@@ -344,6 +341,11 @@ Calibrator::Calibrator(CalibrationSettings settings) : settings_(std::move(setti
 void Calibrator::reset() {
     samples_.clear();
     gravityLp_.clear();
+    gyroAngle_.clear();
+    gyroAngleSum_.assign(1, Eigen::Vector3d::Zero());
+    lastRate_.setZero();
+    gyroMissing_ = 0;
+    gyroVerticalOnly_ = false;
     sinceRefit_ = 0;
     result_ = CalibrationResult{};
     result_.model = settings_.model;
@@ -364,6 +366,20 @@ bool Calibrator::add(const ImuSample& sample) {
             g = prev + a * (sample.acc_mps2 - prev);
         else
             g = prev;
+    }
+    {
+        const bool have = sample.gyro_rps.allFinite();
+        if (!have) ++gyroMissing_;
+        gyroVerticalOnly_ = gyroVerticalOnly_ || sample.gyroVerticalOnly;
+        const Eigen::Vector3d w = have ? sample.gyro_rps : lastRate_;
+        Eigen::Vector3d angle = Eigen::Vector3d::Zero();
+        if (!gyroAngle_.empty())
+            angle = gyroAngle_.back() +
+                    0.5 * (w + lastRate_) *
+                        std::clamp(sample.time_s - samples_.back().time_s, 0.0, 1.0);
+        lastRate_ = w;
+        gyroAngle_.push_back(angle);
+        gyroAngleSum_.push_back(gyroAngleSum_.back() + angle);
     }
     samples_.push_back(sample);
     gravityLp_.push_back(g);
@@ -556,7 +572,9 @@ const CalibrationResult& Calibrator::refit() {
         r.dip_deg = cntDip > 0 ? sumDip / static_cast<double>(cntDip) * kRad2Deg : NAN;
         if (horizontal) {
             r.horizontalNorm = cnt > 0 ? sumH / static_cast<double>(cnt) : 0.0;
-            swayFreeResidual(r, samples_, st, fitIdx, up, levelOfSample);
+            swayFreeResidual(r, samples_,
+                             GyroAngles{gyroAngle_, gyroAngleSum_, gyroMissing_, gyroVerticalOnly_},
+                             st, fitIdx, up, levelOfSample);
             r.headingError_deg =
                 (std::isfinite(r.swayFreeResidualPct) ? r.swayFreeResidualPct : r.residualPct) /
                 100.0 * kRad2Deg;

@@ -208,6 +208,14 @@ class Calibrator {
     CalibrationSettings settings_;
     std::vector<ImuSample> samples_;
     std::vector<Eigen::Vector3d> gravityLp_;  ///< low-passed acceleration per sample
+    /// CalibrationSettings::swayWindow_s, kept as the samples arrive: the gyro's rotation
+    /// since the first sample (trapezoid; a sample without a rate holds the last one), its
+    /// prefix sums (one more entry), the samples without a rate, and whether any came from
+    /// a single vertical gyro. The refit projects them on its horizontal plane.
+    std::vector<Eigen::Vector3d> gyroAngle_, gyroAngleSum_{Eigen::Vector3d::Zero()};
+    Eigen::Vector3d lastRate_ = Eigen::Vector3d::Zero();
+    std::size_t gyroMissing_ = 0;
+    bool gyroVerticalOnly_ = false;
     std::size_t sinceRefit_ = 0;
     std::size_t revision_ = 0;
     CalibrationResult result_;

@@ -14,6 +14,7 @@
 #include "pednav/calibration/profile.hpp"
 #include "pednav/calibration/step_length.hpp"
 #include "pednav/core/sim.hpp"
+#include "test_support.hpp"
 
 using namespace pednav;
 using namespace pednav::calibration;
@@ -255,10 +256,7 @@ class TestCalibration : public QObject {
             QCOMPARE(r.verdict, Verdict::Good);
             // Without the gyro the verdict reads the whole residual (the still periods, and so
             // the levelling, are found without the gyro too: not quite the same fit).
-            Recording noGyro = cal;
-            for (std::size_t i = 0; i < noGyro.channels.size(); ++i)
-                if (noGyro.channels[i].kind == ChannelKind::AngularRate)
-                    noGyro.channels.erase(noGyro.channels.begin() + static_cast<long>(i));
+            const Recording noGyro = test::withoutChannel(cal, ChannelKind::AngularRate);
             const CalibrationResult rn = calibrateRecording(noGyro, {});
             QVERIFY(std::isnan(rn.swayFreeResidualPct));
             QVERIFY(rn.residualPct > 1.5 * r.swayFreeResidualPct);

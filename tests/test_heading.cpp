@@ -12,6 +12,7 @@
 
 #include "pednav/core/heading.hpp"
 #include "pednav/core/sim.hpp"
+#include "test_support.hpp"
 
 using namespace pednav;
 
@@ -658,10 +659,7 @@ class TestHeading : public QObject {
     void emptyCellsWithoutMagnetometer() {
         auto sc = sim::scenario("mixed", 3);
         sim::SimulatedWalk w = sim::simulate(sc);
-        Recording rec = w.recording;
-        for (std::size_t i = 0; i < rec.channels.size(); ++i)
-            if (rec.channels[i].kind == ChannelKind::MagneticField)
-                rec.channels.erase(rec.channels.begin() + static_cast<long>(i));
+        const Recording rec = test::withoutChannel(w.recording, ChannelKind::MagneticField);
         const HeadingResult r = computeHeading(rec, truthSteps(rec), HeadingSettings{});
         QVERIFY(!r.hasCompass && r.hasGyro);
         const std::string csv = formatTrackCsv(r);
@@ -692,7 +690,7 @@ class TestHeading : public QObject {
             double sumPct = 0, maxPct = 0, det = 0, fa = 0, gyroSum = 0, compassSum = 0;
             for (int seed = firstSeed; seed < firstSeed + seeds; ++seed) {
                 auto sc = sim::scenario("parking-loop", static_cast<std::uint64_t>(seed));
-                if (upright) sc.gait.accelerationLean = sc.gait.decelerationLean = 0.0;
+                if (upright) test::makeUpright(sc.gait);
                 const sim::SimulatedWalk w = sim::simulate(sc);
                 HeadingSettings hs = calibratedFor(sc, w.recording);
                 hs.fusion = m;

@@ -14,6 +14,7 @@
 
 #include "pednav/core/import.hpp"
 #include "pednav/core/sim.hpp"
+#include "test_support.hpp"
 
 using namespace pednav;
 using namespace pednav::sim;
@@ -596,7 +597,7 @@ class TestSim : public QObject {
         s.tilt_deg = 0.0;
         s.roll_deg = 0.0;
         s.gait.trunkPitch_deg = s.gait.trunkRoll_deg = s.gait.trunkYaw_deg = 0.0;
-        s.gait.accelerationLean = s.gait.decelerationLean = 0.0;  // an unmoving trunk
+        test::makeUpright(s.gait);  // an unmoving trunk
         const SimulatedWalk w = simulate(s);
         QCOMPARE(w.recording.meta.mounting, Mounting::PlusY);
         // With the unit level and sensor +y frontal, the sensor y axis carries

@@ -45,13 +45,9 @@ StepSettings simSettings(const Recording& rec) {
 struct AsScenario {
     void operator()(sim::ScenarioSettings&) const {}
 };
-/// The simulator's walker before its thirteenth session: an upright trunk, which reads the
-/// whole speed change of its starts, stops and reversals (sim::GaitSettings::accelerationLean).
+/// onOff()'s walker with an upright trunk (test::makeUpright).
 struct Upright {
-    void operator()(sim::ScenarioSettings& sc) const {
-        sc.gait.accelerationLean = 0.0;
-        sc.gait.decelerationLean = -1.0;
-    }
+    void operator()(sim::ScenarioSettings& sc) const { test::makeUpright(sc.gait); }
 };
 struct AsSimSettings {
     void operator()(StepSettings&, const sim::ScenarioSettings&) const {}
@@ -100,12 +96,8 @@ Recording steadyTurn(Recording r, double rate_dps) {
 }
 
 /// The recording without its gyro.
-Recording withoutGyro(Recording r) {
-    r.channels.erase(
-        std::remove_if(r.channels.begin(), r.channels.end(),
-                       [](const Channel& c) { return c.kind == ChannelKind::AngularRate; }),
-        r.channels.end());
-    return r;
+Recording withoutGyro(const Recording& r) {
+    return test::withoutChannel(r, ChannelKind::AngularRate);
 }
 
 /// The mean of one score over the seeds of onOff(): with the addition, then without it.

@@ -74,4 +74,16 @@ double median(std::vector<double> x) {
     return n % 2 ? x[n / 2] : 0.5 * (x[n / 2 - 1] + x[n / 2]);
 }
 
+Recording withoutChannel(Recording r, ChannelKind kind) {
+    r.channels.erase(std::remove_if(r.channels.begin(), r.channels.end(),
+                                    [kind](const Channel& c) { return c.kind == kind; }),
+                     r.channels.end());
+    return r;
+}
+
+void makeUpright(sim::GaitSettings& gait) {
+    gait.accelerationLean = 0.0;
+    gait.decelerationLean = -1.0;
+}
+
 }  // namespace pednav::test

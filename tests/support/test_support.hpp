@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "pednav/core/recording.hpp"
+#include "pednav/core/sim.hpp"
 #include "pednav/core/steps.hpp"
 
 namespace pednav::test {
@@ -39,6 +40,11 @@ struct EdgeFrontal {
 EdgeFrontal edgeStepFrontal(const Recording& rec, const StepSettings& settings);
 /// The median (the mean of the middle two of an even count), NaN when empty.
 double median(std::vector<double> x);
+/// The recording without its channels of this kind (a unit without a gyro, ...).
+Recording withoutChannel(Recording r, ChannelKind kind);
+/// The simulator's walker before its thirteenth session: an upright trunk, which reads the
+/// whole speed change of its starts, stops and reversals (sim::GaitSettings::accelerationLean).
+void makeUpright(sim::GaitSettings& gait);
 
 }  // namespace pednav::test
 

@@ -276,34 +276,29 @@ class TestStepsSim : public QObject {
         QTest::addColumn<int>("firstSeed");
         QTest::addColumn<int>("lastSeed");
         QTest::addColumn<QVector<double>>("minTyped");
+        // One row: the scenario, the lean both ways (0: upright), its seeds and floors.
+        auto row = [](const char* name, double lean, int first, int last, QVector<double> floors) {
+            const QString tag = lean > 0.0 ? QString(", %1").arg(lean)
+                                           : QString(", upright, seeds %1-%2").arg(first).arg(last);
+            QTest::newRow(qPrintable(name + tag))
+                << QString(name) << lean << -1.0 << first << last << floors;
+        };
         const QVector<double> forwardOnly{0.99, -1, -1, -1};
-        QTest::newRow("parking-loop, 0.7")
-            << "parking-loop" << 0.7 << -1.0 << 1 << 10 << forwardOnly;
-        QTest::newRow("backward, 0.7")
-            << "backward" << 0.7 << -1.0 << 1 << 10 << QVector<double>{0.98, 0.98, -1, -1};
-        QTest::newRow("lateral, 0.7")
-            << "lateral" << 0.7 << -1.0 << 1 << 10 << QVector<double>{0.98, -1, 0.97, 0.97};
-        QTest::newRow("mixed, 0.7")
-            << "mixed" << 0.7 << -1.0 << 1 << 10 << QVector<double>{0.97, 0.95, 0.97, 0.97};
+        row("parking-loop", 0.7, 1, 10, forwardOnly);
+        row("backward", 0.7, 1, 10, {0.98, 0.98, -1, -1});
+        row("lateral", 0.7, 1, 10, {0.98, -1, 0.97, 0.97});
+        row("mixed", 0.7, 1, 10, {0.97, 0.95, 0.97, 0.97});
         // Upright, seeds 1-10 (backward: forward 0.963, backward 0.996; lateral: 0.997,
         // left 0.983, right 0.990; mixed: 0.962, 0.975, 1.000, 1.000) and 11-40 (backward
         // 0.970, 0.984; mixed 0.936, 0.951, ...).
-        QTest::newRow("parking-loop, upright, seeds 1-10")
-            << "parking-loop" << 0.0 << -1.0 << 1 << 10 << forwardOnly;
-        QTest::newRow("backward, upright, seeds 1-10")
-            << "backward" << 0.0 << -1.0 << 1 << 10 << QVector<double>{0.95, 0.97, -1, -1};
-        QTest::newRow("lateral, upright, seeds 1-10")
-            << "lateral" << 0.0 << -1.0 << 1 << 10 << QVector<double>{0.99, -1, 0.97, 0.97};
-        QTest::newRow("mixed, upright, seeds 1-10")
-            << "mixed" << 0.0 << -1.0 << 1 << 10 << QVector<double>{0.95, 0.95, 0.97, 0.97};
-        QTest::newRow("parking-loop, upright, seeds 11-40")
-            << "parking-loop" << 0.0 << -1.0 << 11 << 40 << forwardOnly;
-        QTest::newRow("backward, upright, seeds 11-40")
-            << "backward" << 0.0 << -1.0 << 11 << 40 << QVector<double>{0.95, 0.96, -1, -1};
-        QTest::newRow("lateral, upright, seeds 11-40")
-            << "lateral" << 0.0 << -1.0 << 11 << 40 << QVector<double>{0.98, -1, 0.97, 0.97};
-        QTest::newRow("mixed, upright, seeds 11-40")
-            << "mixed" << 0.0 << -1.0 << 11 << 40 << QVector<double>{0.91, 0.92, 0.96, 0.96};
+        row("parking-loop", 0.0, 1, 10, forwardOnly);
+        row("backward", 0.0, 1, 10, {0.95, 0.97, -1, -1});
+        row("lateral", 0.0, 1, 10, {0.99, -1, 0.97, 0.97});
+        row("mixed", 0.0, 1, 10, {0.95, 0.95, 0.97, 0.97});
+        row("parking-loop", 0.0, 11, 40, forwardOnly);
+        row("backward", 0.0, 11, 40, {0.95, 0.96, -1, -1});
+        row("lateral", 0.0, 11, 40, {0.98, -1, 0.97, 0.97});
+        row("mixed", 0.0, 11, 40, {0.91, 0.92, 0.96, 0.96});
     }
     void leaningTrunkHidesTheSpeedUp() {
         // What the detector's frontal axis reads over a walk's first and last step, upright

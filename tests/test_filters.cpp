@@ -188,6 +188,8 @@ class TestFilters : public QObject {
         number("closingMinVerticalFraction", &StepSettings::closingMinVerticalFraction, 0.2, 0.0,
                1.5);
         QVERIFY(outOfRange(R"({"closingMinVerticalFraction": -0.1})"));
+        number("handlingTiltChange_deg", &StepSettings::handlingTiltChange_deg, 20.0, 0.0, 200.0);
+        QVERIFY(outOfRange(R"({"handlingTiltChange_deg": -1})"));
         number("degenerateVerticalKeepFraction", &StepSettings::degenerateVerticalKeepFraction, 0.5,
                0.0, -0.5);
         number("lateralOpeningMinMotion_ms2", &StepSettings::lateralOpeningMinMotion_ms2, 0.2, 0.0,

@@ -250,9 +250,9 @@ class TestReviewWindow : public QObject {
         QVERIFY(w.exportTo(app::ExportKind::StepsCsv, dir.filePath("steps.csv"), &err));
         const QList<QByteArray> rows = readAll(dir.filePath("steps.csv")).trimmed().split('\n');
         QCOMPARE(std::size_t(rows.size()), r->steps.size() + 1);
-        // The evidence columns end with the frontal phase, the bout-edge flag, the turn rate
-        // and the turning flag; the walk's first step starts its bout.
-        QVERIFY(rows[0].endsWith(",phase_deg,bout_edge,turn_rate_dps,turning"));
+        // The evidence columns end with the frontal phase, the bout-edge flag, the turn rate,
+        // the turning flag and the tilt change; the walk's first step starts its bout.
+        QVERIFY(rows[0].endsWith(",phase_deg,bout_edge,turn_rate_dps,turning,tilt_change_deg"));
         const QList<QByteArray> first = rows[1].trimmed().split(',');
         const QList<QByteArray> header = rows[0].trimmed().split(',');
         QCOMPARE(first.size(), header.size());

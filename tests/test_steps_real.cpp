@@ -153,7 +153,7 @@ class TestStepsReal : public QObject {
         QTest::addColumn<double>("maxCountErr");
         QTest::addColumn<double>("minF1");
         QTest::newRow("Pixel_Jamie")
-            << "oxford-step-counter/optimisation/data/Pixel_Jamie_Hard_NeckPouch_1" << 3.0 << 0.94;
+            << "oxford-step-counter/optimisation/data/Pixel_Jamie_Hard_NeckPouch_1" << 1.0 << 0.95;
         QTest::newRow("Samsung_Carmelo")
             << "oxford-step-counter/optimisation/data/Samsung_Carmelo_Hard_NeckPouch_1" << 1.0
             << 0.99;
@@ -197,6 +197,25 @@ class TestStepsReal : public QObject {
                 for (std::size_t i = 0; i < with.size(); ++i)
                     QCOMPARE(with[i].start_s, without[i].start_s);
             }
+        }
+        // StepSettings::handlingTiltChange_deg: the steps it removes are the phone being put
+        // into its pouch or armband, or taken out (Pixel: its first step, the 1.6 s before the
+        // walk; Samsung: its last, after the walker stopped; armband: its first): they cost
+        // no true step, and the count and F1 only gain.
+        {
+            StepSettings off = autoSettings();
+            off.handlingTiltChange_deg = 0.0;
+            const auto with = detectSteps(rec, autoSettings()).steps;
+            const auto without = detectSteps(rec, off).steps;
+            const auto evOff = evaluateSteps(without, rec.truth);
+            qInfo(
+                "  without handlingTiltChange_deg: detected %zu, count error %.2f %%, F1 %.4f "
+                "(%zu handling steps removed)",
+                evOff.nPred, evOff.countError_pct, evOff.f1, without.size() - with.size());
+            QVERIFY(with.size() <= without.size());
+            QCOMPARE(ev.matched, evOff.matched);
+            QVERIFY(ev.countError_pct <= evOff.countError_pct + 0.36);  // one step of 282
+            QVERIFY(ev.f1 >= evOff.f1);
         }
         if (ev.countError_pct > 1.0 || ev.f1 < 0.99)
             QWARN("issue target (count error <= 1 %, F1 >= 0.99) not reached");

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <tuple>
 
 #include "pednav/core/evaluation.hpp"
 #include "pednav/core/sim.hpp"
@@ -1074,6 +1075,90 @@ class TestStepsSim : public QObject {
             qInfo("rate %.0f Hz: F1 %.4f", rate, ev.f1);
             QVERIFY(ev.f1 >= 0.97);
         }
+    }
+    void handledUnitGivesNoStep() {
+        // StepSettings::handlingTiltChange_deg: before the walk the unit is picked up from a
+        // table (80° away from its worn attitude) and put on within 1.5 s, the hand moving it
+        // by up to 3 m/s² at 1.4 Hz meanwhile; after the walk it is taken off and laid down
+        // the same way. No gyro, as a phone's accelerometer-only recording. Without the test
+        // the handling gives steps; with it none, and the test changes no other step.
+        int handlingSteps = 0;
+        double minHandlingTilt = 180.0;
+        for (const char* name : {"parking-loop", "mixed"}) {
+            for (int seed = 1; seed <= 5; ++seed) {
+                sim::ScenarioSettings sc = sim::scenario(name, static_cast<std::uint64_t>(seed));
+                sc.initialStand_s = 7.0;
+                sc.finalStand_s = 6.0;
+                const auto walk = sim::simulate(sc);
+                const Recording worn =
+                    test::withoutChannel(walk.recording, ChannelKind::AngularRate);
+                const double t0 = worn.time_s.front(), t1 = worn.time_s.back();
+                const double onAt = t0 + 3.0, offAt = t1 - 4.0, handle_s = 1.5;
+                const Eigen::Vector3d axis = Eigen::Vector3d(1.0, 0.4, 0.2).normalized();
+                const Eigen::Vector3d shake = Eigen::Vector3d(0.3, 0.2, 1.0);
+                Recording handled = worn;
+                Channel* acc = handled.find(ChannelKind::Acceleration);
+                for (std::size_t i = 0; i < handled.size(); ++i) {
+                    const double t = handled.time_s[i];
+                    double u = 0.0;  // 1: on the table, 0: worn
+                    if (t < onAt + handle_s) u = std::clamp(1.0 - (t - onAt) / handle_s, 0.0, 1.0);
+                    if (t > offAt) u = std::clamp((t - offAt) / handle_s, 0.0, 1.0);
+                    if (u <= 0.0) continue;
+                    const double w = 0.5 - 0.5 * std::cos(M_PI * u);  // smooth start and stop
+                    const Eigen::Vector3d f(acc->axes[0][i], acc->axes[1][i], acc->axes[2][i]);
+                    const Eigen::Vector3d g =
+                        Eigen::AngleAxisd(80.0 * M_PI / 180.0 * w, axis) * f +
+                        3.0 * std::sin(M_PI * u) * std::sin(2.0 * M_PI * 1.4 * t) * shake;
+                    for (int k = 0; k < 3; ++k) acc->axes[static_cast<std::size_t>(k)][i] = g[k];
+                }
+                StepSettings on = simSettings(worn), off = on;
+                off.handlingTiltChange_deg = 0.0;
+                auto handling = [&](const Step& st) {
+                    return (st.end_s > onAt && st.start_s < onAt + handle_s + 0.5) ||
+                           (st.end_s > offAt - 0.5 && st.start_s < offAt + handle_s);
+                };
+                auto walkOnly = [&](const std::vector<Step>& steps) {
+                    std::vector<std::tuple<double, double, StepType>> w;
+                    for (const Step& st : steps)
+                        if (!handling(st)) w.emplace_back(st.start_s, st.end_s, st.type);
+                    return w;
+                };
+                auto count = [&](const std::vector<Step>& steps) {
+                    return int(std::count_if(steps.begin(), steps.end(), handling));
+                };
+                const auto asWorn = detectSteps(worn, on).steps;
+                const auto withTest = detectSteps(handled, on).steps;
+                const auto without = detectSteps(handled, off).steps;
+                // The largest tilt change of a worn step at a walk's edge (a pause before or
+                // after it), where the test applies.
+                double maxTilt = 0.0;
+                const double pause = on.maxStepDuration_s;
+                for (std::size_t k = 0; k < asWorn.size(); ++k)
+                    if (k == 0 || k + 1 == asWorn.size() ||
+                        asWorn[k].start_s - asWorn[k - 1].end_s >= pause ||
+                        asWorn[k + 1].start_s - asWorn[k].end_s >= pause)
+                        maxTilt = std::max(maxTilt, asWorn[k].evidence.tiltChange_deg);
+                const auto evWorn = evaluateSteps(asWorn, worn.truth);
+                const auto evOn = evaluateSteps(withTest, handled.truth);
+                qInfo(
+                    "%s seed %d: handling steps %d without the test, %d with it; walk matched "
+                    "%zu of %zu (worn %zu); largest tilt change of a worn step at a walk's edge "
+                    "%.1f deg",
+                    name, seed, count(without), count(withTest), evOn.matched, evOn.nTrue,
+                    evWorn.matched, maxTilt);
+                handlingSteps += count(without);
+                for (const Step& st : without)
+                    if (handling(st))
+                        minHandlingTilt = std::min(minHandlingTilt, st.evidence.tiltChange_deg);
+                QCOMPARE(count(withTest), 0);
+                QCOMPARE(count(asWorn), 0);
+                QVERIFY(walkOnly(withTest) == walkOnly(without));
+                QVERIFY(maxTilt < 0.5 * StepSettings{}.handlingTiltChange_deg);
+            }
+        }
+        qInfo("%d handling steps without the test; the least tilted turns by %.1f deg",
+              handlingSteps, minHandlingTilt);
+        QVERIFY(handlingSteps >= 10);  // the handling gives steps: the test has work to do
     }
     void standingStillGivesNoStep() {
         const auto walk = sim::simulate(sim::scenario("stand-still", 1));

@@ -557,6 +557,7 @@ void ReviewView::updateStepDetails() {
         row(tr("turn rate"), e.turning ? tr("%1 °/s: a turning step, forward whatever its phase")
                                              .arg(e.turnRate_dps, 0, 'f', 0)
                                        : tr("%1 °/s").arg(e.turnRate_dps, 0, 'f', 0));
+    row(tr("tilt change"), tr("%1° across the step").arg(e.tiltChange_deg, 0, 'f', 1));
     row(tr("slopes"), tr("rise %1, fall %2 m/s³")
                           .arg(e.riseSlope_ms3, 0, 'f', 2)
                           .arg(e.fallSlope_ms3, 0, 'f', 2));

@@ -62,6 +62,7 @@ StepSettings stepSettingsFromJson(const std::string& text, const StepSettings& b
         PEDNAV_NUM(lateralOpeningMinMotion_ms2)
         PEDNAV_NUM(degenerateVerticalKeepFraction)
         PEDNAV_NUM(closingMinVerticalFraction)
+        PEDNAV_NUM(handlingTiltChange_deg)
         PEDNAV_NUM(phaseVoteAmbiguity_deg)
         PEDNAV_NUM(lateralOpeningConfirmRangeRatio)
         PEDNAV_NUM(turningStepRate_dps)
@@ -205,6 +206,7 @@ void validateStepSettings(const StepSettings& s) {
     range("lateralOpeningConfirmRangeRatio", s.lateralOpeningConfirmRangeRatio, 0.0, 10.0, false);
     range("lateralOpeningMinMotion_ms2", s.lateralOpeningMinMotion_ms2, 0.0, 10.0, false);
     range("closingMinVerticalFraction", s.closingMinVerticalFraction, 0.0, 1.0, false);
+    range("handlingTiltChange_deg", s.handlingTiltChange_deg, 0.0, 180.0, false);
     range("degenerateVerticalKeepFraction", s.degenerateVerticalKeepFraction, 0.0, 10.0, false);
     range("phaseVoteAmbiguity_deg", s.phaseVoteAmbiguity_deg, 0.0, 90.0, false);
     range("turningStepRate_dps", s.turningStepRate_dps, 0.0, 3600.0, false);

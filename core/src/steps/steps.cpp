@@ -86,6 +86,10 @@ struct StepDetector::Impl {
     bool haveGyro = false;        ///< a gyro sample has been pushed
     double yaw = 0.0;             ///< ∫ vertical rate [rad]
     std::vector<double> yawRing;  ///< yaw at each sample of the ring (raw time), with a gyro
+    /// StepSettings::handlingTiltChange_deg: Σ of the filtered specific force (sensor frame)
+    /// up to each sample of the ring, so that a window's mean costs one subtraction
+    std::vector<Eigen::Vector3d> accSumRing;
+    Eigen::Vector3d accSum = Eigen::Vector3d::Zero();
     /// autoMountingReplay: the filtered specific force and the up vector of the first
     /// samples (sensor frame), while the ring still holds every sample since the start
     struct FrameSample {
@@ -146,6 +150,7 @@ struct StepDetector::Impl {
                                     // two-step bout edges over three)
     bool lastFinalStartedBout = false;  // the last final step was the first of its bout
     double lastEmittedEnd = -1e300;
+    double lastHandlingEnd = -1e300;  ///< end of the last step dropped as handling
     std::vector<Step> out;
     double kLength = 0.47;
 
@@ -162,6 +167,7 @@ struct StepDetector::Impl {
         while (cap < static_cast<std::int64_t>(history_s * rate) + 4) cap <<= 1;
         ring.assign(static_cast<std::size_t>(cap), Sample{0, 0, 0, 0});
         yawRing.assign(static_cast<std::size_t>(cap), 0.0);
+        accSumRing.assign(static_cast<std::size_t>(cap), Eigen::Vector3d::Zero());
         replaySettle_s = 1.0 / (2.0 * M_PI * cfg.gravityCutoff_hz);
         replayCos = std::cos(cfg.autoMountingReplayAngle_deg * kRad);
         delaySamples = std::llround(delay_s * rate);
@@ -203,6 +209,7 @@ struct StepDetector::Impl {
         haveGyro = false;
         yaw = 0.0;
         std::fill(yawRing.begin(), yawRing.end(), 0.0);
+        accSum.setZero();
         st = StepDetectorState{};
         resetDetection();
         out.clear();
@@ -223,7 +230,7 @@ struct StepDetector::Impl {
         pending.clear();
         emitted.clear();
         lastFinalStartedBout = false;
-        lastEmittedEnd = -1e300;
+        lastEmittedEnd = lastHandlingEnd = -1e300;
     }
 
     const Sample& at(std::int64_t k) const { return ring[static_cast<std::size_t>(k & mask)]; }
@@ -240,6 +247,34 @@ struct StepDetector::Impl {
         const double ya = yawRing[static_cast<std::size_t>(ia & mask)];
         const double yb = yawRing[static_cast<std::size_t>(ib & mask)];
         return std::abs(yb - ya) / (double(ib - ia) * dt) * (180.0 / M_PI);
+    }
+
+    /// The ring sample nearest to delay-corrected time t, within the samples it holds.
+    std::int64_t sampleAt(double t) const {
+        const std::int64_t last = n - 1, oldest = std::max<std::int64_t>(0, n - mask);
+        const std::int64_t k = last - std::llround((tCorr(last) - t) * rate);
+        return std::clamp(k, oldest, last);
+    }
+    /// Mean filtered specific force (sensor frame) over the samples (a, b] of the ring.
+    Eigen::Vector3d meanAcc(std::int64_t a, std::int64_t b) const {
+        return (accSumRing[static_cast<std::size_t>(b & mask)] -
+                accSumRing[static_cast<std::size_t>(a & mask)]) /
+               double(b - a);
+    }
+    /// StepEvidence::tiltChange_deg of a step from t0 to t1 (delay-corrected) [°]: the
+    /// angle between the mean specific force over one step duration centred on t0 and over
+    /// one centred on t1, each clipped to the samples the ring holds.
+    double tiltChange_deg(double t0, double t1) const {
+        if (n < 2 || !(t1 > t0)) return 0.0;
+        const double h = 0.5 * (t1 - t0);
+        auto window = [&](double t) {
+            const std::int64_t a = sampleAt(t - h), b = sampleAt(t + h);
+            return b > a ? meanAcc(a, b) : Eigen::Vector3d(Eigen::Vector3d::Zero());
+        };
+        const Eigen::Vector3d g0 = window(t0), g1 = window(t1);
+        const double nn = g0.norm() * g1.norm();
+        if (!(nn > 0.0)) return 0.0;
+        return std::acos(std::clamp(g0.dot(g1) / nn, -1.0, 1.0)) / kRad;
     }
 
     /// The frontal unit vector (sensor frame): the mounting's (or the learnt) axis on the
@@ -324,6 +359,8 @@ struct StepDetector::Impl {
         const std::int64_t k = n++;
         ring[static_cast<std::size_t>(k & mask)] = Sample{t, f, l, v};
         if (haveGyro) yawRing[static_cast<std::size_t>(k & mask)] = yaw;
+        accSum += af;
+        accSumRing[static_cast<std::size_t>(k & mask)] = accSum;
         if (!learnRing.empty())  // only while learning, and k <= mask − 3 (released below)
             learnRing[static_cast<std::size_t>(k)] = FrameSample{af, up};
 
@@ -1135,6 +1172,21 @@ struct StepDetector::Impl {
             }
         }
         if (degenerate) return;
+        // A unit being handled at a walk's edge (handlingTiltChange_deg): no step. Nor is
+        // the step that follows a handled one without a pause and ends the walk: the rest of
+        // the handling, when it took more than one candidate.
+        s.evidence.tiltChange_deg = tiltChange_deg(s.start_s, s.end_s);
+        if (cfg.handlingTiltChange_deg > 0.0) {
+            const bool endsWalk =
+                pending.empty() || pending.front().step.start_s - s.end_s >= cfg.maxStepDuration_s;
+            const bool tilted = s.evidence.tiltChange_deg > cfg.handlingTiltChange_deg;
+            if ((tilted && (afterPause(s) || endsWalk)) ||
+                (endsWalk && s.start_s - lastHandlingEnd < cfg.maxStepDuration_s)) {
+                ++st.handlingDropped;
+                lastHandlingEnd = s.end_s;
+                return;
+            }
+        }
         // A turning step (turningStepRate_dps) stays forward: no vote or check retypes it.
         const bool turning = s.evidence.turning;
         if (s.evidence.axis == StepAxis::Frontal && !turning) phaseVote(s);

@@ -212,6 +212,15 @@ struct StepSettings {
     /// (within degenerateNeighbourhood_s): the trunk braking or swaying as the walker comes
     /// to rest, with no rise and fall of the centre of gravity; dropped, never merged. 0: off
     double closingMinVerticalFraction = 0.2;
+    /// (addition) A step at a walk's edge (no other step within maxStepDuration_s before it,
+    /// or none after it) during which the unit's tilt changes by more than this is the unit
+    /// being handled (put into a pouch, a pocket or an armband, taken out, set down), not a
+    /// step of the walker: dropped; so is a step that follows a dropped one without a pause
+    /// and ends the walk (the rest of that handling). The tilt change is
+    /// StepEvidence::tiltChange_deg. At a walk's edge a trunk-worn unit tilted by 11.7° at
+    /// most, a phone in a neck pouch by 16.4°; handling by 27-58° (docs/validation.md, "A
+    /// unit being handled"). 0: off [°]
+    double handlingTiltChange_deg = 20.0;
     double degenerateVerticalFraction =
         0.0;  ///< degenerate: vertical range below this × neighbours' median (addition; 0: off,
               ///< measured to lose turn steps)
@@ -331,6 +340,11 @@ struct StepEvidence {
     double turnRate_dps = std::numeric_limits<double>::quiet_NaN();
     /// a frontal step above StepSettings::turningStepRate_dps: forward, whatever its phase
     bool turning = false;
+    /// The unit's tilt change across the step: the angle between the mean specific force
+    /// (sensor frame) over one step duration centred on the step's start and over one
+    /// centred on its end, both within the samples the detector holds when the step becomes
+    /// final (StepSettings::handlingTiltChange_deg) [°]
+    double tiltChange_deg = 0.0;
 };
 
 struct Step {
@@ -357,6 +371,7 @@ struct StepDetectorState {
     std::size_t pendingSteps = 0;    ///< steps waiting for their final decision
     std::size_t frontalCandidates = 0, lateralCandidates = 0;
     std::size_t frontalRejected = 0, lateralRejected = 0, mergeDropped = 0;
+    std::size_t handlingDropped = 0;  ///< StepSettings::handlingTiltChange_deg
 };
 
 /// The streaming step detector (§2-9).

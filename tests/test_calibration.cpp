@@ -489,6 +489,53 @@ class TestCalibration : public QObject {
         QVERIFY(std::abs(h.length_m({StepType::Forward, 5.0}) - 0.415 * 1.80) < 1e-9);
     }
 
+    void levellingOfAnyUnit() {
+        // levelRotation: takes up to level z with no yaw (its reference axis in the vertical
+        // plane of level x). With sensor x as the reference it is roll about x, then pitch
+        // about y (the published levelling, §2); levelReferenceAxis keeps it continuous for a
+        // unit standing on its end, where roll and pitch are undefined.
+        const Eigen::Vector3d ups[] = {{0.03, -0.05, 1.0},
+                                       {0.5, 0.2, 0.8},
+                                       {-0.3, 0.9, 0.1},
+                                       {0.1, 0.1, -1.0},
+                                       {0.99, 0.1, 0.05}};
+        for (const auto& up0 : ups) {
+            const Eigen::Vector3d u = up0.normalized();
+            const Eigen::Matrix3d R = levelRotation(u);
+            const double roll = std::atan2(u.y(), u.z());
+            const double pitch = std::atan2(-u.x(), std::hypot(u.y(), u.z()));
+            const Eigen::Matrix3d published = (Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitY()) *
+                                               Eigen::AngleAxisd(roll, Eigen::Vector3d::UnitX()))
+                                                  .toRotationMatrix();
+            QVERIFY((R - published).norm() < 1e-12);
+            QVERIFY((R * u - Eigen::Vector3d::UnitZ()).norm() < 1e-12);
+            QVERIFY((R * R.transpose() - Eigen::Matrix3d::Identity()).norm() < 1e-12);
+        }
+        // A unit with x up (within 30°) is levelled about sensor y; 1° of sway around that
+        // attitude moves the levelling by about 1°, never by a jump.
+        QCOMPARE(levelReferenceAxis(Eigen::Vector3d(0.9, 0.2, 0.3)), Eigen::Vector3d(0, 1, 0));
+        QCOMPARE(levelReferenceAxis(Eigen::Vector3d(0.8, 0.2, 0.6)), Eigen::Vector3d(1, 0, 0));
+        const Eigen::Vector3d xUp(1.0, 0.0, 0.0);
+        const Eigen::Vector3d ref = levelReferenceAxis(xUp);
+        const Eigen::Matrix3d R0 = levelRotation(xUp, ref);
+        for (int k = 0; k < 36; ++k) {
+            const double a = k * 10.0 * kPi / 180.0;
+            const Eigen::Vector3d tilted =
+                Eigen::AngleAxisd(1.0 * kPi / 180.0,
+                                  Eigen::Vector3d(0.0, std::cos(a), std::sin(a))) *
+                xUp;
+            const Eigen::Matrix3d R = levelRotation(tilted, ref);
+            const double angle = Eigen::AngleAxisd(R * R0.transpose()).angle() * 180.0 / kPi;
+            QVERIFY2(angle < 1.01, qPrintable(QString::number(angle)));
+            // With sensor x as the reference the same sway turns the level frame by up to 180°.
+        }
+        const Eigen::Vector3d swayY =
+            Eigen::AngleAxisd(1.0 * kPi / 180.0, Eigen::Vector3d::UnitY()) * xUp;
+        const Eigen::Vector3d swayZ =
+            Eigen::AngleAxisd(1.0 * kPi / 180.0, Eigen::Vector3d::UnitZ()) * xUp;
+        QVERIFY(Eigen::AngleAxisd(levelRotation(swayY) * levelRotation(swayZ).transpose()).angle() >
+                kPi / 4);
+    }
     void mountingFromWalk() {
         for (double yaw : {0.0, 90.0, 180.0, 270.0}) {
             sim::ScenarioSettings s = sim::scenario("parking-loop", 3);

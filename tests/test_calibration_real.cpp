@@ -2,6 +2,7 @@
 // docs/validation-calibration.md). Data: ../shared/data (PEDNAV_SHARED_DATA).
 #include <QtTest>
 
+#include <Eigen/Geometry>
 #include <cmath>
 #include <cstdio>
 
@@ -86,46 +87,68 @@ class TestCalibrationReal : public QObject {
 
     void zRotationTwoTurns() {
         PEDNAV_REQUIRE_SHARED_DATA(dir);
-        const Recording rec = load(dir, "rotate-ccw-around-z-pointing-up");
-        for (CompassModel model : {CompassModel::Ellipse2D, CompassModel::Ellipse2DRotated}) {
-            // Turned by hand: the tilt wanders by about 3 deg, so each sample is
-            // levelled with its own gravity, low-passed at 1 Hz.
-            CalibrationSettings cs;
-            cs.model = model;
-            cs.levelEachSample = true;
-            cs.gravityLowPass_hz = 1.0;
-            const CalibrationResult r = calibrateRecording(rec, cs);
-            QVERIFY2(r.valid, r.fit.failure.c_str());
-            // Heading over the recording, unwrapped.
-            double total = 0, prev = 0;
-            bool first = true;
-            for (const auto& s : samplesFromRecording(rec)) {
-                if (!s.mag.allFinite()) continue;
-                const double psi = azimuthFromLevel(r.fit.apply(levelRotation(s.acc_mps2) * s.mag));
-                if (!first) {
-                    double d = psi - prev;
-                    d -= 2 * kPi * std::round(d / (2 * kPi));
-                    total += d;
+        const Recording upright = load(dir, "rotate-ccw-around-z-pointing-up");
+        // The same turns as other units would record them: standing on its end (sensor x
+        // up: the source's rotate-ccw-around-x-pointing-up), on its side (y up), upside
+        // down, and tilted anyhow. Each frame is the recorded one rotated (every channel).
+        const std::pair<const char*, Eigen::Matrix3d> frames[] = {
+            {"as recorded", Eigen::Matrix3d::Identity()},
+            {"x up", Eigen::AngleAxisd(kPi / 2, Eigen::Vector3d::UnitY()).toRotationMatrix()},
+            {"y up", Eigen::AngleAxisd(-kPi / 2, Eigen::Vector3d::UnitX()).toRotationMatrix()},
+            {"upside down", Eigen::AngleAxisd(kPi, Eigen::Vector3d::UnitX()).toRotationMatrix()},
+            {"tilted",
+             Eigen::AngleAxisd(1.0, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix()}};
+        double uprightResidual[2] = {0, 0};
+        for (const auto& [frameName, R_new_old] : frames) {
+            const Recording rec = test::rotatedFrame(upright, R_new_old);
+            for (CompassModel model : {CompassModel::Ellipse2D, CompassModel::Ellipse2DRotated}) {
+                // Turned by hand: the tilt wanders by about 3 deg, so each sample is
+                // levelled with its own gravity, low-passed at 1 Hz.
+                CalibrationSettings cs;
+                cs.model = model;
+                cs.levelEachSample = true;
+                cs.gravityLowPass_hz = 1.0;
+                const CalibrationResult r = calibrateRecording(rec, cs);
+                QVERIFY2(r.valid, r.fit.failure.c_str());
+                // Heading over the recording, unwrapped, levelled as the calibration was.
+                const Eigen::Vector3d ref = levelReferenceAxis(r.R_level_sensor.row(2).transpose());
+                double total = 0, prev = 0;
+                bool first = true;
+                for (const auto& s : samplesFromRecording(rec)) {
+                    if (!s.mag.allFinite()) continue;
+                    const double psi =
+                        azimuthFromLevel(r.fit.apply(levelRotation(s.acc_mps2, ref) * s.mag));
+                    if (!first) {
+                        double d = psi - prev;
+                        d -= 2 * kPi * std::round(d / (2 * kPi));
+                        total += d;
+                    }
+                    prev = psi;
+                    first = false;
                 }
-                prev = psi;
-                first = false;
+                const double turned = total * 180.0 / kPi;
+                std::printf(
+                    "z rotation, %s, %s: heading turned %.1f deg; residual %.2f %% (all %.2f %%, "
+                    "%.2f %% beyond the sway), coverage %.0f %%, horizontal %.2f uT, norm %.2f "
+                    "uT, dip %.1f deg, tilt %.1f deg, cond %.1f, implied heading error %.2f deg, "
+                    "verdict %s; gyro bias walk %.3f +- %.3f dps, still %s %.3f dps\n",
+                    frameName, compassModelName(model), turned, r.residualPct, r.residualAllPct,
+                    r.swayFreeResidualPct, r.coveragePct, r.horizontalNorm, r.fieldNorm, r.dip_deg,
+                    r.tilt_deg, r.condition, r.headingError_deg, verdictName(r.verdict),
+                    r.gyroWalk.bias_rps * 180 / kPi, r.gyroWalk.sigma_rps * 180 / kPi,
+                    r.gyroStill.valid ? "valid" : "none", r.gyroStill.bias_rps * 180 / kPi);
+                for (const auto& why : r.reasons) std::printf("    reason: %s\n", why.c_str());
+                QVERIFY2(std::abs(std::abs(turned) - 720.0) <= 10.0,
+                         qPrintable(QString::number(turned)));
+                QCOMPARE(r.coveragePct, 100.0);
+                // The fit does not depend on how the unit was mounted: within 0.1 point of
+                // the recorded frame's residual (the axis-aligned ellipse is aligned with
+                // the levelled reference axis, which the tilt moves a little).
+                const int m = model == CompassModel::Ellipse2D ? 0 : 1;
+                if (R_new_old.isIdentity()) uprightResidual[m] = r.residualPct;
+                QVERIFY2(std::abs(r.residualPct - uprightResidual[m]) < 0.1,
+                         qPrintable(QString::number(r.residualPct)));
             }
-            const double turned = total * 180.0 / kPi;
-            std::printf(
-                "z rotation, %s: heading turned %.1f deg; residual %.2f %% (all %.2f %%, %.2f %% "
-                "beyond the sway), "
-                "coverage %.0f %%, horizontal %.2f uT, norm %.2f uT, dip %.1f deg, tilt %.1f "
-                "deg, cond %.1f, implied heading error %.2f deg, verdict %s; gyro bias walk "
-                "%.3f +- %.3f dps, still %s %.3f dps\n",
-                compassModelName(model), turned, r.residualPct, r.residualAllPct,
-                r.swayFreeResidualPct, r.coveragePct, r.horizontalNorm, r.fieldNorm, r.dip_deg,
-                r.tilt_deg, r.condition, r.headingError_deg, verdictName(r.verdict),
-                r.gyroWalk.bias_rps * 180 / kPi, r.gyroWalk.sigma_rps * 180 / kPi,
-                r.gyroStill.valid ? "valid" : "none", r.gyroStill.bias_rps * 180 / kPi);
-            for (const auto& why : r.reasons) std::printf("    reason: %s\n", why.c_str());
-            QVERIFY2(std::abs(std::abs(turned) - 720.0) <= 10.0,
-                     qPrintable(QString::number(turned)));
-            QCOMPARE(r.coveragePct, 100.0);
         }
     }
 

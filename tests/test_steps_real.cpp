@@ -27,21 +27,6 @@ StepSettings autoSettings() {
     return s;
 }
 
-/// The same walk seen by a unit mounted another way: every 3-axis channel rotated by
-/// R_new_sensor (the walk, the truth and the time base unchanged).
-Recording rotated(const Recording& rec, const Eigen::Matrix3d& R_new_sensor) {
-    Recording out = rec;
-    for (Channel& c : out.channels) {
-        if (c.axisCount() != 3) continue;
-        for (std::size_t i = 0; i < c.size(); ++i) {
-            const Eigen::Vector3d x(c.axes[0][i], c.axes[1][i], c.axes[2][i]);
-            const Eigen::Vector3d y = R_new_sensor * x;
-            for (int k = 0; k < 3; ++k) c.axes[k][i] = y[k];
-        }
-    }
-    return out;
-}
-
 /// The same walk as a slower unit delivers it: the uniform 100 Hz recording averaged over
 /// each output interval (a MEMS part's output-data-rate averaging), then sampled at
 /// rate_hz. The truth is unchanged (its times are in seconds).
@@ -476,7 +461,7 @@ class TestStepsReal : public QObject {
             for (const Eigen::Matrix3d& R : R_new_sensor) {
                 // Rotating the sensor frame changes nothing but rounding: the levelling, the
                 // learnt frontal axis and the gyro's vertical projection are frame-free.
-                const auto r = detectSteps(rotated(rec, R), autoSettings());
+                const auto r = detectSteps(test::rotatedFrame(rec, R), autoSettings());
                 QVERIFY((r.frontal_sensor - R * base.frontal_sensor).norm() < 1e-5);
                 QCOMPARE(r.steps.size(), base.steps.size());
                 for (std::size_t i = 0; i < r.steps.size(); ++i) {

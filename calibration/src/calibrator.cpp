@@ -242,16 +242,35 @@ std::optional<Verdict> verdictFromName(const std::string& name) {
     return std::nullopt;
 }
 
-Eigen::Matrix3d levelRotation(const Eigen::Vector3d& up_sensor) {
+Eigen::Matrix3d levelRotation(const Eigen::Vector3d& up_sensor,
+                              const Eigen::Vector3d& reference_sensor) {
     if (!up_sensor.allFinite() || up_sensor.norm() <= 0) return Eigen::Matrix3d::Identity();
-    // Roll about sensor x, then pitch about y: continuous everywhere except when
-    // "up" lies along sensor x (an upside-down unit gets roll 180°, no jump).
+    // Rows: level x (the reference axis on the horizontal plane), level y = z × x, level z.
+    // With the reference sensor x this is roll about x, then pitch about y.
     const Eigen::Vector3d u = up_sensor.normalized();
-    const double roll = std::atan2(u.y(), u.z());
-    const double pitch = std::atan2(-u.x(), std::hypot(u.y(), u.z()));
-    return (Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitY()) *
-            Eigen::AngleAxisd(roll, Eigen::Vector3d::UnitX()))
-        .toRotationMatrix();
+    Eigen::Vector3d x = reference_sensor - reference_sensor.dot(u) * u;
+    if (!(x.norm() > 1e-12)) {  // up along the reference: any horizontal axis
+        const Eigen::Vector3d other =
+            std::abs(u.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
+        x = other - other.dot(u) * u;
+    }
+    x.normalize();
+    Eigen::Matrix3d R;
+    R.row(0) = x.transpose();
+    R.row(1) = u.cross(x).transpose();
+    R.row(2) = u.transpose();
+    return R;
+}
+
+/// levelReferenceAxis: sensor x stops being the reference within this of the vertical. Not
+/// a tuning: any angle keeps the levelling continuous while the walk's tilt varies by less
+/// than it, and sensor y is then at least 90° − this from the vertical [°].
+constexpr double kReferenceMinFromVertical_deg = 30.0;
+
+Eigen::Vector3d levelReferenceAxis(const Eigen::Vector3d& up_sensor) {
+    const double c = up_sensor.norm() > 0 ? std::abs(up_sensor.x()) / up_sensor.norm() : 0.0;
+    return c > std::cos(kReferenceMinFromVertical_deg / kRad2Deg) ? Eigen::Vector3d::UnitY()
+                                                                  : Eigen::Vector3d::UnitX();
 }
 
 Verdict classify(const CalibrationResult& r, const CalibrationSettings& s, double relax,
@@ -476,10 +495,14 @@ const CalibrationResult& Calibrator::refit() {
     } else if (nLp > 0) {
         up = gLp.normalized();
     }
-    r.R_level_sensor = levelRotation(up);
+    // The walk's reference axis (sensor x, or y for a unit standing on its end) levels it
+    // and each of its samples alike.
+    const Eigen::Vector3d reference = levelReferenceAxis(up);
+    r.R_level_sensor = levelRotation(up, reference);
     // Levelling of sample i (the walk's or the sample's own, see levelEachSample).
     auto levelOfSample = [&](std::size_t i) -> Eigen::Matrix3d {
-        if (st.levelEachSample && gravityLp_[i].allFinite()) return levelRotation(gravityLp_[i]);
+        if (st.levelEachSample && gravityLp_[i].allFinite())
+            return levelRotation(gravityLp_[i], reference);
         return r.R_level_sensor;
     };
     r.tilt_deg = std::acos(std::clamp(up.z(), -1.0, 1.0)) * kRad2Deg;

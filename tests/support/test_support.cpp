@@ -81,6 +81,18 @@ Recording withoutChannel(Recording r, ChannelKind kind) {
     return r;
 }
 
+Recording rotatedFrame(Recording r, const Eigen::Matrix3d& R_new_sensor) {
+    for (Channel& c : r.channels) {
+        if (c.axisCount() != 3) continue;
+        for (std::size_t i = 0; i < c.size(); ++i) {
+            const Eigen::Vector3d x(c.axes[0][i], c.axes[1][i], c.axes[2][i]);
+            const Eigen::Vector3d y = R_new_sensor * x;
+            for (int k = 0; k < 3; ++k) c.axes[static_cast<std::size_t>(k)][i] = y[k];
+        }
+    }
+    return r;
+}
+
 void makeUpright(sim::GaitSettings& gait) {
     gait.accelerationLean = 0.0;
     gait.decelerationLean = -1.0;

@@ -42,6 +42,9 @@ EdgeFrontal edgeStepFrontal(const Recording& rec, const StepSettings& settings);
 double median(std::vector<double> x);
 /// The recording without its channels of this kind (a unit without a gyro, ...).
 Recording withoutChannel(Recording r, ChannelKind kind);
+/// The same recording seen by a unit mounted another way: every 3-axis channel rotated by
+/// R_new_sensor (the motion, the truth and the time base unchanged).
+Recording rotatedFrame(Recording r, const Eigen::Matrix3d& R_new_sensor);
 /// The simulator's walker before its thirteenth session: an upright trunk, which reads the
 /// whole speed change of its starts, stops and reversals (sim::GaitSettings::accelerationLean).
 void makeUpright(sim::GaitSettings& gait);

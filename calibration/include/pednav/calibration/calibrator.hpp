@@ -11,10 +11,11 @@
 // starting gyro bias and its standard error (§11-12) and the reference norm
 // and dip for the disturbance tests (§10).
 //
-// Frames (§2): sensor frame as recorded; level frame: z up, x and y the
-// sensor x, y rotated by the tilt only (no yaw). R_level_sensor maps sensor
-// vectors into the level frame. Azimuth ψ of the sensor x axis: clockwise
-// from magnetic north, ψ = atan2(h_y, h_x) with h the levelled field (y left).
+// Frames (§2): sensor frame as recorded; level frame: z up, x the horizontal
+// projection of the walk's reference axis (sensor x, or sensor y when x is within
+// 30° of the vertical: levelReferenceAxis), y = z × x. R_level_sensor maps sensor
+// vectors into the level frame. Azimuth ψ of that reference axis: clockwise from
+// magnetic north, ψ = atan2(h_y, h_x) with h the levelled field (y left).
 #pragma once
 
 #include <Eigen/Core>
@@ -234,10 +235,18 @@ std::vector<ImuSample> samplesFromRecording(const Recording& rec);
 /// Batch calibration of a whole recording.
 CalibrationResult calibrateRecording(const Recording& rec, const CalibrationSettings& settings);
 
-/// Rotation taking the sensor "up" direction (unit specific force at rest) to level z:
-/// roll about sensor x, then pitch about y (no yaw; sensor x stays in the vertical
-/// plane of level x). An upside-down unit (up ≈ −z) gets roll 180°.
-Eigen::Matrix3d levelRotation(const Eigen::Vector3d& up_sensor);
+/// Rotation taking the sensor "up" direction (unit specific force at rest) to level z,
+/// with no yaw: level x is the horizontal projection of `reference_sensor`, so that
+/// axis stays in the vertical plane of level x (with the default, sensor x: roll about
+/// sensor x, then pitch about y; an upside-down unit gets roll 180°). Continuous in
+/// `up_sensor` except where it lies along `reference_sensor`: take the reference from
+/// levelReferenceAxis() of the walk's up, and keep it for the walk's samples.
+Eigen::Matrix3d levelRotation(const Eigen::Vector3d& up_sensor,
+                              const Eigen::Vector3d& reference_sensor = Eigen::Vector3d::UnitX());
+/// The sensor axis a walk whose unit points `up_sensor` up is levelled about: sensor x,
+/// unless it lies within 30° of the vertical (a unit standing on its end, x up or down);
+/// then sensor y, which is then within 30° of the horizontal plane.
+Eigen::Vector3d levelReferenceAxis(const Eigen::Vector3d& up_sensor);
 
 /// Magnetic azimuth [rad] of the sensor x axis from a levelled calibrated field:
 /// atan2(h_y, h_x), clockwise from magnetic north with y to the left.

@@ -89,7 +89,8 @@ class TestCalibrationReal : public QObject {
         PEDNAV_REQUIRE_SHARED_DATA(dir);
         const Recording upright = load(dir, "rotate-ccw-around-z-pointing-up");
         // The same turns as other units would record them: standing on its end (sensor x
-        // up: the source's rotate-ccw-around-x-pointing-up), on its side (y up), upside
+        // up, as in the source's set-2 recording rotate-ccw-around-x-pointing-up, which is not
+        // among the shared files), on its side (y up), upside
         // down, and tilted anyhow. Each frame is the recorded one rotated (every channel).
         const std::pair<const char*, Eigen::Matrix3d> frames[] = {
             {"as recorded", Eigen::Matrix3d::Identity()},

@@ -186,7 +186,7 @@ class TestStepsReal : public QObject {
         // StepSettings::handlingTiltChange_deg: the steps it removes are the phone being put
         // into its pouch or armband, or taken out (Pixel: its first step, the 1.6 s before the
         // walk; Samsung: its last, after the walker stopped; armband: its first): they cost
-        // no true step, and the count and F1 only gain.
+        // no true step, the F1 only gains, and the count error grows by one step at most.
         {
             StepSettings off = autoSettings();
             off.handlingTiltChange_deg = 0.0;
@@ -199,7 +199,7 @@ class TestStepsReal : public QObject {
                 evOff.nPred, evOff.countError_pct, evOff.f1, without.size() - with.size());
             QVERIFY(with.size() <= without.size());
             QCOMPARE(ev.matched, evOff.matched);
-            QVERIFY(ev.countError_pct <= evOff.countError_pct + 0.36);  // one step of 282
+            QVERIFY(ev.countError_pct <= evOff.countError_pct + 100.0 / double(ev.nTrue) + 1e-9);
             QVERIFY(ev.f1 >= evOff.f1);
         }
         if (ev.countError_pct > 1.0 || ev.f1 < 0.99)

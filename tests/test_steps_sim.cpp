@@ -101,6 +101,43 @@ Recording withoutGyro(const Recording& r) {
     return test::withoutChannel(r, ChannelKind::AngularRate);
 }
 
+/// StepSettings::handlingTiltChange_deg: `worn` as a unit that is picked up from a table (80°
+/// away from its worn attitude) and put on within handle_s from onAt, and taken off and laid
+/// down the same way from offAt; the hand moves it by up to 3 m/s² at 1.4 Hz meanwhile.
+Recording handledCopy(const Recording& worn, double onAt, double offAt, double handle_s) {
+    const Eigen::Vector3d axis = Eigen::Vector3d(1.0, 0.4, 0.2).normalized();
+    const Eigen::Vector3d shake = Eigen::Vector3d(0.3, 0.2, 1.0);
+    Recording handled = worn;
+    Channel* acc = handled.find(ChannelKind::Acceleration);
+    for (std::size_t i = 0; i < handled.size(); ++i) {
+        const double t = handled.time_s[i];
+        double u = 0.0;  // 1: on the table, 0: worn
+        if (t < onAt + handle_s) u = std::clamp(1.0 - (t - onAt) / handle_s, 0.0, 1.0);
+        if (t > offAt) u = std::clamp((t - offAt) / handle_s, 0.0, 1.0);
+        if (u <= 0.0) continue;
+        const double w = 0.5 - 0.5 * std::cos(M_PI * u);  // smooth start and stop
+        const Eigen::Vector3d f(acc->axes[0][i], acc->axes[1][i], acc->axes[2][i]);
+        const Eigen::Vector3d g = Eigen::AngleAxisd(80.0 * M_PI / 180.0 * w, axis) * f +
+                                  3.0 * std::sin(M_PI * u) * std::sin(2.0 * M_PI * 1.4 * t) * shake;
+        for (int k = 0; k < 3; ++k) acc->axes[static_cast<std::size_t>(k)][i] = g[k];
+    }
+    return handled;
+}
+
+/// The steps whose middle lies outside the [from, to) intervals, as (start, end, type): what
+/// a rule that only drops steps in those intervals must leave as it was.
+std::vector<std::tuple<double, double, StepType>> stepsOutside(
+    const std::vector<Step>& steps, const std::vector<std::pair<double, double>>& intervals) {
+    std::vector<std::tuple<double, double, StepType>> w;
+    for (const Step& st : steps) {
+        const double mid = 0.5 * (st.start_s + st.end_s);
+        bool inside = false;
+        for (const auto& [a, b] : intervals) inside = inside || (mid >= a && mid < b);
+        if (!inside) w.emplace_back(st.start_s, st.end_s, st.type);
+    }
+    return w;
+}
+
 /// The mean of one score over the seeds of onOff(): with the addition, then without it.
 std::pair<double, double> meanOf(const std::vector<std::pair<StepEvaluation, StepEvaluation>>& r,
                                  double StepEvaluation::*score) {
@@ -1077,11 +1114,9 @@ class TestStepsSim : public QObject {
         }
     }
     void handledUnitGivesNoStep() {
-        // StepSettings::handlingTiltChange_deg: before the walk the unit is picked up from a
-        // table (80° away from its worn attitude) and put on within 1.5 s, the hand moving it
-        // by up to 3 m/s² at 1.4 Hz meanwhile; after the walk it is taken off and laid down
-        // the same way. No gyro, as a phone's accelerometer-only recording. Without the test
-        // the handling gives steps; with it none, and the test changes no other step.
+        // StepSettings::handlingTiltChange_deg: the unit is handled before the walk and after
+        // it (handledCopy). No gyro, as a phone's accelerometer-only recording. Without the
+        // test the handling gives steps; with it none, and the test changes no other step.
         int handlingSteps = 0;
         double minHandlingTilt = 180.0;
         for (const char* name : {"parking-loop", "mixed"}) {
@@ -1094,37 +1129,13 @@ class TestStepsSim : public QObject {
                     test::withoutChannel(walk.recording, ChannelKind::AngularRate);
                 const double t0 = worn.time_s.front(), t1 = worn.time_s.back();
                 const double onAt = t0 + 3.0, offAt = t1 - 4.0, handle_s = 1.5;
-                const Eigen::Vector3d axis = Eigen::Vector3d(1.0, 0.4, 0.2).normalized();
-                const Eigen::Vector3d shake = Eigen::Vector3d(0.3, 0.2, 1.0);
-                Recording handled = worn;
-                Channel* acc = handled.find(ChannelKind::Acceleration);
-                for (std::size_t i = 0; i < handled.size(); ++i) {
-                    const double t = handled.time_s[i];
-                    double u = 0.0;  // 1: on the table, 0: worn
-                    if (t < onAt + handle_s) u = std::clamp(1.0 - (t - onAt) / handle_s, 0.0, 1.0);
-                    if (t > offAt) u = std::clamp((t - offAt) / handle_s, 0.0, 1.0);
-                    if (u <= 0.0) continue;
-                    const double w = 0.5 - 0.5 * std::cos(M_PI * u);  // smooth start and stop
-                    const Eigen::Vector3d f(acc->axes[0][i], acc->axes[1][i], acc->axes[2][i]);
-                    const Eigen::Vector3d g =
-                        Eigen::AngleAxisd(80.0 * M_PI / 180.0 * w, axis) * f +
-                        3.0 * std::sin(M_PI * u) * std::sin(2.0 * M_PI * 1.4 * t) * shake;
-                    for (int k = 0; k < 3; ++k) acc->axes[static_cast<std::size_t>(k)][i] = g[k];
-                }
+                const Recording handled = handledCopy(worn, onAt, offAt, handle_s);
+                const std::vector<std::pair<double, double>> handling = {
+                    {onAt, onAt + handle_s + 0.5}, {offAt - 0.5, offAt + handle_s}};
                 StepSettings on = simSettings(worn), off = on;
                 off.handlingTiltChange_deg = 0.0;
-                auto handling = [&](const Step& st) {
-                    return (st.end_s > onAt && st.start_s < onAt + handle_s + 0.5) ||
-                           (st.end_s > offAt - 0.5 && st.start_s < offAt + handle_s);
-                };
-                auto walkOnly = [&](const std::vector<Step>& steps) {
-                    std::vector<std::tuple<double, double, StepType>> w;
-                    for (const Step& st : steps)
-                        if (!handling(st)) w.emplace_back(st.start_s, st.end_s, st.type);
-                    return w;
-                };
                 auto count = [&](const std::vector<Step>& steps) {
-                    return int(std::count_if(steps.begin(), steps.end(), handling));
+                    return int(steps.size() - stepsOutside(steps, handling).size());
                 };
                 const auto asWorn = detectSteps(worn, on).steps;
                 const auto withTest = detectSteps(handled, on).steps;
@@ -1138,6 +1149,9 @@ class TestStepsSim : public QObject {
                         asWorn[k].start_s - asWorn[k - 1].end_s >= pause ||
                         asWorn[k + 1].start_s - asWorn[k].end_s >= pause)
                         maxTilt = std::max(maxTilt, asWorn[k].evidence.tiltChange_deg);
+                for (const Step& st : without)
+                    if (stepsOutside({st}, handling).empty())
+                        minHandlingTilt = std::min(minHandlingTilt, st.evidence.tiltChange_deg);
                 const auto evWorn = evaluateSteps(asWorn, worn.truth);
                 const auto evOn = evaluateSteps(withTest, handled.truth);
                 qInfo(
@@ -1147,18 +1161,61 @@ class TestStepsSim : public QObject {
                     name, seed, count(without), count(withTest), evOn.matched, evOn.nTrue,
                     evWorn.matched, maxTilt);
                 handlingSteps += count(without);
-                for (const Step& st : without)
-                    if (handling(st))
-                        minHandlingTilt = std::min(minHandlingTilt, st.evidence.tiltChange_deg);
                 QCOMPARE(count(withTest), 0);
                 QCOMPARE(count(asWorn), 0);
-                QVERIFY(walkOnly(withTest) == walkOnly(without));
+                QVERIFY(stepsOutside(withTest, handling) == stepsOutside(without, handling));
+                // The handling may cost the walk's first step, with or without the test (the
+                // §7 area-density threshold remembers its strong candidates): one at most.
+                QVERIFY(evOn.matched + 1 >= evWorn.matched);
                 QVERIFY(maxTilt < 0.5 * StepSettings{}.handlingTiltChange_deg);
             }
         }
         qInfo("%d handling steps without the test; the least tilted turns by %.1f deg",
               handlingSteps, minHandlingTilt);
         QVERIFY(handlingSteps >= 10);  // the handling gives steps: the test has work to do
+    }
+    void shortWalksAfterHandling() {
+        // StepSettings::handlingTiltChange_deg: a unit picked up, then a walk of two to four
+        // steps half a second later, then the unit taken off two seconds after the walk. The
+        // test drops the handling and none of the walk's steps (its rule for the rest of a
+        // handling reads only a step that follows the dropped one directly).
+        int walkSteps = 0;
+        for (int n : {2, 3, 4}) {
+            for (int seed = 1; seed <= 3; ++seed) {
+                sim::ScenarioSettings sc =
+                    sim::scenario("parking-loop", static_cast<std::uint64_t>(seed));
+                sim::Segment walkSeg;
+                walkSeg.kind = sim::Segment::Kind::Walk;
+                walkSeg.steps = n;
+                sc.segments = {walkSeg};
+                sc.dipoles.clear();
+                sc.initialStand_s = 5.0;
+                sc.finalStand_s = 6.0;
+                const auto walk = sim::simulate(sc);
+                const Recording worn =
+                    test::withoutChannel(walk.recording, ChannelKind::AngularRate);
+                const double t0 = worn.time_s.front(), t1 = worn.time_s.back();
+                const double onAt = t0 + 3.0, offAt = t1 - 4.0, handle_s = 1.5;
+                const Recording handled = handledCopy(worn, onAt, offAt, handle_s);
+                const std::vector<std::pair<double, double>> handling = {{onAt, onAt + handle_s},
+                                                                         {offAt, offAt + handle_s}};
+                StepSettings on = simSettings(worn), off = on;
+                off.handlingTiltChange_deg = 0.0;
+                const auto withTest = detectSteps(handled, on).steps;
+                const auto without = detectSteps(handled, off).steps;
+                const auto kept = stepsOutside(withTest, handling);
+                const auto ev = evaluateSteps(withTest, handled.truth);
+                qInfo(
+                    "%d steps, seed %d: %zu of %zu steps kept outside the handling (%zu "
+                    "without the test), %zu true steps matched of %zu",
+                    n, seed, kept.size(), withTest.size(), stepsOutside(without, handling).size(),
+                    ev.matched, ev.nTrue);
+                QVERIFY(kept == stepsOutside(without, handling));
+                QCOMPARE(kept.size(), withTest.size());
+                walkSteps += int(kept.size());
+            }
+        }
+        QVERIFY(walkSteps >= 2 * 3 * 3);  // the short walks are found
     }
     void standingStillGivesNoStep() {
         const auto walk = sim::simulate(sim::scenario("stand-still", 1));

@@ -249,9 +249,12 @@ Eigen::Matrix3d levelRotation(const Eigen::Vector3d& up_sensor,
     // With the reference sensor x this is roll about x, then pitch about y.
     const Eigen::Vector3d u = up_sensor.normalized();
     Eigen::Vector3d x = reference_sensor - reference_sensor.dot(u) * u;
-    if (!(x.norm() > 1e-12)) {  // up along the reference: any horizontal axis
+    // Up exactly along the reference (a caller that did not ask levelReferenceAxis): the
+    // sensor axis of x and y farther from the vertical stands in. The norm test is a
+    // floating-point guard, not a threshold.
+    if (!(x.norm() > 1e-12)) {
         const Eigen::Vector3d other =
-            std::abs(u.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
+            std::abs(u.x()) < std::abs(u.y()) ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
         x = other - other.dot(u) * u;
     }
     x.normalize();

@@ -87,8 +87,12 @@ struct StepDetector::Impl {
     double yaw = 0.0;             ///< ∫ vertical rate [rad]
     std::vector<double> yawRing;  ///< yaw at each sample of the ring (raw time), with a gyro
     /// StepSettings::handlingTiltChange_deg: Σ of the filtered specific force (sensor frame)
-    /// up to each sample of the ring, so that a window's mean costs one subtraction
+    /// up to each sample, so that a window's mean costs one subtraction. A ring of its own,
+    /// longer than the main one: a walk's first step can wait for the bout's 4th step (four
+    /// step durations and mergeWait_s after its end), and its start window reaches 1.5
+    /// durations back from its end.
     std::vector<Eigen::Vector3d> accSumRing;
+    std::int64_t accMask = 0;
     Eigen::Vector3d accSum = Eigen::Vector3d::Zero();
     /// autoMountingReplay: the filtered specific force and the up vector of the first
     /// samples (sensor frame), while the ring still holds every sample since the start
@@ -167,7 +171,12 @@ struct StepDetector::Impl {
         while (cap < static_cast<std::int64_t>(history_s * rate) + 4) cap <<= 1;
         ring.assign(static_cast<std::size_t>(cap), Sample{0, 0, 0, 0});
         yawRing.assign(static_cast<std::size_t>(cap), 0.0);
-        accSumRing.assign(static_cast<std::size_t>(cap), Eigen::Vector3d::Zero());
+        const double accHistory_s = 6.0 * cfg.maxStepDuration_s + cfg.mergeWait_s +
+                                    2.0;  // + 2 s of slack: a buffer size, not a threshold
+        std::int64_t accCap = 1;
+        while (accCap < static_cast<std::int64_t>(accHistory_s * rate) + 4) accCap <<= 1;
+        accSumRing.assign(static_cast<std::size_t>(accCap), Eigen::Vector3d::Zero());
+        accMask = accCap - 1;
         replaySettle_s = 1.0 / (2.0 * M_PI * cfg.gravityCutoff_hz);
         replayCos = std::cos(cfg.autoMountingReplayAngle_deg * kRad);
         delaySamples = std::llround(delay_s * rate);
@@ -249,16 +258,16 @@ struct StepDetector::Impl {
         return std::abs(yb - ya) / (double(ib - ia) * dt) * (180.0 / M_PI);
     }
 
-    /// The ring sample nearest to delay-corrected time t, within the samples it holds.
+    /// The sample nearest to delay-corrected time t, within those accSumRing holds.
     std::int64_t sampleAt(double t) const {
-        const std::int64_t last = n - 1, oldest = std::max<std::int64_t>(0, n - mask);
+        const std::int64_t last = n - 1, oldest = std::max<std::int64_t>(0, n - accMask);
         const std::int64_t k = last - std::llround((tCorr(last) - t) * rate);
         return std::clamp(k, oldest, last);
     }
     /// Mean filtered specific force (sensor frame) over the samples (a, b] of the ring.
     Eigen::Vector3d meanAcc(std::int64_t a, std::int64_t b) const {
-        return (accSumRing[static_cast<std::size_t>(b & mask)] -
-                accSumRing[static_cast<std::size_t>(a & mask)]) /
+        return (accSumRing[static_cast<std::size_t>(b & accMask)] -
+                accSumRing[static_cast<std::size_t>(a & accMask)]) /
                double(b - a);
     }
     /// StepEvidence::tiltChange_deg of a step from t0 to t1 (delay-corrected) [°]: the
@@ -314,7 +323,7 @@ struct StepDetector::Impl {
         const double meanAbsVNow = meanAbsV;  // sample k's update included
         resetDetection();
         st.frontalCandidates = st.lateralCandidates = 0;  // counted again by the replay
-        st.frontalRejected = st.lateralRejected = st.mergeDropped = 0;
+        st.frontalRejected = st.lateralRejected = st.mergeDropped = st.handlingDropped = 0;
         for (std::int64_t i = 0; i < k; ++i) {
             const Sample& x = at(i);
             meanAbsV += ampAlpha * (std::abs(x.v) - meanAbsV);
@@ -360,7 +369,7 @@ struct StepDetector::Impl {
         ring[static_cast<std::size_t>(k & mask)] = Sample{t, f, l, v};
         if (haveGyro) yawRing[static_cast<std::size_t>(k & mask)] = yaw;
         accSum += af;
-        accSumRing[static_cast<std::size_t>(k & mask)] = accSum;
+        accSumRing[static_cast<std::size_t>(k & accMask)] = accSum;
         if (!learnRing.empty())  // only while learning, and k <= mask − 3 (released below)
             learnRing[static_cast<std::size_t>(k)] = FrameSample{af, up};
 
@@ -1172,16 +1181,18 @@ struct StepDetector::Impl {
             }
         }
         if (degenerate) return;
-        // A unit being handled at a walk's edge (handlingTiltChange_deg): no step. Nor is
-        // the step that follows a handled one without a pause and ends the walk: the rest of
-        // the handling, when it took more than one candidate.
+        // A unit being handled at a walk's edge (handlingTiltChange_deg; docs/validation.md,
+        // "A unit being handled"): no step. Nor is the step that directly follows a handled
+        // one (no pause, no kept step between) and ends the walk: the rest of the handling,
+        // when it took more than one candidate.
         s.evidence.tiltChange_deg = tiltChange_deg(s.start_s, s.end_s);
         if (cfg.handlingTiltChange_deg > 0.0) {
             const bool endsWalk =
                 pending.empty() || pending.front().step.start_s - s.end_s >= cfg.maxStepDuration_s;
             const bool tilted = s.evidence.tiltChange_deg > cfg.handlingTiltChange_deg;
-            if ((tilted && (afterPause(s) || endsWalk)) ||
-                (endsWalk && s.start_s - lastHandlingEnd < cfg.maxStepDuration_s)) {
+            const bool followsHandling = lastHandlingEnd > lastEmittedEnd &&
+                                         s.start_s - lastHandlingEnd < cfg.maxStepDuration_s;
+            if ((tilted && (afterPause(s) || endsWalk)) || (endsWalk && followsHandling)) {
                 ++st.handlingDropped;
                 lastHandlingEnd = s.end_s;
                 return;

@@ -12,8 +12,8 @@
 // and dip for the disturbance tests (§10).
 //
 // Frames (§2): sensor frame as recorded; level frame: z up, x the horizontal
-// projection of the walk's reference axis (sensor x, or sensor y when x is within
-// 30° of the vertical: levelReferenceAxis), y = z × x. R_level_sensor maps sensor
+// projection of the walk's reference axis (sensor x, or sensor y when x is near the
+// vertical: levelReferenceAxis), y = z × x. R_level_sensor maps sensor
 // vectors into the level frame. Azimuth ψ of that reference axis: clockwise from
 // magnetic north, ψ = atan2(h_y, h_x) with h the levelled field (y left).
 #pragma once
@@ -244,8 +244,9 @@ CalibrationResult calibrateRecording(const Recording& rec, const CalibrationSett
 Eigen::Matrix3d levelRotation(const Eigen::Vector3d& up_sensor,
                               const Eigen::Vector3d& reference_sensor = Eigen::Vector3d::UnitX());
 /// The sensor axis a walk whose unit points `up_sensor` up is levelled about: sensor x,
-/// unless it lies within 30° of the vertical (a unit standing on its end, x up or down);
-/// then sensor y, which is then within 30° of the horizontal plane.
+/// unless it lies within kReferenceMinFromVertical_deg (30°, calibrator.cpp) of the vertical
+/// (a unit standing on its end, x up or down); then sensor y, which is then within that
+/// angle of the horizontal plane.
 Eigen::Vector3d levelReferenceAxis(const Eigen::Vector3d& up_sensor);
 
 /// Magnetic azimuth [rad] of the sensor x axis from a levelled calibrated field:

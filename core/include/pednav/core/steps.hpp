@@ -215,11 +215,11 @@ struct StepSettings {
     /// (addition) A step at a walk's edge (no other step within maxStepDuration_s before it,
     /// or none after it) during which the unit's tilt changes by more than this is the unit
     /// being handled (put into a pouch, a pocket or an armband, taken out, set down), not a
-    /// step of the walker: dropped; so is a step that follows a dropped one without a pause
-    /// and ends the walk (the rest of that handling). The tilt change is
-    /// StepEvidence::tiltChange_deg. At a walk's edge a trunk-worn unit tilted by 11.7° at
-    /// most, a phone in a neck pouch by 16.4°; handling by 27-58° (docs/validation.md, "A
-    /// unit being handled"). 0: off [°]
+    /// step of the walker: dropped; so is a step that directly follows a dropped one (no
+    /// pause, no kept step between) and ends the walk (the rest of that handling). The tilt
+    /// change is StepEvidence::tiltChange_deg. At a walk's edge a trunk-worn unit tilted by
+    /// 11.7° at most, a phone in a neck pouch by 16.4°, in an armband by 17.0°; handling by
+    /// 27-58° (docs/validation.md, "A unit being handled"). 0: off [°]
     double handlingTiltChange_deg = 20.0;
     double degenerateVerticalFraction =
         0.0;  ///< degenerate: vertical range below this × neighbours' median (addition; 0: off,

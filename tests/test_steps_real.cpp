@@ -198,6 +198,12 @@ class TestStepsReal : public QObject {
                 "(%zu handling steps removed)",
                 evOff.nPred, evOff.countError_pct, evOff.f1, without.size() - with.size());
             QVERIFY(with.size() <= without.size());
+            // The count of dropped steps the batch reports (summary.json handling_dropped): at
+            // least what went (a candidate merged into a dropped one's neighbour without the
+            // test can be dropped on its own with it: the armband's first two).
+            const std::size_t dropped = detectSteps(rec, autoSettings()).handlingDropped;
+            QVERIFY(dropped >= without.size() - with.size());
+            QCOMPARE(dropped == 0, with.size() == without.size());
             QCOMPARE(ev.matched, evOff.matched);
             QVERIFY(ev.countError_pct <= evOff.countError_pct + 100.0 / double(ev.nTrue) + 1e-9);
             QVERIFY(ev.f1 >= evOff.f1);

@@ -1138,8 +1138,13 @@ class TestStepsSim : public QObject {
                     return int(steps.size() - stepsOutside(steps, handling).size());
                 };
                 const auto asWorn = detectSteps(worn, on).steps;
-                const auto withTest = detectSteps(handled, on).steps;
+                const auto handledRun = detectSteps(handled, on);
+                const auto& withTest = handledRun.steps;
                 const auto without = detectSteps(handled, off).steps;
+                // The count the batch reports (summary.json handling_dropped): what went.
+                QVERIFY(handledRun.handlingDropped >= without.size() - withTest.size());
+                QCOMPARE(handledRun.handlingDropped == 0, withTest.size() == without.size());
+                QCOMPARE(detectSteps(worn, on).handlingDropped, std::size_t(0));
                 // The largest tilt change of a worn step at a walk's edge (a pause before or
                 // after it), where the test applies.
                 double maxTilt = 0.0;

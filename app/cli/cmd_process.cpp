@@ -135,6 +135,7 @@ int cmdProcess(int argc, char** argv) {
                   {"left", counts[static_cast<int>(StepType::Left)]},
                   {"right", counts[static_cast<int>(StepType::Right)]}};
     j["distance_m"] = distance;
+    j["handling_dropped"] = res.handlingDropped;
     if (!rec.truth.steps.empty()) {
         const StepEvaluation ev = evaluateSteps(res.steps, rec.truth);
         ordered_json ej = {{"n_true", ev.nTrue},

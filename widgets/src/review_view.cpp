@@ -493,6 +493,11 @@ void ReviewView::updateSummary(const QString& filterText) {
                          .arg(r.stepCounts[1])
                          .arg(r.stepCounts[2])
                          .arg(r.stepCounts[3]));
+    if (r.handlingDropped > 0)
+        row(tr("Not counted"),
+            (r.handlingDropped == 1 ? tr("1 step") : tr("%1 steps").arg(r.handlingDropped)) +
+                tr(" at a walk's edge: the unit being handled (it tilted by more than "
+                   "handlingTiltChange_deg)"));
     if (r.hasHeading) {
         row(tr("Disturbed"), r.hasCompass ? tr("%1 % of the time after the reference period")
                                                 .arg(100.0 * r.heading.disturbedFraction, 0, 'f', 1)

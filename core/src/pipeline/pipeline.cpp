@@ -196,6 +196,7 @@ ProcessResult runPipeline(const Recording& recIn, const PipelineSettings& settin
     det.flush();
     r.steps = det.takeSteps();
     r.frontal_sensor = det.frontal_sensor();
+    r.handlingDropped = det.state().handlingDropped;
     r.mounting = settings.steps.mounting;
     for (const Step& s : r.steps) {
         r.stepCounts[static_cast<std::size_t>(s.type)]++;

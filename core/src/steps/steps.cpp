@@ -1639,6 +1639,7 @@ StepDetectionResult detectSteps(const Recording& recIn, const StepSettings& sett
     res.rate_hz = r;
     res.samples = rec->size();
     res.frontal_sensor = det.frontal_sensor();
+    res.handlingDropped = det.state().handlingDropped;
     return res;
 }
 

@@ -84,6 +84,8 @@ struct ProcessResult {
     std::vector<Step> steps;
     std::array<std::size_t, 5> stepCounts{};  ///< per StepType
     double distance_m = 0.0;
+    /// Steps dropped as the unit being handled (StepSettings::handlingTiltChange_deg)
+    std::size_t handlingDropped = 0;
 
     // Heading (§10-13); empty when !hasHeading.
     bool hasHeading = false, hasCompass = false, hasGyro = false;

@@ -433,6 +433,8 @@ struct StepDetectionResult {
     bool resampled = false;
     std::size_t samples = 0;  ///< processed samples
     Eigen::Vector3d frontal_sensor = Eigen::Vector3d::UnitX();
+    /// Steps dropped as the unit being handled (StepSettings::handlingTiltChange_deg)
+    std::size_t handlingDropped = 0;
 };
 
 /// Batch entry point over a whole recording: resamples when its time base is

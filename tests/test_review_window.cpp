@@ -376,6 +376,38 @@ class TestReviewWindow : public QObject {
         QVERIFY(err.contains("trajectory"));
         QVERIFY(!w.grab().isNull());
     }
+    void clockFarFromZeroGetsShortTimeLabels() {
+        // A phone's boot clock (the Oxford files start near 1016752.8 s): the time axis labels
+        // count from a round origin, named in the bottom plot's axis title; the data and the
+        // steps keep the input's clock.
+        QCOMPARE(widgets::TimeScaleDraw::originFor(1016752.8), 1016000.0);
+        QCOMPARE(widgets::TimeScaleDraw::originFor(-250123.4), -251000.0);
+        QCOMPARE(widgets::TimeScaleDraw::originFor(12.5), 0.0);
+        widgets::TimeScaleDraw d;
+        d.setOrigin(1016000.0);
+        QCOMPARE(d.label(1016760.0).text(), QString("760"));
+        QCOMPARE(d.label(1016000.0).text(), QString("0"));
+        QVERIFY(widgets::TimeScaleDraw::axisTitle(1016000.0).contains("1016000"));
+        QTemporaryDir dir;
+        Recording rec;
+        for (int i = 0; i < 1000; ++i) rec.time_s.push_back(1016752.8 + i * 0.01);
+        auto& acc = rec.addChannel(ChannelKind::Acceleration, "m/s^2", {"x", "y", "z"});
+        for (int i = 0; i < 1000; ++i) acc.axes[2][std::size_t(i)] = 9.81;
+        const std::string path = dir.filePath("boot_clock.csv").toStdString();
+        writeNative(rec, path);
+        app::MainWindow w;
+        QVERIFY(w.openPathBlocking(QString::fromStdString(path)));
+        widgets::TimePlot* p = w.reviewView()->accelerationPlot();
+        QCOMPARE(p->timeOrigin(), 1016000.0);
+        QVERIFY(p->axisTitle(QwtPlot::xBottom).text().contains("1016000"));
+        QVERIFY(p->timeMin() > 1016700.0);  // the plotted times are the input's
+        // A clock near zero: the labels are the times themselves.
+        const std::string near0 = dir.filePath("near_zero.csv").toStdString();
+        for (double& t : rec.time_s) t -= 1016752.8;
+        writeNative(rec, near0);
+        QVERIFY(w.openPathBlocking(QString::fromStdString(near0)));
+        QCOMPARE(p->timeOrigin(), 0.0);
+    }
 };
 
 QTEST_MAIN(TestReviewWindow)

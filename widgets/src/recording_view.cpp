@@ -1,5 +1,7 @@
 #include "pednav/widgets/recording_view.hpp"
 
+#include "pednav/widgets/time_plot.hpp"
+
 #include <qwt_legend.h>
 #include <qwt_plot.h>
 #include <qwt_plot_curve.h>
@@ -61,12 +63,16 @@ void RecordingView::setRecording(std::shared_ptr<const Recording> recording) {
     const Recording& rec = *recording_;
     const double* t = rec.time_s.data();
     const int n = static_cast<int>(rec.size());
+    const double origin = TimeScaleDraw::originFor(rec.time_s.front());  // short time labels
     for (const Channel& ch : rec.channels) {
         auto* plot = new QwtPlot(this);
         plot->setMinimumSize(160, 80);  // the window fits small screens
         plot->setCanvasBackground(Qt::white);
         plot->setAxisTitle(QwtPlot::yLeft, channelTitle(ch));
-        plot->setAxisTitle(QwtPlot::xBottom, tr("time [s]"));
+        auto* timeDraw = new TimeScaleDraw;
+        timeDraw->setOrigin(origin);
+        plot->setAxisScaleDraw(QwtPlot::xBottom, timeDraw);
+        plot->setAxisTitle(QwtPlot::xBottom, TimeScaleDraw::axisTitle(origin));
         plot->insertLegend(new QwtLegend(), QwtPlot::RightLegend);
         plot->axisScaleDraw(QwtPlot::yLeft)->setMinimumExtent(48);  // aligned x axes
         auto* grid = new QwtPlotGrid;

@@ -164,11 +164,20 @@ void ReviewView::setResult(std::shared_ptr<const Recording> recording,
     }
     dataT0_ = result_->time_s.front();
     dataT1_ = result_->time_s.back();
+    // Short time labels on a clock far from zero; the bottom plot shown carries the title.
+    const double origin = TimeScaleDraw::originFor(dataT0_);
+    for (TimePlot* p : {accPlot_, magPlot_, azPlot_}) {
+        p->setTimeOrigin(origin);
+        p->setAxisTitle(QwtPlot::xBottom, QString());
+    }
     buildAcceleration();
     buildMagnetic();
     buildAzimuth();
     magPlot_->setVisible(result_->hasCompass);
     azPlot_->setVisible(result_->hasHeading);
+    TimePlot* bottom = result_->hasHeading ? azPlot_ : result_->hasCompass ? magPlot_ : accPlot_;
+    if (result_->hasHeading || origin != 0.0)
+        bottom->setAxisTitle(QwtPlot::xBottom, TimeScaleDraw::axisTitle(origin));
     trajPlot_->setResult(result_);
     filterText_ = filterText;
     updateSummary(filterText);

@@ -19,6 +19,28 @@
 
 namespace pednav::widgets {
 
+void TimeScaleDraw::setOrigin(double origin_s) {
+    origin_ = std::isfinite(origin_s) ? origin_s : 0.0;
+    invalidateCache();
+}
+
+QwtText TimeScaleDraw::label(double value) const {
+    // Ticks at round absolute times minus a round origin: round labels; the rounding hides
+    // the −0 and 1e-10 of a subtraction.
+    const double v = value - origin_;
+    return QwtScaleDraw::label(std::abs(v) < 1e-9 ? 0.0 : v);
+}
+
+double TimeScaleDraw::originFor(double t0) {
+    if (!std::isfinite(t0) || std::abs(t0) < 1e5) return 0.0;
+    return std::floor(t0 / 1000.0) * 1000.0;
+}
+
+QString TimeScaleDraw::axisTitle(double origin_s) {
+    return origin_s == 0.0 ? QObject::tr("time [s]")
+                           : QObject::tr("time [s] − %1").arg(QString::number(origin_s, 'f', 0));
+}
+
 namespace {
 
 /// Draws the time cursor over the canvas without touching the cached plot.
@@ -65,6 +87,7 @@ TimePlot::TimePlot(const QString& yTitle, QWidget* parent)
     axisScaleDraw(QwtPlot::yLeft)->setMinimumExtent(44);
     enableAxis(QwtPlot::yRight, true);
     axisScaleDraw(QwtPlot::yRight)->setMinimumExtent(44);
+    setAxisScaleDraw(QwtPlot::xBottom, new TimeScaleDraw);
     for (int a : {int(QwtPlot::yLeft), int(QwtPlot::yRight), int(QwtPlot::xBottom)}) {
         QFont af = axisFont(a);
         af.setPointSizeF(8);
@@ -119,6 +142,16 @@ void TimePlot::setTimeRange(double t0, double t1) {
 }
 
 // The range as set (the scale division itself is only rebuilt at the next replot).
+void TimePlot::setTimeOrigin(double origin_s) {
+    static_cast<TimeScaleDraw*>(axisScaleDraw(QwtPlot::xBottom))->setOrigin(origin_s);
+    updateAxes();
+    scheduleReplot();
+}
+
+double TimePlot::timeOrigin() const {
+    return static_cast<const TimeScaleDraw*>(axisScaleDraw(QwtPlot::xBottom))->origin();
+}
+
 double TimePlot::timeMin() const {
     return std::isfinite(t0_) ? t0_ : axisScaleDiv(QwtPlot::xBottom).lowerBound();
 }

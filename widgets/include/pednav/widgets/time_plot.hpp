@@ -13,11 +13,30 @@
 #include <limits>
 
 #include <qwt_plot.h>
+#include <qwt_scale_draw.h>
 
 class QwtPlotLegendItem;
 class QwtWidgetOverlay;
 
 namespace pednav::widgets {
+
+/// Time axis labels: seconds on the input's own clock, less a round origin when that clock
+/// is far from zero (a phone's boot clock, a Unix time: 1016752.8 s would print as 1.01675e+06),
+/// so that the labels stay short and round. The data keep their times.
+class TimeScaleDraw : public QwtScaleDraw {
+  public:
+    void setOrigin(double origin_s);
+    double origin() const { return origin_; }
+    QwtText label(double value) const override;
+    /// The origin for a clock whose first sample is at t0: 0 when |t0| < 10⁵ s, else t0
+    /// rounded down to a multiple of 1000 s.
+    static double originFor(double t0);
+    /// "time [s]", or "time [s] − ORIGIN" with an origin.
+    static QString axisTitle(double origin_s);
+
+  private:
+    double origin_ = 0.0;
+};
 
 class TimePlot : public QwtPlot {
     Q_OBJECT
@@ -29,6 +48,10 @@ class TimePlot : public QwtPlot {
     void scheduleReplot();
     /// Sets the visible time range (no signal).
     void setTimeRange(double t0, double t1);
+    /// The time axis labels are the times less this (TimeScaleDraw::originFor of the first
+    /// sample); 0: the times as they are.
+    void setTimeOrigin(double origin_s);
+    double timeOrigin() const;
     double timeMin() const;
     double timeMax() const;
     /// The cursor (NaN: hidden). Repaints only the overlay.

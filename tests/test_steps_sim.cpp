@@ -124,6 +124,24 @@ Recording handledCopy(const Recording& worn, double onAt, double offAt, double h
     return handled;
 }
 
+/// A simulated walk without its gyro (a phone's accelerometer-only recording), standing
+/// initialStand_s before and finalStand_s after it, and the same walk handled (handledCopy)
+/// from 3 s after its first sample and from 4 s before its last, for 1.5 s each.
+struct HandledWalk {
+    Recording worn, handled;
+    double onAt = 0.0, offAt = 0.0, handle_s = 1.5;
+};
+HandledWalk handledWalk(sim::ScenarioSettings sc, double initialStand_s, double finalStand_s) {
+    sc.initialStand_s = initialStand_s;
+    sc.finalStand_s = finalStand_s;
+    HandledWalk h;
+    h.worn = test::withoutChannel(sim::simulate(sc).recording, ChannelKind::AngularRate);
+    h.onAt = h.worn.time_s.front() + 3.0;
+    h.offAt = h.worn.time_s.back() - 4.0;
+    h.handled = handledCopy(h.worn, h.onAt, h.offAt, h.handle_s);
+    return h;
+}
+
 /// The steps whose middle lies outside the [from, to) intervals, as (start, end, type): what
 /// a rule that only drops steps in those intervals must leave as it was.
 std::vector<std::tuple<double, double, StepType>> stepsOutside(
@@ -1121,15 +1139,10 @@ class TestStepsSim : public QObject {
         double minHandlingTilt = 180.0;
         for (const char* name : {"parking-loop", "mixed"}) {
             for (int seed = 1; seed <= 5; ++seed) {
-                sim::ScenarioSettings sc = sim::scenario(name, static_cast<std::uint64_t>(seed));
-                sc.initialStand_s = 7.0;
-                sc.finalStand_s = 6.0;
-                const auto walk = sim::simulate(sc);
-                const Recording worn =
-                    test::withoutChannel(walk.recording, ChannelKind::AngularRate);
-                const double t0 = worn.time_s.front(), t1 = worn.time_s.back();
-                const double onAt = t0 + 3.0, offAt = t1 - 4.0, handle_s = 1.5;
-                const Recording handled = handledCopy(worn, onAt, offAt, handle_s);
+                const HandledWalk hw =
+                    handledWalk(sim::scenario(name, static_cast<std::uint64_t>(seed)), 7.0, 6.0);
+                const Recording &worn = hw.worn, &handled = hw.handled;
+                const double onAt = hw.onAt, offAt = hw.offAt, handle_s = hw.handle_s;
                 const std::vector<std::pair<double, double>> handling = {
                     {onAt, onAt + handle_s + 0.5}, {offAt - 0.5, offAt + handle_s}};
                 StepSettings on = simSettings(worn), off = on;
@@ -1194,14 +1207,9 @@ class TestStepsSim : public QObject {
                 walkSeg.steps = n;
                 sc.segments = {walkSeg};
                 sc.dipoles.clear();
-                sc.initialStand_s = 5.0;
-                sc.finalStand_s = 6.0;
-                const auto walk = sim::simulate(sc);
-                const Recording worn =
-                    test::withoutChannel(walk.recording, ChannelKind::AngularRate);
-                const double t0 = worn.time_s.front(), t1 = worn.time_s.back();
-                const double onAt = t0 + 3.0, offAt = t1 - 4.0, handle_s = 1.5;
-                const Recording handled = handledCopy(worn, onAt, offAt, handle_s);
+                const HandledWalk hw = handledWalk(sc, 5.0, 6.0);
+                const Recording &worn = hw.worn, &handled = hw.handled;
+                const double onAt = hw.onAt, offAt = hw.offAt, handle_s = hw.handle_s;
                 const std::vector<std::pair<double, double>> handling = {{onAt, onAt + handle_s},
                                                                          {offAt, offAt + handle_s}};
                 StepSettings on = simSettings(worn), off = on;

@@ -18,6 +18,8 @@
 #include "main_window.hpp"
 #include "pednav/calibration/profile.hpp"
 #include "pednav/core/import.hpp"
+#include "pednav/core/live.hpp"
+#include "pednav/core/protocol.hpp"
 #include "pednav/widgets/calibration_view.hpp"
 #include "pednav/widgets/live_view.hpp"
 #include "pednav/widgets/time_plot.hpp"
@@ -176,6 +178,27 @@ class TestLiveWindow : public QObject {
         QTRY_VERIFY_WITH_TIMEOUT(lw.isConnected(), 30000);
         lw.disconnectLink();
         QVERIFY(!lw.hasVirtualUnit() && !lw.hasLink());
+    }
+
+    void deviceClockFarFromZeroGetsShortTimeLabels() {
+        // A unit whose clock counts from its boot a day ago: the live plots label their time
+        // axis from a round origin fixed by the first sample, named in the axis title; a new
+        // session (clear) starts over.
+        const Recording src = sample("mixed");
+        std::vector<LinkSample> link = linkSamplesOf(src);
+        for (LinkSample& s : link) s.hostTime_s = s.deviceTime_s += 86412.5 + 1e5;
+        LiveSettings ls;
+        LiveProcessor lp(ls);
+        lp.push(std::vector<LinkSample>(link.begin(), link.begin() + 500));
+        widgets::LiveView view;
+        view.refresh(lp);
+        QCOMPARE(view.accelerationPlot()->timeOrigin(), 186000.0);
+        QVERIFY(view.azimuthPlot()->axisTitle(QwtPlot::xBottom).text().contains("186000"));
+        lp.push(std::vector<LinkSample>(link.begin() + 500, link.begin() + 9000));
+        view.refresh(lp);  // the window moves on; the origin stays
+        QCOMPARE(view.accelerationPlot()->timeOrigin(), 186000.0);
+        view.clear();
+        QCOMPARE(view.accelerationPlot()->timeOrigin(), 0.0);
     }
 
     void virtualUnitWithoutCliIsAMessage() {

@@ -116,6 +116,14 @@ void LiveView::setTimeRange(double t0, double t1) {
     }
 }
 
+void LiveView::setTimeOrigin(double origin_s) {
+    for (TimePlot* p : timePlots()) p->setTimeOrigin(origin_s);
+    azPlot_->setAxisTitle(QwtPlot::xBottom,
+                          origin_s == 0.0
+                              ? tr("device time [s]")
+                              : tr("device time [s] − %1").arg(QString::number(origin_s, 'f', 0)));
+}
+
 void LiveView::clear() {
     for (QwtPlotCurve* c : curves_) c->setSamples(QVector<QPointF>{});
     shown_ = LiveTraces{};
@@ -125,6 +133,8 @@ void LiveView::clear() {
     refNorm_->setVisible(false);
     trajPlot_->setResult(nullptr);
     trackedSteps_ = ~std::size_t(0);
+    timeOrigin_ = std::numeric_limits<double>::quiet_NaN();
+    setTimeOrigin(0.0);
     for (TimePlot* p : timePlots()) {
         p->setTimeRange(0.0, window_s_);
         p->scheduleReplot();
@@ -139,6 +149,10 @@ void LiveView::refresh(const LiveProcessor& lp) {
     const LiveTraces& traces = shown_;
     window_s_ = lp.settings().window_s;
     const std::size_t n = traces.size();
+    if (!std::isfinite(timeOrigin_) && n > 0) {
+        timeOrigin_ = TimeScaleDraw::originFor(traces.time_s.front());
+        setTimeOrigin(timeOrigin_);
+    }
     auto wrap = [n](TimePlot* p, QwtPlotCurve* c, const std::vector<double>& x,
                     const std::vector<double>& y, bool trailingOnly) {
         const std::size_t i0 = trailingOnly ? trailingFiniteStart(y) : 0;

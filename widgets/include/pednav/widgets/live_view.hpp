@@ -13,6 +13,8 @@
 // algorithm.
 #pragma once
 
+#include <limits>
+
 #include <QWidget>
 #include <array>
 #include <memory>
@@ -61,6 +63,8 @@ class LiveView : public QWidget {
     void followingChanged(bool on);
 
   private:
+    /// The time plots' label origin (TimeScaleDraw) and the axis title that names it.
+    void setTimeOrigin(double origin_s);
     void setTimeRange(double t0, double t1);
     QwtPlotCurve* addCurve(TimePlot* p, const QString& name, const QColor& color, double width,
                            int z);
@@ -78,6 +82,9 @@ class LiveView : public QWidget {
     LiveTraces shown_;  ///< what the curves wrap, until the next refresh
     std::size_t trackedSteps_ = ~std::size_t(0);
     double window_s_ = 60.0;
+    /// TimeScaleDraw origin of the time labels, fixed by the first sample after clear()
+    /// (NaN: none yet): a device clock far from zero gets short labels.
+    double timeOrigin_ = std::numeric_limits<double>::quiet_NaN();
 };
 
 }  // namespace pednav::widgets

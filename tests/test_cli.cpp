@@ -140,6 +140,35 @@ class TestCli : public QObject {
         QCOMPARE(types("s/truth_steps.csv"), types("l0/truth_steps.csv"));
         QVERIFY(read("s/recording.csv").contains("# path_smoothing_s: 0.40"));
     }
+    void wrongMountingIsSaid() {
+        // process --mounting: a mounting the walk contradicts (the bundled walk is worn with
+        // +x forward) is a warning on stderr and summary.json's mounting_check; the right
+        // one, or auto, is silent.
+        QTemporaryDir dir;
+        const QString sample = QString::fromStdString(pednav::test::sourceDir()) +
+                               "/samples/parking-loop/recording.csv";
+        auto run = [&](const char* mounting) {
+            const QString out = dir.filePath(mounting);
+            const Run r = cli({"process", sample, "--out", out, "--mounting", mounting});
+            QFile f(out + "/summary.json");
+            const QJsonObject j = f.open(QIODevice::ReadOnly) ? json(f.readAll()) : QJsonObject();
+            return std::make_pair(r, j);
+        };
+        for (const char* wrong : {"+y", "-x"}) {
+            const auto [r, j] = run(wrong);
+            QVERIFY2(r.exitCode == 0, r.err.constData());
+            QVERIFY2(r.err.contains("frontal axis is nearest +x"), r.err.constData());
+            QVERIFY(j["mounting_check"].toObject()["mismatch"].toBool());
+            QCOMPARE(j["mounting_check"].toObject()["learnt_nearest"].toString(), QString("+x"));
+        }
+        const auto [right, jr] = run("+x");
+        QVERIFY(!right.err.contains("frontal axis"));
+        QVERIFY(!jr["mounting_check"].toObject()["mismatch"].toBool());
+        QVERIFY(jr["mounting_check"].toObject()["angle_deg"].toDouble() < 10.0);
+        const auto [autoRun, ja] = run("auto");
+        QVERIFY(!autoRun.err.contains("frontal axis"));
+        QVERIFY(!ja.contains("mounting_check"));  // nothing to check: the walk's axis is used
+    }
     void simulateInfoConvert() {
         QTemporaryDir dir;
         Run r = cli({"simulate", "mixed", "--seed", "3", "--out", dir.filePath("sim")});

@@ -189,6 +189,7 @@ class TestFilters : public QObject {
                1.5);
         QVERIFY(outOfRange(R"({"closingMinVerticalFraction": -0.1})"));
         number("handlingTiltChange_deg", &StepSettings::handlingTiltChange_deg, 20.0, 0.0, 200.0);
+        number("mountingCheckAngle_deg", &StepSettings::mountingCheckAngle_deg, 45.0, 90.0, 181.0);
         QVERIFY(outOfRange(R"({"handlingTiltChange_deg": -1})"));
         number("degenerateVerticalKeepFraction", &StepSettings::degenerateVerticalKeepFraction, 0.5,
                0.0, -0.5);

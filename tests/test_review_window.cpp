@@ -66,6 +66,15 @@ class TestReviewWindow : public QObject {
         QCOMPARE(r.frontal_ms2.size(), r.samples);
         QVERIFY(r.hasHeading);
         QCOMPARE(r.trajectories[0].size(), r.steps.size() + 1);
+        // The mounting check the summary shows ("Mounting?"): the walk's own +x is right, a
+        // reversed mounting is not.
+        QVERIFY(r.mountingCheck.checked && !r.mountingCheck.mismatch);
+        PipelineSettings reversed;
+        reversed.steps.mounting = Mounting::MinusX;
+        reversed.mountingFromRecording = false;
+        const ProcessResult rr = runPipeline(rec, reversed);
+        QVERIFY(rr.mountingCheck.mismatch);
+        QCOMPARE(rr.mountingCheck.nearest, Mounting::PlusX);
     }
 
     void opensEachSample_data() {

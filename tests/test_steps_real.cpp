@@ -519,6 +519,30 @@ class TestStepsReal : public QObject {
         }
         QVERIFY(f1[0] >= f1AsRecorded - 0.005);
     }
+    void ipolWrongMountingIsFound() {
+        // checkMounting on the 19 IPOL trials (the XSens on the lower back, x up, the walk
+        // along −z's horizontal part): the reversed mountings ±z → +z and the sideways ±y are
+        // mismatches, −z is not, and the learnt axis is nearest −z in every trial.
+        PEDNAV_REQUIRE_SHARED_DATA(dir);
+        int n = 0;
+        for (const auto& e :
+             fs::directory_iterator(fs::path(dir) / "ipol-lowerback-gait" / "GaitData")) {
+            const std::string name = e.path().filename().string();
+            if (name.size() < 7 || name.substr(name.size() - 7) != "_lb.txt") continue;
+            const Recording rec = importRecording(e.path().string());
+            StepSettings s = autoSettings();
+            for (Mounting m :
+                 {Mounting::MinusZ, Mounting::PlusZ, Mounting::PlusY, Mounting::MinusY}) {
+                s.mounting = m;
+                const MountingCheck c = checkMounting(rec, s);
+                QVERIFY2(c.checked, name.c_str());
+                QCOMPARE(c.nearest, Mounting::MinusZ);
+                QVERIFY2(c.mismatch == (m != Mounting::MinusZ), name.c_str());
+            }
+            ++n;
+        }
+        QCOMPARE(n, 19);
+    }
     void cliProcess() {
         PEDNAV_REQUIRE_SHARED_DATA(dir);
         const std::string in = (fs::path(dir) / "ipol-lowerback-gait/GaitData/1-1_lb.txt").string();

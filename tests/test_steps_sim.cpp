@@ -1230,6 +1230,38 @@ class TestStepsSim : public QObject {
         }
         QVERIFY(walkSteps >= 2 * 3 * 3);  // the short walks are found
     }
+    void wrongMountingIsFound() {
+        // checkMounting: the simulated walks are worn with sensor x forward (seeds 1-3 of
+        // every scenario). A sideways or reversed mounting lies 90° or 180° from the walk's
+        // frontal axis and is a mismatch; +x is within a few degrees; Auto is not checked.
+        for (const char* name : {"parking-loop", "mixed", "lateral", "backward"}) {
+            for (int seed = 1; seed <= 3; ++seed) {
+                const auto walk = sim::simulate(sim::scenario(name, std::uint64_t(seed)));
+                StepSettings s;
+                double worst = 0.0;
+                for (Mounting m :
+                     {Mounting::PlusX, Mounting::MinusX, Mounting::PlusY, Mounting::MinusY}) {
+                    s.mounting = m;
+                    const MountingCheck c = checkMounting(walk.recording, s);
+                    QVERIFY(c.checked);
+                    QCOMPARE(c.nearest, Mounting::PlusX);
+                    QCOMPARE(c.mismatch, m != Mounting::PlusX);
+                    if (m == Mounting::PlusX) worst = c.angle_deg;
+                    if (m == Mounting::MinusX) QVERIFY(c.angle_deg > 160.0);
+                    if (m == Mounting::PlusY || m == Mounting::MinusY)
+                        QVERIFY(std::abs(c.angle_deg - 90.0) < 20.0);
+                }
+                QVERIFY2(worst < 10.0, qPrintable(QString::number(worst)));
+                s.mounting = Mounting::Auto;
+                QVERIFY(!checkMounting(walk.recording, s).checked);
+            }
+        }
+        // Standing still: nothing to learn from, nothing said.
+        StepSettings s;
+        s.mounting = Mounting::MinusY;
+        QVERIFY(
+            !checkMounting(sim::simulate(sim::scenario("stand-still", 1)).recording, s).checked);
+    }
     void standingStillGivesNoStep() {
         const auto walk = sim::simulate(sim::scenario("stand-still", 1));
         QCOMPARE(detectSteps(walk.recording, simSettings(walk.recording)).steps.size(),

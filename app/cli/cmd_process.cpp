@@ -103,6 +103,14 @@ int cmdProcess(int argc, char** argv) {
 
     hs.frontal_sensor = res.frontal_sensor;
     const HeadingResult hr = computeHeading(rec, res.steps, hs);
+    // A configured mounting the walk contradicts (StepSettings::mountingCheckAngle_deg).
+    const MountingCheck mc = checkMounting(rec, s);
+    if (mc.mismatch)
+        std::cerr << "warning: " << a.positional[0] << ": the walk's frontal axis is nearest "
+                  << mountingName(mc.nearest) << ", " << std::lround(mc.angle_deg)
+                  << " degrees from the mounting " << mountingName(s.mounting)
+                  << ": its steps may be typed sideways or backward (--mounting auto learns "
+                     "the axis)\n";
 
     namespace fs = std::filesystem;
     const fs::path dir = a.get("--out");
@@ -136,6 +144,10 @@ int cmdProcess(int argc, char** argv) {
                   {"right", counts[static_cast<int>(StepType::Right)]}};
     j["distance_m"] = distance;
     j["handling_dropped"] = res.handlingDropped;
+    if (mc.checked)
+        j["mounting_check"] = {{"learnt_nearest", mountingName(mc.nearest)},
+                               {"angle_deg", mc.angle_deg},
+                               {"mismatch", mc.mismatch}};
     if (!rec.truth.steps.empty()) {
         const StepEvaluation ev = evaluateSteps(res.steps, rec.truth);
         ordered_json ej = {{"n_true", ev.nTrue},

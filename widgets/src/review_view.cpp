@@ -502,6 +502,13 @@ void ReviewView::updateSummary(const QString& filterText) {
                          .arg(r.stepCounts[1])
                          .arg(r.stepCounts[2])
                          .arg(r.stepCounts[3]));
+    if (r.mountingCheck.mismatch)
+        row(tr("Mounting?"),
+            tr("<b>the walk's frontal axis is nearest %1, %2° from the mounting %3</b>: steps "
+               "may be typed sideways or backward; choose Mounting: auto")
+                .arg(mountingName(r.mountingCheck.nearest))
+                .arg(r.mountingCheck.angle_deg, 0, 'f', 0)
+                .arg(mountingName(r.mounting)));
     if (r.handlingDropped > 0)
         row(tr("Not counted"),
             (r.handlingDropped == 1 ? tr("1 step") : tr("%1 steps").arg(r.handlingDropped)) +

@@ -198,6 +198,7 @@ ProcessResult runPipeline(const Recording& recIn, const PipelineSettings& settin
     r.frontal_sensor = det.frontal_sensor();
     r.handlingDropped = det.state().handlingDropped;
     r.mounting = settings.steps.mounting;
+    r.mountingCheck = checkMounting(*rec, settings.steps);
     for (const Step& s : r.steps) {
         r.stepCounts[static_cast<std::size_t>(s.type)]++;
         r.distance_m += s.length_m;

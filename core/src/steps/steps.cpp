@@ -1643,4 +1643,48 @@ StepDetectionResult detectSteps(const Recording& recIn, const StepSettings& sett
     return res;
 }
 
+MountingCheck checkMounting(const Recording& rec, const StepSettings& settings) {
+    MountingCheck out;
+    const Channel* acc = rec.find(ChannelKind::Acceleration);
+    if (settings.mounting == Mounting::Auto || !acc || acc->axisCount() < 3 || rec.size() < 2)
+        return out;
+    StepSettings learn = settings;
+    learn.mounting = Mounting::Auto;
+    const StepDetectionResult r = detectSteps(rec, learn);
+    out.learntSteps = r.steps.size();
+    double walked_s = 0.0;
+    for (const Step& s : r.steps) walked_s += s.end_s - s.start_s;
+    if (walked_s < settings.autoMountingLearn_s && r.steps.size() < 20) return out;
+    Eigen::Vector3d up = Eigen::Vector3d::Zero();
+    for (std::size_t i = 0; i < rec.size(); ++i)
+        up += Eigen::Vector3d(acc->axes[0][i], acc->axes[1][i], acc->axes[2][i]);
+    if (!(up.norm() > 0.0)) return out;
+    up.normalize();
+    auto horizontal = [&up](const Eigen::Vector3d& v) {
+        return Eigen::Vector3d(v - v.dot(up) * up);
+    };
+    const Eigen::Vector3d learnt = horizontal(r.frontal_sensor);
+    // The configured axis as the detector uses it (Impl::frontalUnit): its horizontal part,
+    // or the most horizontal sensor axis when it is nearly vertical (frontalHorizontalMin).
+    Eigen::Vector3d set = horizontal(mountingAxis_sensor(settings.mounting));
+    if (set.norm() < settings.frontalHorizontalMin)
+        set = walkingFrameFromGravity(up, set).row(0).transpose();
+    if (!(learnt.norm() > 1e-6) || !(set.norm() > 1e-6)) return out;
+    out.checked = true;
+    out.learnt_sensor = r.frontal_sensor.normalized();
+    const double c = std::clamp(learnt.normalized().dot(set.normalized()), -1.0, 1.0);
+    out.angle_deg = std::acos(c) / kRad;
+    out.mismatch = out.angle_deg > settings.mountingCheckAngle_deg;
+    double best = -2.0;
+    for (Mounting m : {Mounting::PlusX, Mounting::MinusX, Mounting::PlusY, Mounting::MinusY,
+                       Mounting::PlusZ, Mounting::MinusZ}) {
+        const double d = mountingAxis_sensor(m).dot(out.learnt_sensor);
+        if (d > best) {
+            best = d;
+            out.nearest = m;
+        }
+    }
+    return out;
+}
+
 }  // namespace pednav

@@ -86,6 +86,8 @@ struct ProcessResult {
     double distance_m = 0.0;
     /// Steps dropped as the unit being handled (StepSettings::handlingTiltChange_deg)
     std::size_t handlingDropped = 0;
+    /// The configured mounting against the walk's own frontal axis (not checked for Auto)
+    MountingCheck mountingCheck;
 
     // Heading (§10-13); empty when !hasHeading.
     bool hasHeading = false, hasCompass = false, hasGyro = false;

@@ -52,6 +52,11 @@ struct StepSettings {
     /// samples of several axes and the bout-edge rules see types that disagree.
     bool autoMountingReplay = true;
     double autoMountingReplayAngle_deg = 10.0;  ///< autoMountingReplay: axis change [°]
+    /// (addition) checkMounting(): a configured mounting (not Auto) whose frontal axis lies
+    /// farther than this from the one the walk itself shows (learnt as Auto learns it, on
+    /// the horizontal plane) is reported as a likely wrong mounting: its steps would be
+    /// typed sideways or backward. 180: never [°]
+    double mountingCheckAngle_deg = 45.0;
 
     // §5 detection
     double verticalHysteresisFraction =
@@ -436,6 +441,26 @@ struct StepDetectionResult {
     /// Steps dropped as the unit being handled (StepSettings::handlingTiltChange_deg)
     std::size_t handlingDropped = 0;
 };
+
+/// How far a configured mounting lies from the walk's own frontal axis (§2; the walk learnt as
+/// Mounting::Auto learns it: the axis of the frontal swing, with the sign that makes the walk
+/// forward).
+struct MountingCheck {
+    /// a configured mounting (not Auto) and a walk long enough to learn from (as many
+    /// seconds of walking as autoMountingLearn_s, or 20 steps)
+    bool checked = false;
+    Eigen::Vector3d learnt_sensor = Eigen::Vector3d::UnitX();  ///< the walk's frontal axis
+    Mounting nearest = Mounting::PlusX;  ///< the signed sensor axis nearest to it
+    /// between the configured frontal axis and the learnt one, both on the horizontal plane
+    /// of the recording's mean specific force, 0-180 [°]
+    double angle_deg = 0.0;
+    /// angle_deg above StepSettings::mountingCheckAngle_deg
+    bool mismatch = false;
+    std::size_t learntSteps = 0;  ///< steps of the learning run
+};
+/// Runs the detection again with Mounting::Auto and compares (a few milliseconds an hour of
+/// walk). Nothing is checked for an Auto mounting, or without 3-axis acceleration.
+MountingCheck checkMounting(const Recording& rec, const StepSettings& settings);
 
 /// Batch entry point over a whole recording: resamples when its time base is
 /// not uniform or its rate is outside 25-400 Hz, then runs StepDetector.

@@ -186,7 +186,9 @@ class TestLiveWindow : public QObject {
         // session (clear) starts over.
         const Recording src = sample("mixed");
         std::vector<LinkSample> link = linkSamplesOf(src);
-        for (LinkSample& s : link) s.hostTime_s = s.deviceTime_s += 86412.5 + 1e5;
+        // The first sample 10 s before a round 1000: an origin taken again from the window's
+        // first sample later on would move to 187000.
+        for (LinkSample& s : link) s.hostTime_s = s.deviceTime_s += 186990.0;
         LiveSettings ls;
         LiveProcessor lp(ls);
         lp.push(std::vector<LinkSample>(link.begin(), link.begin() + 500));

@@ -396,7 +396,8 @@ class TestReviewWindow : public QObject {
         d.setOrigin(1016000.0);
         QCOMPARE(d.label(1016760.0).text(), QString("760"));
         QCOMPARE(d.label(1016000.0).text(), QString("0"));
-        QVERIFY(widgets::TimeScaleDraw::axisTitle(1016000.0).contains("1016000"));
+        QVERIFY(widgets::TimeScaleDraw::axisTitle(1016000.0).contains("− 1016000"));
+        QVERIFY(widgets::TimeScaleDraw::axisTitle(-251000.0).contains("+ 251000"));
         QTemporaryDir dir;
         Recording rec;
         for (int i = 0; i < 1000; ++i) rec.time_s.push_back(1016752.8 + i * 0.01);

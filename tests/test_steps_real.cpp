@@ -538,6 +538,9 @@ class TestStepsReal : public QObject {
                 QVERIFY2(c.checked, name.c_str());
                 QCOMPARE(c.nearest, Mounting::MinusZ);
                 QVERIFY2(c.mismatch == (m != Mounting::MinusZ), name.c_str());
+                if (qEnvironmentVariableIsSet("PEDNAV_VERBOSE"))
+                    qInfo("%s: mounting %s, %.1f deg from the walk's frontal axis", name.c_str(),
+                          mountingName(m), c.angle_deg);
             }
             ++n;
         }

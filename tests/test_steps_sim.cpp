@@ -1254,8 +1254,34 @@ class TestStepsSim : public QObject {
                 QVERIFY2(worst < 10.0, qPrintable(QString::number(worst)));
                 s.mounting = Mounting::Auto;
                 QVERIFY(!checkMounting(walk.recording, s).checked);
+                if (qEnvironmentVariableIsSet("PEDNAV_VERBOSE")) {
+                    QString line = QString("%1 seed %2:").arg(name).arg(seed);
+                    for (Mounting m :
+                         {Mounting::PlusX, Mounting::MinusX, Mounting::PlusY, Mounting::MinusY}) {
+                        s.mounting = m;
+                        line += QString(" %1 %2 deg")
+                                    .arg(mountingName(m))
+                                    .arg(checkMounting(walk.recording, s).angle_deg, 0, 'f', 1);
+                    }
+                    qInfo("%s", qPrintable(line));
+                }
             }
         }
+        // A unit worn almost upright (tilted by 5°): its z axis keeps less than
+        // frontalHorizontalMin of its length on the horizontal plane, so a +z mounting is
+        // nearly vertical, whatever its angle to the walk, and is said so.
+        sim::ScenarioSettings upright = sim::scenario("parking-loop", 1);
+        upright.tilt_deg = 5.0;
+        upright.roll_deg = 0.0;
+        StepSettings vz;
+        vz.mounting = Mounting::PlusZ;
+        const MountingCheck cz = checkMounting(sim::simulate(upright).recording, vz);
+        QVERIFY(cz.checked && cz.verticalMounting && cz.mismatch);
+        QCOMPARE(cz.nearest, Mounting::PlusX);
+        const std::string said = mountingCheckMessage(cz, vz.mounting);
+        QVERIFY2(said.find("+z is nearly vertical") != std::string::npos &&
+                     said.find("nearest +x") != std::string::npos,
+                 said.c_str());
         // Standing still: nothing to learn from, nothing said.
         StepSettings s;
         s.mounting = Mounting::MinusY;

@@ -106,9 +106,7 @@ int cmdProcess(int argc, char** argv) {
     // A configured mounting the walk contradicts (StepSettings::mountingCheckAngle_deg).
     const MountingCheck mc = checkMounting(rec, s);
     if (mc.mismatch)
-        std::cerr << "warning: " << a.positional[0] << ": the walk's frontal axis is nearest "
-                  << mountingName(mc.nearest) << ", " << std::lround(mc.angle_deg)
-                  << " degrees from the mounting " << mountingName(s.mounting)
+        std::cerr << "warning: " << a.positional[0] << ": " << mountingCheckMessage(mc, s.mounting)
                   << ": its steps may be typed sideways or backward (--mounting auto learns "
                      "the axis)\n";
 
@@ -147,6 +145,7 @@ int cmdProcess(int argc, char** argv) {
     if (mc.checked)
         j["mounting_check"] = {{"learnt_nearest", mountingName(mc.nearest)},
                                {"angle_deg", mc.angle_deg},
+                               {"vertical", mc.verticalMounting},
                                {"mismatch", mc.mismatch}};
     if (!rec.truth.steps.empty()) {
         const StepEvaluation ev = evaluateSteps(res.steps, rec.truth);

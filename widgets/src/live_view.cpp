@@ -119,9 +119,7 @@ void LiveView::setTimeRange(double t0, double t1) {
 void LiveView::setTimeOrigin(double origin_s) {
     for (TimePlot* p : timePlots()) p->setTimeOrigin(origin_s);
     azPlot_->setAxisTitle(QwtPlot::xBottom,
-                          origin_s == 0.0
-                              ? tr("device time [s]")
-                              : tr("device time [s] − %1").arg(QString::number(origin_s, 'f', 0)));
+                          tr("device %1").arg(TimeScaleDraw::axisTitle(origin_s)));
 }
 
 void LiveView::clear() {

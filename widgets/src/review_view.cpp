@@ -504,16 +504,16 @@ void ReviewView::updateSummary(const QString& filterText) {
                          .arg(r.stepCounts[3]));
     if (r.mountingCheck.mismatch)
         row(tr("Mounting?"),
-            tr("<b>the walk's frontal axis is nearest %1, %2° from the mounting %3</b>: steps "
-               "may be typed sideways or backward; choose Mounting: auto")
-                .arg(mountingName(r.mountingCheck.nearest))
-                .arg(r.mountingCheck.angle_deg, 0, 'f', 0)
-                .arg(mountingName(r.mounting)));
+            tr("<b>%1</b>: steps may be typed sideways or backward. Check Mounting (auto learns "
+               "the axis) and, with a calibration profile, its frontal axis.")
+                .arg(QString::fromStdString(mountingCheckMessage(r.mountingCheck, r.mounting))
+                         .toHtmlEscaped()));
     if (r.handlingDropped > 0)
         row(tr("Not counted"),
             (r.handlingDropped == 1 ? tr("1 step") : tr("%1 steps").arg(r.handlingDropped)) +
-                tr(" at a walk's edge: the unit being handled (it tilted by more than "
-                   "handlingTiltChange_deg)"));
+                tr(" at a walk's edge: the unit was being handled (it tilted by more than "
+                   "%1° within the step)")
+                    .arg(r.handlingTiltChange_deg, 0, 'f', 0));
     if (r.hasHeading) {
         row(tr("Disturbed"), r.hasCompass ? tr("%1 % of the time after the reference period")
                                                 .arg(100.0 * r.heading.disturbedFraction, 0, 'f', 1)

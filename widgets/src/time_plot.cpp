@@ -37,8 +37,9 @@ double TimeScaleDraw::originFor(double t0) {
 }
 
 QString TimeScaleDraw::axisTitle(double origin_s) {
-    return origin_s == 0.0 ? QObject::tr("time [s]")
-                           : QObject::tr("time [s] − %1").arg(QString::number(origin_s, 'f', 0));
+    if (origin_s == 0.0) return QObject::tr("time [s]");
+    return origin_s > 0.0 ? QObject::tr("time [s] − %1").arg(QString::number(origin_s, 'f', 0))
+                          : QObject::tr("time [s] + %1").arg(QString::number(-origin_s, 'f', 0));
 }
 
 namespace {
@@ -141,7 +142,6 @@ void TimePlot::setTimeRange(double t0, double t1) {
     scheduleReplot();
 }
 
-// The range as set (the scale division itself is only rebuilt at the next replot).
 void TimePlot::setTimeOrigin(double origin_s) {
     static_cast<TimeScaleDraw*>(axisScaleDraw(QwtPlot::xBottom))->setOrigin(origin_s);
     updateAxes();
@@ -152,6 +152,7 @@ double TimePlot::timeOrigin() const {
     return static_cast<const TimeScaleDraw*>(axisScaleDraw(QwtPlot::xBottom))->origin();
 }
 
+// The range as set (the scale division itself is only rebuilt at the next replot).
 double TimePlot::timeMin() const {
     return std::isfinite(t0_) ? t0_ : axisScaleDiv(QwtPlot::xBottom).lowerBound();
 }

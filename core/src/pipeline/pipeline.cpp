@@ -197,6 +197,7 @@ ProcessResult runPipeline(const Recording& recIn, const PipelineSettings& settin
     r.steps = det.takeSteps();
     r.frontal_sensor = det.frontal_sensor();
     r.handlingDropped = det.state().handlingDropped;
+    r.handlingTiltChange_deg = settings.steps.handlingTiltChange_deg;
     r.mounting = settings.steps.mounting;
     r.mountingCheck = checkMounting(*rec, settings.steps);
     for (const Step& s : r.steps) {

@@ -56,6 +56,23 @@ constexpr double kNan = std::numeric_limits<double>::quiet_NaN();
 constexpr double kOpeningSearchMin_windows = 0.5;
 constexpr double kOpeningSearchMax_windows = 1.3;  ///< without lateralMaxDurationFactor
 
+/// The frontal unit vector (sensor frame) a frontal axis gives on the horizontal plane of
+/// `up_sensor`: its horizontal part, or, when that keeps less than `horizontalMin` of its
+/// length (a nearly vertical axis), the most horizontal sensor axis's (§2,
+/// StepSettings::frontalHorizontalMin).
+static Eigen::Vector3d frontalOnLevel(const Eigen::Vector3d& axis_sensor,
+                                      const Eigen::Vector3d& up_sensor, double horizontalMin) {
+    Eigen::Vector3d fr = axis_sensor - axis_sensor.dot(up_sensor) * up_sensor;
+    const double fn = fr.norm();
+    if (fn >= horizontalMin * axis_sensor.norm() && fn > 0.0) return fr / fn;
+    Eigen::Index i = 0;
+    up_sensor.cwiseAbs().minCoeff(&i);
+    Eigen::Vector3d e = Eigen::Vector3d::Zero();
+    e[i] = 1.0;
+    e -= e.dot(up_sensor) * up_sensor;
+    return e.normalized();
+}
+
 struct StepDetector::Impl {
     StepSettings cfg;
     double rate = 100.0, dt = 0.01, delay_s = 0.0;
@@ -290,12 +307,7 @@ struct StepDetector::Impl {
     /// horizontal plane of `up_sensor`, or the most horizontal sensor axis when it is nearly
     /// vertical (§2, frontalHorizontalMin).
     Eigen::Vector3d frontalUnit(const Eigen::Vector3d& up_sensor) const {
-        Eigen::Vector3d fr = frontalSign * frontalDir;
-        fr -= fr.dot(up_sensor) * up_sensor;
-        const double fn = fr.norm();
-        if (fn < cfg.frontalHorizontalMin)
-            return walkingFrameFromGravity(up_sensor, fr).row(0).transpose();
-        return fr / fn;
+        return frontalOnLevel(frontalSign * frontalDir, up_sensor, cfg.frontalHorizontalMin);
     }
     /// §5 vertical hysteresis from the tracked mean |v| [m/s²].
     double hysteresis() const {
@@ -1643,38 +1655,50 @@ StepDetectionResult detectSteps(const Recording& recIn, const StepSettings& sett
     return res;
 }
 
-MountingCheck checkMounting(const Recording& rec, const StepSettings& settings) {
+MountingCheck checkMounting(const Recording& recIn, const StepSettings& settings) {
     MountingCheck out;
-    const Channel* acc = rec.find(ChannelKind::Acceleration);
-    if (settings.mounting == Mounting::Auto || !acc || acc->axisCount() < 3 || rec.size() < 2)
+    const Channel* acc = recIn.find(ChannelKind::Acceleration);
+    if (settings.mounting == Mounting::Auto || !acc || acc->axisCount() < 3 || recIn.size() < 2)
         return out;
+    // The walk's own axis, learnt as Auto learns it (the same input as detectSteps()); the
+    // detection stops as soon as the axis is frozen (autoMountingLearn_s of walking), so the
+    // check costs at most that much of the walk.
+    const bool uniform = isUniformTimeBase(recIn.time_s);
+    ResampleResult rs;
+    const Recording* rec = &recIn;
+    if (!uniform) {
+        rs = resample(recIn, ResampleSettings{settings.processingRate_hz, settings.maxGap_s});
+        rec = &rs.recording;
+    }
     StepSettings learn = settings;
     learn.mounting = Mounting::Auto;
-    const StepDetectionResult r = detectSteps(rec, learn);
-    out.learntSteps = r.steps.size();
-    double walked_s = 0.0;
-    for (const Step& s : r.steps) walked_s += s.end_s - s.start_s;
-    if (walked_s < settings.autoMountingLearn_s && r.steps.size() < 20) return out;
-    Eigen::Vector3d up = Eigen::Vector3d::Zero();
-    for (std::size_t i = 0; i < rec.size(); ++i)
-        up += Eigen::Vector3d(acc->axes[0][i], acc->axes[1][i], acc->axes[2][i]);
+    StepDetector det(uniform ? recIn.meanRate_hz() : settings.processingRate_hz, learn);
+    const StepInputReader input(*rec);
+    bool frozen = false;
+    Eigen::Vector3d up = Eigen::Vector3d::Zero();  // the mean specific force up to the freeze
+    for (std::size_t i = 0; i < rec->size() && !frozen; ++i) {
+        up += input.push(det, rec->time_s[i], i);
+        out.learntSteps += det.takeSteps().size();
+        frozen = i > 0 && !det.state().mountingLearning;
+    }
+    if (!frozen) {
+        det.flush();
+        out.learntSteps += det.takeSteps().size();
+        if (out.learntSteps < 20) return out;
+    }
     if (!(up.norm() > 0.0)) return out;
     up.normalize();
-    auto horizontal = [&up](const Eigen::Vector3d& v) {
-        return Eigen::Vector3d(v - v.dot(up) * up);
-    };
-    const Eigen::Vector3d learnt = horizontal(r.frontal_sensor);
-    // The configured axis as the detector uses it (Impl::frontalUnit): its horizontal part,
-    // or the most horizontal sensor axis when it is nearly vertical (frontalHorizontalMin).
-    Eigen::Vector3d set = horizontal(mountingAxis_sensor(settings.mounting));
-    if (set.norm() < settings.frontalHorizontalMin)
-        set = walkingFrameFromGravity(up, set).row(0).transpose();
-    if (!(learnt.norm() > 1e-6) || !(set.norm() > 1e-6)) return out;
+    const Eigen::Vector3d learnt = det.frontal_sensor();
+    const Eigen::Vector3d axis = mountingAxis_sensor(settings.mounting);
+    // The configured axis as the detector uses it (Impl::frontalUnit).
+    const Eigen::Vector3d set = frontalOnLevel(axis, up, settings.frontalHorizontalMin);
     out.checked = true;
-    out.learnt_sensor = r.frontal_sensor.normalized();
-    const double c = std::clamp(learnt.normalized().dot(set.normalized()), -1.0, 1.0);
-    out.angle_deg = std::acos(c) / kRad;
-    out.mismatch = out.angle_deg > settings.mountingCheckAngle_deg;
+    out.learnt_sensor = learnt.normalized();
+    out.verticalMounting =
+        (axis - axis.dot(up) * up).norm() < settings.frontalHorizontalMin * axis.norm();
+    const Eigen::Vector3d lh = (learnt - learnt.dot(up) * up).normalized();
+    out.angle_deg = std::acos(std::clamp(lh.dot(set), -1.0, 1.0)) / kRad;
+    out.mismatch = out.verticalMounting || out.angle_deg > settings.mountingCheckAngle_deg;
     double best = -2.0;
     for (Mounting m : {Mounting::PlusX, Mounting::MinusX, Mounting::PlusY, Mounting::MinusY,
                        Mounting::PlusZ, Mounting::MinusZ}) {
@@ -1685,6 +1709,22 @@ MountingCheck checkMounting(const Recording& rec, const StepSettings& settings) 
         }
     }
     return out;
+}
+
+std::string mountingCheckMessage(const MountingCheck& c, Mounting configured) {
+    if (!c.checked || !c.mismatch) return {};
+    const std::string set = mountingName(configured), near = mountingName(c.nearest);
+    const std::string angle = std::to_string(static_cast<long>(std::lround(c.angle_deg)));
+    if (c.verticalMounting)
+        return "the mounting " + set +
+               " is nearly vertical in this walk (the frontal axis must lie near the "
+               "horizontal), and the walk's frontal axis is nearest " +
+               near;
+    if (c.nearest == configured)
+        return "the walk's frontal axis lies " + angle + " degrees from the mounting " + set +
+               " (the unit is turned on the body)";
+    return "the walk's frontal axis is nearest " + near + ", " + angle +
+           " degrees from the mounting " + set;
 }
 
 }  // namespace pednav

@@ -84,8 +84,10 @@ struct ProcessResult {
     std::vector<Step> steps;
     std::array<std::size_t, 5> stepCounts{};  ///< per StepType
     double distance_m = 0.0;
-    /// Steps dropped as the unit being handled (StepSettings::handlingTiltChange_deg)
+    /// Steps dropped as the unit being handled, and the threshold in use
+    /// (StepSettings::handlingTiltChange_deg)
     std::size_t handlingDropped = 0;
+    double handlingTiltChange_deg = 0.0;
     /// The configured mounting against the walk's own frontal axis (not checked for Auto)
     MountingCheck mountingCheck;
 

@@ -454,13 +454,21 @@ struct MountingCheck {
     /// between the configured frontal axis and the learnt one, both on the horizontal plane
     /// of the recording's mean specific force, 0-180 [°]
     double angle_deg = 0.0;
-    /// angle_deg above StepSettings::mountingCheckAngle_deg
+    /// the configured axis is nearly vertical in this walk (less than frontalHorizontalMin of
+    /// it horizontal): the detector then uses the most horizontal sensor axis instead (§2)
+    bool verticalMounting = false;
+    /// angle_deg above StepSettings::mountingCheckAngle_deg, or a vertical mounting
     bool mismatch = false;
     std::size_t learntSteps = 0;  ///< steps of the learning run
 };
-/// Runs the detection again with Mounting::Auto and compares (a few milliseconds an hour of
-/// walk). Nothing is checked for an Auto mounting, or without 3-axis acceleration.
+/// Runs the detection with Mounting::Auto until the axis is frozen (autoMountingLearn_s of
+/// walking: a fixed cost, whatever the recording's length) and compares. Nothing is checked
+/// for an Auto mounting, without 3-axis acceleration, or for a walk too short to learn from.
 MountingCheck checkMounting(const Recording& rec, const StepSettings& settings);
+/// What a mismatch means, for an operator ("the mounting +z is nearly vertical in this walk,
+/// and the walk's frontal axis is nearest -y", ...): no file name, no remedy; empty without
+/// a mismatch.
+std::string mountingCheckMessage(const MountingCheck& check, Mounting configured);
 
 /// Batch entry point over a whole recording: resamples when its time base is
 /// not uniform or its rate is outside 25-400 Hz, then runs StepDetector.

@@ -13,6 +13,8 @@
 #include <QXmlStreamReader>
 #include <QtTest>
 
+#include <Eigen/Geometry>
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 
@@ -384,6 +386,46 @@ class TestReviewWindow : public QObject {
         QVERIFY(!w.exportTo(app::ExportKind::Gpx, dir.filePath("x.gpx"), &err));
         QVERIFY(err.contains("trajectory"));
         QVERIFY(!w.grab().isNull());
+    }
+    void summarySaysWhatWasNotCountedAndAWrongMounting() {
+        // The bundled parking loop, its unit handled in the standing seconds before and after
+        // the walk (turned by 80° within 1.5 s, shaken by the hand), and stated as mounted -x
+        // (reversed): the summary says how many steps the handling test left out, and that the
+        // mounting contradicts the walk.
+        Recording rec = importRecording(sample("parking-loop").toStdString());
+        Channel* acc = rec.find(ChannelKind::Acceleration);
+        const double t0 = rec.time_s.front(), t1 = rec.time_s.back();
+        const Eigen::Vector3d axis = Eigen::Vector3d(1.0, 0.4, 0.2).normalized();
+        for (std::size_t i = 0; i < rec.size(); ++i) {
+            const double t = rec.time_s[i];
+            double u = 0.0;  // 1: off the body
+            if (t < t0 + 1.8) u = std::clamp(1.0 - (t - t0 - 0.3) / 1.5, 0.0, 1.0);
+            if (t > t1 - 1.8) u = std::clamp((t - (t1 - 1.8)) / 1.5, 0.0, 1.0);
+            if (u <= 0.0) continue;
+            const Eigen::Vector3d f(acc->axes[0][i], acc->axes[1][i], acc->axes[2][i]);
+            const Eigen::Vector3d g =
+                Eigen::AngleAxisd(80.0 * M_PI / 180.0 * (0.5 - 0.5 * std::cos(M_PI * u)), axis) *
+                    f +
+                3.0 * std::sin(M_PI * u) * std::sin(2.0 * M_PI * 1.4 * t) *
+                    Eigen::Vector3d(0.3, 0.2, 1.0);
+            for (int k = 0; k < 3; ++k) acc->axes[std::size_t(k)][i] = g[k];
+        }
+        rec.meta.mounting = Mounting::MinusX;
+        QTemporaryDir dir;
+        const std::string path = dir.filePath("handled.csv").toStdString();
+        writeNative(rec, path);
+        app::MainWindow w;
+        QVERIFY(w.openPathBlocking(QString::fromStdString(path)));
+        const QString text = w.reviewView()->summaryText();
+        QVERIFY(w.result()->mountingCheck.mismatch);
+        QVERIFY2(text.contains("Mounting?") && text.contains("nearest +x"), qPrintable(text));
+        QVERIFY(w.result()->handlingDropped > 0);
+        QVERIFY2(text.contains("Not counted") && text.contains("20°"), qPrintable(text));
+        // The walk as recorded: neither row.
+        app::MainWindow plain;
+        QVERIFY(plain.openPathBlocking(sample("parking-loop")));
+        QVERIFY(!plain.reviewView()->summaryText().contains("Mounting?"));
+        QVERIFY(!plain.reviewView()->summaryText().contains("Not counted"));
     }
     void clockFarFromZeroGetsShortTimeLabels() {
         // A phone's boot clock (the Oxford files start near 1016752.8 s): the time axis labels

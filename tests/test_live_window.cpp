@@ -189,15 +189,18 @@ class TestLiveWindow : public QObject {
         // The first sample 10 s before a round 1000: an origin taken again from the window's
         // first sample later on would move to 187000.
         for (LinkSample& s : link) s.hostTime_s = s.deviceTime_s += 186990.0;
+        QVERIFY(link.size() > 3000);  // 64.7 s at 100 Hz
         LiveSettings ls;
+        ls.window_s = 20.0;  // the window's first sample passes 187000 s before the end
         LiveProcessor lp(ls);
         lp.push(std::vector<LinkSample>(link.begin(), link.begin() + 500));
         widgets::LiveView view;
         view.refresh(lp);
         QCOMPARE(view.accelerationPlot()->timeOrigin(), 186000.0);
         QVERIFY(view.azimuthPlot()->axisTitle(QwtPlot::xBottom).text().contains("186000"));
-        lp.push(std::vector<LinkSample>(link.begin() + 500, link.begin() + 9000));
+        lp.push(std::vector<LinkSample>(link.begin() + 500, link.end()));
         view.refresh(lp);  // the window moves on; the origin stays
+        QVERIFY(lp.traces().time_s.front() > 187000.0);
         QCOMPARE(view.accelerationPlot()->timeOrigin(), 186000.0);
         view.clear();
         QCOMPARE(view.accelerationPlot()->timeOrigin(), 0.0);

@@ -153,18 +153,11 @@ ProcessResult runPipeline(const Recording& recIn, const PipelineSettings& settin
     report(0.0);
 
     ProcessResult r;
-    const Recording* rec = &recIn;
     ResampleResult rs;
-    const bool uniform = isUniformTimeBase(recIn.time_s);
-    if (!uniform) {
-        rs = resample(recIn,
-                      ResampleSettings{settings.steps.processingRate_hz, settings.steps.maxGap_s});
-        rec = &rs.recording;
-        r.resampled = true;
-    }
+    const Recording* rec = &stepDetectionInput(recIn, settings.steps, rs, r.rate_hz);
+    r.resampled = rec != &recIn;
     const std::size_t N = rec->size();
     r.samples = N;
-    r.rate_hz = uniform ? recIn.meanRate_hz() : settings.steps.processingRate_hz;
     r.duration_s = rec->duration_s();
     r.time_s = rec->time_s;
 

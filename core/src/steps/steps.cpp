@@ -56,23 +56,6 @@ constexpr double kNan = std::numeric_limits<double>::quiet_NaN();
 constexpr double kOpeningSearchMin_windows = 0.5;
 constexpr double kOpeningSearchMax_windows = 1.3;  ///< without lateralMaxDurationFactor
 
-/// The frontal unit vector (sensor frame) a frontal axis gives on the horizontal plane of
-/// `up_sensor`: its horizontal part, or, when that keeps less than `horizontalMin` of its
-/// length (a nearly vertical axis), the most horizontal sensor axis's (§2,
-/// StepSettings::frontalHorizontalMin).
-static Eigen::Vector3d frontalOnLevel(const Eigen::Vector3d& axis_sensor,
-                                      const Eigen::Vector3d& up_sensor, double horizontalMin) {
-    Eigen::Vector3d fr = axis_sensor - axis_sensor.dot(up_sensor) * up_sensor;
-    const double fn = fr.norm();
-    if (fn >= horizontalMin * axis_sensor.norm() && fn > 0.0) return fr / fn;
-    Eigen::Index i = 0;
-    up_sensor.cwiseAbs().minCoeff(&i);
-    Eigen::Vector3d e = Eigen::Vector3d::Zero();
-    e[i] = 1.0;
-    e -= e.dot(up_sensor) * up_sensor;
-    return e.normalized();
-}
-
 struct StepDetector::Impl {
     StepSettings cfg;
     double rate = 100.0, dt = 0.01, delay_s = 0.0;
@@ -307,7 +290,7 @@ struct StepDetector::Impl {
     /// horizontal plane of `up_sensor`, or the most horizontal sensor axis when it is nearly
     /// vertical (§2, frontalHorizontalMin).
     Eigen::Vector3d frontalUnit(const Eigen::Vector3d& up_sensor) const {
-        return frontalOnLevel(frontalSign * frontalDir, up_sensor, cfg.frontalHorizontalMin);
+        return levelledFrontal(frontalSign * frontalDir, up_sensor, cfg.frontalHorizontalMin);
     }
     /// §5 vertical hysteresis from the tracked mean |v| [m/s²].
     double hysteresis() const {
@@ -1632,17 +1615,11 @@ StepDetectionResult detectSteps(const Recording& recIn, const StepSettings& sett
     if (!acc || acc->axisCount() < 3 || recIn.size() < 2)
         throw std::invalid_argument(
             "detectSteps: need a 3-axis acceleration channel and 2 samples");
-    // Uniform time base within 1 % and a usable rate: process as is.
-    const double rate = recIn.meanRate_hz();
-    const bool uniform = isUniformTimeBase(recIn.time_s);
-    const Recording* rec = &recIn;
     ResampleResult rs;
-    if (!uniform) {
-        rs = resample(recIn, ResampleSettings{settings.processingRate_hz, settings.maxGap_s});
-        rec = &rs.recording;
-        res.resampled = true;
-    }
-    const double r = uniform ? rate : settings.processingRate_hz;
+    double r = 0.0;
+    const Recording& in = stepDetectionInput(recIn, settings, rs, r);
+    const Recording* rec = &in;
+    res.resampled = rec != &recIn;
     StepDetector det(r, settings);
     const StepInputReader input(*rec);
     for (std::size_t i = 0; i < rec->size(); ++i) input.push(det, rec->time_s[i], i);
@@ -1655,6 +1632,18 @@ StepDetectionResult detectSteps(const Recording& recIn, const StepSettings& sett
     return res;
 }
 
+const Recording& stepDetectionInput(const Recording& rec, const StepSettings& settings,
+                                    ResampleResult& storage, double& rate_hz) {
+    // Uniform time base within 1 %: processed as is.
+    if (isUniformTimeBase(rec.time_s)) {
+        rate_hz = rec.meanRate_hz();
+        return rec;
+    }
+    storage = resample(rec, ResampleSettings{settings.processingRate_hz, settings.maxGap_s});
+    rate_hz = settings.processingRate_hz;
+    return storage.recording;
+}
+
 MountingCheck checkMounting(const Recording& recIn, const StepSettings& settings) {
     MountingCheck out;
     const Channel* acc = recIn.find(ChannelKind::Acceleration);
@@ -1663,16 +1652,12 @@ MountingCheck checkMounting(const Recording& recIn, const StepSettings& settings
     // The walk's own axis, learnt as Auto learns it (the same input as detectSteps()); the
     // detection stops as soon as the axis is frozen (autoMountingLearn_s of walking), so the
     // check costs at most that much of the walk.
-    const bool uniform = isUniformTimeBase(recIn.time_s);
     ResampleResult rs;
-    const Recording* rec = &recIn;
-    if (!uniform) {
-        rs = resample(recIn, ResampleSettings{settings.processingRate_hz, settings.maxGap_s});
-        rec = &rs.recording;
-    }
+    double rate = 0.0;
+    const Recording* rec = &stepDetectionInput(recIn, settings, rs, rate);
     StepSettings learn = settings;
     learn.mounting = Mounting::Auto;
-    StepDetector det(uniform ? recIn.meanRate_hz() : settings.processingRate_hz, learn);
+    StepDetector det(rate, learn);
     const StepInputReader input(*rec);
     bool frozen = false;
     Eigen::Vector3d up = Eigen::Vector3d::Zero();  // the mean specific force up to the freeze
@@ -1691,7 +1676,7 @@ MountingCheck checkMounting(const Recording& recIn, const StepSettings& settings
     const Eigen::Vector3d learnt = det.frontal_sensor();
     const Eigen::Vector3d axis = mountingAxis_sensor(settings.mounting);
     // The configured axis as the detector uses it (Impl::frontalUnit).
-    const Eigen::Vector3d set = frontalOnLevel(axis, up, settings.frontalHorizontalMin);
+    const Eigen::Vector3d set = levelledFrontal(axis, up, settings.frontalHorizontalMin);
     out.checked = true;
     out.learnt_sensor = learnt.normalized();
     out.verticalMounting =

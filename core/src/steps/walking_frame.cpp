@@ -24,21 +24,25 @@ Eigen::Vector3d mountingAxis_sensor(Mounting m) {
     }
 }
 
+Eigen::Vector3d levelledFrontal(const Eigen::Vector3d& frontalHint_sensor,
+                                const Eigen::Vector3d& up_sensor, double horizontalMin) {
+    const Eigen::Vector3d f = frontalHint_sensor - frontalHint_sensor.dot(up_sensor) * up_sensor;
+    const double fn = f.norm();
+    if (fn >= horizontalMin * frontalHint_sensor.norm() && fn > 0.0) return f / fn;
+    // Hint nearly vertical: the sensor axis most perpendicular to up.
+    Eigen::Index i = 0;
+    up_sensor.cwiseAbs().minCoeff(&i);
+    Eigen::Vector3d e = Eigen::Vector3d::Zero();
+    e[i] = 1.0;
+    return (e - e.dot(up_sensor) * up_sensor).normalized();
+}
+
 Eigen::Matrix3d walkingFrameFromGravity(const Eigen::Vector3d& gravity_sensor,
                                         const Eigen::Vector3d& frontalHint_sensor) {
     const double gn = gravity_sensor.norm();
     const Eigen::Vector3d up =
         gn > 0 ? Eigen::Vector3d(gravity_sensor / gn) : Eigen::Vector3d(0, 0, 1);
-    Eigen::Vector3d f = frontalHint_sensor - frontalHint_sensor.dot(up) * up;
-    if (f.norm() < 0.2 * frontalHint_sensor.norm() || f.norm() == 0.0) {
-        // Hint nearly vertical: use the sensor axis most perpendicular to up.
-        Eigen::Index i = 0;
-        up.cwiseAbs().minCoeff(&i);
-        Eigen::Vector3d e = Eigen::Vector3d::Zero();
-        e[i] = 1.0;
-        f = e - e.dot(up) * up;
-    }
-    f.normalize();
+    const Eigen::Vector3d f = levelledFrontal(frontalHint_sensor, up);
     const Eigen::Vector3d l = up.cross(f);  // y = z × x: positive to the left
     Eigen::Matrix3d R_walk_sensor;
     R_walk_sensor.row(0) = f.transpose();

@@ -23,6 +23,7 @@
 
 #include "pednav/core/filters.hpp"
 #include "pednav/core/recording.hpp"
+#include "pednav/core/resample.hpp"
 #include "pednav/core/walking_frame.hpp"
 
 namespace pednav {
@@ -441,6 +442,13 @@ struct StepDetectionResult {
     /// Steps dropped as the unit being handled (StepSettings::handlingTiltChange_deg)
     std::size_t handlingDropped = 0;
 };
+
+/// The recording the batch detection runs on: `rec` itself when its time base is uniform,
+/// else the copy resampled to settings.processingRate_hz (maxGap_s: gaps), held in
+/// `storage`; `rate_hz` is the rate to process at. detectSteps(), checkMounting() and the
+/// review pipeline read their input through it.
+const Recording& stepDetectionInput(const Recording& rec, const StepSettings& settings,
+                                    ResampleResult& storage, double& rate_hz);
 
 /// How far a configured mounting lies from the walk's own frontal axis (§2; the walk learnt as
 /// Mounting::Auto learns it: the axis of the frontal swing, with the sign that makes the walk

@@ -18,11 +18,17 @@ namespace pednav {
 /// The unit vector of a signed sensor axis (+x → (1,0,0)); Auto gives +x.
 Eigen::Vector3d mountingAxis_sensor(Mounting m);
 
+/// The frontal unit vector (sensor frame) that the axis `frontalHint_sensor` gives on the
+/// horizontal plane of the unit vector `up_sensor`: the hint's horizontal part, or, when that
+/// keeps less than `horizontalMin` of the hint's length (a nearly vertical hint), the most
+/// horizontal sensor axis's (§2, StepSettings::frontalHorizontalMin).
+Eigen::Vector3d levelledFrontal(const Eigen::Vector3d& frontalHint_sensor,
+                                const Eigen::Vector3d& up_sensor, double horizontalMin = 0.2);
+
 /// Rotation from the sensor frame to the walking frame: rows are the frontal,
 /// lateral (left) and up unit vectors expressed in the sensor frame.
-/// `gravity_sensor` is the mean specific force (points up); `frontalHint_sensor`
-/// is projected on the horizontal plane. When the hint is (nearly) vertical,
-/// the most horizontal sensor axis is used instead.
+/// `gravity_sensor` is the mean specific force (points up); the frontal row is
+/// levelledFrontal() of `frontalHint_sensor`.
 Eigen::Matrix3d walkingFrameFromGravity(const Eigen::Vector3d& gravity_sensor,
                                         const Eigen::Vector3d& frontalHint_sensor);
 

@@ -13,8 +13,6 @@
 #include <QXmlStreamReader>
 #include <QtTest>
 
-#include <Eigen/Geometry>
-#include <algorithm>
 #include <cmath>
 #include <fstream>
 
@@ -35,6 +33,14 @@ using namespace pednav;
 namespace {
 QString sample(const char* name) {
     return QString::fromStdString(test::sourceDir()) + "/samples/" + name + "/recording.csv";
+}
+/// 10 s of a unit lying still at 100 Hz from t0 (acceleration only).
+Recording stillRecording(double t0) {
+    Recording rec;
+    for (int i = 0; i < 1000; ++i) rec.time_s.push_back(t0 + i * 0.01);
+    auto& acc = rec.addChannel(ChannelKind::Acceleration, "m/s^2", {"x", "y", "z"});
+    for (int i = 0; i < 1000; ++i) acc.axes[2][std::size_t(i)] = 9.81;
+    return rec;
 }
 QByteArray readAll(const QString& path) {
     QFile f(path);
@@ -372,10 +378,7 @@ class TestReviewWindow : public QObject {
     void accelerationOnlyRecording() {
         // No magnetometer and no gyro: steps only, no heading plots, no trajectory.
         QTemporaryDir dir;
-        Recording rec;
-        for (int i = 0; i < 1000; ++i) rec.time_s.push_back(i * 0.01);
-        auto& acc = rec.addChannel(ChannelKind::Acceleration, "m/s^2", {"x", "y", "z"});
-        for (int i = 0; i < 1000; ++i) acc.axes[2][std::size_t(i)] = 9.81;
+        const Recording rec = stillRecording(0.0);
         const std::string path = dir.filePath("still.csv").toStdString();
         writeNative(rec, path);
         app::MainWindow w;
@@ -392,24 +395,9 @@ class TestReviewWindow : public QObject {
         // the walk (turned by 80° within 1.5 s, shaken by the hand), and stated as mounted -x
         // (reversed): the summary says how many steps the handling test left out, and that the
         // mounting contradicts the walk.
-        Recording rec = importRecording(sample("parking-loop").toStdString());
-        Channel* acc = rec.find(ChannelKind::Acceleration);
-        const double t0 = rec.time_s.front(), t1 = rec.time_s.back();
-        const Eigen::Vector3d axis = Eigen::Vector3d(1.0, 0.4, 0.2).normalized();
-        for (std::size_t i = 0; i < rec.size(); ++i) {
-            const double t = rec.time_s[i];
-            double u = 0.0;  // 1: off the body
-            if (t < t0 + 1.8) u = std::clamp(1.0 - (t - t0 - 0.3) / 1.5, 0.0, 1.0);
-            if (t > t1 - 1.8) u = std::clamp((t - (t1 - 1.8)) / 1.5, 0.0, 1.0);
-            if (u <= 0.0) continue;
-            const Eigen::Vector3d f(acc->axes[0][i], acc->axes[1][i], acc->axes[2][i]);
-            const Eigen::Vector3d g =
-                Eigen::AngleAxisd(80.0 * M_PI / 180.0 * (0.5 - 0.5 * std::cos(M_PI * u)), axis) *
-                    f +
-                3.0 * std::sin(M_PI * u) * std::sin(2.0 * M_PI * 1.4 * t) *
-                    Eigen::Vector3d(0.3, 0.2, 1.0);
-            for (int k = 0; k < 3; ++k) acc->axes[std::size_t(k)][i] = g[k];
-        }
+        const Recording walk = importRecording(sample("parking-loop").toStdString());
+        Recording rec =
+            test::handledCopy(walk, walk.time_s.front() + 0.3, walk.time_s.back() - 1.8, 1.5);
         rec.meta.mounting = Mounting::MinusX;
         QTemporaryDir dir;
         const std::string path = dir.filePath("handled.csv").toStdString();
@@ -441,10 +429,7 @@ class TestReviewWindow : public QObject {
         QVERIFY(widgets::TimeScaleDraw::axisTitle(1016000.0).contains("− 1016000"));
         QVERIFY(widgets::TimeScaleDraw::axisTitle(-251000.0).contains("+ 251000"));
         QTemporaryDir dir;
-        Recording rec;
-        for (int i = 0; i < 1000; ++i) rec.time_s.push_back(1016752.8 + i * 0.01);
-        auto& acc = rec.addChannel(ChannelKind::Acceleration, "m/s^2", {"x", "y", "z"});
-        for (int i = 0; i < 1000; ++i) acc.axes[2][std::size_t(i)] = 9.81;
+        Recording rec = stillRecording(1016752.8);
         const std::string path = dir.filePath("boot_clock.csv").toStdString();
         writeNative(rec, path);
         app::MainWindow w;

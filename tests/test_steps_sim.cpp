@@ -101,31 +101,8 @@ Recording withoutGyro(const Recording& r) {
     return test::withoutChannel(r, ChannelKind::AngularRate);
 }
 
-/// StepSettings::handlingTiltChange_deg: `worn` as a unit that is picked up from a table (80°
-/// away from its worn attitude) and put on within handle_s from onAt, and taken off and laid
-/// down the same way from offAt; the hand moves it by up to 3 m/s² at 1.4 Hz meanwhile.
-Recording handledCopy(const Recording& worn, double onAt, double offAt, double handle_s) {
-    const Eigen::Vector3d axis = Eigen::Vector3d(1.0, 0.4, 0.2).normalized();
-    const Eigen::Vector3d shake = Eigen::Vector3d(0.3, 0.2, 1.0);
-    Recording handled = worn;
-    Channel* acc = handled.find(ChannelKind::Acceleration);
-    for (std::size_t i = 0; i < handled.size(); ++i) {
-        const double t = handled.time_s[i];
-        double u = 0.0;  // 1: on the table, 0: worn
-        if (t < onAt + handle_s) u = std::clamp(1.0 - (t - onAt) / handle_s, 0.0, 1.0);
-        if (t > offAt) u = std::clamp((t - offAt) / handle_s, 0.0, 1.0);
-        if (u <= 0.0) continue;
-        const double w = 0.5 - 0.5 * std::cos(M_PI * u);  // smooth start and stop
-        const Eigen::Vector3d f(acc->axes[0][i], acc->axes[1][i], acc->axes[2][i]);
-        const Eigen::Vector3d g = Eigen::AngleAxisd(80.0 * M_PI / 180.0 * w, axis) * f +
-                                  3.0 * std::sin(M_PI * u) * std::sin(2.0 * M_PI * 1.4 * t) * shake;
-        for (int k = 0; k < 3; ++k) acc->axes[static_cast<std::size_t>(k)][i] = g[k];
-    }
-    return handled;
-}
-
 /// A simulated walk without its gyro (a phone's accelerometer-only recording), standing
-/// initialStand_s before and finalStand_s after it, and the same walk handled (handledCopy)
+/// initialStand_s before and finalStand_s after it, and the same walk handled (test::handledCopy)
 /// from 3 s after its first sample and from 4 s before its last, for 1.5 s each.
 struct HandledWalk {
     Recording worn, handled;
@@ -138,7 +115,7 @@ HandledWalk handledWalk(sim::ScenarioSettings sc, double initialStand_s, double 
     h.worn = test::withoutChannel(sim::simulate(sc).recording, ChannelKind::AngularRate);
     h.onAt = h.worn.time_s.front() + 3.0;
     h.offAt = h.worn.time_s.back() - 4.0;
-    h.handled = handledCopy(h.worn, h.onAt, h.offAt, h.handle_s);
+    h.handled = test::handledCopy(h.worn, h.onAt, h.offAt, h.handle_s);
     return h;
 }
 
@@ -1133,7 +1110,7 @@ class TestStepsSim : public QObject {
     }
     void handledUnitGivesNoStep() {
         // StepSettings::handlingTiltChange_deg: the unit is handled before the walk and after
-        // it (handledCopy). No gyro, as a phone's accelerometer-only recording. Without the
+        // it (test::handledCopy). No gyro, as a phone's accelerometer-only recording. Without the
         // test the handling gives steps; with it none, and the test changes no other step.
         int handlingSteps = 0;
         double minHandlingTilt = 180.0;

@@ -1,5 +1,7 @@
 #include "test_support.hpp"
 
+#include <Eigen/Geometry>
+
 #include <algorithm>
 #include <cstdlib>
 #include <filesystem>
@@ -79,6 +81,26 @@ Recording withoutChannel(Recording r, ChannelKind kind) {
                                     [kind](const Channel& c) { return c.kind == kind; }),
                      r.channels.end());
     return r;
+}
+
+Recording handledCopy(const Recording& worn, double onAt, double offAt, double handle_s) {
+    const Eigen::Vector3d axis = Eigen::Vector3d(1.0, 0.4, 0.2).normalized();
+    const Eigen::Vector3d shake = Eigen::Vector3d(0.3, 0.2, 1.0);
+    Recording handled = worn;
+    Channel* acc = handled.find(ChannelKind::Acceleration);
+    for (std::size_t i = 0; i < handled.size(); ++i) {
+        const double t = handled.time_s[i];
+        double u = 0.0;  // 1: on the table, 0: worn
+        if (t < onAt + handle_s) u = std::clamp(1.0 - (t - onAt) / handle_s, 0.0, 1.0);
+        if (t > offAt) u = std::clamp((t - offAt) / handle_s, 0.0, 1.0);
+        if (u <= 0.0) continue;
+        const double w = 0.5 - 0.5 * std::cos(M_PI * u);  // smooth start and stop
+        const Eigen::Vector3d f(acc->axes[0][i], acc->axes[1][i], acc->axes[2][i]);
+        const Eigen::Vector3d g = Eigen::AngleAxisd(80.0 * M_PI / 180.0 * w, axis) * f +
+                                  3.0 * std::sin(M_PI * u) * std::sin(2.0 * M_PI * 1.4 * t) * shake;
+        for (int k = 0; k < 3; ++k) acc->axes[static_cast<std::size_t>(k)][i] = g[k];
+    }
+    return handled;
 }
 
 Recording rotatedFrame(Recording r, const Eigen::Matrix3d& R_new_sensor) {

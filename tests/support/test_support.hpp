@@ -42,6 +42,10 @@ EdgeFrontal edgeStepFrontal(const Recording& rec, const StepSettings& settings);
 double median(std::vector<double> x);
 /// The recording without its channels of this kind (a unit without a gyro, ...).
 Recording withoutChannel(Recording r, ChannelKind kind);
+/// StepSettings::handlingTiltChange_deg: `worn` as a unit that is picked up from a table (80°
+/// away from its worn attitude) and put on within handle_s from onAt, and taken off and laid
+/// down the same way from offAt; the hand moves it by up to 3 m/s² at 1.4 Hz meanwhile.
+Recording handledCopy(const Recording& worn, double onAt, double offAt, double handle_s);
 /// The same recording seen by a unit mounted another way: every 3-axis channel rotated by
 /// R_new_sensor (the motion, the truth and the time base unchanged).
 Recording rotatedFrame(Recording r, const Eigen::Matrix3d& R_new_sensor);

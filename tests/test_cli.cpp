@@ -261,6 +261,13 @@ class TestCli : public QObject {
             QVERIFY2(!r.crashed && r.exitCode == 0, qPrintable(folder + ": " + r.err));
             QJsonObject o = json(r.out);
             QCOMPARE(o["channels"].toArray().size(), 3);
+            // Recognised without the mapping (its built-in copy).
+            Run a = cli({"info", folder});
+            QVERIFY2(!a.crashed && a.exitCode == 0, qPrintable(folder + ": " + a.err));
+            QJsonObject ao = json(a.out);
+            QCOMPARE(ao["format"].toString(), QString("sunsided-folder"));
+            QCOMPARE(ao["samples"].toInt(), o["samples"].toInt());
+            QCOMPARE(ao["channels"].toArray().size(), 3);
             ++sets;
         }
         QCOMPARE(sets, 6);

@@ -131,6 +131,17 @@ class TestImporters : public QObject {
             QCOMPARE(r.truth.steps[i].type, StepType::Forward);
         }
         QVERIFY(r.warnings.empty());
+        // One of its files, picked in a file dialog, stands for the folder.
+        for (const char* member : {"accelerometer.csv", "stepcounter.csv", "metadata.txt"}) {
+            const std::string file = folder + "/" + member;
+            QCOMPARE(detectFormat(file), std::string("oxford-folder"));
+            const Recording m = importRecording(file);
+            QCOMPARE(m.meta.sourcePath, folder);
+            QCOMPARE(m.time_s, r.time_s);
+            QCOMPARE(m.truth.steps.size(), r.truth.steps.size());
+        }
+        writeText(dir, "Pixel_Test_Hard_NeckPouch_1/notes.txt", "walked twice\n");
+        QCOMPARE(detectFormat(folder + "/notes.txt"), std::string());
     }
 
     void oxfordFolderCrlfBomAndBadLines() {
@@ -470,6 +481,60 @@ class TestImporters : public QObject {
     }
 
     // ---- Generic CSV ------------------------------------------------------------------------
+    void sunsidedFolderIsRecognised() {
+        // A folder of the sunsided/sensor-fusion layout imports without a mapping, through the
+        // built-in copy of samples/mappings/sunsided-set2.json: the same values as with it.
+        QTemporaryDir dir;
+        writeText(dir, "rot/mpu6050_accelerometer.csv",
+                  "t_s,acc_x,acc_y,acc_z\n0.00,0.01,-0.02,-1.0\n0.01,0.02,-0.02,-0.99\n"
+                  "0.02,0.01,-0.01,-1.01\n0.03,0.0,0.0,-1.0\n");
+        writeText(dir, "rot/mpu6050_gyroscope.csv",
+                  "t_s,gyro_x,gyro_y,gyro_z\n0.00,4.5,0,1.1\n0.01,4.5,0,1.1\n"
+                  "0.02,4.5,0,1.1\n0.03,4.5,0,1.1\n");
+        writeText(dir, "rot/hmc5883l_compass.csv",
+                  "t_s,mag_x,mag_y,mag_z\n0.000,0.2,-0.1,-0.4\n0.013,0.2,-0.1,-0.4\n"
+                  "0.026,0.2,-0.1,-0.4\n");
+        const std::string folder = dir.filePath("rot").toStdString();
+        QCOMPARE(detectFormat(folder), std::string("sunsided-folder"));
+        const Recording r = importRecording(folder);
+        QCOMPARE(r.meta.sourceFormat, std::string("sunsided-folder"));
+        QCOMPARE(r.size(), std::size_t(4));
+        const Channel* acc = r.find(ChannelKind::Acceleration);
+        const Channel* gyr = r.find(ChannelKind::AngularRate);
+        const Channel* mag = r.find(ChannelKind::MagneticField);
+        QVERIFY(acc && gyr && mag);
+        // The source reports gravity (-1 g with z up) and a clockwise-positive gyro x.
+        QVERIFY(std::abs(acc->axes[2][0] - 9.80665) < 1e-9);
+        QVERIFY(std::abs(gyr->axes[0][0] + 4.5 * M_PI / 180.0) < 1e-12);
+        QCOMPARE(mag->unit, std::string("uT"));
+        QVERIFY(std::abs(mag->axes[0][0] - 20.0) < 1e-9);  // 0.2 G
+        ImportOptions withMapping;
+        withMapping.mappingPath = test::sourceDir() + "/samples/mappings/sunsided-set2.json";
+        const Recording m = importRecording(folder, withMapping);
+        QCOMPARE(m.meta.sourceFormat, std::string("generic-csv"));
+        QCOMPARE(m.time_s, r.time_s);
+        for (std::size_t c = 0; c < r.channels.size(); ++c) {
+            QCOMPARE(m.channels[c].kind, r.channels[c].kind);
+            QCOMPARE(m.channels[c].axes, r.channels[c].axes);
+        }
+        const Recording member = importRecording(folder + "/hmc5883l_compass.csv");
+        QCOMPARE(member.meta.sourceFormat, std::string("sunsided-folder"));
+        QCOMPARE(member.time_s, r.time_s);
+        // The gyroscope is optional; the accelerometer and the compass name the folder.
+        std::filesystem::remove(dir.filePath("rot/mpu6050_gyroscope.csv").toStdString());
+        const Recording noGyro = importRecording(folder);
+        QVERIFY(!noGyro.has(ChannelKind::AngularRate) && noGyro.has(ChannelKind::MagneticField));
+        std::filesystem::remove(dir.filePath("rot/hmc5883l_compass.csv").toStdString());
+        QCOMPARE(detectFormat(folder), std::string());
+        const std::string why = expectInputError([&] { importRecording(folder); }, folder, 0);
+        QVERIFY2(why.find("hmc5883l_compass.csv") != std::string::npos, why.c_str());
+        ImportOptions forced;
+        forced.format = "sunsided-folder";
+        const std::string named =
+            expectInputError([&] { importRecording(folder, forced); }, folder, 0);
+        QVERIFY2(named.find("needs hmc5883l_compass.csv") != std::string::npos, named.c_str());
+    }
+
     void genericSingleFileUnits() {
         QTemporaryDir dir;
         const std::string data = writeText(dir, "log.csv",

@@ -208,6 +208,15 @@ class TestImportersReal : public QObject {
             const Channel* mag = r.find(ChannelKind::MagneticField);
             const double m = meanNorm(*mag, 0, mag->size());
             QVERIFY2(m > 38 && m < 70, (name + " |m| " + std::to_string(m)).c_str());
+            // Without the mapping the folder is recognised and read the same way.
+            const Recording a = importRecording(entry.path().string());
+            QCOMPARE(a.meta.sourceFormat, std::string("sunsided-folder"));
+            QCOMPARE(a.time_s, r.time_s);
+            QCOMPARE(a.channels.size(), r.channels.size());
+            for (std::size_t c = 0; c < r.channels.size(); ++c)
+                QVERIFY2(a.channels[c].kind == r.channels[c].kind &&
+                             a.channels[c].axes == r.channels[c].axes,
+                         name.c_str());
             ++folders;
         }
         QCOMPARE(folders, std::size_t(6));

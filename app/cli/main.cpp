@@ -36,6 +36,7 @@ const char* kUsageText =
     "      record a live stream to a native recording; link counters as JSON\n"
     "protocols: pns-ascii raw csv (--mapping FILE) cobs (docs/protocol.md)\n"
     "formats: auto pednav oxford-folder oxford-validation xsens getsensordata generic-csv\n"
+    "  sunsided-folder (docs/formats.md)\n"
     "exit status: 0 success, 1 usage error, 2 bad input (message on stderr)\n";
 
 }  // namespace

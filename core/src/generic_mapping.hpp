@@ -54,6 +54,13 @@ struct Mapping {
 
 /// Reads and checks a mapping file. Throws InputError("MAPPING: where: problem").
 Mapping loadMapping(const std::string& mappingFile);
+/// Checks the mapping JSON `text`; `mappingFile` names it in the messages.
+Mapping parseMapping(const std::string& text, const std::string& mappingFile);
+
+/// The built-in mapping of the sunsided/sensor-fusion folders: the text of
+/// samples/mappings/sunsided-set2.json, compiled in (core/CMakeLists.txt generates it).
+const char* sunsidedMappingText();
+inline constexpr const char* kSunsidedMappingName = "samples/mappings/sunsided-set2.json";
 
 /// Index of `ref` in `header` (by name: exact, then ASCII-case-insensitive). Throws
 /// InputError(file, headerLine, ...) when a named column is missing.

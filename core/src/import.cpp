@@ -22,8 +22,8 @@ namespace pednav {
 namespace fs = std::filesystem;
 
 std::vector<std::string> importerNames() {
-    return {"pednav", "oxford-folder", "oxford-validation",
-            "xsens",  "getsensordata", "generic-csv"};
+    return {"pednav",        "oxford-folder", "oxford-validation", "xsens",
+            "getsensordata", "generic-csv",   "sunsided-folder"};
 }
 
 namespace {
@@ -54,17 +54,39 @@ bool isGetSensorDataType(std::string_view line) {
     return false;
 }
 
+std::string detectFolderFormat(const fs::path& dir) {
+    std::error_code ec;
+    if (fs::exists(dir / "accelerometer.csv", ec) && fs::exists(dir / "stepcounter.csv", ec))
+        return "oxford-folder";
+    if (detail::isSunsidedFolder(dir.string())) return detail::kSunsidedFolderFormat;
+    return "";
+}
+
+/// The format of the folder `file` is one of the files of (an Oxford or a sunsided folder,
+/// picked in a file dialog), or "".
+std::string memberOfFolderFormat(const fs::path& file) {
+    const std::string folder = detectFolderFormat(file.parent_path());
+    const std::string name = file.filename().string();
+    const bool member =
+        folder == "oxford-folder"
+            ? name == "accelerometer.csv" || name == "stepcounter.csv" || name == "metadata.txt"
+            : folder == detail::kSunsidedFolderFormat &&
+                  (name == detail::kSunsidedAccelerometerFile ||
+                   name == detail::kSunsidedCompassFile || name == "mpu6050_gyroscope.csv");
+    return member ? folder : "";
+}
+
+bool isFolderFormat(const std::string& format) {
+    return format == "oxford-folder" || format == detail::kSunsidedFolderFormat;
+}
+
 }  // namespace
 
 std::string detectFormat(const std::string& path) {
     std::error_code ec;
-    if (fs::is_directory(path, ec)) {
-        if (fs::exists(fs::path(path) / "accelerometer.csv") &&
-            fs::exists(fs::path(path) / "stepcounter.csv"))
-            return "oxford-folder";
-        return "";
-    }
+    if (fs::is_directory(path, ec)) return detectFolderFormat(path);
     if (!fs::exists(path, ec)) return "";
+    if (std::string f = memberOfFolderFormat(fs::path(path)); !f.empty()) return f;
     std::vector<std::string> lines = headLines(path, 20);
     if (lines.empty()) return "";
     const std::string& first = lines.front();
@@ -108,24 +130,34 @@ Recording importRecording(const std::string& path, const ImportOptions& options)
                 throw InputError(path, 0,
                                  fs::is_directory(path, ec)
                                      ? "folder of an unrecognised kind (an Oxford folder needs "
-                                       "accelerometer.csv and stepcounter.csv; for other "
-                                       "folders give a column mapping with --mapping)"
+                                       "accelerometer.csv and stepcounter.csv, a "
+                                       "sunsided/sensor-fusion folder "
+                                       "mpu6050_accelerometer.csv and hmc5883l_compass.csv; "
+                                       "for other folders give a column mapping with --mapping)"
                                      : "unrecognised format (give --format, or a column mapping "
                                        "with --mapping for generic CSV)");
             }
         }
     }
+    // A file of a folder recording (accelerometer.csv of an Oxford folder, picked in a file
+    // dialog) stands for its folder.
+    const std::string input = isFolderFormat(format) && !fs::is_directory(path, ec) &&
+                                      !memberOfFolderFormat(fs::path(path)).empty()
+                                  ? fs::path(path).parent_path().string()
+                                  : path;
     Recording rec;
     if (format == "pednav") {
         rec = importNative(path, options.progress);
     } else if (format == "oxford-folder") {
-        rec = importOxfordFolder(path, options.progress);
+        rec = importOxfordFolder(input, options.progress);
     } else if (format == "oxford-validation") {
         rec = importOxfordValidation(path, options.progress);
     } else if (format == "xsens") {
         rec = importXsens(path, options.progress);
     } else if (format == "getsensordata") {
         rec = importGetSensorData(path, options.progress);
+    } else if (format == detail::kSunsidedFolderFormat) {
+        rec = importSunsidedFolder(input, options.progress);
     } else if (format == "generic-csv") {
         if (options.mappingPath.empty())
             throw InputError(path, 0,
@@ -135,7 +167,7 @@ Recording importRecording(const std::string& path, const ImportOptions& options)
         throw InputError(path, 0, "unknown format '" + format + "'");
     }
     if (rec.meta.sourceFormat.empty()) rec.meta.sourceFormat = format;
-    if (rec.meta.sourcePath.empty()) rec.meta.sourcePath = path;
+    if (rec.meta.sourcePath.empty()) rec.meta.sourcePath = input;
     try {
         rec.validate();
     } catch (const std::exception& e) {

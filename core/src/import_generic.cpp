@@ -175,7 +175,11 @@ std::vector<ColumnSpec> parseColumns(const json& arr, const std::string& mapping
 }  // namespace
 
 Mapping detail::loadMapping(const std::string& mappingFile) {
-    const json j = detail::parseJsonLenient(detail::readSmallFile(mappingFile), mappingFile);
+    return parseMapping(detail::readSmallFile(mappingFile), mappingFile);
+}
+
+Mapping detail::parseMapping(const std::string& text, const std::string& mappingFile) {
+    const json j = detail::parseJsonLenient(text, mappingFile);
     if (!j.is_object()) mappingError(mappingFile, "", "the mapping must be a JSON object");
     static const std::set<std::string> kFormatKeys = {"delimiter", "header", "skip_lines",
                                                       "comment",   "time",   "rate_hz"};
@@ -421,9 +425,11 @@ int axisOrder(const std::string& a) {
 /// with "files", resolved relative to it; a file path then stands for its folder). Values
 /// are converted to canonical units; with several files the file holding acc is the time base
 /// and the other channels are linearly interpolated onto it (docs/formats.md §Interpolation).
-Recording importGenericCsv(const std::string& path, const std::string& mappingFile,
-                           const ProgressFn& progress) {
-    Mapping m = loadMapping(mappingFile);
+namespace {
+
+/// importGenericCsv with a parsed mapping; `mappingName` is the metadata's "mapping".
+Recording importWithMapping(const std::string& path, Mapping m, const std::string& mappingName,
+                            const ProgressFn& progress) {
     std::error_code ec;
     const bool isDir = fs::is_directory(path, ec);
     if (!isDir && !fs::exists(path, ec)) throw InputError(path, 0, "no such file or folder");
@@ -450,7 +456,7 @@ Recording importGenericCsv(const std::string& path, const std::string& mappingFi
     if (m.mounting) rec.meta.mounting = *m.mounting;
     rec.meta.subjectHeight_m = m.height_m;
     rec.meta.nominalRate_hz = m.files[0].rate_hz;
-    rec.meta.extra.emplace_back("mapping", mappingFile);
+    rec.meta.extra.emplace_back("mapping", mappingName);
     WarningCounter warnings;
     std::vector<std::string> interpWarnings;
 
@@ -510,6 +516,39 @@ Recording importGenericCsv(const std::string& path, const std::string& mappingFi
     rec.warnings = warnings.summary();
     rec.warnings.insert(rec.warnings.end(), interpWarnings.begin(), interpWarnings.end());
     rec.validate();
+    return rec;
+}
+
+}  // namespace
+
+Recording importGenericCsv(const std::string& path, const std::string& mappingFile,
+                           const ProgressFn& progress) {
+    return importWithMapping(path, loadMapping(mappingFile), mappingFile, progress);
+}
+
+bool detail::isSunsidedFolder(const std::string& folder) {
+    std::error_code ec;
+    const fs::path dir(folder);
+    return fs::is_directory(dir, ec) && fs::exists(dir / detail::kSunsidedAccelerometerFile, ec) &&
+           fs::exists(dir / detail::kSunsidedCompassFile, ec);
+}
+
+Recording importSunsidedFolder(const std::string& folder, const ProgressFn& progress) {
+    std::error_code ec;
+    if (!fs::is_directory(folder, ec)) throw InputError(folder, 0, "not a folder");
+    for (const char* f : {detail::kSunsidedAccelerometerFile, detail::kSunsidedCompassFile})
+        if (!fs::exists(fs::path(folder) / f, ec))
+            throw InputError(folder, 0, std::string("a sunsided/sensor-fusion folder needs ") + f);
+    const std::string name = std::string("built-in ") + detail::kSunsidedMappingName;
+    Mapping m = detail::parseMapping(detail::sunsidedMappingText(), name);
+    // The gyroscope is optional: a folder without its file imports without it.
+    m.files.erase(std::remove_if(m.files.begin() + 1, m.files.end(),
+                                 [&](const FileSpec& f) {
+                                     return !fs::exists(fs::path(folder) / f.file, ec);
+                                 }),
+                  m.files.end());
+    Recording rec = importWithMapping(folder, std::move(m), name, progress);
+    rec.meta.sourceFormat = detail::kSunsidedFolderFormat;
     return rec;
 }
 

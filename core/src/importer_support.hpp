@@ -20,6 +20,13 @@ namespace pednav::detail {
 inline constexpr const char* kXsensFormat = "xsens";
 inline constexpr const char* kOxfordFolderFormat = "oxford-folder";
 inline constexpr const char* kOxfordValidationFormat = "oxford-validation";
+/// The sunsided/sensor-fusion folders (MPU6050 + HMC5883L, one CSV per sensor), read through
+/// the built-in copy of samples/mappings/sunsided-set2.json (docs/formats.md).
+inline constexpr const char* kSunsidedFolderFormat = "sunsided-folder";
+inline constexpr const char* kSunsidedAccelerometerFile = "mpu6050_accelerometer.csv";
+inline constexpr const char* kSunsidedCompassFile = "hmc5883l_compass.csv";
+/// A folder holding the sunsided accelerometer and compass files.
+bool isSunsidedFolder(const std::string& folder);
 /// A native file converted from one of those (read before `truth_step_event` existed).
 inline bool truthStepsAreContacts(const std::string& sourceFormat) {
     return sourceFormat == kXsensFormat || sourceFormat == kOxfordFolderFormat ||

@@ -41,6 +41,10 @@ Recording importXsens(const std::string& file, const ProgressFn& progress = {});
 Recording importGetSensorData(const std::string& file, const ProgressFn& progress = {});
 Recording importGenericCsv(const std::string& path, const std::string& mappingFile,
                            const ProgressFn& progress = {});
+/// A folder of the sunsided/sensor-fusion data sets (mpu6050_accelerometer.csv,
+/// hmc5883l_compass.csv, optionally mpu6050_gyroscope.csv) through the built-in copy of
+/// samples/mappings/sunsided-set2.json.
+Recording importSunsidedFolder(const std::string& folder, const ProgressFn& progress = {});
 
 /// Writes `rec` as a native PedNav recording (docs/formats.md), atomically.
 void writeNative(const Recording& rec, const std::string& file);

@@ -201,6 +201,10 @@ class TestCalibration : public QObject {
             cs.model = CompassModel::Ellipse2DRotated;
             const CalibrationResult r = calibrateRecording(cal, cs);
             QVERIFY2(r.valid, r.fit.failure.c_str());
+            // Levelling::Auto keeps the walk's one tilt on a walked circle: each sample's
+            // own gravity carries the step accelerations (docs/validation-calibration.md).
+            QCOMPARE(r.levelling, Levelling::Walk);
+            QVERIFY(r.otherLevellingResidualPct > r.swayFreeResidualPct);
             const HeadingErrors h = headingErrors(w, s, r, tEnd);
             cs.model = CompassModel::Ellipse2D;
             const CalibrationResult ra = calibrateRecording(cal, cs);

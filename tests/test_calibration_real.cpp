@@ -107,10 +107,22 @@ class TestCalibrationReal : public QObject {
                 // levelled with its own gravity, low-passed at 1 Hz.
                 CalibrationSettings cs;
                 cs.model = model;
-                cs.levelEachSample = true;
-                cs.gravityLowPass_hz = 1.0;
+                cs.levelling = Levelling::EachSample;
                 const CalibrationResult r = calibrateRecording(rec, cs);
                 QVERIFY2(r.valid, r.fit.failure.c_str());
+                // The default (Levelling::Auto) finds that levelling itself: the walk's one
+                // tilt leaves a residual more than twice as large.
+                CalibrationSettings ca;
+                ca.model = model;
+                const CalibrationResult ra = calibrateRecording(rec, ca);
+                QCOMPARE(ra.levelling, Levelling::EachSample);
+                QCOMPARE(ra.residualPct, r.residualPct);
+                QCOMPARE(ra.verdict, r.verdict);
+                QVERIFY2(ra.otherLevellingResidualPct > 2.0 * ra.swayFreeResidualPct,
+                         qPrintable(QString("%1: %2 against %3 %")
+                                        .arg(frameName)
+                                        .arg(ra.otherLevellingResidualPct)
+                                        .arg(ra.swayFreeResidualPct)));
                 // Heading over the recording, unwrapped, levelled as the calibration was.
                 const Eigen::Vector3d ref = levelReferenceAxis(r.R_level_sensor.row(2).transpose());
                 double total = 0, prev = 0;

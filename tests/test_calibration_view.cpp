@@ -7,6 +7,8 @@
 #include <QLabel>
 #include <QPushButton>
 
+#include <Eigen/Geometry>
+
 #include "pednav/core/sim.hpp"
 #include "pednav/widgets/calibration_view.hpp"
 
@@ -62,6 +64,55 @@ class TestCalibrationView : public QObject {
         QCOMPARE(view.calibrator().sampleCount(), std::size_t(0));
         QVERIFY(!view.acceptButton()->isEnabled());
         QVERIFY(!view.grab().isNull());
+    }
+
+    void recordingLevelsAsTheBatchDoes() {
+        // Levelling::Auto: a walked circle keeps the walk's one tilt; a unit turned by hand,
+        // its tilt wobbling, is levelled sample by sample. The view shows calibrateRecording's
+        // fit and says which levelling it used.
+        const sim::SimulatedWalk w = sim::simulate(sim::scenario("calibration-circle", 2));
+        Recording hand;  // two turns at 30 deg/s, the tilt wobbling by 4 deg at 0.4 Hz
+        const double kPi = 3.14159265358979323846, g = 9.80665;
+        const Eigen::Vector3d earth_enu(0.0, 21.6, -42.3);  // uT, dip 63 deg
+        const std::size_t n = 2400;
+        Channel& acc = hand.addChannel(ChannelKind::Acceleration, "m/s^2", {"x", "y", "z"});
+        Channel& mag = hand.addChannel(ChannelKind::MagneticField, "uT", {"x", "y", "z"});
+        for (auto* c : {&acc, &mag})
+            for (auto& a : c->axes) a.resize(n);
+        hand.time_s.resize(n);
+        for (std::size_t i = 0; i < n; ++i) {
+            const double t = 0.01 * static_cast<double>(i);
+            const Eigen::Matrix3d R_enu_sensor =
+                (Eigen::AngleAxisd(-30.0 * kPi / 180.0 * t, Eigen::Vector3d::UnitZ()) *
+                 Eigen::AngleAxisd(4.0 * kPi / 180.0 * std::sin(2.0 * kPi * 0.4 * t),
+                                   Eigen::Vector3d::UnitX()))
+                    .toRotationMatrix();
+            const Eigen::Vector3d f = R_enu_sensor.transpose() * Eigen::Vector3d(0, 0, g);
+            const Eigen::Vector3d m =
+                R_enu_sensor.transpose() * earth_enu + Eigen::Vector3d(12.0, -7.0, 3.0);
+            hand.time_s[i] = t;
+            for (int k = 0; k < 3; ++k) {
+                acc.axes[static_cast<std::size_t>(k)][i] = f[k];
+                mag.axes[static_cast<std::size_t>(k)][i] = m[k];
+            }
+        }
+        for (const Recording* rec : {&w.recording, static_cast<const Recording*>(&hand)}) {
+            CalibrationView view;
+            view.setRecording(*rec);
+            const CalibrationResult batch = calibrateRecording(*rec, CalibrationSettings{});
+            const bool byHand = rec == &hand;
+            QCOMPARE(batch.levelling, byHand ? Levelling::EachSample : Levelling::Walk);
+            QCOMPARE(view.result().levelling, batch.levelling);
+            QCOMPARE(view.result().residualPct, batch.residualPct);
+            QCOMPARE(view.result().verdict, batch.verdict);
+            QVERIFY2(view.metricsLabel()->text().contains(byHand ? "sample by sample"
+                                                                 : "the walk's one tilt"),
+                     qPrintable(view.metricsLabel()->text()));
+            std::printf("%s: residual %.2f %%, %.2f %% with the other levelling\n",
+                        byHand ? "by hand" : "walked", batch.residualPct,
+                        batch.otherLevellingResidualPct);
+            if (byHand) QVERIFY(batch.otherLevellingResidualPct > 2.0 * batch.residualPct);
+        }
     }
 
     void ellipsoidShowsThreeProjections() {

@@ -13,10 +13,11 @@ namespace pednav::cli {
 
 int cmdCalibrate(int argc, char** argv) {
     using namespace pednav::calibration;
-    const Args args = parseArgs(argc, argv, 2,
-                                {"--model", "--out", "--format", "--mapping", "--gravity-lowpass",
-                                 "--known-length", "--height"},
-                                {"--force", "--level-each-sample"});
+    const Args args =
+        parseArgs(argc, argv, 2,
+                  {"--model", "--out", "--format", "--mapping", "--gravity-lowpass", "--levelling",
+                   "--each-sample-lowpass", "--known-length", "--height"},
+                  {"--force", "--level-each-sample"});
     if (args.positional.size() != 1) throw UsageError("expects one INPUT (file or folder)");
     if (!args.has("--out")) throw UsageError("--out PROFILE.json is required");
     if (!args.has("--model"))
@@ -33,9 +34,18 @@ int cmdCalibrate(int argc, char** argv) {
 
     CalibrationSettings s;
     s.model = *model;
-    s.levelEachSample = args.has("--level-each-sample");
+    if (args.has("--levelling")) {
+        const auto l = levellingFromName(args.get("--levelling"));
+        if (!l)
+            throw UsageError("unknown --levelling '" + args.get("--levelling") +
+                             "' (auto, walk, each-sample)");
+        s.levelling = *l;
+    }
+    if (args.has("--level-each-sample")) s.levelling = Levelling::EachSample;  // older spelling
     s.gravityLowPass_hz = args.getDouble("--gravity-lowpass", s.gravityLowPass_hz);
     if (!(s.gravityLowPass_hz > 0)) throw UsageError("--gravity-lowpass must be > 0 Hz");
+    s.eachSampleLowPass_hz = args.getDouble("--each-sample-lowpass", s.eachSampleLowPass_hz);
+    if (!(s.eachSampleLowPass_hz > 0)) throw UsageError("--each-sample-lowpass must be > 0 Hz");
     const CalibrationResult r = calibrateRecording(rec, s);
     Profile p = profileFromResult(
         r, rec.meta.sourcePath.empty() ? args.positional[0] : rec.meta.sourcePath, mag->unit);
@@ -68,6 +78,14 @@ int cmdCalibrate(int argc, char** argv) {
                       "calibrate: residual beyond the trunk's sway %.2f%% (the gyro-measured sway "
                       "explains the difference; its coefficient, the vertical field: %.1f %s)",
                       r.swayFreeResidualPct, r.swayVerticalField, mag->unit.c_str());
+        std::cerr << line << "\n";
+    }
+    if (std::isfinite(r.otherLevellingResidualPct)) {
+        const bool each = r.levelling == Levelling::EachSample;
+        std::snprintf(line, sizeof line, "calibrate: levelling %s (residual %.2f%% with %s)%s",
+                      levellingName(r.levelling), r.otherLevellingResidualPct,
+                      each ? "the walk's one tilt" : "each sample's own gravity",
+                      each ? ": the unit's tilt wandered, as a hand-turned unit's does" : "");
         std::cerr << line << "\n";
     }
     for (const auto& why : r.reasons) std::cerr << "calibrate: reason: " << why << "\n";

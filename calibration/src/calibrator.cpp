@@ -8,6 +8,7 @@
 #include <array>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 
 namespace pednav::calibration {
 
@@ -224,6 +225,24 @@ int levelOf(Verdict v) {
 
 }  // namespace
 
+const char* levellingName(Levelling l) {
+    switch (l) {
+        case Levelling::Walk:
+            return "walk";
+        case Levelling::EachSample:
+            return "each-sample";
+        case Levelling::Auto:
+            return "auto";
+    }
+    return "auto";
+}
+
+std::optional<Levelling> levellingFromName(const std::string& name) {
+    for (Levelling l : {Levelling::Walk, Levelling::EachSample, Levelling::Auto})
+        if (name == levellingName(l)) return l;
+    return std::nullopt;
+}
+
 const char* verdictName(Verdict v) {
     switch (v) {
         case Verdict::Good:
@@ -381,7 +400,10 @@ bool Calibrator::add(const ImuSample& sample) {
     if (!gravityLp_.empty()) {
         const Eigen::Vector3d& prev = gravityLp_.back();
         const double dt = std::clamp(sample.time_s - samples_.back().time_s, 0.0, 1.0);
-        const double a = 1.0 - std::exp(-2.0 * kPi * settings_.gravityLowPass_hz * dt);
+        const double cutoff_hz = settings_.levelling == Levelling::EachSample
+                                     ? settings_.eachSampleLowPass_hz
+                                     : settings_.gravityLowPass_hz;
+        const double a = 1.0 - std::exp(-2.0 * kPi * cutoff_hz * dt);
         if (!prev.allFinite())
             g = sample.acc_mps2;
         else if (sample.acc_mps2.allFinite())
@@ -502,10 +524,11 @@ const CalibrationResult& Calibrator::refit() {
     // and each of its samples alike.
     const Eigen::Vector3d reference = levelReferenceAxis(up);
     r.R_level_sensor = levelRotation(up, reference);
-    // Levelling of sample i (the walk's or the sample's own, see levelEachSample).
+    // Levelling of sample i (the walk's or the sample's own, see Levelling).
+    const bool eachSample = st.levelling == Levelling::EachSample;
+    r.levelling = eachSample ? Levelling::EachSample : Levelling::Walk;
     auto levelOfSample = [&](std::size_t i) -> Eigen::Matrix3d {
-        if (st.levelEachSample && gravityLp_[i].allFinite())
-            return levelRotation(gravityLp_[i], reference);
+        if (eachSample && gravityLp_[i].allFinite()) return levelRotation(gravityLp_[i], reference);
         return r.R_level_sensor;
     };
     r.tilt_deg = std::acos(std::clamp(up.z(), -1.0, 1.0)) * kRad2Deg;
@@ -729,14 +752,53 @@ std::vector<ImuSample> samplesFromRecording(const Recording& rec) {
     return out;
 }
 
-CalibrationResult calibrateRecording(const Recording& rec, const CalibrationSettings& settings) {
+namespace {
+
+CalibrationResult batchFit(const std::vector<ImuSample>& samples, const CalibrationSettings& s) {
+    Calibrator cal(s);
+    cal.addBatch(samples);
+    return cal.refit();
+}
+
+/// The residual that compares two levellings: beyond the sway when both measured it.
+double levellingScore(const CalibrationResult& r, bool swayFree) {
+    if (!r.valid) return std::numeric_limits<double>::infinity();
+    return swayFree ? r.swayFreeResidualPct : r.residualPct;
+}
+
+}  // namespace
+
+CalibrationResult calibrateSamples(const std::vector<ImuSample>& samples,
+                                   const CalibrationSettings& settings) {
     CalibrationSettings s = settings;
     s.refitEvery = 0;
+    if (s.levelling != Levelling::Auto) return batchFit(samples, s);
+    s.levelling = Levelling::Walk;
+    CalibrationResult walk = batchFit(samples, s);
+    if (!isHorizontalModel(s.model)) return walk;
+    s.levelling = Levelling::EachSample;
+    CalibrationResult each = batchFit(samples, s);
+    const bool swayFree =
+        std::isfinite(walk.swayFreeResidualPct) && std::isfinite(each.swayFreeResidualPct);
+    const double sw = levellingScore(walk, swayFree), se = levellingScore(each, swayFree);
+    CalibrationResult& kept = se < sw ? each : walk;
+    const double other = se < sw ? sw : se;
+    kept.otherLevellingResidualPct = std::isfinite(other) ? other : NAN;
+    return std::move(kept);
+}
+
+CalibrationSettings resolvedLevelling(const std::vector<ImuSample>& samples,
+                                      const CalibrationSettings& settings) {
+    CalibrationSettings s = settings;
+    if (s.levelling == Levelling::Auto) s.levelling = calibrateSamples(samples, s).levelling;
+    return s;
+}
+
+CalibrationResult calibrateRecording(const Recording& rec, const CalibrationSettings& settings) {
+    CalibrationSettings s = settings;
     const Channel* mag = rec.find(ChannelKind::MagneticField);
     if (mag && mag->unit != "uT") s.magUnitIsMicroTesla = false;
-    Calibrator cal(s);
-    cal.addBatch(samplesFromRecording(rec));
-    return cal.refit();
+    return calibrateSamples(samplesFromRecording(rec), s);
 }
 
 }  // namespace pednav::calibration

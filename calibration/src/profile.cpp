@@ -97,6 +97,7 @@ Profile profileFromResult(const CalibrationResult& r, const std::string& source,
     p.unit = unit;
     p.R_level_sensor = r.R_level_sensor;
     p.tilt_deg = r.tilt_deg;
+    p.levelling = levellingName(r.levelling);
     p.fieldNorm = r.fieldNorm;
     p.dip_deg = r.dip_deg;
     p.residualPct = r.residualPct;
@@ -139,6 +140,7 @@ std::string profileToJson(const Profile& p) {
     if (p.stepKLateral) j["step_k_lateral"] = num(*p.stepKLateral);
     j["tilt_deg"] = num(p.tilt_deg);
     j["level_rotation"] = mat(p.R_level_sensor);
+    if (!p.levelling.empty()) j["levelling"] = p.levelling;
     if (!p.mounting.empty()) j["mounting"] = p.mounting;
     j["created"] = p.created;
     j["source"] = p.source;
@@ -187,6 +189,10 @@ Profile profileFromObject(const json& j, const std::string& file) {
     p.headingError_deg = readNum(j, file, "heading_error_deg", NAN);
     p.condition = readNum(j, file, "condition", NAN);
     p.tilt_deg = readNum(j, file, "tilt_deg", NAN);
+    p.levelling = j.value("levelling", std::string());
+    if (!p.levelling.empty() && p.levelling != levellingName(Levelling::Walk) &&
+        p.levelling != levellingName(Levelling::EachSample))
+        throw InputError(file, 0, "levelling must be walk or each-sample");
     const auto v = verdictFromName(j.value("verdict", std::string()));
     if (!v) throw InputError(file, 0, "verdict must be good, marginal or bad");
     p.verdict = *v;

@@ -148,12 +148,14 @@ void CalibrationView::setRecording(const Recording& rec) {
     // The whole recording at once, one refit at the end: the same result as
     // calibrateRecording() (and `pednav-cli calibrate`), without the O(N²)
     // intermediate refits or their effect on the verdict hysteresis.
-    CalibrationSettings batch = settings_;
+    // Levelling::Auto is decided on the whole recording, as calibrateRecording() does.
+    const std::vector<ImuSample> samples = samplesFromRecording(rec);
+    CalibrationSettings batch = resolvedLevelling(samples, settings_);
     batch.refitEvery = 0;
     calibrator_ = std::make_unique<Calibrator>(batch);
     sinceBatchRefit_ = 0;
     rebuildPlots();
-    calibrator_->addBatch(samplesFromRecording(rec));
+    calibrator_->addBatch(samples);
     refit();
 }
 
@@ -245,9 +247,15 @@ void CalibrationView::refresh() {
                                        .arg(r.residualPct, 0, 'f', 2)
                                        .arg(r.swayFreeResidualPct, 0, 'f', 2)
                                  : QString("%1 %").arg(r.residualPct, 0, 'f', 2);
+    const QString model = horizontal ? QString("%1, levelled %2")
+                                           .arg(compassModelName(r.model))
+                                           .arg(r.levelling == Levelling::EachSample
+                                                    ? tr("sample by sample (a hand-turned unit)")
+                                                    : tr("by the walk's one tilt"))
+                                     : QString(compassModelName(r.model));
     metrics_->setText(QString("model %1\nresidual %2\ncoverage %3 %\nfield %4 (dip %5°)\n"
                               "heading error ≈ %6°\ncondition %7\nsamples %8 (inliers %9)")
-                          .arg(compassModelName(r.model))
+                          .arg(model)
                           .arg(residual)
                           .arg(r.coveragePct, 0, 'f', 0)
                           .arg(r.fieldNorm, 0, 'f', 1)

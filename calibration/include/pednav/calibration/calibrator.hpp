@@ -45,6 +45,22 @@ enum class Verdict { Good, Marginal, Bad };
 const char* verdictName(Verdict v);  ///< "good", "marginal", "bad"
 std::optional<Verdict> verdictFromName(const std::string& name);
 
+/// How the 2-D models level the field samples (pns-method.md §2, §14).
+enum class Levelling {
+    /// One tilt for the whole recording: a unit worn on the trunk has a constant tilt, and
+    /// the stand-still or mean tilt is free of the step accelerations.
+    Walk,
+    /// Each sample by its own gravity, low-passed at eachSampleLowPass_hz: a unit turned by
+    /// hand, whose tilt wanders.
+    EachSample,
+    /// calibrateRecording() fits both and keeps the one whose residual (beyond the sway when
+    /// there is a 3-axis gyro) is lower; the incremental Calibrator levels as Walk. 2-D models
+    /// only (the ellipsoid levels as Walk).
+    Auto,
+};
+const char* levellingName(Levelling l);  ///< "walk", "each-sample", "auto"
+std::optional<Levelling> levellingFromName(const std::string& name);
+
 struct CalibrationSettings {
     CompassModel model = CompassModel::Ellipse2DRotated;  ///< (default) rotated ellipse
     FitSettings fit;
@@ -57,12 +73,13 @@ struct CalibrationSettings {
     /// acceleration of a walked circle); otherwise the low-passed gravity (default 1 s).
     double minStillForTilt_s = 1.0;
 
-    /// Level each sample with its own low-passed gravity for the 2-D fit and its
-    /// metrics (a unit turned by hand, whose tilt wanders; use a faster low-pass,
-    /// e.g. 1 Hz) instead of one tilt for the whole walk (default false: a unit worn
-    /// on the trunk has a constant tilt, and the stand-still or mean tilt is free of
-    /// the step accelerations). The profile always stores the mean levelling.
-    bool levelEachSample = false;
+    /// Levelling of the 2-D fit and its metrics (default Auto: the walk's one tilt or each
+    /// sample's own, whichever leaves the lower residual; measured in
+    /// docs/validation-calibration.md). The profile always stores the walk's levelling.
+    Levelling levelling = Levelling::Auto;
+    /// Low-pass of the accelerometer for each sample's own gravity (Levelling::EachSample;
+    /// default 1 Hz: the wobble of a hand-turned unit, not its turning).
+    double eachSampleLowPass_hz = 1.0;
     /// 2-D models with a 3-axis gyro: the trunk's sway at each step tilts the unit by
     /// 1-2° about the one levelling of the walk, which moves that much of the vertical
     /// field into the levelled horizontal field. The gyro measures the sway (its rotation
@@ -147,6 +164,10 @@ struct CalibrationResult {
     Eigen::Matrix3d R_level_sensor = Eigen::Matrix3d::Identity();  ///< levelling used
     double tilt_deg = 0.0;       ///< angle between sensor z and the vertical
     bool tiltFromStill = false;  ///< tilt from stand-still periods (else low-passed gravity)
+    Levelling levelling = Levelling::Walk;  ///< the levelling used (Walk or EachSample)
+    /// With Levelling::Auto: the residual the other levelling left (the figure compared:
+    /// beyond the sway when measured) [%]; NaN otherwise.
+    double otherLevellingResidualPct = NAN;
     /// The calibration in the sensor frame (profile form): calibrated = matrix·(raw − offset).
     Eigen::Vector3d offset_sensor = Eigen::Vector3d::Zero();
     Eigen::Matrix3d matrix_sensor = Eigen::Matrix3d::Identity();
@@ -232,8 +253,15 @@ Verdict classify(const CalibrationResult& r, const CalibrationSettings& s, doubl
 /// The samples of a recording (acc, gyro, mag channels; missing values NaN).
 std::vector<ImuSample> samplesFromRecording(const Recording& rec);
 
-/// Batch calibration of a whole recording.
+/// Batch calibration of a whole recording (its samples, the magnetometer's unit).
 CalibrationResult calibrateRecording(const Recording& rec, const CalibrationSettings& settings);
+/// Batch calibration of samples; Levelling::Auto fits both levellings (2-D models).
+CalibrationResult calibrateSamples(const std::vector<ImuSample>& samples,
+                                   const CalibrationSettings& settings);
+/// `settings` with Levelling::Auto replaced by the levelling calibrateSamples keeps for
+/// `samples` (for a view that feeds a Calibrator itself and must show the same fit).
+CalibrationSettings resolvedLevelling(const std::vector<ImuSample>& samples,
+                                      const CalibrationSettings& settings);
 
 /// Rotation taking the sensor "up" direction (unit specific force at rest) to level z,
 /// with no yaw: level x is the horizontal projection of `reference_sensor`, so that

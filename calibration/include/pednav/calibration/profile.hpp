@@ -33,6 +33,9 @@ struct Profile {
     std::string unit = "uT";                               ///< unit of offset and field_norm
     Eigen::Matrix3d R_level_sensor = Eigen::Matrix3d::Identity();  ///< levelling of the walk
     double tilt_deg = 0.0;
+    /// The levelling of the fit (CalibrationResult::levelling): "walk" or "each-sample";
+    /// empty in profiles written before it existed.
+    std::string levelling;
     double fieldNorm = 0.0;  ///< reference norm for the disturbance tests (§10)
     double dip_deg = 0.0;    ///< reference dip (§10); NaN when unknown
     double residualPct = 0.0;

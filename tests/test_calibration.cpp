@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <optional>
 #include <random>
 
 #include "pednav/calibration/calibrator.hpp"
@@ -423,6 +424,23 @@ class TestCalibration : public QObject {
         Profile noSway = p;  // as written before the key existed, or without a 3-axis gyro
         noSway.swayFreeResidualPct = NAN;
         QVERIFY(std::isnan(profileFromJson(profileToJson(noSway)).swayFreeResidualPct));
+        QCOMPARE(p.levelling, std::string("walk"));  // Levelling::Auto kept the walk's tilt
+        QCOMPARE(q.levelling, p.levelling);
+        Profile byHand = p;
+        byHand.levelling = "each-sample";
+        QCOMPARE(profileFromJson(profileToJson(byHand)).levelling, std::string("each-sample"));
+        std::string badLevelling = profileToJson(byHand);
+        badLevelling.replace(badLevelling.find("each-sample"), 11, "sideways");
+        bool refused = false;
+        try {
+            profileFromJson(badLevelling);
+        } catch (const InputError&) {
+            refused = true;
+        }
+        QVERIFY(refused);
+        for (Levelling l : {Levelling::Walk, Levelling::EachSample, Levelling::Auto})
+            QCOMPARE(levellingFromName(levellingName(l)), std::optional<Levelling>(l));
+        QVERIFY(!levellingFromName("tilted"));
 
         const auto dir = std::filesystem::temp_directory_path() / "pednav_test_calibration";
         std::filesystem::create_directories(dir);

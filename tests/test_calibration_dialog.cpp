@@ -43,10 +43,15 @@ class TestCalibrationDialog : public QObject {
         QVERIFY(r.coveragePct >= 90.0);
         QVERIFY(!dlg->view()->verdictLabel()->text().isEmpty());
         // The dialog refits once over the whole recording: the same result as
-        // calibrateRecording (`pednav-cli calibrate`) for the same settings.
+        // calibrateRecording (`pednav-cli calibrate`) for the same settings, the levelling
+        // chosen alike (Levelling::Auto, the default of both).
         {
-            const calibration::CalibrationResult batch = calibration::calibrateRecording(
-                *w.recording(), dlg->view()->calibrator().settings());
+            calibration::CalibrationSettings asCli = dlg->view()->calibrator().settings();
+            asCli.levelling = calibration::CalibrationSettings{}.levelling;
+            QCOMPARE(asCli.levelling, calibration::Levelling::Auto);
+            const calibration::CalibrationResult batch =
+                calibration::calibrateRecording(*w.recording(), asCli);
+            QCOMPARE(r.levelling, batch.levelling);
             QCOMPARE(r.verdict, batch.verdict);
             QCOMPARE(r.samples, batch.samples);
             QCOMPARE(r.inliers, batch.inliers);

@@ -230,6 +230,49 @@ class TestCli : public QObject {
             }
         }
     }
+    void calibrateChoosesTheLevelling() {
+        // pednav-cli calibrate (docs/cli.md): the bundled walked circle keeps the walk's one
+        // tilt and is good; the levelling options are checked; the profile records it.
+        QTemporaryDir dir;
+        const QString sample =
+            QString::fromStdString(pednav::test::sourceDir()) + "/samples/calibration-circle/";
+        const QString profile = dir.filePath("unit.json");
+        Run r = cli({"calibrate", sample + "recording.csv", "--model", "ellipse2d-rotated", "--out",
+                     profile});
+        QVERIFY2(!r.crashed && r.exitCode == 0, r.err.constData());
+        QVERIFY2(r.err.contains("verdict good") && r.err.contains("levelling walk"),
+                 r.err.constData());
+        QFile f(profile);
+        QVERIFY(f.open(QIODevice::ReadOnly));
+        const QJsonObject p = json(f.readAll());
+        QCOMPARE(p["levelling"].toString(), QString("walk"));
+        QCOMPARE(p["verdict"].toString(), QString("good"));
+        const QStringList base = {"calibrate", sample + "recording.csv",
+                                  "--model",   "ellipse2d-rotated",
+                                  "--out",     profile};
+        QCOMPARE(cli(base + QStringList{"--levelling", "tilted"}).exitCode, 1);
+        QCOMPARE(cli(base + QStringList{"--levelling", "walk", "--level-each-sample"}).exitCode, 1);
+        QCOMPARE(cli(base + QStringList{"--each-sample-lowpass", "0"}).exitCode, 1);
+        QCOMPARE(cli(base + QStringList{"--gravity-lowpass", "inf"}).exitCode, 1);
+        // Asked for, each sample's own gravity: the walked circle comes out worse (and the
+        // marginal result does not overwrite the good profile).
+        Run e = cli(base + QStringList{"--levelling", "each-sample"});
+        QVERIFY2(e.exitCode == 0 && !e.err.contains("calibrate: levelling"), e.err.constData());
+        QVERIFY2(!e.err.contains("verdict good"), e.err.constData());
+    }
+
+    void calibrateAHandTurnedUnitWithoutOptions() {
+        // magcal-sunsided-set2 (EUPL-1.2): two turns by hand, the folder given as it is.
+        PEDNAV_REQUIRE_SHARED_DATA(data);
+        QTemporaryDir dir;
+        const QString folder =
+            QString::fromStdString(data) + "/magcal-sunsided-set2/rotate-ccw-around-z-pointing-up";
+        Run r = cli({"calibrate", folder, "--model", "ellipse2d", "--out", dir.filePath("p.json")});
+        QVERIFY2(!r.crashed && r.exitCode == 0, r.err.constData());
+        QVERIFY2(r.err.contains("verdict good") && r.err.contains("levelling each-sample"),
+                 r.err.constData());
+    }
+
     void infoOnEverySharedRecording() {
         PEDNAV_REQUIRE_SHARED_DATA(data);
         const QString root = QString::fromStdString(data);

@@ -1,5 +1,6 @@
 // The Oxford, XSens, GetSensorData and generic CSV importers on small files written at test
 // time (docs/formats.md): values, units, time bases, ground truth, and every kind of bad input.
+#include <QDir>
 #include <QTemporaryDir>
 #include <QtTest>
 
@@ -520,6 +521,18 @@ class TestImporters : public QObject {
         const Recording member = importRecording(folder + "/hmc5883l_compass.csv");
         QCOMPARE(member.meta.sourceFormat, std::string("sunsided-folder"));
         QCOMPARE(member.time_s, r.time_s);
+        {
+            // A bare file name, from inside the folder; and --format naming the layout.
+            const QString cwd = QDir::currentPath();
+            QVERIFY(QDir::setCurrent(QString::fromStdString(folder)));
+            const Recording bare = importRecording("mpu6050_gyroscope.csv");
+            ImportOptions named;
+            named.format = "sunsided-folder";
+            const Recording forced = importRecording("hmc5883l_compass.csv", named);
+            QVERIFY(QDir::setCurrent(cwd));
+            QCOMPARE(bare.time_s, r.time_s);
+            QCOMPARE(forced.time_s, r.time_s);
+        }
         // The gyroscope is optional; the accelerometer and the compass name the folder.
         std::filesystem::remove(dir.filePath("rot/mpu6050_gyroscope.csv").toStdString());
         const Recording noGyro = importRecording(folder);

@@ -41,11 +41,20 @@ int cmdCalibrate(int argc, char** argv) {
                              "' (auto, walk, each-sample)");
         s.levelling = *l;
     }
-    if (args.has("--level-each-sample")) s.levelling = Levelling::EachSample;  // older spelling
     s.gravityLowPass_hz = args.getDouble("--gravity-lowpass", s.gravityLowPass_hz);
-    if (!(s.gravityLowPass_hz > 0)) throw UsageError("--gravity-lowpass must be > 0 Hz");
+    if (!(s.gravityLowPass_hz > 0) || !std::isfinite(s.gravityLowPass_hz))
+        throw UsageError("--gravity-lowpass must be a frequency > 0 Hz");
+    if (args.has("--level-each-sample")) {  // the older spelling, with its own low-pass
+        if (args.has("--levelling") && s.levelling != Levelling::EachSample)
+            throw UsageError("--level-each-sample contradicts --levelling " +
+                             args.get("--levelling"));
+        s.levelling = Levelling::EachSample;
+        if (args.has("--gravity-lowpass") && !args.has("--each-sample-lowpass"))
+            s.eachSampleLowPass_hz = s.gravityLowPass_hz;
+    }
     s.eachSampleLowPass_hz = args.getDouble("--each-sample-lowpass", s.eachSampleLowPass_hz);
-    if (!(s.eachSampleLowPass_hz > 0)) throw UsageError("--each-sample-lowpass must be > 0 Hz");
+    if (!(s.eachSampleLowPass_hz > 0) || !std::isfinite(s.eachSampleLowPass_hz))
+        throw UsageError("--each-sample-lowpass must be a frequency > 0 Hz");
     const CalibrationResult r = calibrateRecording(rec, s);
     Profile p = profileFromResult(
         r, rec.meta.sourcePath.empty() ? args.positional[0] : rec.meta.sourcePath, mag->unit);

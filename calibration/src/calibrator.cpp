@@ -225,6 +225,13 @@ int levelOf(Verdict v) {
 
 }  // namespace
 
+namespace {
+/// Each-sample levelling applies to the 2-D models only.
+bool eachSampleLevelling(const CalibrationSettings& s) {
+    return s.levelling == Levelling::EachSample && isHorizontalModel(s.model);
+}
+}  // namespace
+
 const char* levellingName(Levelling l) {
     switch (l) {
         case Levelling::Walk:
@@ -400,9 +407,8 @@ bool Calibrator::add(const ImuSample& sample) {
     if (!gravityLp_.empty()) {
         const Eigen::Vector3d& prev = gravityLp_.back();
         const double dt = std::clamp(sample.time_s - samples_.back().time_s, 0.0, 1.0);
-        const double cutoff_hz = settings_.levelling == Levelling::EachSample
-                                     ? settings_.eachSampleLowPass_hz
-                                     : settings_.gravityLowPass_hz;
+        const double cutoff_hz = eachSampleLevelling(settings_) ? settings_.eachSampleLowPass_hz
+                                                                : settings_.gravityLowPass_hz;
         const double a = 1.0 - std::exp(-2.0 * kPi * cutoff_hz * dt);
         if (!prev.allFinite())
             g = sample.acc_mps2;
@@ -444,9 +450,23 @@ bool Calibrator::addBatch(const std::vector<ImuSample>& samples) {
 std::vector<Eigen::Vector3d> Calibrator::levelledMag() const {
     std::vector<Eigen::Vector3d> out;
     out.reserve(samples_.size());
-    for (const auto& s : samples_)
-        if (s.mag.allFinite()) out.push_back(result_.R_level_sensor * s.mag);
+    for (std::size_t i = 0; i < samples_.size(); ++i)
+        if (samples_[i].mag.allFinite()) out.push_back(levellingOfSample(i) * samples_[i].mag);
     return out;
+}
+
+Eigen::Matrix3d Calibrator::sampleLevelling(std::size_t i, Levelling levelling,
+                                            const Eigen::Matrix3d& R_level_sensor) const {
+    if (levelling == Levelling::EachSample && i < gravityLp_.size() && gravityLp_[i].allFinite()) {
+        // About the walk's reference axis, so that every sample's level x is the same axis.
+        const Eigen::Vector3d up = R_level_sensor.row(2).transpose();
+        return levelRotation(gravityLp_[i], levelReferenceAxis(up));
+    }
+    return R_level_sensor;
+}
+
+Eigen::Matrix3d Calibrator::levellingOfSample(std::size_t i) const {
+    return sampleLevelling(i, result_.levelling, result_.R_level_sensor);
 }
 
 Verdict Calibrator::applyHysteresis(const CalibrationResult& r, std::vector<std::string>& reasons) {
@@ -524,12 +544,10 @@ const CalibrationResult& Calibrator::refit() {
     // and each of its samples alike.
     const Eigen::Vector3d reference = levelReferenceAxis(up);
     r.R_level_sensor = levelRotation(up, reference);
-    // Levelling of sample i (the walk's or the sample's own, see Levelling).
-    const bool eachSample = st.levelling == Levelling::EachSample;
-    r.levelling = eachSample ? Levelling::EachSample : Levelling::Walk;
-    auto levelOfSample = [&](std::size_t i) -> Eigen::Matrix3d {
-        if (eachSample && gravityLp_[i].allFinite()) return levelRotation(gravityLp_[i], reference);
-        return r.R_level_sensor;
+    // Levelling of sample i (the walk's or the sample's own, see Levelling; 2-D models).
+    r.levelling = eachSampleLevelling(st) ? Levelling::EachSample : Levelling::Walk;
+    auto levelOfSample = [&](std::size_t i) {
+        return sampleLevelling(i, r.levelling, r.R_level_sensor);
     };
     r.tilt_deg = std::acos(std::clamp(up.z(), -1.0, 1.0)) * kRad2Deg;
 
@@ -760,10 +778,11 @@ CalibrationResult batchFit(const std::vector<ImuSample>& samples, const Calibrat
     return cal.refit();
 }
 
-/// The residual that compares two levellings: beyond the sway when both measured it.
-double levellingScore(const CalibrationResult& r, bool swayFree) {
-    if (!r.valid) return std::numeric_limits<double>::infinity();
-    return swayFree ? r.swayFreeResidualPct : r.residualPct;
+/// The residual that compares two levellings: the one the verdict reads (beyond the sway
+/// when measured); infinite for a failed fit.
+double levellingScore(const CalibrationResult& r) {
+    const double v = std::isfinite(r.swayFreeResidualPct) ? r.swayFreeResidualPct : r.residualPct;
+    return r.valid && std::isfinite(v) ? v : std::numeric_limits<double>::infinity();
 }
 
 }  // namespace
@@ -778,9 +797,7 @@ CalibrationResult calibrateSamples(const std::vector<ImuSample>& samples,
     if (!isHorizontalModel(s.model)) return walk;
     s.levelling = Levelling::EachSample;
     CalibrationResult each = batchFit(samples, s);
-    const bool swayFree =
-        std::isfinite(walk.swayFreeResidualPct) && std::isfinite(each.swayFreeResidualPct);
-    const double sw = levellingScore(walk, swayFree), se = levellingScore(each, swayFree);
+    const double sw = levellingScore(walk), se = levellingScore(each);
     CalibrationResult& kept = se < sw ? each : walk;
     const double other = se < sw ? sw : se;
     kept.otherLevellingResidualPct = std::isfinite(other) ? other : NAN;

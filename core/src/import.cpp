@@ -62,22 +62,27 @@ std::string detectFolderFormat(const fs::path& dir) {
     return "";
 }
 
+/// The folder of `file` ("." for a bare file name).
+fs::path folderOf(const fs::path& file) {
+    const fs::path parent = file.parent_path();
+    return parent.empty() ? fs::path(".") : parent;
+}
+
+/// True when `name` is one of the files of a folder recording of `format`.
+bool isMemberName(const std::string& name, const std::string& format) {
+    if (format == "oxford-folder")
+        return name == "accelerometer.csv" || name == "stepcounter.csv" || name == "metadata.txt";
+    if (format == detail::kSunsidedFolderFormat)
+        return name == detail::kSunsidedAccelerometerFile || name == detail::kSunsidedCompassFile ||
+               name == detail::kSunsidedGyroscopeFile;
+    return false;
+}
+
 /// The format of the folder `file` is one of the files of (an Oxford or a sunsided folder,
 /// picked in a file dialog), or "".
 std::string memberOfFolderFormat(const fs::path& file) {
-    const std::string folder = detectFolderFormat(file.parent_path());
-    const std::string name = file.filename().string();
-    const bool member =
-        folder == "oxford-folder"
-            ? name == "accelerometer.csv" || name == "stepcounter.csv" || name == "metadata.txt"
-            : folder == detail::kSunsidedFolderFormat &&
-                  (name == detail::kSunsidedAccelerometerFile ||
-                   name == detail::kSunsidedCompassFile || name == "mpu6050_gyroscope.csv");
-    return member ? folder : "";
-}
-
-bool isFolderFormat(const std::string& format) {
-    return format == "oxford-folder" || format == detail::kSunsidedFolderFormat;
+    const std::string folder = detectFolderFormat(folderOf(file));
+    return isMemberName(file.filename().string(), folder) ? folder : "";
 }
 
 }  // namespace
@@ -141,10 +146,11 @@ Recording importRecording(const std::string& path, const ImportOptions& options)
     }
     // A file of a folder recording (accelerometer.csv of an Oxford folder, picked in a file
     // dialog) stands for its folder.
-    const std::string input = isFolderFormat(format) && !fs::is_directory(path, ec) &&
-                                      !memberOfFolderFormat(fs::path(path)).empty()
-                                  ? fs::path(path).parent_path().string()
-                                  : path;
+    // With --format given, the file need only be named as that format's files are.
+    const std::string input =
+        !fs::is_directory(path, ec) && isMemberName(fs::path(path).filename().string(), format)
+            ? folderOf(fs::path(path)).string()
+            : path;
     Recording rec;
     if (format == "pednav") {
         rec = importNative(path, options.progress);

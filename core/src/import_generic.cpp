@@ -542,11 +542,12 @@ Recording importSunsidedFolder(const std::string& folder, const ProgressFn& prog
     const std::string name = std::string("built-in ") + detail::kSunsidedMappingName;
     Mapping m = detail::parseMapping(detail::sunsidedMappingText(), name);
     // The gyroscope is optional: a folder without its file imports without it.
-    m.files.erase(std::remove_if(m.files.begin() + 1, m.files.end(),
-                                 [&](const FileSpec& f) {
-                                     return !fs::exists(fs::path(folder) / f.file, ec);
-                                 }),
-                  m.files.end());
+    if (!fs::exists(fs::path(folder) / detail::kSunsidedGyroscopeFile, ec))
+        m.files.erase(std::remove_if(m.files.begin(), m.files.end(),
+                                     [](const FileSpec& f) {
+                                         return f.file == detail::kSunsidedGyroscopeFile;
+                                     }),
+                      m.files.end());
     Recording rec = importWithMapping(folder, std::move(m), name, progress);
     rec.meta.sourceFormat = detail::kSunsidedFolderFormat;
     return rec;

@@ -25,6 +25,7 @@ inline constexpr const char* kOxfordValidationFormat = "oxford-validation";
 inline constexpr const char* kSunsidedFolderFormat = "sunsided-folder";
 inline constexpr const char* kSunsidedAccelerometerFile = "mpu6050_accelerometer.csv";
 inline constexpr const char* kSunsidedCompassFile = "hmc5883l_compass.csv";
+inline constexpr const char* kSunsidedGyroscopeFile = "mpu6050_gyroscope.csv";  ///< optional
 /// A folder holding the sunsided accelerometer and compass files.
 bool isSunsidedFolder(const std::string& folder);
 /// A native file converted from one of those (read before `truth_step_event` existed).

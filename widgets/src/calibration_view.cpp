@@ -212,10 +212,11 @@ void CalibrationView::refresh() {
     const int axes[3][2] = {{0, 1}, {0, 2}, {1, 2}};
     for (std::size_t p = 0; p < plots_.size(); ++p) {
         QVector<double> xs, ys;
-        for (const auto& s : samples) {
+        for (std::size_t i = 0; i < samples.size(); ++i) {
+            const ImuSample& s = samples[i];
             if (!s.mag.allFinite()) continue;
             const Eigen::Vector3d v =
-                horizontal ? Eigen::Vector3d(r.R_level_sensor * s.mag) : s.mag;
+                horizontal ? Eigen::Vector3d(calibrator_->levellingOfSample(i) * s.mag) : s.mag;
             xs.push_back(v[axes[p][0]]);
             ys.push_back(v[axes[p][1]]);
         }

@@ -221,10 +221,17 @@ class Calibrator {
     const CalibrationSettings& settings() const { return settings_; }
     std::size_t sampleCount() const { return samples_.size(); }
     const std::vector<ImuSample>& samples() const { return samples_; }
-    /// The raw magnetometer samples rotated into the level frame of the last refit.
+    /// The raw magnetometer samples rotated into the level frame of the last refit (each by
+    /// levellingOfSample), those with a field only.
     std::vector<Eigen::Vector3d> levelledMag() const;
+    /// The levelling of sample i in the last refit: the walk's (CalibrationResult::
+    /// R_level_sensor) or, with Levelling::EachSample, the sample's own gravity's.
+    Eigen::Matrix3d levellingOfSample(std::size_t i) const;
 
   private:
+    /// levellingOfSample for a fit levelled `levelling` by the walk's `R_level_sensor`.
+    Eigen::Matrix3d sampleLevelling(std::size_t i, Levelling levelling,
+                                    const Eigen::Matrix3d& R_level_sensor) const;
     Verdict applyHysteresis(const CalibrationResult& r, std::vector<std::string>& reasons);
 
     CalibrationSettings settings_;

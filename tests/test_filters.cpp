@@ -133,7 +133,7 @@ class TestFilters : public QObject {
         QCOMPARE(b.phaseVoteAmbiguity_deg, 20.0);
         QCOMPARE(b.degenerateLowDensityFraction, 0.0);
         QCOMPARE(StepSettings{}.phaseVoteAmbiguity_deg, 30.0);
-        QCOMPARE(StepSettings{}.degenerateLowDensityFraction, 0.6);
+        QCOMPARE(StepSettings{}.degenerateLowDensityFraction, 0.7);
         QCOMPARE(StepSettings{}.lateralMaxDurationFactor, 1.3);
         QCOMPARE(StepSettings{}.maxStepDurationFactor, 2.5);
         QCOMPARE(StepSettings{}.boutEdgeSteps, 2);

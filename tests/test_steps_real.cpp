@@ -224,9 +224,10 @@ class TestStepsReal : public QObject {
         double f1NoStill = 0;                          // ablation: lateralOpeningMinMotion_ms2 0
         double f1NoReplay = 0, f1NoReplayNoStill = 0;  // ablation: autoMountingReplay off
         double fwdOkNoReplay = 0, matchedNoReplay = 0;
-        double f1NoTurnWindow = 0;              // ablation: lateralTurnRateWindow_s 0
-        int startFwd = 0, startFwdOneEdge = 0;  // ablation: boutEdgeSteps 1
-        int startFwdNoInit = 0;                 // ablation: gaitInitiationForward off
+        double f1NoTurnWindow = 0;                     // ablation: lateralTurnRateWindow_s 0
+        double f1HalfSteps06 = 0, cntHalfSteps06 = 0;  // ablation: degenerateLowDensityFraction 0.6
+        int startFwd = 0, startFwdOneEdge = 0;         // ablation: boutEdgeSteps 1
+        int startFwdNoInit = 0;                        // ablation: gaitInitiationForward off
         int n = 0;
         // Of the first two true steps of the trial, those found (a step ending within the
         // tolerance of the heel strike, once the offset is removed) and typed forward.
@@ -292,6 +293,11 @@ class TestStepsReal : public QObject {
             StepSettings noTurnWindow = autoSettings();
             noTurnWindow.lateralTurnRateWindow_s = 0.0;
             f1NoTurnWindow += evaluateSteps(detectSteps(rec, noTurnWindow).steps, rec.truth).f1;
+            StepSettings shortHalves = autoSettings();
+            shortHalves.degenerateLowDensityFraction = 0.6;  // the default until session 15
+            const auto ev4 = evaluateSteps(detectSteps(rec, shortHalves).steps, rec.truth);
+            f1HalfSteps06 += ev4.f1;
+            cntHalfSteps06 += ev4.countError_pct;
             StepSettings oneEdge = autoSettings();
             oneEdge.boutEdgeSteps = 1;
             startFwd += startsForward(rec, steps, ev.offset_s);
@@ -310,6 +316,8 @@ class TestStepsReal : public QObject {
         f1NoReplay /= n;
         f1NoReplayNoStill /= n;
         f1NoTurnWindow /= n;
+        f1HalfSteps06 /= n;
+        cntHalfSteps06 /= n;
         cntNoPivot /= n;
         const double fwd = fwdOk / matched;
         const double fwdNoVote = fwdOkNoVote / matchedNoVote;
@@ -341,6 +349,13 @@ class TestStepsReal : public QObject {
             "window %.4f",
             f1NoStill, f1NoTurnWindow);
         QVERIFY(f1 >= f1NoTurnWindow + 0.001);
+        // degenerateLowDensityFraction 0.7 (0.6 before the fifteenth session): a stopping
+        // walker's half steps up to 0.7 of the walk's step duration are merged; F1 0.9770 →
+        // 0.9791, count error 1.65 → 1.49 % (10-1, 12-1 and 3-1 gain, no trial loses).
+        qInfo("  with degenerateLowDensityFraction 0.6: mean F1 %.4f, mean count error %.2f %%",
+              f1HalfSteps06, cntHalfSteps06);
+        QVERIFY(f1 >= f1HalfSteps06 + 0.001);
+        QVERIFY(cnt <= cntHalfSteps06);
         // autoMountingReplay: the first seconds projected again on the learnt axis each time
         // it moves (docs/validation.md, "The first seconds projected again"): typed forward
         // 98.6 % -> 99.5 %, F1 0.9770 either way. With it, the lateral opening check no

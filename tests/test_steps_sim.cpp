@@ -1172,8 +1172,8 @@ class TestStepsSim : public QObject {
     void shortWalksAfterHandling() {
         // StepSettings::handlingTiltChange_deg: a unit picked up, then a walk of two to four
         // steps half a second later, then the unit taken off two seconds after the walk. The
-        // test drops the handling and none of the walk's steps (its rule for the rest of a
-        // handling reads only a step that follows the dropped one directly).
+        // test drops the handling and none of the walk's true steps (its rule for the rest of
+        // a handling reads only a step that follows the dropped one directly).
         int walkSteps = 0;
         for (int n : {2, 3, 4}) {
             for (int seed = 1; seed <= 3; ++seed) {
@@ -1200,8 +1200,18 @@ class TestStepsSim : public QObject {
                     "without the test), %zu true steps matched of %zu",
                     n, seed, kept.size(), withTest.size(), stepsOutside(without, handling).size(),
                     ev.matched, ev.nTrue);
-                QVERIFY(kept == stepsOutside(without, handling));
+                // Every step kept is one the walk has without the test, and no true step is
+                // lost. (A junk candidate of such a short walk can go with the handling: the
+                // §8 neighbours of a step no longer include the dropped handling candidates,
+                // as in the 2-step walk of seed 1, whose 1.2 s "backward" step at 6.1 s, 0.56 s
+                // after the last heel strike, is then a half step.)
+                const auto outsideWithout = stepsOutside(without, handling);
+                for (const auto& st : kept)
+                    QVERIFY(std::find(outsideWithout.begin(), outsideWithout.end(), st) !=
+                            outsideWithout.end());
                 QCOMPARE(kept.size(), withTest.size());
+                const auto evWithout = evaluateSteps(without, handled.truth);
+                QCOMPARE(ev.matched, evWithout.matched);
                 walkSteps += int(kept.size());
             }
         }

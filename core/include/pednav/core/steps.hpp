@@ -233,7 +233,7 @@ struct StepSettings {
     /// degenerate (addition): a frontal step below the §7 area-density threshold and shorter
     /// than this × its same-axis neighbours' median duration is half of a step (a slow or stopping
     /// walker's vertical signal crosses its mean twice per step). 0: off.
-    double degenerateLowDensityFraction = 0.6;
+    double degenerateLowDensityFraction = 0.7;
     double degenerateNeighbourhood_s =
         3.0;                     ///< neighbours farther than this do not count in that median [s]
     bool typeCorrection = true;  ///< re-check a step whose type differs from its 4 neighbours

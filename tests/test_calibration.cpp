@@ -236,6 +236,40 @@ class TestCalibration : public QObject {
             worstCal, worstStep, worstAligned);
     }
 
+    void reversedGyroAxisIsFound() {
+        // GyroFieldAgreement on walked calibration circles: the gyro as simulated agrees with
+        // the calibrated field's rotation, no warning; with one of its axes reversed (a
+        // mapping's sign wrong) the check names that axis, and the field calibration is the
+        // same. The turn is about the vertical: z reversed stands out most; a horizontal axis
+        // only through the trunk's sway and the unit's tilt.
+        for (std::uint64_t seed = 1; seed <= 3; ++seed) {
+            const sim::ScenarioSettings s = harshCircle(seed);
+            const sim::SimulatedWalk w = sim::simulate(s);
+            const Recording cal = until(w.recording, calibrationEnd(w.recording));
+            const CalibrationResult r = calibrateRecording(cal, {});
+            const GyroFieldAgreement& g = r.gyroAgreement;
+            QVERIFY(g.valid);
+            QCOMPARE(g.best, 0);
+            QVERIFY2(g.correlation[0] > 0.8, qPrintable(QString::number(g.correlation[0])));
+            QVERIFY(r.warnings.empty());
+            Recording reversed = cal;
+            for (Channel& c : reversed.channels)
+                if (c.kind == ChannelKind::AngularRate)
+                    for (double& v : c.axes[2]) v = -v;
+            const CalibrationResult rz = calibrateRecording(reversed, {});
+            std::printf(
+                "seed %d: agreement %+.2f as simulated; z reversed: %+.2f as given, best "
+                "'%s' %+.2f\n",
+                int(seed), g.correlation[0], rz.gyroAgreement.correlation[0],
+                reversedAxesName(rz.gyroAgreement.best).c_str(),
+                rz.gyroAgreement.correlation[std::size_t(rz.gyroAgreement.best)]);
+            QCOMPARE(rz.gyroAgreement.best, 4);
+            QCOMPARE(rz.warnings.size(), std::size_t(1));
+            QVERIFY(rz.warnings.front().find("gyro's z axis seems reversed") != std::string::npos);
+            QVERIFY((rz.offset_sensor - r.offset_sensor).norm() < 1e-9);
+        }
+    }
+
     void swayIsTakenOutOfTheResidual() {
         // CalibrationSettings::swayWindow_s: on a walked circle much of the residual is the
         // vertical field the trunk's sway tilts into the levelled plane; the gyro measures

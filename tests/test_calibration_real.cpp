@@ -165,6 +165,46 @@ class TestCalibrationReal : public QObject {
         }
     }
 
+    void gyroAgreesWithTheField() {
+        // GyroFieldAgreement: the field a tumbled or turned unit sees rotates in the sensor
+        // frame as its gyro says, with the mapping's signs (samples/mappings/sunsided-set2.json
+        // reverses gyro x as the source's README says, and gyro y as these recordings say).
+        // With gyro y as the README has it, the check finds the reversed axis.
+        PEDNAV_REQUIRE_SHARED_DATA(dir);
+        CalibrationSettings cs;
+        cs.model = CompassModel::Ellipsoid;
+        int warned = 0;
+        for (const char* name :
+             {"full-sphere", "roll-and-tilt-at-45-90", "rotate-ccw-around-x-pointing-forward",
+              "rotate-ccw-around-y-pointing-left"}) {
+            const Recording rec = load(dir, name);
+            const CalibrationResult r = calibrateRecording(rec, cs);
+            const GyroFieldAgreement& g = r.gyroAgreement;
+            std::printf("%s: field turned %.0f deg, agreement as mapped %+.2f (best: '%s' %+.2f)\n",
+                        name, g.rotationSeen_deg, g.correlation[0],
+                        reversedAxesName(g.best).c_str(), g.correlation[std::size_t(g.best)]);
+            QVERIFY2(g.valid, name);
+            QVERIFY2(g.correlation[0] >= 0.85, name);
+            QVERIFY2(r.warnings.empty(), name);
+            Recording asReadme = rec;
+            for (Channel& c : asReadme.channels)
+                if (c.kind == ChannelKind::AngularRate)
+                    for (double& v : c.axes[1]) v = -v;
+            const CalibrationResult w = calibrateRecording(asReadme, cs);
+            if (!w.warnings.empty()) {
+                ++warned;
+                QCOMPARE(w.gyroAgreement.best, 2);  // y
+                QVERIFY2(
+                    w.warnings.front().find("gyro's y axis seems reversed") != std::string::npos,
+                    w.warnings.front().c_str());
+            }
+            QCOMPARE(w.fit.offset, r.fit.offset);  // the field calibration is the same
+        }
+        // The x rotation turns about x only, where a reversed y changes little: the other
+        // three say it.
+        QCOMPARE(warned, 3);
+    }
+
     void gyroBiasAgreesWithStandStill() {
         PEDNAV_REQUIRE_SHARED_DATA(dir);
         const CalibrationResult still =

@@ -98,6 +98,7 @@ int cmdCalibrate(int argc, char** argv) {
         std::cerr << line << "\n";
     }
     for (const auto& why : r.reasons) std::cerr << "calibrate: reason: " << why << "\n";
+    for (const auto& w : r.warnings) std::cerr << "calibrate: warning: " << w << "\n";
     if (r.gyroBias.valid) {
         std::snprintf(line, sizeof line, "calibrate: gyro bias %.3f +- %.3f deg/s",
                       r.gyroBias.bias_rps * 57.29577951308232,

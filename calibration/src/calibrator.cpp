@@ -728,6 +728,31 @@ const CalibrationResult& Calibrator::refit() {
         r.gyroBias = r.gyroStill;
     }
 
+    // The axis check: a 3-axis gyro against the calibrated field's rotation.
+    if (r.valid && !gyroVerticalOnly_ && gyroMissing_ * 20 < n) {
+        r.gyroAgreement = gyroFieldAgreement(samples_, r.offset_sensor, r.matrix_sensor, st);
+        const GyroFieldAgreement& g = r.gyroAgreement;
+        const double asGiven = g.correlation[0], best = g.correlation[std::size_t(g.best)];
+        if (g.valid && g.best != 0 && best >= st.agreementReversedAtLeast &&
+            asGiven <= best - st.agreementMargin) {
+            const std::string axes = reversedAxesName(g.best);
+            std::string named;  // "y axis seems", "x and z axes seem"
+            for (std::size_t k = 0; k < axes.size(); ++k)
+                named += (k == 0                 ? ""
+                          : k + 1 == axes.size() ? " and "
+                                                 : ", ") +
+                         std::string(1, axes[k]);
+            named += axes.size() > 1 ? " axes seem" : " axis seems";
+            char line[320];
+            std::snprintf(line, sizeof line,
+                          "the gyro's %s reversed: the field turns against its rate "
+                          "(agreement %+.2f as given, %+.2f with %s reversed); check the "
+                          "unit's axis signs (in a column mapping: scale -1)",
+                          named.c_str(), asGiven, best, axes.c_str());
+            r.warnings.push_back(line);
+        }
+    }
+
     r.rawVerdict = classify(r, st, 0.0, nullptr);
     std::vector<std::string> reasons;
     r.verdict = applyHysteresis(r, reasons);

@@ -267,6 +267,7 @@ void CalibrationView::refresh() {
                           .arg(static_cast<qulonglong>(r.inliers)));
     QStringList why;
     for (const auto& m : r.reasons) why << QString::fromStdString("• " + m);
+    for (const auto& m : r.warnings) why << QString::fromStdString("⚠ " + m);
     reasons_->setText(why.join("\n"));
     accept_->setEnabled(r.valid && r.verdict != Verdict::Bad);
     emit resultChanged();

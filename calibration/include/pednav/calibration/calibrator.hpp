@@ -19,6 +19,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <array>
 #include <cmath>
 #include <cstddef>
 #include <optional>
@@ -92,6 +93,19 @@ struct CalibrationSettings {
     /// (default 6).
     double swayMaxVerticalRatio = 6.0;
 
+    // Axis check (a 3-axis gyro against the calibrated field; gyroFieldAgreement).
+    /// The check needs the field to have turned this far in the sensor frame
+    /// (GyroFieldAgreement::rotationSeen_deg; default 180°: a turn about the vertical turns
+    /// a field 27° from the vertical by 0.45 of the turn).
+    double agreementMinRotation_deg = 180.0;
+    /// Warn when the gyro with some axes reversed agrees at least this well with the field's
+    /// rotation (correlation; default 0.8) ...
+    double agreementReversedAtLeast = 0.8;
+    /// ... and at least this much better than the gyro as given (default 0.3).
+    double agreementMargin = 0.3;
+    /// Low-pass of the field and the rate before the comparison (default 2 Hz).
+    double agreementLowPass_hz = 2.0;
+
     // Incremental use.
     std::size_t refitEvery =
         50;  ///< samples between automatic refits, 0: on demand only (default 50)
@@ -149,6 +163,23 @@ struct CalibrationSettings {
     double quasiStatic_mps2 = 0.5;
 };
 
+/// How well a 3-axis gyro agrees with the rotation of the calibrated field in the sensor
+/// frame: a field fixed in the world turns in the sensor frame as db/dt = −ω × b, so the
+/// correlation of db/dt with −ω × b is near 1 when the gyro's axes and signs are the
+/// magnetometer's, and far from it when a gyro axis is reversed (a mapping's sign wrong).
+/// The correlation is computed for the gyro as given and for each pattern of reversed axes.
+struct GyroFieldAgreement {
+    bool valid = false;  ///< enough rotation and samples for the check
+    /// How far the field turned in the sensor frame [°], counted in steps of 5° (so that the
+    /// magnetometer's noise adds nothing; the gyro's bias would).
+    double rotationSeen_deg = 0.0;
+    /// Correlation per sign pattern; index bit 0: gyro x reversed, bit 1: y, bit 2: z.
+    std::array<double, 8> correlation{};
+    int best = 0;  ///< the pattern that agrees best
+};
+/// The pattern's name: "" (as given), "x", "y", "xy", ..., "xyz".
+std::string reversedAxesName(int pattern);
+
 /// A gyro bias estimate [rad/s] about the vertical, with its standard error.
 struct GyroBiasEstimate {
     bool valid = false;
@@ -200,6 +231,12 @@ struct CalibrationResult {
     GyroBiasEstimate gyroBias;   ///< inverse-variance combination of the two
     Eigen::Vector3d gyroStillXyz_rps = Eigen::Vector3d::Constant(NAN);  ///< 3-axis bias at rest
     double still_s = 0.0;  ///< total stand-still time found
+
+    /// The gyro against the calibrated field (3-axis gyro only), and what it says.
+    GyroFieldAgreement gyroAgreement;
+    /// Problems of the recording that do not change the verdict (e.g. a gyro axis that
+    /// seems reversed), for the operator.
+    std::vector<std::string> warnings;
 };
 
 class Calibrator {
@@ -251,6 +288,12 @@ class Calibrator {
     int upgradeCount_ = 0;
     bool haveVerdict_ = false;
 };
+
+/// gyroFieldAgreement of `samples` (3-axis gyro, magnetometer) with the field calibrated as
+/// matrix·(raw − offset): the correlation for each sign pattern, over the samples with both.
+GyroFieldAgreement gyroFieldAgreement(const std::vector<ImuSample>& samples,
+                                      const Eigen::Vector3d& offset, const Eigen::Matrix3d& matrix,
+                                      const CalibrationSettings& settings);
 
 /// Classifies quality metrics against the thresholds, relaxed by `relax` (0:
 /// strict). Appends the reasons for anything short of good.

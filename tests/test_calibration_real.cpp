@@ -191,11 +191,16 @@ class TestCalibrationReal : public QObject {
                 if (c.kind == ChannelKind::AngularRate)
                     for (double& v : c.axes[1]) v = -v;
             const CalibrationResult w = calibrateRecording(asReadme, cs);
+            std::printf("  with gyro y as the README has it: %+.2f (best: '%s' %+.2f)%s\n",
+                        w.gyroAgreement.correlation[0],
+                        reversedAxesName(w.gyroAgreement.best).c_str(),
+                        w.gyroAgreement.correlation[std::size_t(w.gyroAgreement.best)],
+                        w.warnings.empty() ? "" : ", warned");
             if (!w.warnings.empty()) {
                 ++warned;
                 QCOMPARE(w.gyroAgreement.best, 2);  // y
                 QVERIFY2(
-                    w.warnings.front().find("gyro's y axis seems reversed") != std::string::npos,
+                    w.warnings.front().find("gyro's y axis were reversed") != std::string::npos,
                     w.warnings.front().c_str());
             }
             QCOMPARE(w.fit.offset, r.fit.offset);  // the field calibration is the same
@@ -222,8 +227,9 @@ class TestCalibrationReal : public QObject {
             still.gyroStillXyz_rps.y() * 180 / kPi, still.gyroStillXyz_rps.z() * 180 / kPi,
             walk.gyroWalk.bias_rps * 180 / kPi, walk.gyroWalk.sigma_rps * 180 / kPi, d);
         // The walk estimate is bias + (gyro scale − 1) · mean turn rate: two turns the
-        // same way at ~30 deg/s make a 2 % scale error (MPU6050: +-3 %) look like
-        // 0.6 deg/s of bias. Tolerance: 3 % of the mean rate plus 3 sigma.
+        // same way at ~30 deg/s make a 1 % scale error (MPU6050: +-3 %) look like
+        // 0.3 deg/s of bias (measured: 0.19 deg/s since the mapping reverses gyro y; 0.47
+        // before). Tolerance: 3 % of the mean rate plus 3 sigma.
         const double meanRate_dps = 720.0 / 24.0;
         std::printf("tolerance %.3f dps\n",
                     0.03 * meanRate_dps + 3 * walk.gyroWalk.sigma_rps * 180 / kPi);

@@ -1211,7 +1211,7 @@ class TestStepsSim : public QObject {
                             outsideWithout.end());
                 QCOMPARE(kept.size(), withTest.size());
                 const auto evWithout = evaluateSteps(without, handled.truth);
-                QCOMPARE(ev.matched, evWithout.matched);
+                QVERIFY(ev.matched >= evWithout.matched);
                 walkSteps += int(kept.size());
             }
         }

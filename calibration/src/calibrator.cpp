@@ -226,6 +226,23 @@ int levelOf(Verdict v) {
 }  // namespace
 
 namespace {
+/// The warning for a gyro whose axes disagree with the magnetometer's (GyroFieldAgreement).
+std::string axisWarningText(const GyroFieldAgreement& g) {
+    const std::string axes = reversedAxesName(g.best);
+    std::string named;  // "y", "x and z", "x, y and z"
+    for (std::size_t k = 0; k < axes.size(); ++k)
+        named += (k == 0 ? "" : k + 1 == axes.size() ? " and " : ", ") + std::string(1, axes[k]);
+    const bool one = axes.size() == 1;
+    char line[400];
+    std::snprintf(line, sizeof line,
+                  "the gyro and the magnetometer disagree about the unit's rotation (agreement "
+                  "%+.2f), as if the gyro's %s were reversed (%+.2f with %s reversed); check "
+                  "the axis signs of both sensors (in a column mapping: scale -1%s)",
+                  g.correlation[0], (named + (one ? " axis" : " axes")).c_str(),
+                  g.correlation[std::size_t(g.best)], named.c_str(), one ? "" : " on each");
+    return line;
+}
+
 /// Each-sample levelling applies to the 2-D models only.
 bool eachSampleLevelling(const CalibrationSettings& s) {
     return s.levelling == Levelling::EachSample && isHorizontalModel(s.model);
@@ -394,6 +411,7 @@ void Calibrator::reset() {
     lastRate_.setZero();
     gyroMissing_ = 0;
     gyroVerticalOnly_ = false;
+    axisWarning_ = false;
     sinceRefit_ = 0;
     result_ = CalibrationResult{};
     result_.model = settings_.model;
@@ -730,27 +748,20 @@ const CalibrationResult& Calibrator::refit() {
 
     // The axis check: a 3-axis gyro against the calibrated field's rotation.
     if (r.valid && !gyroVerticalOnly_ && gyroMissing_ * 20 < n) {
-        r.gyroAgreement = gyroFieldAgreement(samples_, r.offset_sensor, r.matrix_sensor, st);
+        AgreementFrame frame;
+        if (horizontal) frame.R_level_sensor = r.R_level_sensor;
+        frame.gyroBias_rps = r.gyroStillXyz_rps;
+        r.gyroAgreement = gyroFieldAgreement(samples_, r.offset_sensor, r.matrix_sensor, st, frame);
         const GyroFieldAgreement& g = r.gyroAgreement;
         const double asGiven = g.correlation[0], best = g.correlation[std::size_t(g.best)];
-        if (g.valid && g.best != 0 && best >= st.agreementReversedAtLeast &&
-            asGiven <= best - st.agreementMargin) {
-            const std::string axes = reversedAxesName(g.best);
-            std::string named;  // "y axis seems", "x and z axes seem"
-            for (std::size_t k = 0; k < axes.size(); ++k)
-                named += (k == 0                 ? ""
-                          : k + 1 == axes.size() ? " and "
-                                                 : ", ") +
-                         std::string(1, axes[k]);
-            named += axes.size() > 1 ? " axes seem" : " axis seems";
-            char line[320];
-            std::snprintf(line, sizeof line,
-                          "the gyro's %s reversed: the field turns against its rate "
-                          "(agreement %+.2f as given, %+.2f with %s reversed); check the "
-                          "unit's axis signs (in a column mapping: scale -1)",
-                          named.c_str(), asGiven, best, axes.c_str());
-            r.warnings.push_back(line);
-        }
+        const bool reversed = g.valid && g.best != 0 && best >= st.agreementReversedAtLeast;
+        // Latched while refits come in (live): raised at the full margin, cleared once the
+        // gyro as given is within half of it.
+        if (reversed && asGiven <= best - st.agreementMargin)
+            axisWarning_ = true;
+        else if (!reversed || asGiven > best - 0.5 * st.agreementMargin)
+            axisWarning_ = false;
+        if (axisWarning_) r.warnings.push_back(axisWarningText(g));
     }
 
     r.rawVerdict = classify(r, st, 0.0, nullptr);

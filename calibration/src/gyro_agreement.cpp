@@ -12,6 +12,9 @@ namespace pednav::calibration {
 namespace {
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kTurnStep_rad = 5.0 * kPi / 180.0;  ///< well above the field's noise
+constexpr double kMaxGap_s = 0.2;          ///< a longer gap between samples starts a new run
+constexpr std::size_t kMaxPoints = 20000;  ///< points read at most (a stride beyond)
+constexpr double kTie = 0.03;              ///< correlations this close are a tie
 
 Eigen::Vector3d signs(int pattern) {
     return {(pattern & 1) ? -1.0 : 1.0, (pattern & 2) ? -1.0 : 1.0, (pattern & 4) ? -1.0 : 1.0};
@@ -28,47 +31,72 @@ std::string reversedAxesName(int pattern) {
 
 GyroFieldAgreement gyroFieldAgreement(const std::vector<ImuSample>& samples,
                                       const Eigen::Vector3d& offset, const Eigen::Matrix3d& matrix,
-                                      const CalibrationSettings& settings) {
+                                      const CalibrationSettings& settings,
+                                      const AgreementFrame& frame) {
     GyroFieldAgreement a;
-    // Low-passed field (calibrated) and rate, on the samples that have both; a gap longer
-    // than 0.1 s restarts the filters.
+    const bool levelled = frame.R_level_sensor.has_value();
+    const Eigen::Vector3d bias =
+        frame.gyroBias_rps.allFinite() ? frame.gyroBias_rps : Eigen::Vector3d::Zero();
+    // Low-passed field (calibrated) and rate (bias removed), on the samples that have both;
+    // a sample not after the last one is skipped, a gap longer than kMaxGap_s starts a new
+    // run (no difference is taken across runs).
     struct Point {
         double t;
         Eigen::Vector3d b, w;
+        std::size_t run;
     };
     std::vector<Point> pts;
     pts.reserve(samples.size());
+    std::size_t run = 0;
+    const double wc = 2.0 * kPi * settings.agreementLowPass_hz;
     for (const ImuSample& s : samples) {
         if (!s.mag.allFinite() || !s.gyro_rps.allFinite() || s.gyroVerticalOnly) continue;
-        const Eigen::Vector3d b = matrix * (s.mag - offset);
-        if (pts.empty() || !(s.time_s - pts.back().t > 0.0) || s.time_s - pts.back().t > 0.1) {
-            pts.push_back({s.time_s, b, s.gyro_rps});
+        const Eigen::Vector3d b = matrix * (s.mag - offset), w = s.gyro_rps - bias;
+        if (!pts.empty() && !(s.time_s > pts.back().t)) continue;
+        if (pts.empty() || s.time_s - pts.back().t > kMaxGap_s) {
+            pts.push_back({s.time_s, b, w, ++run});
             continue;
         }
-        const double k =
-            1.0 - std::exp(-2.0 * kPi * settings.agreementLowPass_hz * (s.time_s - pts.back().t));
+        const double x = wc * (s.time_s - pts.back().t), k = x / (1.0 + x);  // first order
         const Point& p = pts.back();
-        pts.push_back({s.time_s, p.b + k * (b - p.b), p.w + k * (s.gyro_rps - p.w)});
+        pts.push_back({s.time_s, p.b + k * (b - p.b), p.w + k * (w - p.w), run});
     }
+    // A long recording is read with a stride (the live calibrator refits as it grows).
+    const std::size_t stride = std::max<std::size_t>(1, pts.size() / kMaxPoints);
     std::array<double, 8> dot{};
     std::array<double, 8> predSq{};
     double rateSq = 0.0, fieldTurn = 0.0;  // [rad]
     Eigen::Vector3d turnRef = Eigen::Vector3d::Constant(NAN);
     std::size_t used = 0;
-    for (std::size_t i = 1; i + 1 < pts.size(); ++i) {
-        const double dt = pts[i + 1].t - pts[i - 1].t;
-        if (!(dt > 0.0 && dt < 0.2)) continue;
-        const Eigen::Vector3d db = (pts[i + 1].b - pts[i - 1].b) / dt;
-        const double norm = pts[i].b.norm();
+    for (std::size_t i = 1; i + 1 < pts.size(); i += stride) {
+        const Point &p0 = pts[i - 1], &p = pts[i], &p1 = pts[i + 1];
+        if (p0.run != p.run || p1.run != p.run) continue;
+        const double dt = p1.t - p0.t;
+        const double norm = p.b.norm();
         if (!(norm > 0.0)) continue;
+        Eigen::Vector3d db = (p1.b - p0.b) / dt, b = p.b;
+        if (levelled) {
+            // 2-D models: the field's horizontal part turns with the rate about the vertical
+            // (their vertical component keeps the unobservable vertical hard iron).
+            db = *frame.R_level_sensor * db;
+            db.z() = 0.0;
+            b = *frame.R_level_sensor * b;
+        }
         rateSq += db.squaredNorm();
-        for (int p = 0; p < 8; ++p) {
-            const Eigen::Vector3d pred = -(signs(p).cwiseProduct(pts[i].w)).cross(pts[i].b);
-            dot[static_cast<std::size_t>(p)] += db.dot(pred);
-            predSq[static_cast<std::size_t>(p)] += pred.squaredNorm();
+        for (int q = 0; q < 8; ++q) {
+            const Eigen::Vector3d w = signs(q).cwiseProduct(p.w);
+            Eigen::Vector3d pred;
+            if (levelled) {
+                const double wz = frame.R_level_sensor->row(2).dot(w);
+                pred = Eigen::Vector3d(wz * b.y(), -wz * b.x(), 0.0);  // −(wz ẑ) × b
+            } else {
+                pred = -w.cross(b);
+            }
+            dot[static_cast<std::size_t>(q)] += db.dot(pred);
+            predSq[static_cast<std::size_t>(q)] += pred.squaredNorm();
         }
         // The field's turn, counted in steps of kTurnStep_rad so that its noise adds nothing.
-        const Eigen::Vector3d u = pts[i].b / norm;
+        const Eigen::Vector3d u = p.b / norm;
         if (!turnRef.allFinite()) turnRef = u;
         const double step = std::acos(std::clamp(u.dot(turnRef), -1.0, 1.0));
         if (step >= kTurnStep_rad) {
@@ -77,11 +105,21 @@ GyroFieldAgreement gyroFieldAgreement(const std::vector<ImuSample>& samples,
         }
         ++used;
     }
-    for (int p = 0; p < 8; ++p) {
-        const auto k = static_cast<std::size_t>(p);
+    for (int q = 0; q < 8; ++q) {
+        const auto k = static_cast<std::size_t>(q);
         const double d = std::sqrt(rateSq * predSq[k]);
         a.correlation[k] = d > 0.0 ? dot[k] / d : 0.0;
-        if (a.correlation[k] > a.correlation[static_cast<std::size_t>(a.best)]) a.best = p;
+    }
+    // The best pattern, and among those within kTie of it the one that reverses fewest axes
+    // (axes the motion hardly exercised score alike either way).
+    const double top = *std::max_element(a.correlation.begin(), a.correlation.end());
+    int fewest = 4;
+    for (int q = 0; q < 8; ++q) {
+        const int reversed = (q & 1) + ((q >> 1) & 1) + ((q >> 2) & 1);
+        if (a.correlation[static_cast<std::size_t>(q)] >= top - kTie && reversed < fewest) {
+            fewest = reversed;
+            a.best = q;
+        }
     }
     a.rotationSeen_deg = fieldTurn * 180.0 / kPi;
     a.valid = used >= 100 && a.rotationSeen_deg >= settings.agreementMinRotation_deg;

@@ -95,16 +95,18 @@ struct CalibrationSettings {
 
     // Axis check (a 3-axis gyro against the calibrated field; gyroFieldAgreement).
     /// The check needs the field to have turned this far in the sensor frame
-    /// (GyroFieldAgreement::rotationSeen_deg; default 180°: a turn about the vertical turns
-    /// a field 27° from the vertical by 0.45 of the turn).
-    double agreementMinRotation_deg = 180.0;
+    /// (GyroFieldAgreement::rotationSeen_deg; default 120°: a turn about the vertical turns
+    /// a field 27° from the vertical by 0.45 of the turn, one walked circle by 146-172°).
+    double agreementMinRotation_deg = 120.0;
     /// Warn when the gyro with some axes reversed agrees at least this well with the field's
     /// rotation (correlation; default 0.8) ...
     double agreementReversedAtLeast = 0.8;
     /// ... and at least this much better than the gyro as given (default 0.3).
     double agreementMargin = 0.3;
-    /// Low-pass of the field and the rate before the comparison (default 2 Hz).
-    double agreementLowPass_hz = 2.0;
+    /// Low-pass of the field and the rate before the comparison (default 0.3 Hz: below a
+    /// walker's sway, which the 2-D check does not model; a walked circle then agrees at
+    /// 0.92-0.97, 0.55-0.75 at 2 Hz).
+    double agreementLowPass_hz = 0.3;
 
     // Incremental use.
     std::size_t refitEvery =
@@ -274,6 +276,7 @@ class Calibrator {
     CalibrationSettings settings_;
     std::vector<ImuSample> samples_;
     std::vector<Eigen::Vector3d> gravityLp_;  ///< low-passed acceleration per sample
+    bool axisWarning_ = false;                ///< the axis check's warning, latched across refits
     /// CalibrationSettings::swayWindow_s, kept as the samples arrive: the gyro's rotation
     /// since the first sample (trapezoid; a sample without a rate holds the last one), its
     /// prefix sums (one more entry), the samples without a rate, and whether any came from
@@ -289,11 +292,23 @@ class Calibrator {
     bool haveVerdict_ = false;
 };
 
+/// How gyroFieldAgreement compares: the whole 3-D field (the ellipsoid model), or, with
+/// R_level_sensor, only the field's horizontal part against the rate about the vertical (the
+/// 2-D models, whose vertical component keeps the vertical hard iron they cannot observe).
+struct AgreementFrame {
+    std::optional<Eigen::Matrix3d> R_level_sensor;
+    /// Gyro bias removed first [rad/s, sensor frame] (e.g. the stand-still one); NaN: none.
+    Eigen::Vector3d gyroBias_rps = Eigen::Vector3d::Constant(NAN);
+};
+
 /// gyroFieldAgreement of `samples` (3-axis gyro, magnetometer) with the field calibrated as
 /// matrix·(raw − offset): the correlation for each sign pattern, over the samples with both.
+/// The best pattern is the one that reverses fewest axes among those within 0.03 of the top
+/// correlation.
 GyroFieldAgreement gyroFieldAgreement(const std::vector<ImuSample>& samples,
                                       const Eigen::Vector3d& offset, const Eigen::Matrix3d& matrix,
-                                      const CalibrationSettings& settings);
+                                      const CalibrationSettings& settings,
+                                      const AgreementFrame& frame = {});
 
 /// Classifies quality metrics against the thresholds, relaxed by `relax` (0:
 /// strict). Appends the reasons for anything short of good.

@@ -253,10 +253,7 @@ class TestCalibration : public QObject {
             std::printf("seed %d: agreement %+.2f as simulated\n", int(seed), g.correlation[0]);
             QVERIFY2(g.correlation[0] > 0.5, qPrintable(QString::number(g.correlation[0])));
             QVERIFY(r.warnings.empty());
-            Recording reversed = cal;
-            for (Channel& c : reversed.channels)
-                if (c.kind == ChannelKind::AngularRate)
-                    for (double& v : c.axes[2]) v = -v;
+            const Recording reversed = test::withAxisReversed(cal, ChannelKind::AngularRate, 2);
             const CalibrationResult rz = calibrateRecording(reversed, {});
             std::printf(
                 "seed %d: agreement %+.2f as simulated; z reversed: %+.2f as given, best "
@@ -382,10 +379,7 @@ class TestCalibration : public QObject {
 
         // The axis check's warning, fed the same way with gyro z reversed: raised once the
         // field has turned far enough, then held (latched) to the end.
-        Recording reversed = cal;
-        for (Channel& ch : reversed.channels)
-            if (ch.kind == ChannelKind::AngularRate)
-                for (double& v : ch.axes[2]) v = -v;
+        const Recording reversed = test::withAxisReversed(cal, ChannelKind::AngularRate, 2);
         Calibrator cr(cs);
         int raised = 0, cleared = 0;
         bool warned = false;

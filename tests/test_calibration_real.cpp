@@ -186,10 +186,7 @@ class TestCalibrationReal : public QObject {
             QVERIFY2(g.valid, name);
             QVERIFY2(g.correlation[0] >= 0.85, name);
             QVERIFY2(r.warnings.empty(), name);
-            Recording asReadme = rec;
-            for (Channel& c : asReadme.channels)
-                if (c.kind == ChannelKind::AngularRate)
-                    for (double& v : c.axes[1]) v = -v;
+            const Recording asReadme = test::withAxisReversed(rec, ChannelKind::AngularRate, 1);
             const CalibrationResult w = calibrateRecording(asReadme, cs);
             std::printf("  with gyro y as the README has it: %+.2f (best: '%s' %+.2f)%s\n",
                         w.gyroAgreement.correlation[0],

@@ -83,6 +83,13 @@ Recording withoutChannel(Recording r, ChannelKind kind) {
     return r;
 }
 
+Recording withAxisReversed(Recording r, ChannelKind kind, std::size_t axis) {
+    for (Channel& c : r.channels)
+        if (c.kind == kind && axis < c.axes.size())
+            for (double& v : c.axes[axis]) v = -v;
+    return r;
+}
+
 Recording handledCopy(const Recording& worn, double onAt, double offAt, double handle_s) {
     const Eigen::Vector3d axis = Eigen::Vector3d(1.0, 0.4, 0.2).normalized();
     const Eigen::Vector3d shake = Eigen::Vector3d(0.3, 0.2, 1.0);

@@ -42,6 +42,8 @@ EdgeFrontal edgeStepFrontal(const Recording& rec, const StepSettings& settings);
 double median(std::vector<double> x);
 /// The recording without its channels of this kind (a unit without a gyro, ...).
 Recording withoutChannel(Recording r, ChannelKind kind);
+/// The recording with one axis of its channels of this kind reversed (a mapping's sign wrong).
+Recording withAxisReversed(Recording r, ChannelKind kind, std::size_t axis);
 /// StepSettings::handlingTiltChange_deg: `worn` as a unit that is picked up from a table (80°
 /// away from its worn attitude) and put on within handle_s from onAt, and taken off and laid
 /// down the same way from offAt; the hand moves it by up to 3 m/s² at 1.4 Hz meanwhile.

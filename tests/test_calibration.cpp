@@ -240,8 +240,8 @@ class TestCalibration : public QObject {
         // GyroFieldAgreement on walked calibration circles: the gyro as simulated agrees with
         // the calibrated field's rotation, no warning; with one of its axes reversed (a
         // mapping's sign wrong) the check names that axis, and the field calibration is the
-        // same. The turn is about the vertical: z reversed stands out most; a horizontal axis
-        // only through the trunk's sway and the unit's tilt.
+        // same. The 2-D model compares the rate about the vertical only: z reversed is what it
+        // can see on a unit tilted by at most 25°.
         for (std::uint64_t seed = 1; seed <= 10; ++seed) {
             const sim::ScenarioSettings s = harshCircle(seed);
             const sim::SimulatedWalk w = sim::simulate(s);

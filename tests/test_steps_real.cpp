@@ -349,9 +349,10 @@ class TestStepsReal : public QObject {
             "window %.4f",
             f1NoStill, f1NoTurnWindow);
         QVERIFY(f1 >= f1NoTurnWindow + 0.001);
-        // degenerateLowDensityFraction 0.7 (0.6 before the fifteenth session): a stopping
-        // walker's half steps up to 0.7 of the walk's step duration are merged; F1 0.9770 →
-        // 0.9791, count error 1.65 → 1.49 % (10-1, 12-1 and 3-1 gain, no trial loses).
+        // degenerateLowDensityFraction 0.7 (0.6 before the fifteenth session): a low-density
+        // fragment up to 0.7 of the walk's step duration is a half step, merged; F1 0.9770 →
+        // 0.9791, count error 1.65 → 1.49 % (10-1, 13-1 and 5-1 lose a false step of
+        // 0.36-0.39 s in or just after the U-turn; no trial loses).
         qInfo("  with degenerateLowDensityFraction 0.6: mean F1 %.4f, mean count error %.2f %%",
               f1HalfSteps06, cntHalfSteps06);
         QVERIFY(f1 >= f1HalfSteps06 + 0.001);

@@ -207,6 +207,38 @@ class TestCalibrationReal : public QObject {
         QCOMPARE(warned, 3);
     }
 
+    void accelerometerAgreesWithTheField() {
+        // AccFieldAgreement: the dip of a tumbled unit's quasi-static samples stays put with
+        // the mapping's accelerometer signs; with one accelerometer axis reversed it swings
+        // with the attitude and the calibration names the axis (the field calibration itself
+        // is the same).
+        PEDNAV_REQUIRE_SHARED_DATA(dir);
+        CalibrationSettings cs;
+        cs.model = CompassModel::Ellipsoid;
+        for (const char* name :
+             {"full-sphere", "roll-and-tilt-at-45-90", "rotate-ccw-around-x-pointing-forward",
+              "rotate-ccw-around-y-pointing-left"}) {
+            const Recording rec = load(dir, name);
+            const CalibrationResult r = calibrateRecording(rec, cs);
+            const AccFieldAgreement& a = r.accAgreement;
+            const Recording reversed = test::withAxisReversed(rec, ChannelKind::Acceleration, 2);
+            const CalibrationResult w = calibrateRecording(reversed, cs);
+            std::printf(
+                "%s: %zu quasi-static samples over %.0f deg; dip std %.1f deg as mapped, "
+                "%.1f with acc z reversed\n",
+                name, a.samples, a.attitudeSpread_deg, a.dipStd_deg[0],
+                w.accAgreement.dipStd_deg[0]);
+            QVERIFY2(a.valid, name);
+            QVERIFY2(a.dipStd_deg[0] < 5.0, name);
+            QVERIFY2(r.warnings.empty(), name);
+            QCOMPARE(w.warnings.size(), std::size_t(1));
+            QVERIFY2(w.warnings.front().find("accelerometer's z axis were reversed") !=
+                         std::string::npos,
+                     w.warnings.front().c_str());
+            QCOMPARE(w.fit.offset, r.fit.offset);
+        }
+    }
+
     void gyroBiasAgreesWithStandStill() {
         PEDNAV_REQUIRE_SHARED_DATA(dir);
         const CalibrationResult still =

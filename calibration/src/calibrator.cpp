@@ -763,6 +763,26 @@ const CalibrationResult& Calibrator::refit() {
             axisWarning_ = false;
         if (axisWarning_) r.warnings.push_back(axisWarningText(g));
     }
+    // The accelerometer against the field's dip (a tumbled unit: the ellipsoid model).
+    if (r.valid && st.model == CompassModel::Ellipsoid) {
+        r.accAgreement = accFieldAgreement(samples_, r.offset_sensor, r.matrix_sensor, st);
+        const AccFieldAgreement& g = r.accAgreement;
+        const double asGiven = g.dipStd_deg[0], best = g.dipStd_deg[std::size_t(g.best)];
+        if (g.valid && g.best != 0 && g.best != 7 && asGiven > st.agreementDipWarnStd_deg &&
+            best < st.agreementDipRatio * asGiven) {
+            // A pattern and its complement are the same finding: name the shorter.
+            const int pattern = reversedAxesName(g.best).size() > 1 ? 7 - g.best : g.best;
+            const std::string axes = reversedAxesName(pattern);
+            char line[400];
+            std::snprintf(line, sizeof line,
+                          "the accelerometer and the magnetometer disagree: the field's dip "
+                          "swings by %.1f deg (std) as the unit turns, %.1f deg as if the "
+                          "accelerometer's %s axis were reversed (or the others); check the "
+                          "axis signs of both sensors (in a column mapping: scale -1)",
+                          asGiven, best, axes.c_str());
+            r.warnings.push_back(line);
+        }
+    }
 
     r.rawVerdict = classify(r, st, 0.0, nullptr);
     std::vector<std::string> reasons;

@@ -126,4 +126,56 @@ GyroFieldAgreement gyroFieldAgreement(const std::vector<ImuSample>& samples,
     return a;
 }
 
+AccFieldAgreement accFieldAgreement(const std::vector<ImuSample>& samples,
+                                    const Eigen::Vector3d& offset, const Eigen::Matrix3d& matrix,
+                                    const CalibrationSettings& settings) {
+    constexpr double kGravity_mps2 = 9.80665;
+    AccFieldAgreement a;
+    std::vector<Eigen::Vector3d> up, field;
+    Eigen::Vector3d meanUp = Eigen::Vector3d::Zero();
+    const std::size_t stride = std::max<std::size_t>(1, samples.size() / kMaxPoints);
+    for (std::size_t i = 0; i < samples.size(); i += stride) {
+        const ImuSample& s = samples[i];
+        if (!s.acc_mps2.allFinite() || !s.mag.allFinite()) continue;
+        const double an = s.acc_mps2.norm();
+        if (std::abs(an - kGravity_mps2) >= settings.quasiStatic_mps2) continue;
+        const Eigen::Vector3d b = matrix * (s.mag - offset);
+        if (!(b.norm() > 0.0)) continue;
+        up.push_back(s.acc_mps2 / an);
+        field.push_back(b.normalized());
+        meanUp += up.back();
+    }
+    a.samples = up.size();
+    if (up.empty()) return a;
+    const Eigen::Vector3d mu = meanUp.norm() > 0.0 ? meanUp.normalized() : up.front();
+    for (const auto& u : up)
+        a.attitudeSpread_deg = std::max(a.attitudeSpread_deg,
+                                        std::acos(std::clamp(u.dot(mu), -1.0, 1.0)) * 180.0 / kPi);
+    for (int q = 0; q < 8; ++q) {
+        double s1 = 0.0, s2 = 0.0;
+        for (std::size_t i = 0; i < up.size(); ++i) {
+            const double dip =
+                std::asin(std::clamp(-field[i].dot(signs(q).cwiseProduct(up[i])), -1.0, 1.0)) *
+                180.0 / kPi;
+            s1 += dip;
+            s2 += dip * dip;
+        }
+        const double n = static_cast<double>(up.size()), m = s1 / n;
+        a.dipStd_deg[static_cast<std::size_t>(q)] = std::sqrt(std::max(0.0, s2 / n - m * m));
+    }
+    const double low = *std::min_element(a.dipStd_deg.begin(), a.dipStd_deg.end());
+    int fewest = 4;
+    for (int q = 0; q < 8; ++q) {
+        // Reversing all three axes leaves the spread alone: count 3 - k for a pattern of k.
+        const int k = (q & 1) + ((q >> 1) & 1) + ((q >> 2) & 1), reversed = std::min(k, 3 - k);
+        if (a.dipStd_deg[static_cast<std::size_t>(q)] <= low + 0.5 && reversed < fewest) {
+            fewest = reversed;
+            a.best = q;
+        }
+    }
+    a.valid = a.samples >= settings.agreementMinStillSamples &&
+              a.attitudeSpread_deg >= settings.agreementMinAttitude_deg;
+    return a;
+}
+
 }  // namespace pednav::calibration

@@ -103,6 +103,14 @@ struct CalibrationSettings {
     double agreementReversedAtLeast = 0.8;
     /// ... and at least this much better than the gyro as given (default 0.3).
     double agreementMargin = 0.3;
+    /// Accelerometer check (ellipsoid model): needs this many quasi-static samples (default
+    /// 200) whose "up" spreads at least agreementMinAttitude_deg from its mean (default 60°),
+    /// and warns when the dip as given spreads by more than agreementDipWarnStd_deg (default
+    /// 10°) and some reversal brings it below agreementDipRatio (default 0.4) of that.
+    std::size_t agreementMinStillSamples = 200;
+    double agreementMinAttitude_deg = 60.0;
+    double agreementDipWarnStd_deg = 10.0;
+    double agreementDipRatio = 0.4;
     /// Low-pass of the field and the rate before the comparison (default 0.3 Hz: below a
     /// walker's sway, which the 2-D check does not model; a walked circle then agrees at
     /// 0.92-0.97, 0.55-0.75 at 2 Hz).
@@ -182,6 +190,20 @@ struct GyroFieldAgreement {
 /// The pattern's name: "" (as given), "x", "y", "xy", ..., "xyz".
 std::string reversedAxesName(int pattern);
 
+/// How well the accelerometer agrees with the calibrated field (ellipsoid model): a tumbled
+/// unit's quasi-static samples see the field at one dip whatever the attitude, when both
+/// sensors share their axes; a reversed accelerometer axis makes the dip swing with the
+/// attitude. The spread is computed for the accelerometer as given and with each pattern of
+/// reversed axes (reversing all three only flips the dip's sign: patterns come in pairs).
+struct AccFieldAgreement {
+    bool valid = false;               ///< enough quasi-static samples, spread over enough attitudes
+    std::size_t samples = 0;          ///< quasi-static samples used
+    double attitudeSpread_deg = 0.0;  ///< largest angle of their "up" from its mean
+    /// Standard deviation of the dip [°] per pattern; index bit 0: acc x reversed, 1: y, 2: z.
+    std::array<double, 8> dipStd_deg{};
+    int best = 0;  ///< the pattern with the smallest spread (fewest reversals among ties)
+};
+
 /// A gyro bias estimate [rad/s] about the vertical, with its standard error.
 struct GyroBiasEstimate {
     bool valid = false;
@@ -236,6 +258,8 @@ struct CalibrationResult {
 
     /// The gyro against the calibrated field (3-axis gyro only), and what it says.
     GyroFieldAgreement gyroAgreement;
+    /// The accelerometer against the calibrated field (ellipsoid model).
+    AccFieldAgreement accAgreement;
     /// Problems of the recording that do not change the verdict (e.g. a gyro axis that
     /// seems reversed), for the operator.
     std::vector<std::string> warnings;
@@ -309,6 +333,12 @@ GyroFieldAgreement gyroFieldAgreement(const std::vector<ImuSample>& samples,
                                       const Eigen::Vector3d& offset, const Eigen::Matrix3d& matrix,
                                       const CalibrationSettings& settings,
                                       const AgreementFrame& frame = {});
+
+/// accFieldAgreement of the quasi-static samples of `samples` (|acc| within
+/// settings.quasiStatic_mps2 of g) with the field calibrated as matrix·(raw − offset).
+AccFieldAgreement accFieldAgreement(const std::vector<ImuSample>& samples,
+                                    const Eigen::Vector3d& offset, const Eigen::Matrix3d& matrix,
+                                    const CalibrationSettings& settings);
 
 /// Classifies quality metrics against the thresholds, relaxed by `relax` (0:
 /// strict). Appends the reasons for anything short of good.

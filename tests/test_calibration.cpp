@@ -396,6 +396,35 @@ class TestCalibration : public QObject {
         QVERIFY(c.result().warnings.empty());  // the gyro as simulated: none
     }
 
+    void liveRefitsThinOutAsTheBufferGrows() {
+        // CalibrationSettings::refitGrowthFraction: a refit reads every sample received, so a
+        // long live feed refits every `refitEvery` samples at first, then every fraction of
+        // the buffer; the result at the end is the same fit.
+        const sim::SimulatedWalk w = sim::simulate(harshCircle(2));
+        const std::vector<ImuSample> all = samplesFromRecording(w.recording);
+        CalibrationSettings fixed;
+        fixed.refitGrowthFraction = 0.0;
+        CalibrationSettings growing;
+        growing.refitGrowthFraction = 0.05;
+        Calibrator a(fixed), b(growing);
+        int refitsA = 0, refitsB = 0;
+        for (const auto& smp : all) {
+            refitsA += a.add(smp);
+            refitsB += b.add(smp);
+        }
+        const double n = static_cast<double>(all.size());
+        std::printf("%zu samples: %d refits every 50, %d with the 5 %% growth rule\n", all.size(),
+                    refitsA, refitsB);
+        QCOMPARE(refitsA, int(all.size() / 50));
+        // 50 at a time up to 1000 samples, then ×1.05: about 20 + ln(n / 1000) / ln(1.05).
+        QVERIFY(refitsB <= 20 + int(std::log(n / 1000.0) / std::log(1.05)) + 2);
+        QVERIFY(refitsB < refitsA / 2);
+        const CalibrationResult& ra = a.refit();
+        const CalibrationResult& rb = b.refit();
+        QVERIFY((ra.offset_sensor - rb.offset_sensor).norm() < 1e-9);
+        QCOMPARE(ra.rawVerdict, rb.rawVerdict);  // (the held verdict depends on the refits seen)
+    }
+
     void hysteresisHoldsNearThreshold() {
         CalibrationSettings s;
         CalibrationResult r;

@@ -452,7 +452,9 @@ bool Calibrator::add(const ImuSample& sample) {
     samples_.push_back(sample);
     gravityLp_.push_back(g);
     ++sinceRefit_;
-    if (settings_.refitEvery > 0 && sinceRefit_ >= settings_.refitEvery) {
+    const double grown = settings_.refitGrowthFraction * static_cast<double>(samples_.size());
+    if (settings_.refitEvery > 0 && sinceRefit_ >= settings_.refitEvery &&
+        static_cast<double>(sinceRefit_) >= grown) {
         refit();
         return true;
     }

@@ -119,6 +119,10 @@ struct CalibrationSettings {
     // Incremental use.
     std::size_t refitEvery =
         50;  ///< samples between automatic refits, 0: on demand only (default 50)
+    /// ... and at least this fraction of the samples received (default 0.01: a refit costs
+    /// O(samples), so a long live feed refits less often, every 6 s after 10 minutes at
+    /// 100 Hz, and costs O(n log n) in all instead of O(n²)).
+    double refitGrowthFraction = 0.01;
     std::size_t maxFitSamples =
         6000;  ///< larger sets are thinned evenly for the fit (default 6000)
 

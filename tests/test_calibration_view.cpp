@@ -115,6 +115,23 @@ class TestCalibrationView : public QObject {
         }
     }
 
+    void reversedGyroAxisIsShown() {
+        // The axis check's warning (CalibrationResult::warnings) is listed under the verdict,
+        // which it does not change.
+        const sim::SimulatedWalk w = sim::simulate(sim::scenario("calibration-circle", 1));
+        Recording reversed = w.recording;
+        for (Channel& c : reversed.channels)
+            if (c.kind == ChannelKind::AngularRate)
+                for (double& v : c.axes[2]) v = -v;
+        CalibrationView asSimulated, withReversed;
+        asSimulated.setRecording(w.recording);
+        withReversed.setRecording(reversed);
+        QVERIFY(!asSimulated.reasonsLabel()->text().contains("disagree"));
+        const QString text = withReversed.reasonsLabel()->text();
+        QVERIFY2(text.contains("gyro's z axis were reversed"), qPrintable(text));
+        QCOMPARE(withReversed.result().verdict, asSimulated.result().verdict);
+    }
+
     void ellipsoidShowsThreeProjections() {
         CalibrationView view;
         CalibrationSettings s;

@@ -62,6 +62,7 @@ class CalibrationView : public QWidget {
     QPushButton* retryButton() const { return retry_; }
     QLabel* verdictLabel() const { return verdict_; }
     QLabel* metricsLabel() const { return metrics_; }
+    QLabel* reasonsLabel() const { return reasons_; }  ///< why not good, and the warnings
     CoverageRing* coverageRing() const { return ring_; }
 
   signals:

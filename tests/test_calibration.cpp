@@ -265,6 +265,10 @@ class TestCalibration : public QObject {
             QCOMPARE(rz.warnings.size(), std::size_t(1));
             QVERIFY(rz.warnings.front().find("gyro's z axis were reversed") != std::string::npos);
             QVERIFY((rz.offset_sensor - r.offset_sensor).norm() < 1e-9);
+            // The profile keeps the warning.
+            const Profile p = profileFromJson(profileToJson(profileFromResult(rz, "sim")));
+            QCOMPARE(p.warnings, rz.warnings);
+            QVERIFY(profileFromResult(r, "sim").warnings.empty());
         }
     }
 

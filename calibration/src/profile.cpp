@@ -107,6 +107,7 @@ Profile profileFromResult(const CalibrationResult& r, const std::string& source,
     p.condition = r.condition;
     p.verdict = r.verdict;
     p.reasons = r.reasons;
+    p.warnings = r.warnings;
     if (r.gyroBias.valid) {
         p.gyroBias_dps = r.gyroBias.bias_rps * kRad2Deg;
         p.gyroBiasSigma_dps = r.gyroBias.sigma_rps * kRad2Deg;
@@ -132,6 +133,7 @@ std::string profileToJson(const Profile& p) {
     j["condition"] = num(p.condition);
     j["verdict"] = verdictName(p.verdict);
     j["reasons"] = p.reasons;
+    if (!p.warnings.empty()) j["warnings"] = p.warnings;
     j["gyro_bias_dps"] = p.gyroBias_dps ? num(*p.gyroBias_dps) : ordered_json(nullptr);
     j["gyro_bias_sigma_dps"] =
         p.gyroBiasSigma_dps ? num(*p.gyroBiasSigma_dps) : ordered_json(nullptr);
@@ -199,6 +201,9 @@ Profile profileFromObject(const json& j, const std::string& file) {
     if (j.contains("reasons") && j["reasons"].is_array())
         for (const auto& r : j["reasons"])
             if (r.is_string()) p.reasons.push_back(r.get<std::string>());
+    if (j.contains("warnings") && j["warnings"].is_array())
+        for (const auto& w : j["warnings"])
+            if (w.is_string()) p.warnings.push_back(w.get<std::string>());
     p.gyroBias_dps = readOpt(j, file, "gyro_bias_dps");
     p.gyroBiasSigma_dps = readOpt(j, file, "gyro_bias_sigma_dps");
     p.stepK = readOpt(j, file, "step_k");

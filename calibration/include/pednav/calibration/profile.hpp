@@ -47,6 +47,9 @@ struct Profile {
     double condition = 0.0;
     Verdict verdict = Verdict::Bad;
     std::vector<std::string> reasons;
+    /// CalibrationResult::warnings (an axis sign that disagrees, ...); empty in profiles
+    /// written before they existed.
+    std::vector<std::string> warnings;
     std::optional<double> gyroBias_dps;       ///< vertical gyro bias at the start (§12)
     std::optional<double> gyroBiasSigma_dps;  ///< its standard error
     std::optional<double> stepK;              ///< forward step-length factor (§9)

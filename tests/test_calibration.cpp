@@ -268,7 +268,8 @@ class TestCalibration : public QObject {
             // The profile keeps the warning.
             const Profile p = profileFromJson(profileToJson(profileFromResult(rz, "sim")));
             QCOMPARE(p.warnings, rz.warnings);
-            QVERIFY(profileFromResult(r, "sim").warnings.empty());
+            QVERIFY(profileToJson(profileFromResult(r, "sim")).find("\"warnings\"") ==
+                    std::string::npos);  // no key without a warning
         }
     }
 

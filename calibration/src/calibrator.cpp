@@ -412,6 +412,7 @@ void Calibrator::reset() {
     gyroMissing_ = 0;
     gyroVerticalOnly_ = false;
     axisWarning_ = false;
+    accWarning_ = false;
     sinceRefit_ = 0;
     result_ = CalibrationResult{};
     result_.model = settings_.model;
@@ -452,7 +453,10 @@ bool Calibrator::add(const ImuSample& sample) {
     samples_.push_back(sample);
     gravityLp_.push_back(g);
     ++sinceRefit_;
-    const double grown = settings_.refitGrowthFraction * static_cast<double>(samples_.size());
+    const double fraction = std::isfinite(settings_.refitGrowthFraction)
+                                ? std::clamp(settings_.refitGrowthFraction, 0.0, 0.5)
+                                : 0.0;
+    const double grown = fraction * static_cast<double>(samples_.size());
     if (settings_.refitEvery > 0 && sinceRefit_ >= settings_.refitEvery &&
         static_cast<double>(sinceRefit_) >= grown) {
         refit();
@@ -770,17 +774,22 @@ const CalibrationResult& Calibrator::refit() {
         r.accAgreement = accFieldAgreement(samples_, r.offset_sensor, r.matrix_sensor, st);
         const AccFieldAgreement& g = r.accAgreement;
         const double asGiven = g.dipStd_deg[0], best = g.dipStd_deg[std::size_t(g.best)];
-        if (g.valid && g.best != 0 && g.best != 7 && asGiven > st.agreementDipWarnStd_deg &&
-            best < st.agreementDipRatio * asGiven) {
-            // A pattern and its complement are the same finding: name the shorter.
-            const int pattern = reversedAxesName(g.best).size() > 1 ? 7 - g.best : g.best;
-            const std::string axes = reversedAxesName(pattern);
+        // Latched as the gyro's: raised at the thresholds, cleared well inside them.
+        if (g.valid && g.best != 0 && asGiven > st.agreementDipWarnStd_deg &&
+            best < st.agreementDipRatio * asGiven)
+            accWarning_ = true;
+        else if (!(g.best != 0 && asGiven > 0.5 * st.agreementDipWarnStd_deg &&
+                   best < 1.5 * st.agreementDipRatio * asGiven))
+            accWarning_ = false;
+        if (accWarning_ && g.best != 0) {
+            std::string axes = reversedAxesName(g.best);
+            if (g.alsoPossible) axes += " (or " + reversedAxesName(g.alsoPossible) + ")";
             char line[400];
             std::snprintf(line, sizeof line,
                           "the accelerometer and the magnetometer disagree: the field's dip "
                           "swings by %.1f deg (std) as the unit turns, %.1f deg as if the "
-                          "accelerometer's %s axis were reversed (or the others); check the "
-                          "axis signs of both sensors (in a column mapping: scale -1)",
+                          "accelerometer's %s axis were reversed (or the other two); check "
+                          "the axis signs of both sensors (in a column mapping: scale -1)",
                           asGiven, best, axes.c_str());
             r.warnings.push_back(line);
         }

@@ -15,6 +15,7 @@ constexpr double kTurnStep_rad = 5.0 * kPi / 180.0;  ///< well above the field's
 constexpr double kMaxGap_s = 0.2;          ///< a longer gap between samples starts a new run
 constexpr std::size_t kMaxPoints = 20000;  ///< points read at most (a stride beyond)
 constexpr double kTie = 0.03;              ///< correlations this close are a tie
+constexpr double kDipTie_deg = 0.5;        ///< dip spreads this close are a tie [°]
 
 Eigen::Vector3d signs(int pattern) {
     return {(pattern & 1) ? -1.0 : 1.0, (pattern & 2) ? -1.0 : 1.0, (pattern & 4) ? -1.0 : 1.0};
@@ -163,16 +164,20 @@ AccFieldAgreement accFieldAgreement(const std::vector<ImuSample>& samples,
         const double n = static_cast<double>(up.size()), m = s1 / n;
         a.dipStd_deg[static_cast<std::size_t>(q)] = std::sqrt(std::max(0.0, s2 / n - m * m));
     }
-    const double low = *std::min_element(a.dipStd_deg.begin(), a.dipStd_deg.end());
-    int fewest = 4;
-    for (int q = 0; q < 8; ++q) {
-        // Reversing all three axes leaves the spread alone: count 3 - k for a pattern of k.
-        const int k = (q & 1) + ((q >> 1) & 1) + ((q >> 2) & 1), reversed = std::min(k, 3 - k);
-        if (a.dipStd_deg[static_cast<std::size_t>(q)] <= low + 0.5 && reversed < fewest) {
-            fewest = reversed;
+    // A pattern and its complement (all three reversed as well) give the same spread: the
+    // candidates are the accelerometer as given and each single reversed axis. The best is
+    // the smallest spread, the accelerometer as given when it is within kDipTie_deg of it.
+    a.best = 0;
+    for (int q : {1, 2, 4})
+        if (a.dipStd_deg[static_cast<std::size_t>(q)] <
+            a.dipStd_deg[static_cast<std::size_t>(a.best)])
             a.best = q;
-        }
-    }
+    if (a.dipStd_deg[0] <= a.dipStd_deg[static_cast<std::size_t>(a.best)] + kDipTie_deg) a.best = 0;
+    for (int q : {1, 2, 4})
+        if (a.best != 0 && q != a.best &&
+            a.dipStd_deg[static_cast<std::size_t>(q)] <=
+                a.dipStd_deg[static_cast<std::size_t>(a.best)] + kDipTie_deg)
+            a.alsoPossible = q;
     a.valid = a.samples >= settings.agreementMinStillSamples &&
               a.attitudeSpread_deg >= settings.agreementMinAttitude_deg;
     return a;

@@ -11,6 +11,7 @@
 #include <QPainterPath>
 #include <QPushButton>
 #include <QVBoxLayout>
+#include <algorithm>
 #include <cmath>
 
 namespace pednav::widgets {
@@ -165,7 +166,12 @@ void CalibrationView::addSamples(const std::vector<ImuSample>& batch) {
     // cadence of `refitEvery` here.
     if (calibrator_->settings().refitEvery == 0 && settings_.refitEvery > 0) {
         sinceBatchRefit_ += batch.size();
-        if (sinceBatchRefit_ >= settings_.refitEvery) {
+        const double fraction = std::isfinite(settings_.refitGrowthFraction)
+                                    ? std::clamp(settings_.refitGrowthFraction, 0.0, 0.5)
+                                    : 0.0;
+        if (sinceBatchRefit_ >= settings_.refitEvery &&
+            static_cast<double>(sinceBatchRefit_) >=
+                fraction * static_cast<double>(calibrator_->sampleCount())) {
             calibrator_->refit();
             sinceBatchRefit_ = 0;
             refreshed = true;

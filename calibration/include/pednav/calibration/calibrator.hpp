@@ -104,9 +104,11 @@ struct CalibrationSettings {
     /// ... and at least this much better than the gyro as given (default 0.3).
     double agreementMargin = 0.3;
     /// Accelerometer check (ellipsoid model): needs this many quasi-static samples (default
-    /// 200) whose "up" spreads at least agreementMinAttitude_deg from its mean (default 60°),
-    /// and warns when the dip as given spreads by more than agreementDipWarnStd_deg (default
-    /// 10°) and some reversal brings it below agreementDipRatio (default 0.4) of that.
+    /// 200, counted after a stride beyond 20000 samples) whose "up" spreads at least
+    /// agreementMinAttitude_deg from its mean (default 60°), and warns when the dip as given
+    /// spreads by more than agreementDipWarnStd_deg (default 10°) and some reversal brings it
+    /// below agreementDipRatio (default 0.4) of that (latched in live use: cleared below half
+    /// of the spread limit or above 1.5 × the ratio).
     std::size_t agreementMinStillSamples = 200;
     double agreementMinAttitude_deg = 60.0;
     double agreementDipWarnStd_deg = 10.0;
@@ -119,9 +121,9 @@ struct CalibrationSettings {
     // Incremental use.
     std::size_t refitEvery =
         50;  ///< samples between automatic refits, 0: on demand only (default 50)
-    /// ... and at least this fraction of the samples received (default 0.01: a refit costs
-    /// O(samples), so a long live feed refits less often, every 6 s after 10 minutes at
-    /// 100 Hz, and costs O(n log n) in all instead of O(n²)).
+    /// ... and at least this fraction of the samples received (default 0.01, clamped to
+    /// [0, 0.5]: a refit costs O(samples), so a long live feed refits less often, every 6 s
+    /// after 10 minutes at 100 Hz, and costs O(n / fraction) in all instead of O(n²)).
     double refitGrowthFraction = 0.01;
     std::size_t maxFitSamples =
         6000;  ///< larger sets are thinned evenly for the fit (default 6000)
@@ -205,7 +207,12 @@ struct AccFieldAgreement {
     double attitudeSpread_deg = 0.0;  ///< largest angle of their "up" from its mean
     /// Standard deviation of the dip [°] per pattern; index bit 0: acc x reversed, 1: y, 2: z.
     std::array<double, 8> dipStd_deg{};
-    int best = 0;  ///< the pattern with the smallest spread (fewest reversals among ties)
+    /// The candidate with the smallest spread: 0 (as given) or a single reversed axis (1: x,
+    /// 2: y, 4: z; reversing the other two as well gives the same spread); 0 within 0.5°.
+    int best = 0;
+    /// A single reversed axis other than best whose spread is within 0.5° of best's (the
+    /// motion did not tell them apart), else 0.
+    int alsoPossible = 0;
 };
 
 /// A gyro bias estimate [rad/s] about the vertical, with its standard error.
@@ -304,7 +311,8 @@ class Calibrator {
     CalibrationSettings settings_;
     std::vector<ImuSample> samples_;
     std::vector<Eigen::Vector3d> gravityLp_;  ///< low-passed acceleration per sample
-    bool axisWarning_ = false;                ///< the axis check's warning, latched across refits
+    bool axisWarning_ = false;  ///< the gyro axis check's warning, latched across refits
+    bool accWarning_ = false;   ///< the accelerometer axis check's, latched alike
     /// CalibrationSettings::swayWindow_s, kept as the samples arrive: the gyro's rotation
     /// since the first sample (trapezoid; a sample without a rate holds the last one), its
     /// prefix sums (one more entry), the samples without a rate, and whether any came from

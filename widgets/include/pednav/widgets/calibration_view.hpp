@@ -36,7 +36,8 @@ class CoverageRing : public QWidget {
 /// Horizontal field samples (three projections for the ellipsoid) with the
 /// fitted ellipse, the coverage ring, metrics, verdict and reasons, and
 /// Accept / Retry. Fed by a recording (setRecording) or by a live link through
-/// the same addSamples(batch); the result refreshes every `refitEvery` samples.
+/// the same addSamples(batch); the result refreshes every `refitEvery` samples, and at
+/// least every `refitGrowthFraction` of those received.
 class CalibrationView : public QWidget {
     Q_OBJECT
   public:

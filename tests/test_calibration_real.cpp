@@ -41,6 +41,11 @@ double normSpreadPct(const std::vector<Eigen::Vector3d>& v) {
     return 100.0 * std::sqrt(std::max(0.0, s2 / n - m * m)) / m;
 }
 
+/// The recordings of a unit tumbled or turned about a horizontal axis (the axis checks).
+constexpr const char* kMovedByHand[] = {"full-sphere", "roll-and-tilt-at-45-90",
+                                        "rotate-ccw-around-x-pointing-forward",
+                                        "rotate-ccw-around-y-pointing-left"};
+
 }  // namespace
 
 class TestCalibrationReal : public QObject {
@@ -174,9 +179,7 @@ class TestCalibrationReal : public QObject {
         CalibrationSettings cs;
         cs.model = CompassModel::Ellipsoid;
         int warned = 0;
-        for (const char* name :
-             {"full-sphere", "roll-and-tilt-at-45-90", "rotate-ccw-around-x-pointing-forward",
-              "rotate-ccw-around-y-pointing-left"}) {
+        for (const char* name : kMovedByHand) {
             const Recording rec = load(dir, name);
             const CalibrationResult r = calibrateRecording(rec, cs);
             const GyroFieldAgreement& g = r.gyroAgreement;
@@ -215,9 +218,7 @@ class TestCalibrationReal : public QObject {
         PEDNAV_REQUIRE_SHARED_DATA(dir);
         CalibrationSettings cs;
         cs.model = CompassModel::Ellipsoid;
-        for (const char* name :
-             {"full-sphere", "roll-and-tilt-at-45-90", "rotate-ccw-around-x-pointing-forward",
-              "rotate-ccw-around-y-pointing-left"}) {
+        for (const char* name : kMovedByHand) {
             const Recording rec = load(dir, name);
             const CalibrationResult r = calibrateRecording(rec, cs);
             const AccFieldAgreement& a = r.accAgreement;

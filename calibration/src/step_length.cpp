@@ -6,6 +6,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "pednav/core/walking_frame.hpp"
+
 namespace pednav::calibration {
 
 namespace {
@@ -158,16 +160,7 @@ MountingEstimate estimateMounting(const std::vector<double>& time_s,
     e.signConfidence = total > 0 ? std::abs(anti) / total : 0.0;
     e.frontalAngle_deg = std::atan2(dir.y(), dir.x()) * 180.0 / kPi;
     e.frontal_sensor = R_level_sensor.transpose() * Eigen::Vector3d(dir.x(), dir.y(), 0.0);
-    int best = 0;
-    for (int k = 1; k < 3; ++k)
-        if (std::abs(e.frontal_sensor[k]) > std::abs(e.frontal_sensor[best])) best = k;
-    const bool neg = e.frontal_sensor[best] < 0;
-    const Mounting axes[3][2] = {{Mounting::PlusX, Mounting::MinusX},
-                                 {Mounting::PlusY, Mounting::MinusY},
-                                 {Mounting::PlusZ, Mounting::MinusZ}};
-    e.nearestAxis = axes[best][neg ? 1 : 0];
-    e.angleToAxis_deg =
-        std::acos(std::clamp(std::abs(e.frontal_sensor[best]), 0.0, 1.0)) * 180.0 / kPi;
+    e.nearestAxis = nearestMounting(e.frontal_sensor, &e.angleToAxis_deg);
     e.ok = true;
     return e;
 }

@@ -1684,15 +1684,7 @@ MountingCheck checkMounting(const Recording& recIn, const StepSettings& settings
     const Eigen::Vector3d lh = (learnt - learnt.dot(up) * up).normalized();
     out.angle_deg = std::acos(std::clamp(lh.dot(set), -1.0, 1.0)) / kRad;
     out.mismatch = out.verticalMounting || out.angle_deg > settings.mountingCheckAngle_deg;
-    double best = -2.0;
-    for (Mounting m : {Mounting::PlusX, Mounting::MinusX, Mounting::PlusY, Mounting::MinusY,
-                       Mounting::PlusZ, Mounting::MinusZ}) {
-        const double d = mountingAxis_sensor(m).dot(out.learnt_sensor);
-        if (d > best) {
-            best = d;
-            out.nearest = m;
-        }
-    }
+    out.nearest = nearestMounting(out.learnt_sensor);
     return out;
 }
 

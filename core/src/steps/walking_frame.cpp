@@ -1,6 +1,7 @@
 // Levelling and the frontal axis (pns-method.md §2).
 #include "pednav/core/walking_frame.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace pednav {
@@ -22,6 +23,22 @@ Eigen::Vector3d mountingAxis_sensor(Mounting m) {
         default:
             return {1, 0, 0};
     }
+}
+
+Mounting nearestMounting(const Eigen::Vector3d& v_sensor, double* angle_deg) {
+    Eigen::Index k = 0;
+    v_sensor.cwiseAbs().maxCoeff(&k);
+    const bool neg = v_sensor[k] < 0.0;
+    static constexpr Mounting kAxes[3][2] = {{Mounting::PlusX, Mounting::MinusX},
+                                             {Mounting::PlusY, Mounting::MinusY},
+                                             {Mounting::PlusZ, Mounting::MinusZ}};
+    if (angle_deg) {
+        const double n = v_sensor.norm();
+        *angle_deg = n > 0.0 ? std::acos(std::clamp(std::abs(v_sensor[k]) / n, 0.0, 1.0)) * 180.0 /
+                                   3.14159265358979323846
+                             : 0.0;
+    }
+    return kAxes[k][neg ? 1 : 0];
 }
 
 Eigen::Vector3d levelledFrontal(const Eigen::Vector3d& frontalHint_sensor,

@@ -17,6 +17,9 @@ namespace pednav {
 
 /// The unit vector of a signed sensor axis (+x → (1,0,0)); Auto gives +x.
 Eigen::Vector3d mountingAxis_sensor(Mounting m);
+/// The signed sensor axis nearest to `v_sensor` (the largest |component|, its sign), and the
+/// angle between them [°] when `angle_deg` is given.
+Mounting nearestMounting(const Eigen::Vector3d& v_sensor, double* angle_deg = nullptr);
 
 /// The frontal unit vector (sensor frame) that the axis `frontalHint_sensor` gives on the
 /// horizontal plane of the unit vector `up_sensor`: the hint's horizontal part, or, when that

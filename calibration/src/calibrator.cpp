@@ -453,12 +453,7 @@ bool Calibrator::add(const ImuSample& sample) {
     samples_.push_back(sample);
     gravityLp_.push_back(g);
     ++sinceRefit_;
-    const double fraction = std::isfinite(settings_.refitGrowthFraction)
-                                ? std::clamp(settings_.refitGrowthFraction, 0.0, 0.5)
-                                : 0.0;
-    const double grown = fraction * static_cast<double>(samples_.size());
-    if (settings_.refitEvery > 0 && sinceRefit_ >= settings_.refitEvery &&
-        static_cast<double>(sinceRefit_) >= grown) {
+    if (refitDue(settings_, sinceRefit_, samples_.size())) {
         refit();
         return true;
     }
@@ -837,12 +832,22 @@ std::vector<ImuSample> samplesFromRecording(const Recording& rec) {
     return out;
 }
 
+bool Calibrator::refitDue(const CalibrationSettings& settings, std::size_t sinceRefit,
+                          std::size_t total) {
+    const double fraction = std::isfinite(settings.refitGrowthFraction)
+                                ? std::clamp(settings.refitGrowthFraction, 0.0, 0.5)
+                                : 0.0;
+    return settings.refitEvery > 0 && sinceRefit >= settings.refitEvery &&
+           static_cast<double>(sinceRefit) >= fraction * static_cast<double>(total);
+}
+
 namespace {
 
-CalibrationResult batchFit(const std::vector<ImuSample>& samples, const CalibrationSettings& s) {
+Calibrator batchCalibrator(const std::vector<ImuSample>& samples, const CalibrationSettings& s) {
     Calibrator cal(s);
     cal.addBatch(samples);
-    return cal.refit();
+    cal.refit();
+    return cal;
 }
 
 /// The residual that compares two levellings: the one the verdict reads (beyond the sway
@@ -854,28 +859,26 @@ double levellingScore(const CalibrationResult& r) {
 
 }  // namespace
 
-CalibrationResult calibrateSamples(const std::vector<ImuSample>& samples,
-                                   const CalibrationSettings& settings) {
+Calibrator Calibrator::fitBatch(const std::vector<ImuSample>& samples,
+                                const CalibrationSettings& settings) {
     CalibrationSettings s = settings;
     s.refitEvery = 0;
-    if (s.levelling != Levelling::Auto) return batchFit(samples, s);
+    if (s.levelling != Levelling::Auto) return batchCalibrator(samples, s);
     s.levelling = Levelling::Walk;
-    CalibrationResult walk = batchFit(samples, s);
+    Calibrator walk = batchCalibrator(samples, s);
     if (!isHorizontalModel(s.model)) return walk;
     s.levelling = Levelling::EachSample;
-    CalibrationResult each = batchFit(samples, s);
-    const double sw = levellingScore(walk), se = levellingScore(each);
-    CalibrationResult& kept = se < sw ? each : walk;
+    Calibrator each = batchCalibrator(samples, s);
+    const double sw = levellingScore(walk.result_), se = levellingScore(each.result_);
+    Calibrator& kept = se < sw ? each : walk;
     const double other = se < sw ? sw : se;
-    kept.otherLevellingResidualPct = std::isfinite(other) ? other : NAN;
+    kept.result_.otherLevellingResidualPct = std::isfinite(other) ? other : NAN;
     return std::move(kept);
 }
 
-CalibrationSettings resolvedLevelling(const std::vector<ImuSample>& samples,
-                                      const CalibrationSettings& settings) {
-    CalibrationSettings s = settings;
-    if (s.levelling == Levelling::Auto) s.levelling = calibrateSamples(samples, s).levelling;
-    return s;
+CalibrationResult calibrateSamples(const std::vector<ImuSample>& samples,
+                                   const CalibrationSettings& settings) {
+    return Calibrator::fitBatch(samples, settings).result();
 }
 
 CalibrationResult calibrateRecording(const Recording& rec, const CalibrationSettings& settings) {

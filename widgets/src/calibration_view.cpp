@@ -150,14 +150,11 @@ void CalibrationView::setRecording(const Recording& rec) {
     // calibrateRecording() (and `pednav-cli calibrate`), without the O(N²)
     // intermediate refits or their effect on the verdict hysteresis.
     // Levelling::Auto is decided on the whole recording, as calibrateRecording() does.
-    const std::vector<ImuSample> samples = samplesFromRecording(rec);
-    CalibrationSettings batch = resolvedLevelling(samples, settings_);
-    batch.refitEvery = 0;
-    calibrator_ = std::make_unique<Calibrator>(batch);
+    calibrator_ =
+        std::make_unique<Calibrator>(Calibrator::fitBatch(samplesFromRecording(rec), settings_));
     sinceBatchRefit_ = 0;
     rebuildPlots();
-    calibrator_->addBatch(samples);
-    refit();
+    refresh();
 }
 
 void CalibrationView::addSamples(const std::vector<ImuSample>& batch) {
@@ -166,12 +163,7 @@ void CalibrationView::addSamples(const std::vector<ImuSample>& batch) {
     // cadence of `refitEvery` here.
     if (calibrator_->settings().refitEvery == 0 && settings_.refitEvery > 0) {
         sinceBatchRefit_ += batch.size();
-        const double fraction = std::isfinite(settings_.refitGrowthFraction)
-                                    ? std::clamp(settings_.refitGrowthFraction, 0.0, 0.5)
-                                    : 0.0;
-        if (sinceBatchRefit_ >= settings_.refitEvery &&
-            static_cast<double>(sinceBatchRefit_) >=
-                fraction * static_cast<double>(calibrator_->sampleCount())) {
+        if (Calibrator::refitDue(settings_, sinceBatchRefit_, calibrator_->sampleCount())) {
             calibrator_->refit();
             sinceBatchRefit_ = 0;
             refreshed = true;

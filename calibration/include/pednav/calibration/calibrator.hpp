@@ -279,6 +279,17 @@ struct CalibrationResult {
 class Calibrator {
   public:
     explicit Calibrator(CalibrationSettings settings = {});
+    /// A calibrator fed `samples` in one batch and refitted once (refitEvery 0: no
+    /// intermediate refits, no hysteresis history). With Levelling::Auto (2-D models) it is
+    /// the one of the two levellings whose fit leaves the lower residual, the other's in
+    /// result().otherLevellingResidualPct. calibrateSamples() returns its result; a view that
+    /// goes on feeding samples keeps the calibrator.
+    static Calibrator fitBatch(const std::vector<ImuSample>& samples,
+                               const CalibrationSettings& settings);
+    /// Whether `sinceRefit` new samples of `total` received call for a refit (refitEvery and
+    /// refitGrowthFraction of `settings`).
+    static bool refitDue(const CalibrationSettings& settings, std::size_t sinceRefit,
+                         std::size_t total);
 
     /// Adds one sample; refits when `refitEvery` new samples arrived. Returns
     /// true when the result was refreshed.
@@ -365,10 +376,6 @@ CalibrationResult calibrateRecording(const Recording& rec, const CalibrationSett
 /// Batch calibration of samples; Levelling::Auto fits both levellings (2-D models).
 CalibrationResult calibrateSamples(const std::vector<ImuSample>& samples,
                                    const CalibrationSettings& settings);
-/// `settings` with Levelling::Auto replaced by the levelling calibrateSamples keeps for
-/// `samples` (for a view that feeds a Calibrator itself and must show the same fit).
-CalibrationSettings resolvedLevelling(const std::vector<ImuSample>& samples,
-                                      const CalibrationSettings& settings);
 
 /// Rotation taking the sensor "up" direction (unit specific force at rest) to level z,
 /// with no yaw: level x is the horizontal projection of `reference_sensor`, so that

@@ -11,6 +11,8 @@
 #include <cstdlib>
 #include <filesystem>
 
+#include <Eigen/Geometry>
+
 #include "pednav/core/heading.hpp"
 #include "pednav/core/import.hpp"
 #include "pednav/core/steps.hpp"
@@ -45,6 +47,111 @@ void positionAt(const HeadingResult& r, int src, double t, double& e, double& n)
         e = p.east_m[src];
         n = p.north_m[src];
     }
+}
+
+/// A foot-mounted strapdown track with zero-velocity updates (validation reference only:
+/// not the PNS method). The foot is still when, over ±kStillHalfWindow_s, its rate stays
+/// within kStillRate_rps of the rest bias and its specific force within kStillAcc_ms2 of
+/// gravity; each swing's velocity is integrated from zero and its end error removed
+/// linearly; on stance the attitude is pulled towards the measured vertical.
+constexpr double kStillRate_rps = 0.6;
+constexpr double kStillAcc_ms2 = 0.8;
+constexpr double kStillHalfWindow_s = 0.03;
+constexpr double kRestMargin_s = 0.5;
+constexpr double kMinStride_m = 0.2;
+constexpr double kRelevelGain = 0.05;  ///< per still sample, fraction of the tilt error removed
+
+struct FootTrack {
+    std::vector<double> t;                  ///< the end of each swing (and the start)
+    std::vector<Eigen::Vector2d> position;  ///< horizontal position after it [m], start 0
+    double path_m = 0.0;
+    int strides = 0;  ///< swings that moved the foot by at least kMinStride_m
+};
+
+/// Swings that begin in [from_s − kRestMargin_s, to_s]; the rest before that gives the gyro
+/// bias and gravity (a foot's first swing starts a little before its toe-off event).
+FootTrack footTrack(const Recording& rec, double from_s, double to_s) {
+    const Channel* acc = rec.find(ChannelKind::Acceleration);
+    const Channel* gyr = rec.find(ChannelKind::AngularRate);
+    FootTrack out;
+    if (!acc || !gyr || acc->axisCount() != 3 || gyr->axisCount() != 3) return out;
+    const std::size_t n = rec.size();
+    auto a = [&](std::size_t i) {
+        return Eigen::Vector3d(acc->axes[0][i], acc->axes[1][i], acc->axes[2][i]);
+    };
+    auto w = [&](std::size_t i) {
+        return Eigen::Vector3d(gyr->axes[0][i], gyr->axes[1][i], gyr->axes[2][i]);
+    };
+    Eigen::Vector3d aRest = Eigen::Vector3d::Zero(), bias = Eigen::Vector3d::Zero();
+    std::size_t nRest = 0;
+    for (std::size_t i = 0; i < n && rec.time_s[i] < from_s - kRestMargin_s; ++i, ++nRest) {
+        aRest += a(i);
+        bias += w(i);
+    }
+    if (nRest < 50) return out;
+    aRest /= double(nRest);
+    bias /= double(nRest);
+    const double g = aRest.norm();
+    std::vector<char> still(n, 0);
+    for (std::size_t i = 0; i < n; ++i) {
+        bool s = true;
+        for (std::size_t j = i; j-- > 0 && rec.time_s[i] - rec.time_s[j] <= kStillHalfWindow_s;)
+            s = s && (w(j) - bias).norm() <= kStillRate_rps &&
+                std::abs(a(j).norm() - g) <= kStillAcc_ms2;
+        for (std::size_t j = i; j < n && rec.time_s[j] - rec.time_s[i] <= kStillHalfWindow_s; ++j)
+            s = s && (w(j) - bias).norm() <= kStillRate_rps &&
+                std::abs(a(j).norm() - g) <= kStillAcc_ms2;
+        still[i] = s;
+    }
+    Eigen::Quaterniond R_level_sensor =
+        Eigen::Quaterniond::FromTwoVectors(aRest, Eigen::Vector3d::UnitZ());
+    std::vector<Eigen::Vector3d> aLevel(n);
+    for (std::size_t i = 0; i < n; ++i) {
+        if (i > 0) {
+            const Eigen::Vector3d rate = 0.5 * (w(i) + w(i - 1)) - bias;
+            const double angle = rate.norm() * (rec.time_s[i] - rec.time_s[i - 1]);
+            if (angle > 0)
+                R_level_sensor = R_level_sensor *
+                                 Eigen::Quaterniond(Eigen::AngleAxisd(angle, rate.normalized()));
+            if (still[i]) {
+                const Eigen::Quaterniond tilt = Eigen::Quaterniond::FromTwoVectors(
+                    R_level_sensor * a(i), Eigen::Vector3d::UnitZ());
+                R_level_sensor =
+                    Eigen::Quaterniond::Identity().slerp(kRelevelGain, tilt) * R_level_sensor;
+            }
+            R_level_sensor.normalize();
+        }
+        aLevel[i] = R_level_sensor * a(i) - Eigen::Vector3d(0, 0, g);
+    }
+    Eigen::Vector3d p = Eigen::Vector3d::Zero();
+    out.t.push_back(from_s);
+    out.position.push_back(Eigen::Vector2d::Zero());
+    for (std::size_t i = 1; i < n;) {
+        if (still[i]) {
+            ++i;
+            continue;
+        }
+        const std::size_t i0 = i - 1;
+        while (i < n && !still[i]) ++i;
+        const std::size_t i1 = std::min(i, n - 1);
+        if (rec.time_s[i0] < from_s - kRestMargin_s || rec.time_s[i0] > to_s || i1 <= i0) continue;
+        std::vector<Eigen::Vector3d> v(i1 - i0 + 1, Eigen::Vector3d::Zero());
+        for (std::size_t k = i0 + 1; k <= i1; ++k)
+            v[k - i0] = v[k - i0 - 1] +
+                        0.5 * (aLevel[k] + aLevel[k - 1]) * (rec.time_s[k] - rec.time_s[k - 1]);
+        const double T = rec.time_s[i1] - rec.time_s[i0];
+        const Eigen::Vector3d before = p;
+        auto corrected = [&](std::size_t k) {
+            return Eigen::Vector3d(v[k - i0] - v.back() * (rec.time_s[k] - rec.time_s[i0]) / T);
+        };
+        for (std::size_t k = i0 + 1; k <= i1; ++k)
+            p += 0.5 * (corrected(k - 1) + corrected(k)) * (rec.time_s[k] - rec.time_s[k - 1]);
+        out.path_m += (p - before).head<2>().norm();
+        if ((p - before).head<2>().norm() >= kMinStride_m) ++out.strides;
+        out.t.push_back(rec.time_s[i1]);
+        out.position.push_back(p.head<2>());
+    }
+    return out;
 }
 
 struct TrialFigures {
@@ -146,12 +253,81 @@ class TestHeadingReal : public QObject {
                     median(closure[2]));
                 QVERIFY(std::abs(median(turn[0]) - 180.0) <= 5.0);
                 // Closure: the 5 % target is NOT met (measured 6.2 % with truth steps,
-                // 6.0 % with the detected steps; docs/validation-heading.md: the cross-track
-                // part, about the U-turn's diameter, dominates; the detected-steps 9th-11th
-                // values are 5.9, 6.0 and 6.3 %). Regression bounds:
+                // 5.9 % with the detected steps; docs/validation-heading.md: the cross-track
+                // part dominates, the turning steps at a walking length; the feet of 1-1
+                // close within 0.11 m, footMountedReference). Regression bounds:
                 QVERIFY(median(closure[0]) <= 6.5);
                 QVERIFY(median(closure[0]) < median(closure[1]));  // fused beats compass-only
             }
+    }
+
+    /// Trial 1-1 also has sensors on both feet: their zero-velocity tracks are a truth for
+    /// the walk itself (docs/validation-heading.md, "The feet of trial 1-1"). Does the walker
+    /// come back to the start, how long is the walk, how far does it turn, and how does the
+    /// lower-back dead reckoning compare?
+    void footMountedReference() {
+        PEDNAV_REQUIRE_SHARED_DATA(dir);
+        const std::filesystem::path gait =
+            std::filesystem::path(dir) / "ipol-lowerback-gait" / "GaitData";
+        const Recording back = importRecording((gait / "1-1_lb.txt").string());
+        QVERIFY(!back.truth.trials.empty() && !back.truth.turns.empty());
+        const double t0 = back.truth.trials.front().start_s, t1 = back.truth.trials.front().end_s;
+        double path[2], closure[2], turn[2];
+        int f = 0;
+        for (const char* foot : {"1-1_lf.txt", "1-1_rf.txt"}) {
+            const Recording rec = importRecording((gait / foot).string());
+            const FootTrack tr = footTrack(rec, t0, t1 + kClosureMargin_s);
+            QVERIFY2(tr.strides >= 15, foot);  // 17-18 strides in 20 m
+            std::size_t far = 0;
+            for (std::size_t k = 0; k < tr.position.size(); ++k)
+                if (tr.position[k].norm() > tr.position[far].norm()) far = k;
+            const Eigen::Vector2d out = tr.position[far], home = tr.position.back() - out;
+            path[f] = tr.path_m;
+            closure[f] = tr.position.back().norm();
+            turn[f] =
+                std::acos(std::clamp(out.dot(home) / (out.norm() * home.norm()), -1.0, 1.0)) / kDeg;
+            qInfo("  %s: %d strides, path %.2f m, farthest %.2f m, closure %.2f m, turn %.1f deg",
+                  foot, tr.strides, path[f], out.norm(), closure[f], turn[f]);
+            ++f;
+        }
+        // The reference itself: both feet see the same walk.
+        QVERIFY(std::abs(path[0] - path[1]) <= 0.05 * 0.5 * (path[0] + path[1]));
+        QVERIFY(std::abs(turn[0] - turn[1]) <= 5.0);
+        // The walker comes back to the start (the protocol's "start ≈ end"): an out-and-back
+        // dead-reckoned track should close.
+        QVERIFY(closure[0] <= 0.5 && closure[1] <= 0.5);
+        const double footPath = 0.5 * (path[0] + path[1]), footTurn = 0.5 * (turn[0] + turn[1]);
+
+        StepSettings ss;
+        ss.mounting = Mounting::Auto;
+        if (back.meta.subjectHeight_m) ss.walkerHeight_m = *back.meta.subjectHeight_m;
+        const StepDetectionResult sd = detectSteps(back, ss);
+        HeadingSettings hs;
+        hs.frontal_sensor = sd.frontal_sensor;
+        const HeadingResult r = computeHeading(back, sd.steps, hs);
+        const TimeInterval& u = back.truth.turns.front();
+        const double turnBack =
+            std::abs(wrapPi((meanAz(r, 0, u.end_s, std::min(t1, u.end_s + 3.0)) -
+                             meanAz(r, 0, std::max(t0, u.start_s - 3.0), u.start_s)) *
+                            kDeg) /
+                     kDeg);
+        double distance = 0.0;
+        for (const Step& s : sd.steps)
+            if (s.start_s >= t0 - 0.1 && s.start_s <= t1 + kClosureMargin_s) distance += s.length_m;
+        double e0, n0, e1, n1, eu, nu, ev, nv;
+        positionAt(r, 0, t0, e0, n0);
+        positionAt(r, 0, t1 + kClosureMargin_s, e1, n1);
+        positionAt(r, 0, u.start_s, eu, nu);
+        positionAt(r, 0, u.end_s, ev, nv);
+        qInfo(
+            "  lower back (detected steps, fused): distance %.2f m (feet %.2f m, %+.1f %%), "
+            "U-turn %.1f deg (feet %.1f), closure %.2f m (feet %.2f / %.2f m), "
+            "moved %.2f m during the U-turn",
+            distance, footPath, 100.0 * (distance / footPath - 1.0), turnBack, footTurn,
+            std::hypot(e1 - e0, n1 - n0), closure[0], closure[1], std::hypot(ev - eu, nv - nu));
+        QVERIFY(std::abs(turnBack - footTurn) <= 5.0);
+        // The step length model (K from the height, §9) against the feet: +11 % measured.
+        QVERIFY(std::abs(distance / footPath - 1.0) <= 0.2);
     }
 };
 

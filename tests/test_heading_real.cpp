@@ -253,10 +253,11 @@ class TestHeadingReal : public QObject {
                     median(closure[2]));
                 QVERIFY(std::abs(median(turn[0]) - 180.0) <= 5.0);
                 // Closure: the 5 % target is NOT met (measured 6.2 % with truth steps,
-                // 5.9 % with the detected steps; docs/validation-heading.md: the cross-track
-                // part dominates, the turning steps at a walking length; the feet of 1-1
-                // close within 0.11 m, footMountedReference). Regression bounds:
-                QVERIFY(median(closure[0]) <= 6.5);
+                // 5.2 % with the detected steps, 9th-11th values 5.2, 5.2, 6.0 %;
+                // docs/validation-heading.md: the turning steps at a walking length and the
+                // legs' length asymmetry; the feet of 1-1 close within 0.11 m,
+                // footMountedReference). Regression bounds:
+                QVERIFY(median(closure[0]) <= (useTruth ? 6.5 : 5.5));
                 QVERIFY(median(closure[0]) < median(closure[1]));  // fused beats compass-only
             }
     }

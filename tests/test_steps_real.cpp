@@ -457,6 +457,50 @@ class TestStepsReal : public QObject {
                  qPrintable(QString::number(median(stops))));
         QVERIFY(median(startTrue) > 0.5);
     }
+    /// boutEndPastRest: where a trial's walker stands after the last step (no step starts
+    /// within a pause of its end), that step is the end of its bout and takes the bout-edge
+    /// length, although a sway candidate that the §8 test drops follows it.
+    void ipolWalkEndsOnABoutEdge() {
+        PEDNAV_REQUIRE_SHARED_DATA(dir);
+        const fs::path folder = fs::path(dir) / "ipol-lowerback-gait" / "GaitData";
+        int standing = 0, edges = 0, edgesWithout = 0;
+        for (const auto& e : fs::directory_iterator(folder)) {
+            const std::string name = e.path().filename().string();
+            if (name.size() < 7 || name.substr(name.size() - 7) != "_lb.txt") continue;
+            const Recording rec = importRecording(e.path().string());
+            QVERIFY(!rec.truth.trials.empty());
+            const double t1 = rec.truth.trials.front().end_s;
+            StepSettings without = autoSettings();
+            without.boutEndPastRest = false;
+            for (bool rule : {true, false}) {
+                const StepSettings s = rule ? autoSettings() : without;
+                const auto steps = detectSteps(rec, s).steps;
+                // The trial's last step (its heel strike is the trial's end) and the next one.
+                std::size_t last = steps.size();
+                for (std::size_t k = 0; k < steps.size(); ++k)
+                    if (steps[k].end_s <= t1 + 0.3) last = k;
+                QVERIFY2(last < steps.size(), name.c_str());
+                const bool stands =
+                    last + 1 == steps.size() ||
+                    steps[last + 1].start_s - steps[last].end_s >= s.maxStepDuration_s;
+                if (!stands) break;  // the walker goes on (a turn after the trial): not this case
+                if (rule) {
+                    ++standing;
+                    edges += steps[last].evidence.boutEdge;
+                    QVERIFY2(steps[last].evidence.boutEdge, name.c_str());
+                } else {
+                    edgesWithout += steps[last].evidence.boutEdge;
+                }
+            }
+        }
+        qInfo(
+            "IPOL trials whose walker stands after the last step: %d; its step a bout edge: %d "
+            "(%d without boutEndPastRest)",
+            standing, edges, edgesWithout);
+        QVERIFY(standing >= 8);
+        QVERIFY(edgesWithout < edges);  // the rule is what makes them edges
+    }
+
     void ipolAnyMountingAndRate() {
         // pns-method.md §1-2: the unit leans by an unknown tilt, its heading on the body is
         // found automatically, and everything works from 25 to 400 Hz. The IPOL trials as

@@ -127,6 +127,7 @@ StepSettings stepSettingsFromJson(const std::string& text, const StepSettings& b
                      : k == "closeBoutSteps"            ? &s.closeBoutSteps
                      : k == "areaDensityOnlyInOverlaps" ? &s.areaDensityOnlyInOverlaps
                      : k == "boutEdgeTypes"             ? &s.boutEdgeTypes
+                     : k == "boutEndPastRest"           ? &s.boutEndPastRest
                      : k == "gaitInitiationForward"     ? &s.gaitInitiationForward
                      : k == "phaseVoteTransition"       ? &s.phaseVoteTransition
                      : k == "phaseVoteNewDirection"     ? &s.phaseVoteNewDirection

@@ -1057,6 +1057,80 @@ struct StepDetector::Impl {
         }
     }
 
+    /// What the §8 degenerate test says of candidate c among its neighbours nb (the two
+    /// previous final steps and the two next pending ones); endsBout: nothing frontal follows
+    /// it within a pause (boutEnd).
+    struct DegenerateVerdict {
+        bool degenerate = false;
+        bool closingStill = false;      ///< closingMinVerticalFraction: dropped, not merged
+        double medianDuration_s = 0.0;  ///< the neighbours' median duration (merge rule)
+    };
+    DegenerateVerdict degenerateVerdict(const Candidate& c, const std::vector<const Step*>& nb,
+                                        bool endsBout) const {
+        const Step& s = c.step;
+        const double dur = s.end_s - s.start_s;
+        DegenerateVerdict v;
+        v.degenerate = dur < cfg.minStepDuration_s;
+        if (!nb.empty()) {
+            // The typical duration is that of the neighbours on its own axis (a sidestep
+            // lasts about twice a frontal step); all neighbours when none is on its axis.
+            std::vector<double> d, dAll;
+            double amp = 0.0, vamp = 0.0;
+            int na = 0;
+            for (const Step* p : nb) {
+                dAll.push_back(p->end_s - p->start_s);
+                if (p->evidence.axis == s.evidence.axis) {
+                    d.push_back(p->end_s - p->start_s);
+                    amp += p->evidence.axis == StepAxis::Frontal ? p->evidence.frontalRange_ms2
+                                                                 : p->evidence.lateralRange_ms2;
+                    vamp += p->evidence.verticalRange_ms2;
+                    ++na;
+                }
+            }
+            if (d.empty()) d.swap(dAll);
+            std::nth_element(d.begin(), d.begin() + d.size() / 2, d.end());
+            const double med = d[d.size() / 2];
+            v.medianDuration_s = med;
+            if (dur < cfg.degenerateDurationFraction * med) v.degenerate = true;
+            if (s.evidence.axis == StepAxis::Frontal &&
+                s.evidence.areaDensity_ms2 < s.evidence.areaThreshold_ms2 &&
+                dur < cfg.degenerateLowDensityFraction * med)
+                v.degenerate = true;
+            // Too small against the vertical swing of the steps around it, e.g.
+            // the weight shift before the first step of a walk (PedNav addition).
+            std::vector<double> vr;
+            for (const Step* p : nb)
+                if (std::abs(p->start_s - s.start_s) <= cfg.degenerateNeighbourhood_s)
+                    vr.push_back(p->evidence.verticalRange_ms2);
+            if (!vr.empty()) {
+                std::nth_element(vr.begin(), vr.begin() + vr.size() / 2, vr.end());
+                if (s.evidence.verticalRange_ms2 <
+                    cfg.degenerateVerticalFraction * vr[vr.size() / 2])
+                    v.degenerate = true;
+                // StepSettings::closingMinVerticalFraction: the last frontal step of a bout
+                // whose centre of gravity hardly rises and falls is the walker coming to rest;
+                // it is dropped, never merged (into a sidestep that follows it, say). boutEnd()
+                // reads the pending steps, as the bout-edge rules do: a candidate that is still
+                // within its mergeWait_s may yet be replaced.
+                if (frontalStep(s) && endsBout &&
+                    s.evidence.verticalRange_ms2 <
+                        cfg.closingMinVerticalFraction * vr[vr.size() / 2])
+                    v.degenerate = v.closingStill = true;
+            }
+            // A turning step (turningStepRate_dps) is exempt: in a pivot the trunk turns
+            // more than it moves forward, so its frontal swing is small for a whole step.
+            // So is a frontal step whose centre of gravity rose and fell like its neighbours'
+            // (degenerateVerticalKeepFraction): the first step from standing, a pivot.
+            if (na > 0 && c.ownRange < cfg.degenerateAmplitudeFraction * amp / na) {
+                const bool verticalStep =
+                    frontalStep(s) && cfg.degenerateVerticalKeepFraction > 0.0 &&
+                    s.evidence.verticalRange_ms2 >= cfg.degenerateVerticalKeepFraction * vamp / na;
+                if (!s.evidence.turning && !verticalStep) v.degenerate = true;
+            }
+        }
+        return v;
+    }
+
     void finalizeFront() {
         Candidate c = std::move(pending.front());
         pending.pop_front();
@@ -1088,66 +1162,12 @@ struct StepDetector::Impl {
         for (std::size_t i = emitted.size() > 2 ? emitted.size() - 2 : 0; i < emitted.size(); ++i)
             nb.push_back(&emitted[i]);
         for (std::size_t i = 0; i < pending.size() && i < 2; ++i) nb.push_back(&pending[i].step);
-        const double dur = s.end_s - s.start_s;
         // Degenerate (too short or too small): part of a neighbour (§8).
-        bool degenerate = dur < cfg.minStepDuration_s;
-        bool closingStill = false;  // closingMinVerticalFraction: dropped, not merged
+        const DegenerateVerdict verdict = degenerateVerdict(c, nb, boutEnd(s));
+        const bool degenerate = verdict.degenerate;
         if (!nb.empty()) {
-            // The typical duration is that of the neighbours on its own axis (a sidestep
-            // lasts about twice a frontal step); all neighbours when none is on its axis.
-            std::vector<double> d, dAll;
-            double amp = 0.0, vamp = 0.0;
-            int na = 0;
-            for (const Step* p : nb) {
-                dAll.push_back(p->end_s - p->start_s);
-                if (p->evidence.axis == s.evidence.axis) {
-                    d.push_back(p->end_s - p->start_s);
-                    amp += p->evidence.axis == StepAxis::Frontal ? p->evidence.frontalRange_ms2
-                                                                 : p->evidence.lateralRange_ms2;
-                    vamp += p->evidence.verticalRange_ms2;
-                    ++na;
-                }
-            }
-            if (d.empty()) d.swap(dAll);
-            std::nth_element(d.begin(), d.begin() + d.size() / 2, d.end());
-            const double med = d[d.size() / 2];
-            if (dur < cfg.degenerateDurationFraction * med) degenerate = true;
-            if (s.evidence.axis == StepAxis::Frontal &&
-                s.evidence.areaDensity_ms2 < s.evidence.areaThreshold_ms2 &&
-                dur < cfg.degenerateLowDensityFraction * med)
-                degenerate = true;
-            // Too small against the vertical swing of the steps around it, e.g.
-            // the weight shift before the first step of a walk (PedNav addition).
-            std::vector<double> vr;
-            for (const Step* p : nb)
-                if (std::abs(p->start_s - s.start_s) <= cfg.degenerateNeighbourhood_s)
-                    vr.push_back(p->evidence.verticalRange_ms2);
-            if (!vr.empty()) {
-                std::nth_element(vr.begin(), vr.begin() + vr.size() / 2, vr.end());
-                if (s.evidence.verticalRange_ms2 <
-                    cfg.degenerateVerticalFraction * vr[vr.size() / 2])
-                    degenerate = true;
-                // StepSettings::closingMinVerticalFraction: the last frontal step of a bout
-                // whose centre of gravity hardly rises and falls is the walker coming to rest;
-                // it is dropped, never merged (into a sidestep that follows it, say). boutEnd()
-                // reads the pending steps, as the bout-edge rules do: a candidate that is still
-                // within its mergeWait_s may yet be replaced.
-                if (frontalStep(s) && boutEnd(s) &&
-                    s.evidence.verticalRange_ms2 <
-                        cfg.closingMinVerticalFraction * vr[vr.size() / 2])
-                    degenerate = closingStill = true;
-            }
-            // A turning step (turningStepRate_dps) is exempt: in a pivot the trunk turns
-            // more than it moves forward, so its frontal swing is small for a whole step.
-            // So is a frontal step whose centre of gravity rose and fell like its neighbours'
-            // (degenerateVerticalKeepFraction): the first step from standing, a pivot.
-            if (na > 0 && c.ownRange < cfg.degenerateAmplitudeFraction * amp / na) {
-                const bool verticalStep =
-                    frontalStep(s) && cfg.degenerateVerticalKeepFraction > 0.0 &&
-                    s.evidence.verticalRange_ms2 >= cfg.degenerateVerticalKeepFraction * vamp / na;
-                if (!s.evidence.turning && !verticalStep) degenerate = true;
-            }
-            if (degenerate && !closingStill && !pending.empty()) {
+            const double med = verdict.medianDuration_s;
+            if (degenerate && !verdict.closingStill && !pending.empty()) {
                 Step& next = pending.front().step;
                 const double gapNext = next.start_s - s.end_s;
                 const double gapPrev = emitted.empty() ? 1e300 : s.start_s - emitted.back().end_s;
@@ -1230,7 +1250,7 @@ struct StepDetector::Impl {
         }
         if (cfg.gaitInitiationForward && !frontalStep(s)) gaitInitiationType(s);
         if (cfg.gaitInitiationForward && frontalStep(s) && !turning) gaitInitiationFrontal(s);
-        const bool startsBout = boutStart(s), endsBout = boutEnd(s);
+        const bool startsBout = boutStart(s), endsBout = boutEnd(s) || endsBeforeRest(s);
         if (cfg.boutEdgeTypes && frontalStep(s) && !turning) boutEdgeType(s, startsBout, endsBout);
         finishStep(s);
         if (walkingStep(s) && (startsBout || endsBout)) {
@@ -1508,6 +1528,24 @@ struct StepDetector::Impl {
         return tNow - s.end_s < 4.0 * typical + cfg.mergeWait_s;
     }
     /// s (about to be final) ends its bout: the next step is far, lateral, or there is none.
+    /// StepSettings::boutEndPastRest: s (about to be final) is followed by one candidate that
+    /// the §8 degenerate test, asked now with the neighbours it will have (the step before s,
+    /// s, and the pending ones after it), drops or merges away, and by nothing frontal within
+    /// a pause after that: the walker standing after the walk.
+    bool endsBeforeRest(const Step& s) const {
+        if (!cfg.boutEndPastRest || pending.empty() || pending.front().opening) return false;
+        const Candidate& rest = pending.front();
+        const bool restEndsBout =
+            pending.size() < 2 ||
+            pending[1].step.start_s - rest.step.end_s >= cfg.maxStepDuration_s ||
+            !frontalStep(pending[1].step);
+        if (!restEndsBout) return false;
+        std::vector<const Step*> nb;
+        if (!emitted.empty()) nb.push_back(&emitted.back());
+        nb.push_back(&s);
+        for (std::size_t i = 1; i < pending.size() && i < 3; ++i) nb.push_back(&pending[i].step);
+        return degenerateVerdict(rest, nb, restEndsBout).degenerate;
+    }
     bool boutEnd(const Step& s) const {
         return pending.empty() || pending.front().step.start_s - s.end_s >= cfg.maxStepDuration_s ||
                !frontalStep(pending.front().step);

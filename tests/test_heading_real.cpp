@@ -50,27 +50,73 @@ void positionAt(const HeadingResult& r, int src, double t, double& e, double& n)
 }
 
 /// A foot-mounted strapdown track with zero-velocity updates (validation reference only:
-/// not the PNS method). The foot is still when, over ±kStillHalfWindow_s, its rate stays
-/// within kStillRate_rps of the rest bias and its specific force within kStillAcc_ms2 of
-/// gravity; each swing's velocity is integrated from zero and its end error removed
-/// linearly; on stance the attitude is pulled towards the measured vertical.
-constexpr double kStillRate_rps = 0.6;
-constexpr double kStillAcc_ms2 = 0.8;
-constexpr double kStillHalfWindow_s = 0.03;
+/// not the PNS method). The foot is still when, over ±halfWindow_s, its rate stays within
+/// rate_rps of the rest bias and its specific force within acc_ms2 of gravity; each swing's
+/// velocity is integrated from zero and its end error removed linearly; on stance the
+/// attitude is pulled towards the measured vertical.
+struct StillSettings {
+    double rate_rps = 0.6;
+    double acc_ms2 = 0.8;
+    double halfWindow_s = 0.03;
+};
 constexpr double kRestMargin_s = 0.5;
 constexpr double kMinStride_m = 0.2;
 constexpr double kRelevelGain = 0.05;  ///< per still sample, fraction of the tilt error removed
 
+struct FootSwing {
+    double start_s = 0.0, end_s = 0.0;
+    Eigen::Vector2d position = Eigen::Vector2d::Zero();  ///< after it [m], start 0
+};
 struct FootTrack {
-    std::vector<double> t;                  ///< the end of each swing (and the start)
-    std::vector<Eigen::Vector2d> position;  ///< horizontal position after it [m], start 0
+    std::vector<FootSwing> swings;
     double path_m = 0.0;
     int strides = 0;  ///< swings that moved the foot by at least kMinStride_m
+
+    Eigen::Vector2d end() const {
+        return swings.empty() ? Eigen::Vector2d::Zero() : swings.back().position;
+    }
+    /// Where the foot is at t: planted between swings, linear within one.
+    Eigen::Vector2d at(double t) const {
+        Eigen::Vector2d p = Eigen::Vector2d::Zero();
+        for (const FootSwing& w : swings) {
+            if (t >= w.end_s) {
+                p = w.position;
+                continue;
+            }
+            if (t > w.start_s) p += (w.position - p) * (t - w.start_s) / (w.end_s - w.start_s);
+            break;
+        }
+        return p;
+    }
+    /// Mean direction of the strides [first, last) (indices among the strides) [rad].
+    double strideDirection(int first, int last) const {
+        Eigen::Vector2d sum = Eigen::Vector2d::Zero(), prev = Eigen::Vector2d::Zero();
+        int k = 0;
+        for (const FootSwing& w : swings) {
+            const Eigen::Vector2d d = w.position - prev;
+            prev = w.position;
+            if (d.norm() < kMinStride_m) continue;
+            if (k >= first && k < last) sum += d.normalized();
+            ++k;
+        }
+        return std::atan2(sum.y(), sum.x());
+    }
+    /// The same track turned so that its farthest point lies on +x.
+    FootTrack alongOutboundLeg() const {
+        Eigen::Vector2d far = Eigen::Vector2d::Zero();
+        for (const FootSwing& w : swings)
+            if (w.position.norm() > far.norm()) far = w.position;
+        const Eigen::Rotation2Dd R(-std::atan2(far.y(), far.x()));
+        FootTrack t = *this;
+        for (FootSwing& w : t.swings) w.position = R * w.position;
+        return t;
+    }
 };
 
 /// Swings that begin in [from_s − kRestMargin_s, to_s]; the rest before that gives the gyro
 /// bias and gravity (a foot's first swing starts a little before its toe-off event).
-FootTrack footTrack(const Recording& rec, double from_s, double to_s) {
+FootTrack footTrack(const Recording& rec, double from_s, double to_s,
+                    const StillSettings& still_ = {}) {
     const Channel* acc = rec.find(ChannelKind::Acceleration);
     const Channel* gyr = rec.find(ChannelKind::AngularRate);
     FootTrack out;
@@ -92,15 +138,19 @@ FootTrack footTrack(const Recording& rec, double from_s, double to_s) {
     aRest /= double(nRest);
     bias /= double(nRest);
     const double g = aRest.norm();
+    // Time stamps are counter / rate: a little slack keeps ±halfWindow_s at whole samples.
+    const double half = still_.halfWindow_s + 1e-6;
+    auto quiet = [&](std::size_t j) {
+        return (w(j) - bias).norm() <= still_.rate_rps &&
+               std::abs(a(j).norm() - g) <= still_.acc_ms2;
+    };
     std::vector<char> still(n, 0);
     for (std::size_t i = 0; i < n; ++i) {
         bool s = true;
-        for (std::size_t j = i; j-- > 0 && rec.time_s[i] - rec.time_s[j] <= kStillHalfWindow_s;)
-            s = s && (w(j) - bias).norm() <= kStillRate_rps &&
-                std::abs(a(j).norm() - g) <= kStillAcc_ms2;
-        for (std::size_t j = i; j < n && rec.time_s[j] - rec.time_s[i] <= kStillHalfWindow_s; ++j)
-            s = s && (w(j) - bias).norm() <= kStillRate_rps &&
-                std::abs(a(j).norm() - g) <= kStillAcc_ms2;
+        for (std::size_t j = i; j-- > 0 && rec.time_s[i] - rec.time_s[j] <= half;)
+            s = s && quiet(j);
+        for (std::size_t j = i; j < n && rec.time_s[j] - rec.time_s[i] <= half; ++j)
+            s = s && quiet(j);
         still[i] = s;
     }
     Eigen::Quaterniond R_level_sensor =
@@ -124,8 +174,6 @@ FootTrack footTrack(const Recording& rec, double from_s, double to_s) {
         aLevel[i] = R_level_sensor * a(i) - Eigen::Vector3d(0, 0, g);
     }
     Eigen::Vector3d p = Eigen::Vector3d::Zero();
-    out.t.push_back(from_s);
-    out.position.push_back(Eigen::Vector2d::Zero());
     for (std::size_t i = 1; i < n;) {
         if (still[i]) {
             ++i;
@@ -133,8 +181,9 @@ FootTrack footTrack(const Recording& rec, double from_s, double to_s) {
         }
         const std::size_t i0 = i - 1;
         while (i < n && !still[i]) ++i;
-        const std::size_t i1 = std::min(i, n - 1);
-        if (rec.time_s[i0] < from_s - kRestMargin_s || rec.time_s[i0] > to_s || i1 <= i0) continue;
+        if (i >= n) break;  // a swing the recording cuts off: no zero velocity at its end
+        const std::size_t i1 = i;
+        if (rec.time_s[i0] < from_s - kRestMargin_s || rec.time_s[i0] > to_s) continue;
         std::vector<Eigen::Vector3d> v(i1 - i0 + 1, Eigen::Vector3d::Zero());
         for (std::size_t k = i0 + 1; k <= i1; ++k)
             v[k - i0] = v[k - i0 - 1] +
@@ -146,10 +195,10 @@ FootTrack footTrack(const Recording& rec, double from_s, double to_s) {
         };
         for (std::size_t k = i0 + 1; k <= i1; ++k)
             p += 0.5 * (corrected(k - 1) + corrected(k)) * (rec.time_s[k] - rec.time_s[k - 1]);
-        out.path_m += (p - before).head<2>().norm();
-        if ((p - before).head<2>().norm() >= kMinStride_m) ++out.strides;
-        out.t.push_back(rec.time_s[i1]);
-        out.position.push_back(p.head<2>());
+        const double d = (p - before).head<2>().norm();
+        out.path_m += d;
+        if (d >= kMinStride_m) ++out.strides;
+        out.swings.push_back({rec.time_s[i0], rec.time_s[i1], p.head<2>()});
     }
     return out;
 }
@@ -273,22 +322,35 @@ class TestHeadingReal : public QObject {
         const Recording back = importRecording((gait / "1-1_lb.txt").string());
         QVERIFY(!back.truth.trials.empty() && !back.truth.turns.empty());
         const double t0 = back.truth.trials.front().start_s, t1 = back.truth.trials.front().end_s;
+        const TimeInterval& u = back.truth.turns.front();
         double path[2], closure[2], turn[2];
+        FootTrack leg[2];
         int f = 0;
         for (const char* foot : {"1-1_lf.txt", "1-1_rf.txt"}) {
             const Recording rec = importRecording((gait / foot).string());
             const FootTrack tr = footTrack(rec, t0, t1 + kClosureMargin_s);
             QVERIFY2(tr.strides >= 15, foot);  // 17-18 strides in 20 m
-            std::size_t far = 0;
-            for (std::size_t k = 0; k < tr.position.size(); ++k)
-                if (tr.position[k].norm() > tr.position[far].norm()) far = k;
-            const Eigen::Vector2d out = tr.position[far], home = tr.position.back() - out;
             path[f] = tr.path_m;
-            closure[f] = tr.position.back().norm();
-            turn[f] =
-                std::acos(std::clamp(out.dot(home) / (out.norm() * home.norm()), -1.0, 1.0)) / kDeg;
-            qInfo("  %s: %d strides, path %.2f m, farthest %.2f m, closure %.2f m, turn %.1f deg",
-                  foot, tr.strides, path[f], out.norm(), closure[f], turn[f]);
+            closure[f] = tr.end().norm();
+            // The heading change: the outbound strides 2-6 against the last five but one.
+            turn[f] = std::abs(wrapPi(tr.strideDirection(tr.strides - 6, tr.strides - 1) -
+                                      tr.strideDirection(1, 6))) /
+                      kDeg;
+            leg[f] = tr.alongOutboundLeg();
+            qInfo("  %s: %d strides, path %.2f m, closure %.2f m, turn %.1f deg", foot, tr.strides,
+                  path[f], closure[f], turn[f]);
+            // The reference's own thresholds hardly matter.
+            for (const StillSettings& other :
+                 {StillSettings{0.4, 0.5, 0.03}, StillSettings{1.0, 0.8, 0.03},
+                  StillSettings{0.6, 0.8, 0.05}}) {
+                const FootTrack alt = footTrack(rec, t0, t1 + kClosureMargin_s, other);
+                qInfo(
+                    "    still within %.1f rad/s, %.1f m/s^2, +-%.2f s: path %.2f m, closure "
+                    "%.2f m",
+                    other.rate_rps, other.acc_ms2, other.halfWindow_s, alt.path_m,
+                    alt.end().norm());
+                QVERIFY(std::abs(alt.path_m - tr.path_m) <= 0.03 * tr.path_m);
+            }
             ++f;
         }
         // The reference itself: both feet see the same walk.
@@ -298,6 +360,13 @@ class TestHeadingReal : public QObject {
         // dead-reckoned track should close.
         QVERIFY(closure[0] <= 0.5 && closure[1] <= 0.5);
         const double footPath = 0.5 * (path[0] + path[1]), footTurn = 0.5 * (turn[0] + turn[1]);
+        // The body: the mean of the two feet, each on its own outbound leg (+x).
+        auto body = [&](double t) { return Eigen::Vector2d(0.5 * (leg[0].at(t) + leg[1].at(t))); };
+        const Eigen::Vector2d bu0 = body(u.start_s), bu1 = body(u.end_s);
+        qInfo(
+            "  body: %.2f m out at the U-turn's start, %.2f m at its end; moved %.2f m "
+            "(along %+.2f, across %+.2f) during it",
+            bu0.x(), bu1.x(), (bu1 - bu0).norm(), bu1.x() - bu0.x(), bu1.y() - bu0.y());
 
         StepSettings ss;
         ss.mounting = Mounting::Auto;
@@ -306,29 +375,44 @@ class TestHeadingReal : public QObject {
         HeadingSettings hs;
         hs.frontal_sensor = sd.frontal_sensor;
         const HeadingResult r = computeHeading(back, sd.steps, hs);
-        const TimeInterval& u = back.truth.turns.front();
         const double turnBack =
             std::abs(wrapPi((meanAz(r, 0, u.end_s, std::min(t1, u.end_s + 3.0)) -
                              meanAz(r, 0, std::max(t0, u.start_s - 3.0), u.start_s)) *
                             kDeg) /
                      kDeg);
         double distance = 0.0;
+        int inTrial = 0;
         for (const Step& s : sd.steps)
-            if (s.start_s >= t0 - 0.1 && s.start_s <= t1 + kClosureMargin_s) distance += s.length_m;
+            if (s.start_s >= t0 - 0.1 && s.start_s <= t1 + kClosureMargin_s) {
+                distance += s.length_m;
+                ++inTrial;
+                if (std::getenv("PEDNAV_VERBOSE"))
+                    qInfo("    step %.2f-%.2f: %.2f m, the body %.2f m", s.start_s, s.end_s,
+                          s.length_m, (body(s.end_s) - body(s.start_s)).norm());
+            }
         double e0, n0, e1, n1, eu, nu, ev, nv;
         positionAt(r, 0, t0, e0, n0);
         positionAt(r, 0, t1 + kClosureMargin_s, e1, n1);
         positionAt(r, 0, u.start_s, eu, nu);
         positionAt(r, 0, u.end_s, ev, nv);
+        const double dr = std::hypot(e1 - e0, n1 - n0);
+        // The U-turn's movement along and across (left +) the outbound leg.
+        const Eigen::Vector2d outLeg = Eigen::Vector2d(eu - e0, nu - n0).normalized(),
+                              moved(ev - eu, nv - nu);
+        const double movedAlong = moved.dot(outLeg),
+                     movedAcross = outLeg.x() * moved.y() - outLeg.y() * moved.x();
         qInfo(
-            "  lower back (detected steps, fused): distance %.2f m (feet %.2f m, %+.1f %%), "
-            "U-turn %.1f deg (feet %.1f), closure %.2f m (feet %.2f / %.2f m), "
-            "moved %.2f m during the U-turn",
-            distance, footPath, 100.0 * (distance / footPath - 1.0), turnBack, footTurn,
-            std::hypot(e1 - e0, n1 - n0), closure[0], closure[1], std::hypot(ev - eu, nv - nu));
+            "  lower back (detected steps, fused): %d steps, distance %.2f m (feet %.2f m, "
+            "%+.1f %%), U-turn %.1f deg (feet %.1f), closure %.2f m (feet %.2f / %.2f m), "
+            "%.2f m out at the U-turn's start, moved %.2f m (along %+.2f, across %+.2f) during it",
+            inTrial, distance, footPath, 100.0 * (distance / footPath - 1.0), turnBack, footTurn,
+            dr, closure[0], closure[1], std::hypot(eu - e0, nu - n0), moved.norm(), movedAlong,
+            movedAcross);
         QVERIFY(std::abs(turnBack - footTurn) <= 5.0);
-        // The step length model (K from the height, §9) against the feet: +11 % measured.
-        QVERIFY(std::abs(distance / footPath - 1.0) <= 0.2);
+        // Regression bounds for the step length model (K from the height, §9) against the
+        // feet: measured +11.1 % and a closure of 1.26 m.
+        QVERIFY(std::abs(distance / footPath - 1.0) <= 0.15);
+        QVERIFY(dr <= 1.5);
     }
 };
 

@@ -459,11 +459,14 @@ class TestStepsReal : public QObject {
     }
     /// boutEndPastRest: where a trial's walker stands after the last step (no step starts
     /// within a pause of its end), that step is the end of its bout and takes the bout-edge
-    /// length, although a sway candidate that the §8 test drops follows it.
+    /// length, although a sway candidate that the §8 test drops follows it. The rule makes no
+    /// step an edge that is not the end of a bout in the output (the next step is a pause
+    /// away, lateral, or there is none).
     void ipolWalkEndsOnABoutEdge() {
         PEDNAV_REQUIRE_SHARED_DATA(dir);
         const fs::path folder = fs::path(dir) / "ipol-lowerback-gait" / "GaitData";
         int standing = 0, edges = 0, edgesWithout = 0;
+        int made = 0, missed = 0, missedWithout = 0;  // over every step of the recordings
         for (const auto& e : fs::directory_iterator(folder)) {
             const std::string name = e.path().filename().string();
             if (name.size() < 7 || name.substr(name.size() - 7) != "_lb.txt") continue;
@@ -472,33 +475,48 @@ class TestStepsReal : public QObject {
             const double t1 = rec.truth.trials.front().end_s;
             StepSettings without = autoSettings();
             without.boutEndPastRest = false;
-            for (bool rule : {true, false}) {
-                const StepSettings s = rule ? autoSettings() : without;
-                const auto steps = detectSteps(rec, s).steps;
-                // The trial's last step (its heel strike is the trial's end) and the next one.
-                std::size_t last = steps.size();
-                for (std::size_t k = 0; k < steps.size(); ++k)
-                    if (steps[k].end_s <= t1 + 0.3) last = k;
-                QVERIFY2(last < steps.size(), name.c_str());
-                const bool stands =
-                    last + 1 == steps.size() ||
-                    steps[last + 1].start_s - steps[last].end_s >= s.maxStepDuration_s;
-                if (!stands) break;  // the walker goes on (a turn after the trial): not this case
-                if (rule) {
-                    ++standing;
-                    edges += steps[last].evidence.boutEdge;
-                    QVERIFY2(steps[last].evidence.boutEdge, name.c_str());
-                } else {
-                    edgesWithout += steps[last].evidence.boutEdge;
+            const auto steps = detectSteps(rec, autoSettings()).steps;
+            const auto stepsWithout = detectSteps(rec, without).steps;
+            QCOMPARE(steps.size(), stepsWithout.size());  // the rule only marks steps
+            const double pause = autoSettings().maxStepDuration_s;
+            auto endsBout = [&](std::size_t k) {
+                return k + 1 == steps.size() || steps[k + 1].start_s - steps[k].end_s >= pause ||
+                       steps[k + 1].evidence.axis != StepAxis::Frontal;
+            };
+            auto walking = [&](const Step& st) {
+                return st.type == StepType::Forward || st.type == StepType::Backward;
+            };
+            for (std::size_t k = 0; k < steps.size(); ++k) {
+                QCOMPARE(steps[k].start_s, stepsWithout[k].start_s);
+                if (steps[k].evidence.boutEdge && !stepsWithout[k].evidence.boutEdge) {
+                    ++made;
+                    QVERIFY2(endsBout(k), name.c_str());
+                }
+                if (walking(steps[k]) && endsBout(k)) {
+                    missed += !steps[k].evidence.boutEdge;
+                    missedWithout += !stepsWithout[k].evidence.boutEdge;
                 }
             }
+            // The trial's last step (its heel strike is the trial's end).
+            std::size_t last = steps.size();
+            for (std::size_t k = 0; k < steps.size(); ++k)
+                if (steps[k].end_s <= t1 + 0.3) last = k;
+            QVERIFY2(last < steps.size(), name.c_str());
+            if (last + 1 < steps.size() && steps[last + 1].start_s - steps[last].end_s < pause)
+                continue;  // the walker goes on (a turn after the trial)
+            ++standing;
+            edges += steps[last].evidence.boutEdge;
+            edgesWithout += stepsWithout[last].evidence.boutEdge;
+            QVERIFY2(steps[last].evidence.boutEdge, name.c_str());
         }
         qInfo(
             "IPOL trials whose walker stands after the last step: %d; its step a bout edge: %d "
-            "(%d without boutEndPastRest)",
-            standing, edges, edgesWithout);
+            "(%d without boutEndPastRest). Over the recordings the rule made %d edges, each a "
+            "bout's end; walking steps that end a bout and are no edge: %d (%d without)",
+            standing, edges, edgesWithout, made, missed, missedWithout);
         QVERIFY(standing >= 8);
         QVERIFY(edgesWithout < edges);  // the rule is what makes them edges
+        QVERIFY(missed < missedWithout);
     }
 
     void ipolAnyMountingAndRate() {

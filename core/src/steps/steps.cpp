@@ -155,6 +155,9 @@ struct StepDetector::Impl {
     bool lastFinalStartedBout = false;  // the last final step was the first of its bout
     double lastEmittedEnd = -1e300;
     double lastHandlingEnd = -1e300;  ///< end of the last step dropped as handling
+    /// Delay-corrected time at which the front pending step is being finalised (emitReady;
+    /// +inf at the end of the input): what endsBeforeRest may know of the candidates after it
+    double finalizeNow_s = 0.0;
     std::vector<Step> out;
     double kLength = 0.47;
 
@@ -240,6 +243,7 @@ struct StepDetector::Impl {
         emitted.clear();
         lastFinalStartedBout = false;
         lastEmittedEnd = lastHandlingEnd = -1e300;
+        finalizeNow_s = 0.0;
     }
 
     const Sample& at(std::int64_t k) const { return ring[static_cast<std::size_t>(k & mask)]; }
@@ -1053,6 +1057,7 @@ struct StepDetector::Impl {
                          tNow - pending[0].step.end_s >= cfg.maxStepDuration_s + cfg.mergeWait_s) &&
                         !boutStartWaits(tNow) && !heldByOpening(pending.front().step, tNow));
             if (!ready) break;
+            finalizeNow_s = all ? std::numeric_limits<double>::infinity() : tNow;
             finalizeFront();
         }
     }
@@ -1109,9 +1114,9 @@ struct StepDetector::Impl {
                     v.degenerate = true;
                 // StepSettings::closingMinVerticalFraction: the last frontal step of a bout
                 // whose centre of gravity hardly rises and falls is the walker coming to rest;
-                // it is dropped, never merged (into a sidestep that follows it, say). boutEnd()
-                // reads the pending steps, as the bout-edge rules do: a candidate that is still
-                // within its mergeWait_s may yet be replaced.
+                // it is dropped, never merged (into a sidestep that follows it, say). endsBout
+                // (boutEnd) reads the pending steps, as the bout-edge rules do: a candidate that
+                // is still within its mergeWait_s may yet be replaced.
                 if (frontalStep(s) && endsBout &&
                     s.evidence.verticalRange_ms2 <
                         cfg.closingMinVerticalFraction * vr[vr.size() / 2])
@@ -1527,14 +1532,18 @@ struct StepDetector::Impl {
         const double typical = std::max(ahead.medianDuration_s, s.end_s - s.start_s);
         return tNow - s.end_s < 4.0 * typical + cfg.mergeWait_s;
     }
-    /// s (about to be final) ends its bout: the next step is far, lateral, or there is none.
     /// StepSettings::boutEndPastRest: s (about to be final) is followed by one candidate that
-    /// the §8 degenerate test, asked now with the neighbours it will have (the step before s,
-    /// s, and the pending ones after it), drops or merges away, and by nothing frontal within
-    /// a pause after that: the walker standing after the walk.
+    /// the §8 degenerate test, asked now, would drop or merge away, and by nothing frontal
+    /// within a pause after that: the walker standing after the walk. A prediction: the test
+    /// is asked with the neighbours the candidate has now (the step before s, s, and the
+    /// pending ones after it; one more may come), and only once what follows the candidate is
+    /// known, a later candidate or a pause since its end (else s is not taken as an end: the
+    /// rule declines, it never waits).
     bool endsBeforeRest(const Step& s) const {
         if (!cfg.boutEndPastRest || pending.empty() || pending.front().opening) return false;
         const Candidate& rest = pending.front();
+        if (pending.size() < 2 && finalizeNow_s - rest.step.end_s < cfg.maxStepDuration_s)
+            return false;
         const bool restEndsBout =
             pending.size() < 2 ||
             pending[1].step.start_s - rest.step.end_s >= cfg.maxStepDuration_s ||
@@ -1546,6 +1555,7 @@ struct StepDetector::Impl {
         for (std::size_t i = 1; i < pending.size() && i < 3; ++i) nb.push_back(&pending[i].step);
         return degenerateVerdict(rest, nb, restEndsBout).degenerate;
     }
+    /// s (about to be final) ends its bout: the next step is far, lateral, or there is none.
     bool boutEnd(const Step& s) const {
         return pending.empty() || pending.front().step.start_s - s.end_s >= cfg.maxStepDuration_s ||
                !frontalStep(pending.front().step);

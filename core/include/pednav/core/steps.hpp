@@ -307,11 +307,12 @@ struct StepSettings {
     /// stopping take the body from rest to walking speed and back within a step, so those
     /// steps cover less ground than their vertical swing says; 1: off
     double boutEdgeLengthFactor = 0.6;
-    /// (addition) a frontal step followed only by a candidate that the §8 degenerate test will
-    /// drop (the trunk swaying as the walker stands after the walk; nothing frontal after it
-    /// within a pause) ends its bout: the walk's last step takes the bout-edge rules
-    /// (boutEdgeLengthFactor, boutEdgeTypes). false: only a pause, a sidestep or nothing ends
-    /// a bout, as before the sixteenth session
+    /// (addition) a frontal step followed only by a candidate that the §8 degenerate test,
+    /// asked when the step becomes final, would drop or merge away (the trunk swaying as the
+    /// walker stands after the walk; nothing frontal after it within a pause) ends its bout:
+    /// the walk's last step takes the bout-edge rules (boutEdgeLengthFactor, boutEdgeTypes).
+    /// Declines, never waits, while what follows the candidate is not known yet. false: only
+    /// a pause, a sidestep or nothing ends a bout, as before the sixteenth session
     bool boutEndPastRest = true;
 
     // batch

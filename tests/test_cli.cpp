@@ -169,6 +169,29 @@ class TestCli : public QObject {
         QVERIFY(!autoRun.err.contains("frontal axis"));
         QVERIFY(!ja.contains("mounting_check"));  // nothing to check: the walk's axis is used
     }
+    void aFootSensorIsSaid() {
+        // process on IPOL 1-1's foot sensors (the file names say "_lf" / "_rf"): a warning on
+        // stderr and summary.json's placement_warning; the lower-back unit is silent.
+        PEDNAV_REQUIRE_SHARED_DATA(data);
+        QTemporaryDir dir;
+        const QString gait = QString::fromStdString(data) + "/ipol-lowerback-gait/GaitData/";
+        for (const char* name : {"1-1_lf.txt", "1-1_rf.txt", "1-1_lb.txt"}) {
+            const QString out = dir.filePath(name);
+            const Run r = cli({"process", gait + name, "--out", out});
+            QVERIFY2(r.exitCode == 0, r.err.constData());
+            QFile f(out + "/summary.json");
+            QVERIFY(f.open(QIODevice::ReadOnly));
+            const QJsonObject j = json(f.readAll());
+            const bool foot = QString(name).contains("_lb") == false;
+            const QString where = QString(name).contains("_lf") ? "left foot" : "right foot";
+            QCOMPARE(r.err.contains("expects a unit worn on the trunk"), foot);
+            QCOMPARE(j.contains("placement_warning"), foot);
+            if (foot) {
+                QVERIFY2(r.err.contains(where.toUtf8()), r.err.constData());
+                QVERIFY(j["placement_warning"].toString().contains(where));
+            }
+        }
+    }
     void simulateInfoConvert() {
         QTemporaryDir dir;
         Run r = cli({"simulate", "mixed", "--seed", "3", "--out", dir.filePath("sim")});

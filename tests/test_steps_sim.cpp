@@ -1275,6 +1275,26 @@ class TestStepsSim : public QObject {
         QVERIFY(
             !checkMounting(sim::simulate(sim::scenario("stand-still", 1)).recording, s).checked);
     }
+    /// placementWarning: a unit on a foot, ankle, shank or shoe is said (the walker's steps
+    /// are not in its signal); a trunk-worn unit, an armband or no stated placement is not.
+    void placementWarningNamesAFoot() {
+        Recording rec = sim::simulate(sim::scenario("parking-loop", 1)).recording;
+        QVERIFY(placementWarning(rec).empty());
+        for (const auto& [key, value, foot] :
+             {std::tuple<const char*, const char*, bool>{"position", "left foot", true},
+              {"position", "right foot", true},
+              {"placement", "Ankle", true},
+              {"position", "lower back", false},
+              {"placement", "NeckPouch", false},
+              {"placement", "armband", false},
+              {"device", "foot switch", false}}) {
+            Recording r = rec;
+            r.meta.extra.emplace_back(key, value);
+            const std::string w = placementWarning(r);
+            QVERIFY2(w.empty() != foot, value);
+            if (foot) QVERIFY2(w.find(value) != std::string::npos, w.c_str());
+        }
+    }
     void standingStillGivesNoStep() {
         const auto walk = sim::simulate(sim::scenario("stand-still", 1));
         QCOMPARE(detectSteps(walk.recording, simSettings(walk.recording)).steps.size(),

@@ -110,6 +110,11 @@ int cmdProcess(int argc, char** argv) {
                   << ": its steps may be typed sideways or backward (--mounting auto learns "
                      "the axis)\n";
 
+    // A unit on a foot (the recording's stated placement): the walker's steps are not there.
+    const std::string placement = placementWarning(rec);
+    if (!placement.empty())
+        std::cerr << "warning: " << a.positional[0] << ": " << placement << "\n";
+
     namespace fs = std::filesystem;
     const fs::path dir = a.get("--out");
     std::error_code ec;
@@ -142,6 +147,7 @@ int cmdProcess(int argc, char** argv) {
                   {"right", counts[static_cast<int>(StepType::Right)]}};
     j["distance_m"] = distance;
     j["handling_dropped"] = res.handlingDropped;
+    if (!placement.empty()) j["placement_warning"] = placement;
     if (mc.checked)
         j["mounting_check"] = {{"learnt_nearest", mountingName(mc.nearest)},
                                {"angle_deg", mc.angle_deg},

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cctype>
 #include <cmath>
 #include <stdexcept>
 #include <utility>
@@ -1734,6 +1735,22 @@ MountingCheck checkMounting(const Recording& recIn, const StepSettings& settings
     out.mismatch = out.verticalMounting || out.angle_deg > settings.mountingCheckAngle_deg;
     out.nearest = nearestMounting(out.learnt_sensor);
     return out;
+}
+
+std::string placementWarning(const Recording& rec) {
+    for (const auto& [key, value] : rec.meta.extra) {
+        if (key != "position" && key != "placement") continue;
+        std::string v = value;
+        std::transform(v.begin(), v.end(), v.begin(),
+                       [](unsigned char ch) { return static_cast<char>(std::tolower(ch)); });
+        for (const char* limb : {"foot", "ankle", "shank", "shoe"})
+            if (v.find(limb) != std::string::npos)
+                return "the unit is on the " + value + " (the recording's " + key +
+                       "): the PNS step method expects a unit worn on the trunk (lower back, "
+                       "chest, neck pouch); a sensor on a foot sees that foot's strides, so the "
+                       "steps, their types and lengths are not the walker's";
+    }
+    return {};
 }
 
 std::string mountingCheckMessage(const MountingCheck& c, Mounting configured) {

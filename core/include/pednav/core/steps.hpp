@@ -485,6 +485,13 @@ MountingCheck checkMounting(const Recording& rec, const StepSettings& settings);
 /// a mismatch.
 std::string mountingCheckMessage(const MountingCheck& check, Mounting configured);
 
+/// The recording's stated placement of the unit (metadata `position` or `placement`, e.g.
+/// the IPOL file suffixes `_lf` / `_rf`), when it is one the PNS step method does not cover:
+/// a foot, ankle, shank or shoe. A sensor there sees its own foot's strides, not the trunk's
+/// steps (IPOL 1-1's left foot: 16 steps for 35). For an operator, no file name; empty for a
+/// trunk-worn unit, an armband or no stated placement.
+std::string placementWarning(const Recording& rec);
+
 /// Batch entry point over a whole recording: resamples when its time base is
 /// not uniform or its rate is outside 25-400 Hz, then runs StepDetector.
 StepDetectionResult detectSteps(const Recording& rec, const StepSettings& settings = {});

@@ -3,6 +3,7 @@
 // a bad file gives a message, not a crash.
 #include <qwt_plot_curve.h>
 #include <qwt_plot_marker.h>
+#include <qwt_plot_textlabel.h>
 #include <QComboBox>
 #include <QJsonArray>
 #include <QJsonDocument>
@@ -108,6 +109,7 @@ class TestReviewWindow : public QObject {
             QCOMPARE(v->stepBands(StepType(k))->bands().size(), r->stepCounts[std::size_t(k)]);
         // Trajectory curves: the origin plus one point per step.
         auto* tp = v->trajectoryPlot();
+        QVERIFY(!tp->emptyNote()->isVisible());  // every sample has a heading
         for (int k = 0; k < 3; ++k) {
             if (r->trajectories[std::size_t(k)].size() == 0) continue;
             QVERIFY(tp->curve(k));
@@ -385,6 +387,11 @@ class TestReviewWindow : public QObject {
         QVERIFY(w.openPathBlocking(QString::fromStdString(path)));
         QVERIFY(!w.result()->hasHeading);
         QCOMPARE(w.reviewView()->stepMarkerCount(), int(w.result()->steps.size()));
+        // The map says why it is empty (and shows no scale bar).
+        auto* tp = w.reviewView()->trajectoryPlot();
+        for (int k = 0; k < 4; ++k) QVERIFY(!tp->curve(k));
+        QVERIFY(tp->emptyNote()->isVisible());
+        QVERIFY(tp->emptyNote()->text().text().contains("no gyroscope"));
         QString err;
         QVERIFY(!w.exportTo(app::ExportKind::Gpx, dir.filePath("x.gpx"), &err));
         QVERIFY(err.contains("trajectory"));

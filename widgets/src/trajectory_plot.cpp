@@ -12,6 +12,7 @@
 #include <qwt_plot_grid.h>
 #include <qwt_plot_legenditem.h>
 #include <qwt_plot_marker.h>
+#include <qwt_plot_textlabel.h>
 #include <qwt_scale_draw.h>
 #include <qwt_scale_map.h>
 #include <qwt_symbol.h>
@@ -59,6 +60,10 @@ TrajectoryPlot::TrajectoryPlot(QWidget* parent) : QwtPlot(parent) {
     legend_->setFont(lf);
     legend_->setZ(100);
     legend_->attach(this);
+    emptyNote_ = new QwtPlotTextLabel;
+    emptyNote_->setZ(110);
+    emptyNote_->setVisible(false);
+    emptyNote_->attach(this);
 
     auto marker = [this](QwtSymbol::Style st, const QColor& fill, int size, const QString& title) {
         auto* m = new QwtPlotMarker(title);
@@ -99,6 +104,8 @@ void TrajectoryPlot::setResult(std::shared_ptr<const ProcessResult> result) {
         c = nullptr;
     }
     result_ = std::move(result);
+    emptyNote_->setVisible(false);
+    scaleBar_->setVisible(true);
     start_->setVisible(false);
     end_->setVisible(false);
     selected_->setVisible(false);
@@ -123,6 +130,19 @@ void TrajectoryPlot::setResult(std::shared_ptr<const ProcessResult> result) {
         c->setLegendAttribute(QwtPlotCurve::LegendShowLine, true);
         c->attach(this);
         curves_[k] = c;
+    }
+    if (std::none_of(std::begin(curves_), std::end(curves_), [](auto* c) { return c; })) {
+        // Nothing to draw: say why, rather than an empty map with a scale bar.
+        // Explicit line breaks: the label centres its text's natural size (no wrapping).
+        QwtText note(!r.hasCompass && !r.hasGyro
+                         ? tr("No trajectory:\nthis recording has no gyroscope\nand no "
+                              "magnetometer, so no heading\n(steps only)")
+                         : tr("No trajectory:\nno heading was computed"));
+        note.setRenderFlags(Qt::AlignCenter);
+        note.setColor(QColor(90, 90, 90));
+        emptyNote_->setText(note);
+        emptyNote_->setVisible(true);
+        scaleBar_->setVisible(false);
     }
     const TrackXY& f = r.trajectories[0];
     if (f.size() > 0) {

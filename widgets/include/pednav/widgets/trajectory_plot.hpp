@@ -13,6 +13,7 @@
 class QwtPlotCurve;
 class QwtPlotMarker;
 class QwtPlotLegendItem;
+class QwtPlotTextLabel;
 
 namespace pednav::widgets {
 
@@ -37,6 +38,8 @@ class TrajectoryPlot : public QwtPlot {
     QwtPlotMarker* cursorMarker() const { return cursor_; }
     QwtPlotMarker* selectedMarker() const { return selected_; }
     const ScaleBarItem* scaleBar() const { return scaleBar_; }
+    /// The note shown instead of a trajectory when a result has none (no heading), for tests.
+    const QwtPlotTextLabel* emptyNote() const { return emptyNote_; }
     void scheduleReplot();
 
   signals:
@@ -54,6 +57,7 @@ class TrajectoryPlot : public QwtPlot {
     QwtPlotMarker *start_ = nullptr, *end_ = nullptr, *cursor_ = nullptr, *selected_ = nullptr;
     ScaleBarItem* scaleBar_ = nullptr;
     QwtPlotLegendItem* legend_ = nullptr;
+    QwtPlotTextLabel* emptyNote_ = nullptr;
     // view: centre and metres per pixel (equal on both axes)
     double cx_ = 0.0, cy_ = 0.0, mPerPx_ = 0.1;
     bool replotPending_ = false;

@@ -171,7 +171,7 @@ class TestCli : public QObject {
     }
     void aFootSensorIsSaid() {
         // process on IPOL 1-1's foot sensors (the file names say "_lf" / "_rf"): a warning on
-        // stderr and summary.json's placement_warning; the lower-back unit is silent.
+        // stderr and in summary.json's warnings; the lower-back unit is silent.
         PEDNAV_REQUIRE_SHARED_DATA(data);
         QTemporaryDir dir;
         const QString gait = QString::fromStdString(data) + "/ipol-lowerback-gait/GaitData/";
@@ -185,10 +185,12 @@ class TestCli : public QObject {
             const bool foot = QString(name).contains("_lb") == false;
             const QString where = QString(name).contains("_lf") ? "left foot" : "right foot";
             QCOMPARE(r.err.contains("expects a unit worn on the trunk"), foot);
-            QCOMPARE(j.contains("placement_warning"), foot);
+            QCOMPARE(j.contains("warnings"), foot);
             if (foot) {
                 QVERIFY2(r.err.contains(where.toUtf8()), r.err.constData());
-                QVERIFY(j["placement_warning"].toString().contains(where));
+                const QJsonArray w = j["warnings"].toArray();
+                QCOMPARE(w.size(), 1);
+                QVERIFY(w[0].toString().contains(where));
             }
         }
     }

@@ -422,6 +422,35 @@ class TestReviewWindow : public QObject {
         QVERIFY(!plain.reviewView()->summaryText().contains("Mounting?"));
         QVERIFY(!plain.reviewView()->summaryText().contains("Not counted"));
     }
+    void summarySaysTheRecordingIsNotAWornWalk() {
+        // recordingWarnings: a unit stated to be on a foot, a unit turned by hand; the walk as
+        // recorded has no such row.
+        QTemporaryDir dir;
+        Recording foot = importRecording(sample("parking-loop").toStdString());
+        foot.meta.extra.emplace_back("position", "left foot");
+        Recording hand;
+        Channel& acc = hand.addChannel(ChannelKind::Acceleration, "m/s^2", {"x", "y", "z"});
+        for (int i = 0; i < 3000; ++i) {  // 30 s turned about x at 24 deg/s
+            const double a = 0.24 * i * 3.14159265358979 / 180.0;
+            hand.time_s.push_back(0.01 * i);
+            acc.axes[0].push_back(0.0);
+            acc.axes[1].push_back(9.81 * std::sin(a));
+            acc.axes[2].push_back(9.81 * std::cos(a));
+        }
+        for (const auto& [rec, says] :
+             {std::pair<const Recording*, const char*>{&foot, "left foot"},
+              {&hand, "turned by hand"}}) {
+            const std::string path = dir.filePath(QString("%1.csv").arg(says)).toStdString();
+            writeNative(*rec, path);
+            app::MainWindow w;
+            QVERIFY(w.openPathBlocking(QString::fromStdString(path)));
+            const QString text = w.reviewView()->summaryText();
+            QVERIFY2(text.contains("Recording?") && text.contains(says), qPrintable(text));
+        }
+        app::MainWindow plain;
+        QVERIFY(plain.openPathBlocking(sample("parking-loop")));
+        QVERIFY(!plain.reviewView()->summaryText().contains("Recording?"));
+    }
     void clockFarFromZeroGetsShortTimeLabels() {
         // A phone's boot clock (the Oxford files start near 1016752.8 s): the time axis labels
         // count from a round origin, named in the bottom plot's axis title; the data and the

@@ -519,6 +519,47 @@ class TestStepsReal : public QObject {
         QVERIFY(missed < missedWithout);
     }
 
+    /// handTurnedWarning on every shared recording: the hand-turned magnetometer rotations
+    /// (magcal-sunsided-set2) are told, except the flat turn about the vertical (its tilt
+    /// hardly changes) and the unit left unmoved; no worn unit is (IPOL lower back and feet,
+    /// the Oxford neck pouches and armband).
+    void handTurnedUnitsAreSaid() {
+        PEDNAV_REQUIRE_SHARED_DATA(dir);
+        const fs::path root(dir);
+        std::vector<std::pair<fs::path, bool>> cases;  // recording, turned by hand
+        for (const auto& e : fs::directory_iterator(root / "ipol-lowerback-gait" / "GaitData"))
+            if (e.path().extension() == ".txt") cases.emplace_back(e.path(), false);
+        for (const char* p :
+             {"oxford-step-counter/optimisation/data/Pixel_Jamie_Hard_NeckPouch_1",
+              "oxford-step-counter/optimisation/data/Samsung_Carmelo_Hard_NeckPouch_1",
+              "oxford-step-counter/validation/user1_neckpouch_1506422851785.csv",
+              "oxford-step-counter/validation/user1_armband_1506423438471.csv"})
+            cases.emplace_back(root / p, false);
+        int told = 0, rotations = 0;
+        for (const auto& e : fs::directory_iterator(root / "magcal-sunsided-set2")) {
+            if (!e.is_directory()) continue;
+            const std::string n = e.path().filename().string();
+            const bool flat =
+                n.find("around-z") != std::string::npos || n.find("unmoved") != std::string::npos;
+            cases.emplace_back(e.path(), !flat);
+            rotations += !flat;
+        }
+        QVERIFY(cases.size() >= 21 + 4 + 6);  // 19 trials and 2 feet, 4 Oxford, 6 rotations
+        for (const auto& [path, byHand] : cases) {
+            const Recording rec = importRecording(path.string());
+            const double m = medianTiltFromUsual_deg(rec);
+            if (std::getenv("PEDNAV_VERBOSE"))
+                qInfo("  %s: median tilt from the usual direction %.1f deg",
+                      path.filename().string().c_str(), m);
+            const bool warned = !handTurnedWarning(rec, autoSettings()).empty();
+            QVERIFY2(warned == byHand, qPrintable(QString::fromStdString(path.string()) +
+                                                  QString(": %1 deg").arg(m)));
+            told += warned;
+        }
+        QCOMPARE(told, rotations);
+        QVERIFY(rotations >= 4);
+    }
+
     void ipolAnyMountingAndRate() {
         // pns-method.md §1-2: the unit leans by an unknown tilt, its heading on the body is
         // found automatically, and everything works from 25 to 400 Hz. The IPOL trials as

@@ -1295,6 +1295,32 @@ class TestStepsSim : public QObject {
             if (foot) QVERIFY2(w.find(value) != std::string::npos, w.c_str());
         }
     }
+    /// handTurnedWarning: a unit turned every way by hand (the acceleration's direction
+    /// sweeps round the sensor) is told; the simulated walks, worn on the trunk, are not.
+    void handTurnedUnitIsSaid() {
+        for (const char* name : {"parking-loop", "mixed", "calibration-circle"}) {
+            const Recording walk = sim::simulate(sim::scenario(name, 1)).recording;
+            QVERIFY2(medianTiltFromUsual_deg(walk) < 10.0, name);
+            QVERIFY2(handTurnedWarning(walk).empty(), name);
+        }
+        // 40 s at 100 Hz, turned about x at 20 deg/s (two turns), then about y.
+        Recording hand;
+        Channel& acc = hand.addChannel(ChannelKind::Acceleration, "m/s^2", {"x", "y", "z"});
+        for (int i = 0; i < 4000; ++i) {
+            const double t = 0.01 * i, a = 20.0 * t * 3.14159265358979 / 180.0;
+            hand.time_s.push_back(t);
+            const Eigen::Vector3d g = i < 2000 ? Eigen::Vector3d(0, std::sin(a), std::cos(a))
+                                               : Eigen::Vector3d(std::sin(a), 0, std::cos(a));
+            for (int k = 0; k < 3; ++k) acc.axes[k].push_back(9.81 * g[k]);
+        }
+        QVERIFY(medianTiltFromUsual_deg(hand) > 45.0);
+        const std::string w = handTurnedWarning(hand);
+        QVERIFY2(w.find("turned by hand") != std::string::npos, w.c_str());
+        QCOMPARE(recordingWarnings(hand).size(), std::size_t(1));
+        StepSettings off;
+        off.handTurnedMedianTilt_deg = 0.0;
+        QVERIFY(handTurnedWarning(hand, off).empty());
+    }
     void standingStillGivesNoStep() {
         const auto walk = sim::simulate(sim::scenario("stand-still", 1));
         QCOMPARE(detectSteps(walk.recording, simSettings(walk.recording)).steps.size(),

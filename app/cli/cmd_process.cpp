@@ -110,10 +110,10 @@ int cmdProcess(int argc, char** argv) {
                   << ": its steps may be typed sideways or backward (--mounting auto learns "
                      "the axis)\n";
 
-    // A unit on a foot (the recording's stated placement): the walker's steps are not there.
-    const std::string placement = placementWarning(rec);
-    if (!placement.empty())
-        std::cerr << "warning: " << a.positional[0] << ": " << placement << "\n";
+    // A unit on a foot, a unit turned by hand: the walker's steps are not there.
+    const std::vector<std::string> warnings = recordingWarnings(rec, s);
+    for (const std::string& w : warnings)
+        std::cerr << "warning: " << a.positional[0] << ": " << w << "\n";
 
     namespace fs = std::filesystem;
     const fs::path dir = a.get("--out");
@@ -147,7 +147,7 @@ int cmdProcess(int argc, char** argv) {
                   {"right", counts[static_cast<int>(StepType::Right)]}};
     j["distance_m"] = distance;
     j["handling_dropped"] = res.handlingDropped;
-    if (!placement.empty()) j["placement_warning"] = placement;
+    if (!warnings.empty()) j["warnings"] = warnings;
     if (mc.checked)
         j["mounting_check"] = {{"learnt_nearest", mountingName(mc.nearest)},
                                {"angle_deg", mc.angle_deg},

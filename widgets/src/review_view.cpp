@@ -508,9 +508,8 @@ void ReviewView::updateSummary(const QString& filterText) {
                "the axis) and, with a calibration profile, its frontal axis.")
                 .arg(QString::fromStdString(mountingCheckMessage(r.mountingCheck, r.mounting))
                          .toHtmlEscaped()));
-    if (!r.placementWarning.empty())
-        row(tr("Placement?"),
-            tr("<b>%1</b>.").arg(QString::fromStdString(r.placementWarning).toHtmlEscaped()));
+    for (const std::string& w : r.recordingWarnings)
+        row(tr("Recording?"), tr("%1.").arg(QString::fromStdString(w).toHtmlEscaped()));
     if (r.handlingDropped > 0)
         row(tr("Not counted"),
             (r.handlingDropped == 1 ? tr("1 step") : tr("%1 steps").arg(r.handlingDropped)) +

@@ -193,7 +193,7 @@ ProcessResult runPipeline(const Recording& recIn, const PipelineSettings& settin
     r.handlingTiltChange_deg = settings.steps.handlingTiltChange_deg;
     r.mounting = settings.steps.mounting;
     r.mountingCheck = checkMounting(*rec, settings.steps);
-    r.placementWarning = placementWarning(recIn);
+    r.recordingWarnings = recordingWarnings(recIn, settings.steps);
     for (const Step& s : r.steps) {
         r.stepCounts[static_cast<std::size_t>(s.type)]++;
         r.distance_m += s.length_m;

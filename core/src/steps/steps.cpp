@@ -1753,6 +1753,57 @@ std::string placementWarning(const Recording& rec) {
     return {};
 }
 
+double medianTiltFromUsual_deg(const Recording& rec) {
+    const Channel* acc = rec.find(ChannelKind::Acceleration);
+    if (!acc || acc->axisCount() < 3 || rec.size() < 2) return kNan;
+    std::vector<Eigen::Vector3d> dir;  // 1 s mean specific forces, unit
+    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+    double t0 = rec.time_s.front();
+    for (std::size_t i = 0; i < rec.size(); ++i) {
+        sum += Eigen::Vector3d(acc->axes[0][i], acc->axes[1][i], acc->axes[2][i]);
+        if (rec.time_s[i] - t0 >= 1.0) {
+            if (sum.norm() > 0) dir.push_back(sum.normalized());
+            sum.setZero();
+            t0 = rec.time_s[i];
+        }
+    }
+    if (dir.size() < 5) return kNan;
+    auto median = [](std::vector<double> v) {
+        std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+        return v[v.size() / 2];
+    };
+    Eigen::Vector3d usual;
+    for (int k = 0; k < 3; ++k) {
+        std::vector<double> c;
+        for (const auto& d : dir) c.push_back(d[k]);
+        usual[k] = median(c);
+    }
+    if (usual.norm() < 1e-9) return 90.0;  // no usual direction at all: turned every way
+    usual.normalize();
+    std::vector<double> angle;
+    for (const auto& d : dir)
+        angle.push_back(std::acos(std::clamp(d.dot(usual), -1.0, 1.0)) / kRad);
+    return median(angle);
+}
+
+std::string handTurnedWarning(const Recording& rec, const StepSettings& settings) {
+    if (settings.handTurnedMedianTilt_deg <= 0.0) return {};
+    const double m = medianTiltFromUsual_deg(rec);
+    if (!(m > settings.handTurnedMedianTilt_deg)) return {};
+    return "the unit's attitude kept changing (half of its 1 s mean specific forces lie more "
+           "than " +
+           std::to_string(static_cast<long>(std::lround(m))) +
+           " degrees from their usual direction; a worn unit stays within about 10): it was "
+           "turned by hand, as for a compass calibration, so its steps are not a walker's";
+}
+
+std::vector<std::string> recordingWarnings(const Recording& rec, const StepSettings& settings) {
+    std::vector<std::string> out;
+    for (std::string w : {placementWarning(rec), handTurnedWarning(rec, settings)})
+        if (!w.empty()) out.push_back(std::move(w));
+    return out;
+}
+
 std::string mountingCheckMessage(const MountingCheck& c, Mounting configured) {
     if (!c.checked || !c.mismatch) return {};
     const std::string set = mountingName(configured), near = mountingName(c.nearest);

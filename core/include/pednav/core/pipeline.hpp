@@ -90,8 +90,8 @@ struct ProcessResult {
     double handlingTiltChange_deg = 0.0;
     /// The configured mounting against the walk's own frontal axis (not checked for Auto)
     MountingCheck mountingCheck;
-    /// placementWarning() of the recording: a unit on a foot; empty otherwise
-    std::string placementWarning;
+    /// recordingWarnings() of the recording: a unit on a foot, a unit turned by hand
+    std::vector<std::string> recordingWarnings;
 
     // Heading (§10-13); empty when !hasHeading.
     bool hasHeading = false, hasCompass = false, hasGyro = false;

@@ -227,6 +227,13 @@ struct StepSettings {
     /// 11.7° at most, a phone in a neck pouch by 16.4°, in an armband by 17.0°; handling by
     /// 27-58° (docs/validation.md, "A unit being handled"). 0: off [°]
     double handlingTiltChange_deg = 20.0;
+    /// (addition) handTurnedWarning(): a recording in which half of the 1 s mean specific
+    /// forces lie farther than this from their median direction was turned by hand (a
+    /// calibration rotation), not worn: its "steps" are not a walker's, which the operator is
+    /// told. Measured (docs/validation.md, "Recordings that are not a worn walk"): worn units
+    /// 0.9-7.6° (trunk, neck pouch, armband, feet), the hand-turned rotations 29.7-88.0°, a
+    /// flat turn about the vertical 2.9° (not told). 0: off [°]
+    double handTurnedMedianTilt_deg = 20.0;
     double degenerateVerticalFraction =
         0.0;  ///< degenerate: vertical range below this × neighbours' median (addition; 0: off,
               ///< measured to lose turn steps)
@@ -491,6 +498,17 @@ std::string mountingCheckMessage(const MountingCheck& check, Mounting configured
 /// steps (IPOL 1-1's left foot: 16 steps for 35). For an operator, no file name; empty for a
 /// trunk-worn unit, an armband or no stated placement.
 std::string placementWarning(const Recording& rec);
+
+/// The recording's attitude spread against StepSettings::handTurnedMedianTilt_deg: a unit
+/// turned by hand (a calibration rotation), whose steps are not a walker's. For an operator,
+/// no file name; empty for a worn unit, a recording shorter than 5 s or the check off.
+std::string handTurnedWarning(const Recording& rec, const StepSettings& settings = {});
+/// The median angle [°] of the recording's 1 s mean specific forces from their median
+/// direction (the spread handTurnedWarning() reads); NaN under 5 such seconds.
+double medianTiltFromUsual_deg(const Recording& rec);
+/// What the operator should know about a recording before trusting its steps:
+/// placementWarning() and handTurnedWarning(), the non-empty ones.
+std::vector<std::string> recordingWarnings(const Recording& rec, const StepSettings& settings = {});
 
 /// Batch entry point over a whole recording: resamples when its time base is
 /// not uniform or its rate is outside 25-400 Hz, then runs StepDetector.

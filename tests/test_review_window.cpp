@@ -430,8 +430,8 @@ class TestReviewWindow : public QObject {
         foot.meta.extra.emplace_back("position", "left foot");
         Recording hand;
         Channel& acc = hand.addChannel(ChannelKind::Acceleration, "m/s^2", {"x", "y", "z"});
-        for (int i = 0; i < 3000; ++i) {  // 30 s turned about x at 24 deg/s
-            const double a = 0.24 * i * 3.14159265358979 / 180.0;
+        for (int i = 0; i < 3000; ++i) {  // 30 s turned about x at 40 deg/s
+            const double a = 0.4 * i * 3.14159265358979 / 180.0;
             hand.time_s.push_back(0.01 * i);
             acc.axes[0].push_back(0.0);
             acc.axes[1].push_back(9.81 * std::sin(a));

@@ -547,10 +547,13 @@ class TestStepsReal : public QObject {
         QVERIFY(cases.size() >= 21 + 4 + 6);  // 19 trials and 2 feet, 4 Oxford, 6 rotations
         for (const auto& [path, byHand] : cases) {
             const Recording rec = importRecording(path.string());
-            const double m = medianTiltFromUsual_deg(rec);
+            const AttitudeSpread a = attitudeSpread(rec);
+            const double m = a.medianFromUsual_deg;
             if (std::getenv("PEDNAV_VERBOSE"))
-                qInfo("  %s: median tilt from the usual direction %.1f deg",
-                      path.filename().string().c_str(), m);
+                qInfo(
+                    "  %s: median angle from the usual direction %.1f deg, change per second "
+                    "(90th percentile) %.1f deg",
+                    path.filename().string().c_str(), m, a.changeP90_deg);
             const bool warned = !handTurnedWarning(rec, autoSettings()).empty();
             QVERIFY2(warned == byHand, qPrintable(QString::fromStdString(path.string()) +
                                                   QString(": %1 deg").arg(m)));

@@ -1296,30 +1296,50 @@ class TestStepsSim : public QObject {
         }
     }
     /// handTurnedWarning: a unit turned every way by hand (the acceleration's direction
-    /// sweeps round the sensor) is told; the simulated walks, worn on the trunk, are not.
+    /// sweeps round the sensor) is told; the simulated walks, worn on the trunk, are not, nor
+    /// is a walk followed by as long lying still in another attitude.
     void handTurnedUnitIsSaid() {
         for (const char* name : {"parking-loop", "mixed", "calibration-circle"}) {
             const Recording walk = sim::simulate(sim::scenario(name, 1)).recording;
-            QVERIFY2(medianTiltFromUsual_deg(walk) < 10.0, name);
+            QVERIFY2(attitudeSpread(walk).medianFromUsual_deg < 10.0, name);
             QVERIFY2(handTurnedWarning(walk).empty(), name);
         }
-        // 40 s at 100 Hz, turned about x at 20 deg/s (two turns), then about y.
+        // 40 s at 100 Hz, turned about x at 40 deg/s for 20 s, then about y.
         Recording hand;
         Channel& acc = hand.addChannel(ChannelKind::Acceleration, "m/s^2", {"x", "y", "z"});
         for (int i = 0; i < 4000; ++i) {
-            const double t = 0.01 * i, a = 20.0 * t * 3.14159265358979 / 180.0;
+            const double t = 0.01 * i, a = 40.0 * t * 3.14159265358979 / 180.0;
             hand.time_s.push_back(t);
             const Eigen::Vector3d g = i < 2000 ? Eigen::Vector3d(0, std::sin(a), std::cos(a))
                                                : Eigen::Vector3d(std::sin(a), 0, std::cos(a));
             for (int k = 0; k < 3; ++k) acc.axes[k].push_back(9.81 * g[k]);
         }
-        QVERIFY(medianTiltFromUsual_deg(hand) > 45.0);
+        const AttitudeSpread spread = attitudeSpread(hand);
+        QVERIFY(spread.medianFromUsual_deg > 45.0 && spread.changeP90_deg > 30.0);
         const std::string w = handTurnedWarning(hand);
         QVERIFY2(w.find("turned by hand") != std::string::npos, w.c_str());
         QCOMPARE(recordingWarnings(hand).size(), std::size_t(1));
         StepSettings off;
         off.handTurnedMedianTilt_deg = 0.0;
         QVERIFY(handTurnedWarning(hand, off).empty());
+        // The parking loop, then the unit on a table on its side for as long (x up): half of
+        // the seconds lie 90 deg from the other half, but the attitude changed only once.
+        const Recording walk = sim::simulate(sim::scenario("parking-loop", 1)).recording;
+        Recording laid;
+        Channel& la = laid.addChannel(ChannelKind::Acceleration, "m/s^2", {"x", "y", "z"});
+        const Channel* wa = walk.find(ChannelKind::Acceleration);
+        laid.time_s = walk.time_s;
+        for (int k = 0; k < 3; ++k) la.axes[k] = wa->axes[k];
+        const double t1 = walk.time_s.back(), dt = walk.time_s[1] - walk.time_s[0];
+        for (std::size_t i = 1; i <= walk.size(); ++i) {
+            laid.time_s.push_back(t1 + dt * double(i));
+            la.axes[0].push_back(9.81 + 0.01 * std::sin(0.1 * double(i)));
+            la.axes[1].push_back(0.0);
+            la.axes[2].push_back(0.0);
+        }
+        const AttitudeSpread ls = attitudeSpread(laid);
+        QVERIFY(ls.medianFromUsual_deg > 20.0);  // the spread alone would have told it
+        QVERIFY2(handTurnedWarning(laid).empty(), handTurnedWarning(laid).c_str());
     }
     void standingStillGivesNoStep() {
         const auto walk = sim::simulate(sim::scenario("stand-still", 1));

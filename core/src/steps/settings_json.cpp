@@ -64,6 +64,7 @@ StepSettings stepSettingsFromJson(const std::string& text, const StepSettings& b
         PEDNAV_NUM(closingMinVerticalFraction)
         PEDNAV_NUM(handlingTiltChange_deg)
         PEDNAV_NUM(handTurnedMedianTilt_deg)
+        PEDNAV_NUM(handTurnedChange_deg)
         PEDNAV_NUM(mountingCheckAngle_deg)
         PEDNAV_NUM(phaseVoteAmbiguity_deg)
         PEDNAV_NUM(lateralOpeningConfirmRangeRatio)
@@ -211,6 +212,7 @@ void validateStepSettings(const StepSettings& s) {
     range("closingMinVerticalFraction", s.closingMinVerticalFraction, 0.0, 1.0, false);
     range("handlingTiltChange_deg", s.handlingTiltChange_deg, 0.0, 180.0, false);
     range("handTurnedMedianTilt_deg", s.handTurnedMedianTilt_deg, 0.0, 180.0, false);
+    range("handTurnedChange_deg", s.handTurnedChange_deg, 0.0, 180.0, false);
     range("mountingCheckAngle_deg", s.mountingCheckAngle_deg, 0.0, 180.0, false);
     range("degenerateVerticalKeepFraction", s.degenerateVerticalKeepFraction, 0.0, 10.0, false);
     range("phaseVoteAmbiguity_deg", s.phaseVoteAmbiguity_deg, 0.0, 90.0, false);

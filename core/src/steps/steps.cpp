@@ -1753,9 +1753,10 @@ std::string placementWarning(const Recording& rec) {
     return {};
 }
 
-double medianTiltFromUsual_deg(const Recording& rec) {
+AttitudeSpread attitudeSpread(const Recording& rec) {
+    AttitudeSpread out;
     const Channel* acc = rec.find(ChannelKind::Acceleration);
-    if (!acc || acc->axisCount() < 3 || rec.size() < 2) return kNan;
+    if (!acc || acc->axisCount() < 3 || rec.size() < 2) return out;
     std::vector<Eigen::Vector3d> dir;  // 1 s mean specific forces, unit
     Eigen::Vector3d sum = Eigen::Vector3d::Zero();
     double t0 = rec.time_s.front();
@@ -1767,32 +1768,42 @@ double medianTiltFromUsual_deg(const Recording& rec) {
             t0 = rec.time_s[i];
         }
     }
-    if (dir.size() < 5) return kNan;
-    auto median = [](std::vector<double> v) {
-        std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
-        return v[v.size() / 2];
+    out.seconds = dir.size();
+    if (dir.size() < 5) return out;
+    auto quantile = [](std::vector<double> v, double q) {
+        const std::size_t k = std::min(v.size() - 1, static_cast<std::size_t>(q * v.size()));
+        std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(k), v.end());
+        return v[k];
+    };
+    auto angle_deg = [](const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+        return std::acos(std::clamp(a.dot(b), -1.0, 1.0)) / kRad;
     };
     Eigen::Vector3d usual;
     for (int k = 0; k < 3; ++k) {
         std::vector<double> c;
         for (const auto& d : dir) c.push_back(d[k]);
-        usual[k] = median(c);
+        usual[k] = quantile(c, 0.5);
     }
-    if (usual.norm() < 1e-9) return 90.0;  // no usual direction at all: turned every way
-    usual.normalize();
-    std::vector<double> angle;
-    for (const auto& d : dir)
-        angle.push_back(std::acos(std::clamp(d.dot(usual), -1.0, 1.0)) / kRad);
-    return median(angle);
+    std::vector<double> from, change;
+    for (std::size_t i = 0; i < dir.size(); ++i) {
+        // no usual direction at all (componentwise medians near zero): turned every way
+        from.push_back(usual.norm() < 1e-9 ? 90.0 : angle_deg(dir[i], usual.normalized()));
+        if (i > 0) change.push_back(angle_deg(dir[i], dir[i - 1]));
+    }
+    out.medianFromUsual_deg = quantile(from, 0.5);
+    out.changeP90_deg = quantile(change, 0.9);
+    return out;
 }
 
 std::string handTurnedWarning(const Recording& rec, const StepSettings& settings) {
     if (settings.handTurnedMedianTilt_deg <= 0.0) return {};
-    const double m = medianTiltFromUsual_deg(rec);
-    if (!(m > settings.handTurnedMedianTilt_deg)) return {};
+    const AttitudeSpread a = attitudeSpread(rec);
+    if (!(a.medianFromUsual_deg > settings.handTurnedMedianTilt_deg) ||
+        !(a.changeP90_deg > settings.handTurnedChange_deg))
+        return {};
     return "the unit's attitude kept changing (half of its 1 s mean specific forces lie more "
            "than " +
-           std::to_string(static_cast<long>(std::lround(m))) +
+           std::to_string(static_cast<long>(std::lround(a.medianFromUsual_deg))) +
            " degrees from their usual direction; a worn unit stays within about 10): it was "
            "turned by hand, as for a compass calibration, so its steps are not a walker's";
 }

@@ -169,9 +169,9 @@ class TestCli : public QObject {
         QVERIFY(!autoRun.err.contains("frontal axis"));
         QVERIFY(!ja.contains("mounting_check"));  // nothing to check: the walk's axis is used
     }
-    void aFootSensorIsSaid() {
+    void aFootSensorOrAHandTurnedUnitIsSaid() {
         // process on IPOL 1-1's foot sensors (the file names say "_lf" / "_rf"): a warning on
-        // stderr and in summary.json's warnings; the lower-back unit is silent.
+        // stderr and in summary.json's recording_warnings; the lower-back unit is silent.
         PEDNAV_REQUIRE_SHARED_DATA(data);
         QTemporaryDir dir;
         const QString gait = QString::fromStdString(data) + "/ipol-lowerback-gait/GaitData/";
@@ -185,14 +185,24 @@ class TestCli : public QObject {
             const bool foot = QString(name).contains("_lb") == false;
             const QString where = QString(name).contains("_lf") ? "left foot" : "right foot";
             QCOMPARE(r.err.contains("expects a unit worn on the trunk"), foot);
-            QCOMPARE(j.contains("warnings"), foot);
+            const QJsonArray w = j["recording_warnings"].toArray();
+            QVERIFY(j["recording_warnings"].isArray());
+            QCOMPARE(w.size(), foot ? 1 : 0);
             if (foot) {
                 QVERIFY2(r.err.contains(where.toUtf8()), r.err.constData());
-                const QJsonArray w = j["warnings"].toArray();
-                QCOMPARE(w.size(), 1);
                 QVERIFY(w[0].toString().contains(where));
             }
         }
+        // A hand-turned magnetometer rotation (magcal-sunsided-set2): told.
+        const QString sphere = QString::fromStdString(data) + "/magcal-sunsided-set2/full-sphere";
+        const Run r = cli({"process", sphere, "--out", dir.filePath("sphere")});
+        QVERIFY2(r.exitCode == 0, r.err.constData());
+        QVERIFY2(r.err.contains("turned by hand"), r.err.constData());
+        QFile f(dir.filePath("sphere") + "/summary.json");
+        QVERIFY(f.open(QIODevice::ReadOnly));
+        const QJsonArray w = json(f.readAll())["recording_warnings"].toArray();
+        QCOMPARE(w.size(), 1);
+        QVERIFY(w[0].toString().contains("turned by hand"));
     }
     void simulateInfoConvert() {
         QTemporaryDir dir;

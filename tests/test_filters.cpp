@@ -190,6 +190,13 @@ class TestFilters : public QObject {
         QVERIFY(outOfRange(R"({"closingMinVerticalFraction": -0.1})"));
         number("handlingTiltChange_deg", &StepSettings::handlingTiltChange_deg, 20.0, 0.0, 200.0);
         number("mountingCheckAngle_deg", &StepSettings::mountingCheckAngle_deg, 45.0, 90.0, 181.0);
+        number("handTurnedMedianTilt_deg", &StepSettings::handTurnedMedianTilt_deg, 20.0, 0.0,
+               181.0);
+        number("handTurnedChange_deg", &StepSettings::handTurnedChange_deg, 20.0, 45.0, -1.0);
+        QVERIFY(StepSettings{}.boutEndPastRest);
+        QVERIFY(!stepSettingsFromJson(R"({"boutEndPastRest": false})").boutEndPastRest);
+        QVERIFY_EXCEPTION_THROWN(stepSettingsFromJson(R"({"boutEndPastRest": 1})"),
+                                 std::invalid_argument);
         QVERIFY(outOfRange(R"({"handlingTiltChange_deg": -1})"));
         number("degenerateVerticalKeepFraction", &StepSettings::degenerateVerticalKeepFraction, 0.5,
                0.0, -0.5);

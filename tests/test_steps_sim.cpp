@@ -1287,6 +1287,8 @@ class TestStepsSim : public QObject {
               {"position", "lower back", false},
               {"placement", "NeckPouch", false},
               {"placement", "armband", false},
+              {"Position", "Right_Ankle", true},
+              {"position", "footpath", false},
               {"device", "foot switch", false}}) {
             Recording r = rec;
             r.meta.extra.emplace_back(key, value);
@@ -1340,6 +1342,20 @@ class TestStepsSim : public QObject {
         const AttitudeSpread ls = attitudeSpread(laid);
         QVERIFY(ls.medianFromUsual_deg > 20.0);  // the spread alone would have told it
         QVERIFY2(handTurnedWarning(laid).empty(), handTurnedWarning(laid).c_str());
+        // A short recording: 5 s held at 50 degrees, then 6 s upright (a unit put into its
+        // pouch): one large change, not a hand turning it.
+        Recording shortOne;
+        Channel& sa = shortOne.addChannel(ChannelKind::Acceleration, "m/s^2", {"x", "y", "z"});
+        for (int i = 0; i < 1100; ++i) {
+            const double a = (i < 500 ? 50.0 : 0.0) * 3.14159265358979 / 180.0;
+            shortOne.time_s.push_back(0.01 * i);
+            sa.axes[0].push_back(0.0);
+            sa.axes[1].push_back(9.81 * std::sin(a));
+            sa.axes[2].push_back(9.81 * std::cos(a));
+        }
+        QVERIFY(attitudeSpread(shortOne).medianFromUsual_deg > 20.0);
+        QCOMPARE(attitudeSpread(shortOne).largeChanges, std::size_t(1));
+        QVERIFY2(handTurnedWarning(shortOne).empty(), handTurnedWarning(shortOne).c_str());
     }
     void standingStillGivesNoStep() {
         const auto walk = sim::simulate(sim::scenario("stand-still", 1));

@@ -147,7 +147,7 @@ int cmdProcess(int argc, char** argv) {
                   {"right", counts[static_cast<int>(StepType::Right)]}};
     j["distance_m"] = distance;
     j["handling_dropped"] = res.handlingDropped;
-    if (!warnings.empty()) j["warnings"] = warnings;
+    j["recording_warnings"] = warnings;  // what to know before trusting the steps; often []
     if (mc.checked)
         j["mounting_check"] = {{"learnt_nearest", mountingName(mc.nearest)},
                                {"angle_deg", mc.angle_deg},

@@ -131,7 +131,9 @@ void TrajectoryPlot::setResult(std::shared_ptr<const ProcessResult> result) {
         c->attach(this);
         curves_[k] = c;
     }
-    if (std::none_of(std::begin(curves_), std::end(curves_), [](auto* c) { return c; })) {
+    // A track of its origin alone (the live view's, without heading) is no trajectory either.
+    if (std::none_of(std::begin(curves_), std::end(curves_),
+                     [](auto* c) { return c && c->dataSize() > 1; })) {
         // Nothing to draw: say why, rather than an empty map with a scale bar.
         // Explicit line breaks: the label centres its text's natural size (no wrapping).
         QwtText note(!r.hasCompass && !r.hasGyro

@@ -1738,22 +1738,35 @@ MountingCheck checkMounting(const Recording& recIn, const StepSettings& settings
 }
 
 std::string placementWarning(const Recording& rec) {
-    for (const auto& [key, value] : rec.meta.extra) {
-        if (key != "position" && key != "placement") continue;
-        std::string v = value;
+    auto lower = [](std::string v) {
         std::transform(v.begin(), v.end(), v.begin(),
                        [](unsigned char ch) { return static_cast<char>(std::tolower(ch)); });
-        for (const char* limb : {"foot", "ankle", "shank", "shoe"})
-            if (v.find(limb) != std::string::npos)
-                return "the unit is on the " + value + " (the recording's " + key +
-                       "): the PNS step method expects a unit worn on the trunk (lower back, "
-                       "chest, neck pouch); a sensor on a foot sees that foot's strides, so the "
-                       "steps, their types and lengths are not the walker's";
+        return v;
+    };
+    for (const auto& [keyAsGiven, value] : rec.meta.extra) {
+        const std::string key = lower(keyAsGiven);
+        if (key != "position" && key != "placement") continue;
+        // Whole words of the value ("left foot", "Right_Ankle"), not parts ("footpath").
+        const std::string v = lower(value);
+        std::vector<std::string> words(1);
+        for (char ch : v) {
+            if (std::isalpha(static_cast<unsigned char>(ch)))
+                words.back() += ch;
+            else if (!words.back().empty())
+                words.emplace_back();
+        }
+        for (const std::string& w : words)
+            for (const char* limb : {"foot", "feet", "ankle", "shank", "shoe", "shoes"})
+                if (w == limb)
+                    return "the unit is on the " + value + " (the recording's " + keyAsGiven +
+                           "): the PNS step method expects a unit worn on the trunk (lower "
+                           "back, chest, neck pouch); a sensor on a foot sees that foot's "
+                           "strides, so the steps, their types and lengths are not the walker's";
     }
     return {};
 }
 
-AttitudeSpread attitudeSpread(const Recording& rec) {
+AttitudeSpread attitudeSpread(const Recording& rec, double largeChange_deg) {
     AttitudeSpread out;
     const Channel* acc = rec.find(ChannelKind::Acceleration);
     if (!acc || acc->axisCount() < 3 || rec.size() < 2) return out;
@@ -1763,7 +1776,7 @@ AttitudeSpread attitudeSpread(const Recording& rec) {
     for (std::size_t i = 0; i < rec.size(); ++i) {
         sum += Eigen::Vector3d(acc->axes[0][i], acc->axes[1][i], acc->axes[2][i]);
         if (rec.time_s[i] - t0 >= 1.0) {
-            if (sum.norm() > 0) dir.push_back(sum.normalized());
+            if (sum.allFinite() && sum.norm() > 0) dir.push_back(sum.normalized());
             sum.setZero();
             t0 = rec.time_s[i];
         }
@@ -1778,17 +1791,19 @@ AttitudeSpread attitudeSpread(const Recording& rec) {
     auto angle_deg = [](const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
         return std::acos(std::clamp(a.dot(b), -1.0, 1.0)) / kRad;
     };
-    Eigen::Vector3d usual;
-    for (int k = 0; k < 3; ++k) {
-        std::vector<double> c;
-        for (const auto& d : dir) c.push_back(d[k]);
-        usual[k] = quantile(c, 0.5);
-    }
+    // The usual direction: the mean of the unit vectors (rotation-invariant). When they
+    // cancel (turned every way) there is none: every second counts as 90 degrees from it.
+    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+    for (const auto& d : dir) mean += d;
+    mean /= double(dir.size());
+    const bool none = mean.norm() < 0.1;
     std::vector<double> from, change;
     for (std::size_t i = 0; i < dir.size(); ++i) {
-        // no usual direction at all (componentwise medians near zero): turned every way
-        from.push_back(usual.norm() < 1e-9 ? 90.0 : angle_deg(dir[i], usual.normalized()));
-        if (i > 0) change.push_back(angle_deg(dir[i], dir[i - 1]));
+        from.push_back(none ? 90.0 : angle_deg(dir[i], mean.normalized()));
+        if (i > 0) {
+            change.push_back(angle_deg(dir[i], dir[i - 1]));
+            out.largeChanges += change.back() > largeChange_deg;
+        }
     }
     out.medianFromUsual_deg = quantile(from, 0.5);
     out.changeP90_deg = quantile(change, 0.9);
@@ -1797,9 +1812,11 @@ AttitudeSpread attitudeSpread(const Recording& rec) {
 
 std::string handTurnedWarning(const Recording& rec, const StepSettings& settings) {
     if (settings.handTurnedMedianTilt_deg <= 0.0) return {};
-    const AttitudeSpread a = attitudeSpread(rec);
-    if (!(a.medianFromUsual_deg > settings.handTurnedMedianTilt_deg) ||
-        !(a.changeP90_deg > settings.handTurnedChange_deg))
+    const AttitudeSpread a = attitudeSpread(rec, settings.handTurnedChange_deg);
+    // Kept changing: a tenth of the second-to-second changes, and at least three, are large
+    // (one change, a unit put into a pouch or on a table, is not turning it by hand).
+    const std::size_t needed = std::max<std::size_t>(3, (a.seconds + 9) / 10);
+    if (!(a.medianFromUsual_deg > settings.handTurnedMedianTilt_deg) || a.largeChanges < needed)
         return {};
     return "the unit's attitude kept changing (half of its 1 s mean specific forces lie more "
            "than " +

@@ -228,19 +228,19 @@ struct StepSettings {
     /// 27-58° (docs/validation.md, "A unit being handled"). 0: off [°]
     double handlingTiltChange_deg = 20.0;
     /// (addition) handTurnedWarning(): a recording in which half of the 1 s mean specific
-    /// forces lie farther than this from their median direction, and whose attitude changed
-    /// by more than handTurnedChange_deg from one second to the next at least a tenth of the
-    /// time, was turned by hand (a calibration rotation), not worn: its "steps" are not a
-    /// walker's, which the operator is told. Measured (docs/validation.md, "Recordings that
-    /// are not a worn walk"): worn units 0.9-7.6° (trunk, neck pouch, armband, feet), the
-    /// hand-turned rotations 29.7-88.0°, a flat turn about the vertical 2.9° (not told). 0:
-    /// off [°]
+    /// forces lie farther than this from their mean direction, and whose attitude changed by
+    /// more than handTurnedChange_deg from one second to the next at least a tenth of the
+    /// time (and at least 3 times), was turned by hand (a calibration rotation), not worn: its
+    /// "steps" are not a walker's, which the operator is told. Measured (docs/validation.md,
+    /// "Recordings that are not a worn walk"): worn units 1.0-8.6° (trunk, neck pouch, armband,
+    /// feet), the hand-turned rotations 30.8-58.2°, a flat turn about the vertical 2.9° (not told).
+    /// 0: off [°]
     double handTurnedMedianTilt_deg = 20.0;
-    /// (addition) handTurnedWarning(): the 90th percentile of the attitude change between
-    /// consecutive 1 s mean specific forces must exceed this too, so that a unit worn for a
-    /// walk and then left lying in another attitude for as long is not taken for a hand-turned
-    /// one. Measured: worn units 2.5-9.1° (trunk, neck pouch, armband; feet 13.9-17.6°), the
-    /// hand-turned rotations 45.4-77.5° [°]
+    /// (addition) handTurnedWarning(): a tenth of the attitude changes between consecutive
+    /// 1 s mean specific forces, and at least 3, must exceed this too, so that a unit worn for
+    /// a walk and then left lying in another attitude for as long is not taken for a
+    /// hand-turned one; 0: any change counts. Measured: worn units 2.5-9.1° (trunk, neck pouch,
+    /// armband; feet 13.9-17.6°), the hand-turned rotations 45.4-77.5° [°]
     double handTurnedChange_deg = 20.0;
     double degenerateVerticalFraction =
         0.0;  ///< degenerate: vertical range below this × neighbours' median (addition; 0: off,
@@ -514,13 +514,14 @@ std::string handTurnedWarning(const Recording& rec, const StepSettings& settings
 /// How the unit's attitude moved over a recording, from its 1 s mean specific forces (what
 /// handTurnedWarning() reads); NaN under 5 such seconds.
 struct AttitudeSpread {
-    double medianFromUsual_deg =
-        std::numeric_limits<double>::quiet_NaN();  ///< from their median direction
-    double changeP90_deg =
-        std::numeric_limits<double>::quiet_NaN();  ///< 90th percentile, second to second
-    std::size_t seconds = 0;
+    /// median angle of the 1 s directions from their mean direction [°] (90 when they cancel)
+    double medianFromUsual_deg = std::numeric_limits<double>::quiet_NaN();
+    /// 90th percentile of the angle between consecutive 1 s directions [°]
+    double changeP90_deg = std::numeric_limits<double>::quiet_NaN();
+    std::size_t seconds = 0;       ///< 1 s windows (a window spanning a gap counts once)
+    std::size_t largeChanges = 0;  ///< consecutive changes above largeChange_deg
 };
-AttitudeSpread attitudeSpread(const Recording& rec);
+AttitudeSpread attitudeSpread(const Recording& rec, double largeChange_deg = 20.0);
 /// What the operator should know about a recording before trusting its steps:
 /// placementWarning() and handTurnedWarning(), the non-empty ones.
 std::vector<std::string> recordingWarnings(const Recording& rec, const StepSettings& settings = {});

@@ -131,9 +131,9 @@ void TrajectoryPlot::setResult(std::shared_ptr<const ProcessResult> result) {
         c->attach(this);
         curves_[k] = c;
     }
-    // A track of its origin alone (the live view's, without heading) is no trajectory either.
-    if (std::none_of(std::begin(curves_), std::end(curves_),
-                     [](auto* c) { return c && c->dataSize() > 1; })) {
+    // No heading, no trajectory (the live view's track then holds its origin alone); a track
+    // with a heading but no step yet (a live session's start) is not empty for this.
+    if (!r.hasHeading && !curves_[3]) {
         // Nothing to draw: say why, rather than an empty map with a scale bar.
         // Explicit line breaks: the label centres its text's natural size (no wrapping).
         QwtText note(!r.hasCompass && !r.hasGyro

@@ -330,6 +330,10 @@ class TestCli : public QObject {
             QJsonObject o = json(r.out);
             QVERIFY2(o["samples"].toInt() > 1000, qPrintable(in));
             QVERIFY2(o["ground_truth"].toObject()["steps"].toInt() > 20, qPrintable(in));
+            // Worn units have nothing to say; IPOL's foot sensors (the _lf / _rf files) do.
+            const bool foot = in.endsWith("_lf.txt") || in.endsWith("_rf.txt");
+            QVERIFY2(o["recording_warnings"].isArray(), qPrintable(in));
+            QCOMPARE(o["recording_warnings"].toArray().size(), foot ? 1 : 0);
         }
         QDirIterator m(root + "/magcal-sunsided-set2", QDir::Dirs | QDir::NoDotAndDotDot);
         int sets = 0;

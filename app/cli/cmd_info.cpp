@@ -10,6 +10,7 @@
 #include "cli_common.hpp"
 #include "pednav/core/resample.hpp"
 #include "pednav/core/sim.hpp"
+#include "pednav/core/steps.hpp"
 
 namespace pednav::cli {
 
@@ -119,7 +120,9 @@ ordered_json describe(const Recording& rec, double maxGap_s) {
     for (const auto& r : t.references) refs[r.name] = r.times_s.size();
     gt["reference_steps"] = refs;
     j["ground_truth"] = gt;
-    j["warnings"] = rec.warnings;
+    j["warnings"] = rec.warnings;  // import problems ("FILE:LINE: ...")
+    // What to know before trusting its steps (a unit on a foot, a unit turned by hand).
+    j["recording_warnings"] = recordingWarnings(rec);
     return j;
 }
 

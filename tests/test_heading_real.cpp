@@ -302,8 +302,8 @@ class TestHeadingReal : public QObject {
                     median(closure[2]));
                 QVERIFY(std::abs(median(turn[0]) - 180.0) <= 5.0);
                 // Closure: the 5 % target is NOT met (measured 6.2 % with truth steps,
-                // 5.2 % with the detected steps, 9th-11th values 5.2, 5.2, 6.0 %;
-                // docs/validation-heading.md: the turning steps at a walking length and the
+                // 5.1 % with the detected steps, 9th-11th values 3.7, 5.1, 5.2 %;
+                // docs/validation-heading.md: the turning steps (turnLengthCosine) and the
                 // legs' length asymmetry; the feet of 1-1 close within 0.11 m,
                 // footMountedReference). Regression bounds:
                 QVERIFY(median(closure[0]) <= (useTruth ? 6.5 : 5.5));
@@ -311,6 +311,47 @@ class TestHeadingReal : public QObject {
             }
     }
 
+    /// The ablation of StepSettings::turnLengthCosine on the IPOL closure (detected steps,
+    /// exponential filter): the median with the rule, without it, and the U-turns' sideways
+    /// movement (docs/validation-heading.md, "Turning steps").
+    void ipolClosureAndTurningSteps() {
+        PEDNAV_REQUIRE_SHARED_DATA(dir);
+        const std::filesystem::path gait =
+            std::filesystem::path(dir) / "ipol-lowerback-gait" / "GaitData";
+        std::vector<double> closure[2], across[2];
+        for (int subject = 1; subject <= 19; ++subject) {
+            const Recording rec =
+                importRecording((gait / (std::to_string(subject) + "-1_lb.txt")).string());
+            QVERIFY(!rec.truth.trials.empty() && !rec.truth.turns.empty());
+            const double t0 = rec.truth.trials.front().start_s, t1 = rec.truth.trials.front().end_s;
+            const TimeInterval& u = rec.truth.turns.front();
+            for (int rule = 0; rule < 2; ++rule) {
+                StepSettings ss;
+                ss.mounting = Mounting::Auto;
+                ss.turnLengthCosine = rule == 1;
+                if (rec.meta.subjectHeight_m) ss.walkerHeight_m = *rec.meta.subjectHeight_m;
+                const StepDetectionResult sd = detectSteps(rec, ss);
+                HeadingSettings hs;
+                hs.frontal_sensor = sd.frontal_sensor;
+                const HeadingResult r = computeHeading(rec, sd.steps, hs);
+                double e0, n0, e1, n1, eu, nu, ev, nv;
+                positionAt(r, 0, t0, e0, n0);
+                positionAt(r, 0, t1 + kClosureMargin_s, e1, n1);
+                positionAt(r, 0, u.start_s, eu, nu);
+                positionAt(r, 0, u.end_s, ev, nv);
+                closure[rule].push_back(100.0 * std::hypot(e1 - e0, n1 - n0) / 20.0);
+                const Eigen::Vector2d out = Eigen::Vector2d(eu - e0, nu - n0).normalized();
+                across[rule].push_back(std::abs(out.x() * (nv - nu) - out.y() * (ev - eu)));
+            }
+        }
+        qInfo(
+            "IPOL, detected steps, exponential: closure median %.2f %% with turnLengthCosine, "
+            "%.2f %% without; the U-turn's sideways movement median %.2f m with, %.2f m "
+            "without",
+            median(closure[1]), median(closure[0]), median(across[1]), median(across[0]));
+        QVERIFY(median(closure[1]) <= median(closure[0]));
+        QVERIFY(median(across[1]) < median(across[0]));
+    }
     /// Trial 1-1 also has sensors on both feet: their zero-velocity tracks are a truth for
     /// the walk itself (docs/validation-heading.md, "The feet of trial 1-1"). Does the walker
     /// come back to the start, how long is the walk, how far does it turn, and how does the
@@ -410,9 +451,14 @@ class TestHeadingReal : public QObject {
             movedAcross);
         QVERIFY(std::abs(turnBack - footTurn) <= 5.0);
         // Regression bounds for the step length model (K from the height, §9) against the
-        // feet: measured +11.1 % and a closure of 1.26 m.
-        QVERIFY(std::abs(distance / footPath - 1.0) <= 0.15);
-        QVERIFY(dr <= 1.5);
+        // feet: measured +5.7 % and a closure of 1.02 m (+11.1 % and 1.26 m before
+        // turnLengthCosine).
+        QVERIFY(std::abs(distance / footPath - 1.0) <= 0.1);
+        QVERIFY(dr <= 1.2);
+        // The U-turn: the body moves 0.44 m, nearly straight on (across +0.07 m); the turning
+        // steps at their walking length had carried the track 0.60 m sideways, 0.22 m with
+        // turnLengthCosine.
+        QVERIFY(std::abs(movedAcross) <= 0.4);
     }
 };
 

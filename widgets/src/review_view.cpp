@@ -570,6 +570,13 @@ void ReviewView::updateStepDetails() {
                           .arg(s.length_m, 0, 'f', 3)
                           .arg(s.directionOffset_deg, 0, 'f', 0));
     if (e.boutEdge) row(tr("bout edge"), tr("first or last step of its bout (shorter, §9)"));
+    if (std::isfinite(e.turn_deg))
+        row(tr("turn"), e.turnLengthFactor < 1.0
+                            ? tr("%1° over the step: length × %2 (a turning step covers less "
+                                 "ground)")
+                                  .arg(e.turn_deg, 0, 'f', 0)
+                                  .arg(e.turnLengthFactor, 0, 'f', 2)
+                            : tr("%1° over the step").arg(e.turn_deg, 0, 'f', 0));
     row(tr("segmented on"), stepAxisName(e.axis));
     row(tr("area density"), tr("%1 m/s² (threshold %2)")
                                 .arg(e.areaDensity_ms2, 0, 'f', 3)

@@ -73,6 +73,7 @@ StepSettings stepSettingsFromJson(const std::string& text, const StepSettings& b
         PEDNAV_NUM(openingMinMotion_ms2)
         PEDNAV_NUM(openingForwardMinVerticalFraction)
         PEDNAV_NUM(boutEdgeLengthFactor)
+        PEDNAV_NUM(turnLengthMinFactor)
         PEDNAV_NUM(maxStepDurationFactor)
         PEDNAV_NUM(lateralMaxDurationFactor)
         PEDNAV_NUM(degenerateLowDensityFraction)
@@ -130,6 +131,7 @@ StepSettings stepSettingsFromJson(const std::string& text, const StepSettings& b
                      : k == "areaDensityOnlyInOverlaps" ? &s.areaDensityOnlyInOverlaps
                      : k == "boutEdgeTypes"             ? &s.boutEdgeTypes
                      : k == "boutEndPastRest"           ? &s.boutEndPastRest
+                     : k == "turnLengthCosine"          ? &s.turnLengthCosine
                      : k == "gaitInitiationForward"     ? &s.gaitInitiationForward
                      : k == "phaseVoteTransition"       ? &s.phaseVoteTransition
                      : k == "phaseVoteNewDirection"     ? &s.phaseVoteNewDirection
@@ -231,6 +233,7 @@ void validateStepSettings(const StepSettings& s) {
     range("lateralMaxTurnRate_dps", s.lateralMaxTurnRate_dps, 0.0, 3600.0, false);
     range("lateralTurnRateWindow_s", s.lateralTurnRateWindow_s, 0.0, 10.0, false);
     range("boutEdgeLengthFactor", s.boutEdgeLengthFactor, 0.1, 1.0, true);
+    range("turnLengthMinFactor", s.turnLengthMinFactor, 0.0, 1.0, false);
     range("maxStepDurationFactor", s.maxStepDurationFactor, 0.0, 20.0, false);
     range("lateralMaxDurationFactor", s.lateralMaxDurationFactor, 0.0, 10.0, false);
     range("degenerateNeighbourhood_s", s.degenerateNeighbourhood_s, 0.0, 60.0, true);

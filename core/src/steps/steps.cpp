@@ -252,6 +252,19 @@ struct StepDetector::Impl {
 
     /// Mean vertical angular rate between the delay-corrected times of samples a < b: the
     /// raw gyro of time tCorr(k) is at k − delaySamples [°/s]; NaN without a gyro.
+    /// Net vertical rotation between the filtered samples a and b (delay-corrected, within
+    /// the ring), clockwise positive as an azimuth [°] (yaw integrates ω·up, counter-
+    /// clockwise); NaN without a gyro.
+    double netTurn_deg(std::int64_t a, std::int64_t b) const {
+        if (!haveGyro || b <= a) return std::numeric_limits<double>::quiet_NaN();
+        const std::int64_t oldest = std::max<std::int64_t>(0, n - mask);
+        const std::int64_t ia = std::max(a - delaySamples, oldest);
+        const std::int64_t ib = std::max(b - delaySamples, oldest);
+        if (ib <= ia) return std::numeric_limits<double>::quiet_NaN();
+        return -(yawRing[static_cast<std::size_t>(ib & mask)] -
+                 yawRing[static_cast<std::size_t>(ia & mask)]) *
+               (180.0 / M_PI);
+    }
     double turnRate_dps(std::int64_t a, std::int64_t b) const {
         if (!haveGyro || b <= a) return std::numeric_limits<double>::quiet_NaN();
         const std::int64_t oldest = std::max<std::int64_t>(0, n - mask);
@@ -1262,6 +1275,14 @@ struct StepDetector::Impl {
         if (walkingStep(s) && (startsBout || endsBout)) {
             s.evidence.boutEdge = true;
             s.length_m *= cfg.boutEdgeLengthFactor;
+        }
+        // StepSettings::turnLengthCosine: the trunk turned by Δψ over the step, over its final
+        // span (a merged pivot or half step included).
+        s.evidence.turn_deg = netTurn_deg(sampleAt(s.start_s), sampleAt(s.end_s));
+        if (cfg.turnLengthCosine && std::isfinite(s.evidence.turn_deg)) {
+            s.evidence.turnLengthFactor =
+                std::max(cfg.turnLengthMinFactor, std::cos(s.evidence.turn_deg * kRad));
+            s.length_m *= s.evidence.turnLengthFactor;
         }
         if (s.start_s >= givenOutEnd) out.push_back(s);  // autoMountingReplay: not twice
         emitted.push_back(s);

@@ -322,6 +322,14 @@ struct StepSettings {
     /// stopping take the body from rest to walking speed and back within a step, so those
     /// steps cover less ground than their vertical swing says; 1: off
     double boutEdgeLengthFactor = 0.6;
+    /// (addition, with a gyro) a step during which the trunk turns by Δψ (the net vertical
+    /// rotation from its start to its end) covers L × max(turnLengthMinFactor, cos Δψ): in a
+    /// turn on the spot the body rotates more than it moves (IPOL 1-1's feet: the U-turn's
+    /// steps 0.41, 0.27 and 0.14 m where the vertical range gave 0.64, 0.45 and 0.58 m). The
+    /// pelvis's yaw of a straight step (±5-10°) costs under 2 %, a walked corner of 30° per
+    /// step 13 %. false: off (docs/validation-heading.md, "Turning steps")
+    bool turnLengthCosine = true;
+    double turnLengthMinFactor = 0.2;  ///< the least a turning step keeps of its length (0-1)
     /// (addition) a frontal step followed only by a candidate that the §8 degenerate test,
     /// asked when the step becomes final, would drop or merge away (the trunk swaying as the
     /// walker stands after the walk; nothing frontal after it within a pause) ends its bout:
@@ -364,8 +372,14 @@ struct StepEvidence {
     StepCorrection correction = StepCorrection::None;
     /// the first or the last frontal step of its bout (its length × boutEdgeLengthFactor)
     bool boutEdge = false;
-    /// mean |vertical angular rate| over the step; NaN without a gyro [°/s]
+    /// |net vertical rotation| from the step's start to its end / its duration; NaN without a
+    /// gyro [°/s]
     double turnRate_dps = std::numeric_limits<double>::quiet_NaN();
+    /// net vertical rotation of the trunk from the step's final start to its end (a merged
+    /// step's whole span), clockwise positive; NaN without a gyro [°]
+    double turn_deg = std::numeric_limits<double>::quiet_NaN();
+    /// the factor StepSettings::turnLengthCosine applied to its length (1: none)
+    double turnLengthFactor = 1.0;
     /// a frontal step above StepSettings::turningStepRate_dps: forward, whatever its phase
     bool turning = false;
     /// The unit's tilt change across the step: the angle between the mean specific force

@@ -193,6 +193,9 @@ class TestFilters : public QObject {
         number("handTurnedMedianTilt_deg", &StepSettings::handTurnedMedianTilt_deg, 20.0, 0.0,
                181.0);
         number("handTurnedChange_deg", &StepSettings::handTurnedChange_deg, 20.0, 45.0, -1.0);
+        number("turnLengthMinFactor", &StepSettings::turnLengthMinFactor, 0.2, 0.5, 1.5);
+        QVERIFY(StepSettings{}.turnLengthCosine);
+        QVERIFY(!stepSettingsFromJson(R"({"turnLengthCosine": false})").turnLengthCosine);
         QVERIFY(StepSettings{}.boutEndPastRest);
         QVERIFY(!stepSettingsFromJson(R"({"boutEndPastRest": false})").boutEndPastRest);
         QVERIFY_EXCEPTION_THROWN(stepSettingsFromJson(R"({"boutEndPastRest": 1})"),

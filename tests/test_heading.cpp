@@ -11,7 +11,6 @@
 #include <Eigen/Geometry>
 
 #include "pednav/core/heading.hpp"
-#include "pednav/core/pipeline.hpp"
 #include "pednav/core/sim.hpp"
 #include "test_support.hpp"
 
@@ -672,33 +671,6 @@ class TestHeading : public QObject {
     }
 
     // ---- §15 the parking loop, both filters, 10 seeds, truth steps.
-    /// StepSettings::turnLengthCosine on the simulated mixed walk (walked turns of 30° per
-    /// step, turns on the spot): the steps detected while the trunk turns, at their full
-    /// vertical-range length, overshoot the walk; with the rule the distance and the fused
-    /// end error come closer to the truth (seeds 1-10, as pednav-cli process runs them).
-    void turningStepsCoverLessGround() {
-        double end[2] = {0, 0}, dist[2] = {0, 0};
-        const int seeds = 10;
-        for (int seed = 1; seed <= seeds; ++seed) {
-            const sim::SimulatedWalk w =
-                sim::simulate(sim::scenario("mixed", static_cast<std::uint64_t>(seed)));
-            for (int rule = 0; rule < 2; ++rule) {
-                PipelineSettings ps;
-                ps.steps.turnLengthCosine = rule == 1;
-                const ProcessResult r = runPipeline(w.recording, ps);
-                const HeadingEvaluation& e = r.heading.evaluation;
-                QVERIFY(e.hasPositions && e.distance_m > 0);
-                end[rule] += 100.0 * e.endError_m[0] / e.distance_m / seeds;
-                dist[rule] += 100.0 * std::abs(r.heading.distance_m / e.distance_m - 1.0) / seeds;
-            }
-        }
-        qInfo(
-            "sim mixed, seeds 1-10: fused end error %.2f %% -> %.2f %%, |distance error| "
-            "%.1f %% -> %.1f %% (turnLengthCosine off -> on)",
-            end[0], end[1], dist[0], dist[1]);
-        QVERIFY(end[1] < end[0]);
-        QVERIFY(dist[1] < dist[0]);
-    }
     void parkingLoopSimulated_data() {
         QTest::addColumn<int>("firstSeed");
         QTest::addColumn<int>("seeds");

@@ -1357,6 +1357,78 @@ class TestStepsSim : public QObject {
         QCOMPARE(attitudeSpread(shortOne).largeChanges, std::size_t(1));
         QVERIFY2(handTurnedWarning(shortOne).empty(), handTurnedWarning(shortOne).c_str());
     }
+    /// StepEvidence::turn_deg (the trunk's net turn over the step's final span) against the
+    /// simulator's azimuth, and the length factor turnLengthCosine takes from it. The simulated
+    /// walked turns keep their full step length by construction, so these walks test the turn,
+    /// not the benefit of the rule (docs/validation-heading.md, "Turning steps").
+    void stepTurnFollowsTheTruth() {
+        auto truthAz = [](const Recording& r, double t) {
+            const auto& a = r.truth.azimuths;
+            auto it = std::lower_bound(a.begin(), a.end(), t, [](const TruthAzimuth& x, double v) {
+                return x.time_s < v;
+            });
+            return it == a.end() ? a.back().azimuth_deg : it->azimuth_deg;
+        };
+        auto truthAt = [](const Recording& r, double t) {  // east/north, linear between rows
+            const auto& p = r.truth.positions;
+            auto it = std::lower_bound(p.begin(), p.end(), t, [](const TruthPosition& x, double v) {
+                return x.time_s < v;
+            });
+            if (it == p.begin()) return Eigen::Vector2d(p.front().east_m, p.front().north_m);
+            if (it == p.end()) return Eigen::Vector2d(p.back().east_m, p.back().north_m);
+            const auto& b = *it;
+            const auto& a = *(it - 1);
+            const double f = b.time_s > a.time_s ? (t - a.time_s) / (b.time_s - a.time_s) : 0.0;
+            return Eigen::Vector2d(a.east_m + f * (b.east_m - a.east_m),
+                                   a.north_m + f * (b.north_m - a.north_m));
+        };
+        for (const char* name : {"parking-loop", "mixed", "lateral"}) {
+            std::vector<double> err;
+            int turning = 0;
+            double moved = 0, shortened = 0, unshortened = 0;  // steps shortened by > 10 %
+            for (std::uint64_t seed = 1; seed <= 3; ++seed) {
+                const auto walk = sim::simulate(sim::scenario(name, seed));
+                const Recording& rec = walk.recording;
+                QVERIFY(!rec.truth.azimuths.empty());
+                const StepSettings st = simSettings(rec);
+                for (const Step& s : detectSteps(rec, st).steps) {
+                    QVERIFY(std::isfinite(s.evidence.turn_deg));
+                    const double truth =
+                        std::remainder(truthAz(rec, s.end_s) - truthAz(rec, s.start_s), 360.0);
+                    err.push_back(std::abs(s.evidence.turn_deg - truth));
+                    const double expected =
+                        std::max(st.turnLengthMinFactor,
+                                 std::cos(std::min(std::abs(s.evidence.turn_deg), 90.0) *
+                                          3.14159265358979 / 180.0));
+                    QVERIFY(std::abs(s.evidence.turnLengthFactor - expected) < 1e-9);
+                    turning += std::abs(truth) > 20.0;
+                    if (s.evidence.turnLengthFactor < 0.9) {
+                        moved += (truthAt(rec, s.end_s) - truthAt(rec, s.start_s)).norm();
+                        shortened += s.length_m;
+                        unshortened += s.length_m / s.evidence.turnLengthFactor;
+                    }
+                }
+            }
+            std::sort(err.begin(), err.end());
+            const double med = err[err.size() / 2], p90 = err[err.size() * 9 / 10];
+            if (std::getenv("PEDNAV_VERBOSE"))
+                qInfo(
+                    "  %s: |turn - truth| median %.2f deg, 90th percentile %.2f deg, max %.2f "
+                    "deg over %zu steps (%d turning more than 20 deg); the steps shortened by "
+                    "more than 10 %% moved %.1f m in truth, %.1f m without the rule, %.1f m "
+                    "with it",
+                    name, med, p90, err.back(), err.size(), turning, moved, unshortened, shortened);
+            QVERIFY2(med < 2.0 && p90 < 3.0 && err.back() < 15.0, name);
+            QVERIFY(turning > 0);
+        }
+        // Without a gyro there is no turn and no factor.
+        const auto walk = sim::simulate(sim::scenario("mixed", 1));
+        const Recording accOnly = test::withoutChannel(walk.recording, ChannelKind::AngularRate);
+        for (const Step& s : detectSteps(accOnly, simSettings(accOnly)).steps) {
+            QVERIFY(!std::isfinite(s.evidence.turn_deg));
+            QCOMPARE(s.evidence.turnLengthFactor, 1.0);
+        }
+    }
     void standingStillGivesNoStep() {
         const auto walk = sim::simulate(sim::scenario("stand-still", 1));
         QCOMPARE(detectSteps(walk.recording, simSettings(walk.recording)).steps.size(),

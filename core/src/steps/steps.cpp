@@ -174,12 +174,14 @@ struct StepDetector::Impl {
         std::int64_t cap = 1;
         while (cap < static_cast<std::int64_t>(history_s * rate) + 4) cap <<= 1;
         ring.assign(static_cast<std::size_t>(cap), Sample{0, 0, 0, 0});
-        yawRing.assign(static_cast<std::size_t>(cap), 0.0);
         const double accHistory_s = 6.0 * cfg.maxStepDuration_s + cfg.mergeWait_s +
                                     2.0;  // + 2 s of slack: a buffer size, not a threshold
         std::int64_t accCap = 1;
         while (accCap < static_cast<std::int64_t>(accHistory_s * rate) + 4) accCap <<= 1;
         accSumRing.assign(static_cast<std::size_t>(accCap), Eigen::Vector3d::Zero());
+        // The yaw as long as the specific-force sums: a step's turn is read over its final
+        // span when it becomes final (a bout's first step can wait for its 3rd and 4th).
+        yawRing.assign(static_cast<std::size_t>(accCap), 0.0);
         accMask = accCap - 1;
         replaySettle_s = 1.0 / (2.0 * M_PI * cfg.gravityCutoff_hz);
         replayCos = std::cos(cfg.autoMountingReplayAngle_deg * kRad);
@@ -250,29 +252,30 @@ struct StepDetector::Impl {
     const Sample& at(std::int64_t k) const { return ring[static_cast<std::size_t>(k & mask)]; }
     double tCorr(std::int64_t k) const { return at(k).t - delay_s; }
 
-    /// Mean vertical angular rate between the delay-corrected times of samples a < b: the
-    /// raw gyro of time tCorr(k) is at k − delaySamples [°/s]; NaN without a gyro.
     /// Net vertical rotation between the filtered samples a and b (delay-corrected, within
-    /// the ring), clockwise positive as an azimuth [°] (yaw integrates ω·up, counter-
+    /// the yaw ring), clockwise positive as an azimuth [°] (yaw integrates ω·up, counter-
     /// clockwise); NaN without a gyro.
     double netTurn_deg(std::int64_t a, std::int64_t b) const {
         if (!haveGyro || b <= a) return std::numeric_limits<double>::quiet_NaN();
-        const std::int64_t oldest = std::max<std::int64_t>(0, n - mask);
+        const std::int64_t oldest = std::max<std::int64_t>(0, n - accMask);
         const std::int64_t ia = std::max(a - delaySamples, oldest);
         const std::int64_t ib = std::max(b - delaySamples, oldest);
         if (ib <= ia) return std::numeric_limits<double>::quiet_NaN();
-        return -(yawRing[static_cast<std::size_t>(ib & mask)] -
-                 yawRing[static_cast<std::size_t>(ia & mask)]) *
+        return -(yawRing[static_cast<std::size_t>(ib & accMask)] -
+                 yawRing[static_cast<std::size_t>(ia & accMask)]) *
                (180.0 / M_PI);
     }
+    /// Mean vertical angular rate between the delay-corrected times of samples a < b (|net
+    /// turn| / duration: StepEvidence::turnRate_dps): the raw gyro of time tCorr(k) is at
+    /// k − delaySamples [°/s]; NaN without a gyro.
     double turnRate_dps(std::int64_t a, std::int64_t b) const {
         if (!haveGyro || b <= a) return std::numeric_limits<double>::quiet_NaN();
         const std::int64_t oldest = std::max<std::int64_t>(0, n - mask);
         const std::int64_t ia = std::max(a - delaySamples, oldest);
         const std::int64_t ib = std::max(b - delaySamples, oldest);
         if (ib <= ia) return std::numeric_limits<double>::quiet_NaN();
-        const double ya = yawRing[static_cast<std::size_t>(ia & mask)];
-        const double yb = yawRing[static_cast<std::size_t>(ib & mask)];
+        const double ya = yawRing[static_cast<std::size_t>(ia & accMask)];
+        const double yb = yawRing[static_cast<std::size_t>(ib & accMask)];
         return std::abs(yb - ya) / (double(ib - ia) * dt) * (180.0 / M_PI);
     }
 
@@ -380,7 +383,7 @@ struct StepDetector::Impl {
         }
         const std::int64_t k = n++;
         ring[static_cast<std::size_t>(k & mask)] = Sample{t, f, l, v};
-        if (haveGyro) yawRing[static_cast<std::size_t>(k & mask)] = yaw;
+        if (haveGyro) yawRing[static_cast<std::size_t>(k & accMask)] = yaw;
         accSum += af;
         accSumRing[static_cast<std::size_t>(k & accMask)] = accSum;
         if (!learnRing.empty())  // only while learning, and k <= mask − 3 (released below)
@@ -1280,8 +1283,10 @@ struct StepDetector::Impl {
         // span (a merged pivot or half step included).
         s.evidence.turn_deg = netTurn_deg(sampleAt(s.start_s), sampleAt(s.end_s));
         if (cfg.turnLengthCosine && std::isfinite(s.evidence.turn_deg)) {
+            // (cos is not monotonic past 90°: a step turned further keeps the least share)
             s.evidence.turnLengthFactor =
-                std::max(cfg.turnLengthMinFactor, std::cos(s.evidence.turn_deg * kRad));
+                std::max(cfg.turnLengthMinFactor,
+                         std::cos(std::min(std::abs(s.evidence.turn_deg), 90.0) * kRad));
             s.length_m *= s.evidence.turnLengthFactor;
         }
         if (s.start_s >= givenOutEnd) out.push_back(s);  // autoMountingReplay: not twice

@@ -323,7 +323,8 @@ struct StepSettings {
     /// steps cover less ground than their vertical swing says; 1: off
     double boutEdgeLengthFactor = 0.6;
     /// (addition, with a gyro) a step during which the trunk turns by Δψ (the net vertical
-    /// rotation from its start to its end) covers L × max(turnLengthMinFactor, cos Δψ): in a
+    /// rotation from its start to its end, capped at 90°) covers L × max(turnLengthMinFactor,
+    /// cos Δψ): in a
     /// turn on the spot the body rotates more than it moves (IPOL 1-1's feet: the U-turn's
     /// steps 0.41, 0.27 and 0.14 m where the vertical range gave 0.64, 0.45 and 0.58 m). The
     /// pelvis's yaw of a straight step (±5-10°) costs under 2 %, a walked corner of 30° per

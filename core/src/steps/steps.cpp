@@ -252,31 +252,30 @@ struct StepDetector::Impl {
     const Sample& at(std::int64_t k) const { return ring[static_cast<std::size_t>(k & mask)]; }
     double tCorr(std::int64_t k) const { return at(k).t - delay_s; }
 
-    /// Net vertical rotation between the filtered samples a and b (delay-corrected, within
-    /// the yaw ring), clockwise positive as an azimuth [°] (yaw integrates ω·up, counter-
-    /// clockwise); NaN without a gyro.
-    double netTurn_deg(std::int64_t a, std::int64_t b) const {
-        if (!haveGyro || b <= a) return std::numeric_limits<double>::quiet_NaN();
+    /// The raw samples of the filtered samples a < b (the raw gyro of time tCorr(k) is at
+    /// k − delaySamples), clipped to the yaw ring; false when nothing is left or no gyro.
+    bool yawSpan(std::int64_t a, std::int64_t b, std::int64_t& ia, std::int64_t& ib) const {
+        if (!haveGyro || b <= a) return false;
         const std::int64_t oldest = std::max<std::int64_t>(0, n - accMask);
-        const std::int64_t ia = std::max(a - delaySamples, oldest);
-        const std::int64_t ib = std::max(b - delaySamples, oldest);
-        if (ib <= ia) return std::numeric_limits<double>::quiet_NaN();
+        ia = std::max(a - delaySamples, oldest);
+        ib = std::max(b - delaySamples, oldest);
+        return ib > ia;
+    }
+    /// Net vertical rotation between the filtered samples a and b, clockwise positive as an
+    /// azimuth [°] (yaw integrates ω·up, counter-clockwise); NaN without a gyro.
+    double netTurn_deg(std::int64_t a, std::int64_t b) const {
+        std::int64_t ia = 0, ib = 0;
+        if (!yawSpan(a, b, ia, ib)) return std::numeric_limits<double>::quiet_NaN();
         return -(yawRing[static_cast<std::size_t>(ib & accMask)] -
                  yawRing[static_cast<std::size_t>(ia & accMask)]) *
                (180.0 / M_PI);
     }
     /// Mean vertical angular rate between the delay-corrected times of samples a < b (|net
-    /// turn| / duration: StepEvidence::turnRate_dps): the raw gyro of time tCorr(k) is at
-    /// k − delaySamples [°/s]; NaN without a gyro.
+    /// turn| / duration: StepEvidence::turnRate_dps) [°/s]; NaN without a gyro.
     double turnRate_dps(std::int64_t a, std::int64_t b) const {
-        if (!haveGyro || b <= a) return std::numeric_limits<double>::quiet_NaN();
-        const std::int64_t oldest = std::max<std::int64_t>(0, n - mask);
-        const std::int64_t ia = std::max(a - delaySamples, oldest);
-        const std::int64_t ib = std::max(b - delaySamples, oldest);
-        if (ib <= ia) return std::numeric_limits<double>::quiet_NaN();
-        const double ya = yawRing[static_cast<std::size_t>(ia & accMask)];
-        const double yb = yawRing[static_cast<std::size_t>(ib & accMask)];
-        return std::abs(yb - ya) / (double(ib - ia) * dt) * (180.0 / M_PI);
+        std::int64_t ia = 0, ib = 0;
+        if (!yawSpan(a, b, ia, ib)) return std::numeric_limits<double>::quiet_NaN();
+        return std::abs(netTurn_deg(a, b)) / (double(ib - ia) * dt);
     }
 
     /// The sample nearest to delay-corrected time t, within those accSumRing holds.

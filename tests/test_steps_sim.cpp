@@ -1421,6 +1421,22 @@ class TestStepsSim : public QObject {
             QVERIFY2(med < 2.0 && p90 < 3.0 && err.back() < 15.0, name);
             QVERIFY(turning > 0);
         }
+        // A single gyro lying horizontal (the unit turned 90° about its x axis, only its
+        // gyro z kept) sees pitch and roll, not turns: no length factor is taken from it.
+        {
+            const auto walk = sim::simulate(sim::scenario("parking-loop", 1));
+            Eigen::Matrix3d R_new_sensor;
+            R_new_sensor << 1, 0, 0, 0, 0, 1, 0, -1, 0;  // sensor z now horizontal
+            Recording sideways = test::rotatedFrame(walk.recording, R_new_sensor);
+            Channel* g = sideways.find(ChannelKind::AngularRate);
+            QVERIFY(g && g->axisCount() == 3);
+            g->axes.erase(g->axes.begin(), g->axes.begin() + 2);
+            g->axisNames = {"z"};
+            StepSettings st = simSettings(walk.recording);
+            st.mounting = Mounting::Auto;
+            for (const Step& s : detectSteps(sideways, st).steps)
+                QCOMPARE(s.evidence.turnLengthFactor, 1.0);
+        }
         // Without a gyro there is no turn and no factor.
         const auto walk = sim::simulate(sim::scenario("mixed", 1));
         const Recording accOnly = test::withoutChannel(walk.recording, ChannelKind::AngularRate);

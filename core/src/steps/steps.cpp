@@ -159,6 +159,8 @@ struct StepDetector::Impl {
     /// Delay-corrected time at which the front pending step is being finalised (emitReady;
     /// +inf at the end of the input): what endsBeforeRest may know of the candidates after it
     double finalizeNow_s = 0.0;
+    /// the gyro is a single axis more than 60° from the vertical (the last sample's levelling)
+    bool singleGyroTilted = false;
     std::vector<Step> out;
     double kLength = 0.47;
 
@@ -222,6 +224,7 @@ struct StepDetector::Impl {
         givenOutEnd = -1e300;
         n = 0;
         haveGyro = false;
+        singleGyroTilted = false;
         yaw = 0.0;
         std::fill(yawRing.begin(), yawRing.end(), 0.0);
         accSum.setZero();
@@ -379,6 +382,9 @@ struct StepDetector::Impl {
         if (gyroAxes > 0) {
             yaw += verticalRate_rps(w, gyroAxes, up) * dt;
             haveGyro = true;
+            // A single gyro far from the vertical (a unit worn tilted by more than 60°) reads
+            // pitch and roll as turns: no length is taken from it (turnLengthCosine).
+            singleGyroTilted = gyroAxes == 1 && std::abs(up.z()) < 0.5;
         }
         const std::int64_t k = n++;
         ring[static_cast<std::size_t>(k & mask)] = Sample{t, f, l, v};
@@ -1281,7 +1287,7 @@ struct StepDetector::Impl {
         // StepSettings::turnLengthCosine: the trunk turned by Δψ over the step, over its final
         // span (a merged pivot or half step included).
         s.evidence.turn_deg = netTurn_deg(sampleAt(s.start_s), sampleAt(s.end_s));
-        if (cfg.turnLengthCosine && std::isfinite(s.evidence.turn_deg)) {
+        if (cfg.turnLengthCosine && std::isfinite(s.evidence.turn_deg) && !singleGyroTilted) {
             // (cos is not monotonic past 90°: a step turned further keeps the least share)
             s.evidence.turnLengthFactor =
                 std::max(cfg.turnLengthMinFactor,

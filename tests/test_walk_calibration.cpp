@@ -30,12 +30,10 @@ class TestWalkCalibration : public QObject {
                 return s;
             }());
             double sum = 0;
-            // (each step with the detector's own factors: bout edge, turn)
+            // (each step with the detector's own factors: bout edge, turn: lengthWeight)
             for (const Step& s : det.steps)
                 sum += walk.factors.length_m(
-                    {s.type, s.evidence.verticalRange_ms2,
-                     (s.evidence.boutEdge ? StepSettings{}.boutEdgeLengthFactor : 1.0) *
-                         s.evidence.turnLengthFactor});
+                    {s.type, s.evidence.verticalRange_ms2, s.evidence.lengthWeight});
             QVERIFY2(std::abs(sum - truth) / truth < 0.02,
                      qPrintable(QString("seed %1: %2 m for %3 m").arg(seed).arg(sum).arg(truth)));
             // An explicit length wins over the truth.

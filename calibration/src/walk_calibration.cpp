@@ -42,9 +42,7 @@ WalkCalibration calibrateWalk(const Recording& rec, const CalibrationResult& com
     KnownWalk walk;
     std::vector<double> forwardRanges;
     for (const Step& s : det.steps) {
-        walk.steps.push_back(
-            {s.type, s.evidence.verticalRange_ms2,
-             (s.evidence.boutEdge ? ss.boutEdgeLengthFactor : 1.0) * s.evidence.turnLengthFactor});
+        walk.steps.push_back({s.type, s.evidence.verticalRange_ms2, s.evidence.lengthWeight});
         if (s.type == StepType::Forward) forwardRanges.push_back(s.evidence.verticalRange_ms2);
     }
 

@@ -1279,20 +1279,23 @@ struct StepDetector::Impl {
         const bool startsBout = boutStart(s), endsBout = boutEnd(s) || endsBeforeRest(s);
         if (cfg.boutEdgeTypes && frontalStep(s) && !turning) boutEdgeType(s, startsBout, endsBout);
         finishStep(s);
-        if (walkingStep(s) && (startsBout || endsBout)) {
-            s.evidence.boutEdge = true;
-            s.length_m *= cfg.boutEdgeLengthFactor;
-        }
+        if (walkingStep(s) && (startsBout || endsBout)) s.evidence.boutEdge = true;
         // StepSettings::turnLengthCosine: the trunk turned by Δψ over the step, over its final
-        // span (a merged pivot or half step included).
-        s.evidence.turn_deg = netTurn_deg(sampleAt(s.start_s), sampleAt(s.end_s));
-        if (cfg.turnLengthCosine && std::isfinite(s.evidence.turn_deg) && !singleGyroTilted) {
+        // span (a merged pivot or half step included). A single gyro far from the vertical
+        // reads pitch and roll as turns: no turn is taken from it.
+        s.evidence.turn_deg = singleGyroTilted
+                                  ? std::numeric_limits<double>::quiet_NaN()
+                                  : netTurn_deg(sampleAt(s.start_s), sampleAt(s.end_s));
+        if (cfg.turnLengthCosine && std::isfinite(s.evidence.turn_deg))
             // (cos is not monotonic past 90°: a step turned further keeps the least share)
             s.evidence.turnLengthFactor =
                 std::max(cfg.turnLengthMinFactor,
                          std::cos(std::min(std::abs(s.evidence.turn_deg), 90.0) * kRad));
-            s.length_m *= s.evidence.turnLengthFactor;
-        }
+        // The factors besides K and the type's (§9 additions), once: the walk calibration
+        // fits K with the same weight.
+        s.evidence.lengthWeight =
+            (s.evidence.boutEdge ? cfg.boutEdgeLengthFactor : 1.0) * s.evidence.turnLengthFactor;
+        s.length_m *= s.evidence.lengthWeight;
         if (s.start_s >= givenOutEnd) out.push_back(s);  // autoMountingReplay: not twice
         emitted.push_back(s);
         if (emitted.size() > 3) emitted.pop_front();

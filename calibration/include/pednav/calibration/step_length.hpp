@@ -15,9 +15,8 @@ namespace pednav::calibration {
 struct StepAmplitude {
     StepType type = StepType::Forward;
     double verticalRange_mps2 = 0.0;
-    /// the detector's factor on this step's length besides K (StepSettings::
-    /// boutEdgeLengthFactor for the first and last step of a bout, times
-    /// StepEvidence::turnLengthFactor for a step that turns the trunk; else 1)
+    /// the detector's factor on this step's length besides K (StepEvidence::lengthWeight:
+    /// the bout-edge and turn factors; else 1)
     double lengthWeight = 1.0;
 };
 

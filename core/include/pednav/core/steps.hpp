@@ -381,6 +381,9 @@ struct StepEvidence {
     double turn_deg = std::numeric_limits<double>::quiet_NaN();
     /// the factor StepSettings::turnLengthCosine applied to its length (1: none)
     double turnLengthFactor = 1.0;
+    /// every factor on its length besides K and its type's: boutEdgeLengthFactor at a bout's
+    /// edge × turnLengthFactor (Step::length_m = K_type · range^¼ · lengthWeight)
+    double lengthWeight = 1.0;
     /// a frontal step above StepSettings::turningStepRate_dps: forward, whatever its phase
     bool turning = false;
     /// The unit's tilt change across the step: the angle between the mean specific force

@@ -301,12 +301,11 @@ class TestHeadingReal : public QObject {
                     median(turn[1]), median(turn[2]), median(closure[0]), median(closure[1]),
                     median(closure[2]));
                 QVERIFY(std::abs(median(turn[0]) - 180.0) <= 5.0);
-                // Closure: the 5 % target is NOT met (measured 6.2 % with truth steps,
-                // 5.1 % with the detected steps, 9th-11th values 3.7, 5.1, 5.2 %;
-                // docs/validation-heading.md: the turning steps (turnLengthCosine) and the
-                // legs' length asymmetry; the feet of 1-1 close within 0.11 m,
-                // footMountedReference). Regression bounds:
-                QVERIFY(median(closure[0]) <= (useTruth ? 6.5 : 5.5));
+                // Closure, issue 4 target 5 % with the detected steps (measured 3.6 %, 9th-11th
+                // values 3.2, 3.6, 4.1 %; 5.1 % with the fixed 3 s reference period before the
+                // seventeenth session, docs/validation-heading.md "The reference period").
+                // With truth steps (20 m / N each, no length model) 5.8 %, a regression bound.
+                QVERIFY(median(closure[0]) <= (useTruth ? 6.5 : 5.0));
                 QVERIFY(median(closure[0]) < median(closure[1]));  // fused beats compass-only
             }
     }

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <deque>
 #include <optional>
 
 namespace pednav {
@@ -23,9 +24,15 @@ struct HeadingEstimator::Impl {
     bool started = false, init = false;
     double t0 = 0.0, lastT = 0.0;
     // reference (still) period accumulators
-    double n = 0.0, normSum = 0.0, accNormMean = 0.0;
+    double n = 0.0, normSum = 0.0, accNormMean = 0.0, refCount = 0.0;
+    double refStart_s = 0.0;  ///< start of the current still stretch
+    double refSeen = 0.0;     ///< samples since the first (for the rate), restarts included
     Eigen::Vector3d accSum{Eigen::Vector3d::Zero()}, gyroSum{Eigen::Vector3d::Zero()},
-        magSum{Eigen::Vector3d::Zero()};
+        magSum{Eigen::Vector3d::Zero()}, gyroMean{Eigen::Vector3d::Zero()};
+    /// The reference period's last referenceMotionMargin_s, not yet in its sums (replayed
+    /// as the first samples of the heading when motion ends the period).
+    std::deque<HeadingInput> refRecent;
+    double refLastSum_s = 0.0;  ///< time of the last sample in the sums
     // levelling
     Eigen::Vector3d lp{Eigen::Vector3d::Zero()};  ///< low-pass specific force (sensor frame)
     double lpTime_s = 0.0;
@@ -58,10 +65,12 @@ struct HeadingEstimator::Impl {
         out = {};
         started = init = false;
         t0 = lastT = 0.0;
-        n = normSum = accNormMean = 0.0;
+        n = normSum = accNormMean = refCount = refStart_s = refSeen = refLastSum_s = 0.0;
         accSum.setZero();
         gyroSum.setZero();
         magSum.setZero();
+        gyroMean.setZero();
+        refRecent.clear();
         lp.setZero();
         lpTime_s = 0.0;
         up_sensor = Eigen::Vector3d::UnitZ();
@@ -149,6 +158,32 @@ struct HeadingEstimator::Impl {
         lp += std::min(1.0, k) * (acc - lp);
     }
 
+    /// A new still stretch starts at t (HeadingSettings::referenceMinStill_s).
+    void restartReference(double t) {
+        n = normSum = accNormMean = refCount = 0.0;
+        accSum.setZero();
+        gyroSum.setZero();
+        magSum.setZero();
+        gyroMean.setZero();
+        refRecent.clear();
+        refStart_s = t;
+    }
+
+    /// The oldest sample of the reference period's margin joins its sums.
+    void addReference() {
+        const HeadingInput& r = refRecent.front();
+        n += 1.0;
+        accSum += r.acc_sensor;
+        gyroSum += r.gyro_sensor;
+        if (r.hasMag) {
+            const Eigen::Vector3d bcal = calibratedField(r.mag_sensor);
+            magSum += bcal;
+            normSum += bcal.norm();
+        }
+        refLastSum_s = r.time_s;
+        refRecent.pop_front();
+    }
+
     void finishReference(const HeadingInput& in) {
         const double elapsed = std::max(in.time_s - t0, 1e-3);
         up_sensor = (accSum / n).normalized();
@@ -168,7 +203,7 @@ struct HeadingEstimator::Impl {
                          ? s.referenceDip_deg
                          : std::atan2(-blev.z(), std::hypot(blev.x(), blev.y())) / kDeg;
         }
-        const double rate_hz = n > 1.0 ? (n - 1.0) / elapsed : 100.0;
+        const double rate_hz = refSeen > 1.0 ? (refSeen - 1.0) / elapsed : 100.0;
         const double sampleRate_hz = std::clamp(rate_hz, 1.0, 2000.0);
         compassEvery =
             s.compassRate_hz > 0.0
@@ -188,7 +223,7 @@ struct HeadingEstimator::Impl {
         double dt = started ? in.time_s - lastT : 0.0;
         if (!(dt > 0.0)) dt = 0.0;
         if (!started) {
-            t0 = in.time_s;
+            t0 = refStart_s = in.time_s;
             started = true;
         }
         lastT = in.time_s;
@@ -198,23 +233,52 @@ struct HeadingEstimator::Impl {
         const bool hasGyro = in.gyroAxes > 0;
 
         if (!init) {
-            const Eigen::Vector3d bcal = calibratedField(in.mag_sensor);
             const double an = in.acc_sensor.norm();
-            const bool moving = n > 0.0 && std::abs(an - accNormMean) > s.stillAccTolerance_ms2;
-            const double elapsed = in.time_s - t0;
-            if ((elapsed >= s.referenceWindow_s || (moving && elapsed >= s.minReference_s)) &&
-                n > 0.0) {
+            const bool gyroMoving =
+                hasGyro && s.stillGyroTolerance_dps > 0.0 && refCount > 0.0 &&
+                (in.gyro_sensor - gyroMean).norm() > s.stillGyroTolerance_dps * kDeg;
+            const bool moving =
+                refCount > 0.0 &&
+                (std::abs(an - accNormMean) > s.stillAccTolerance_ms2 || gyroMoving);
+            const double elapsed = in.time_s - refStart_s;
+            // The still stretch so far without its last referenceMotionMargin_s.
+            const double stillSpan = elapsed - s.referenceMotionMargin_s;
+            if (moving && stillSpan < s.referenceMinStill_s &&
+                in.time_s - t0 < s.referenceSearch_s) {
+                restartReference(in.time_s);  // too short a still stretch: look on
+            } else if ((elapsed >= s.referenceWindow_s ||
+                        (moving && elapsed >= s.minReference_s)) &&
+                       refCount > 0.0) {
+                // Motion: the last referenceMotionMargin_s stay out when enough remains, and
+                // the heading starts before them (they are replayed); the window's end
+                // without motion: all of it was still.
+                const bool keepMargin = moving && stillSpan >= s.minReference_s && n > 0.0;
+                if (!keepMargin)
+                    while (!refRecent.empty()) addReference();
                 finishReference(in);
-            } else {
-                n += 1.0;
-                accSum += in.acc_sensor;
-                gyroSum += in.gyro_sensor;
-                if (in.hasMag) {
-                    magSum += bcal;
-                    normSum += bcal.norm();
+                if (!refRecent.empty()) {
+                    std::deque<HeadingInput> replay;
+                    replay.swap(refRecent);
+                    double prev = refLastSum_s;
+                    for (const HeadingInput& r : replay) {
+                        out.time_s = r.time_s;
+                        process(r, r.time_s - prev);
+                        prev = r.time_s;
+                    }
+                    out.time_s = in.time_s;
+                    dt = std::max(0.0, in.time_s - prev);
                 }
-                accNormMean += (an - accNormMean) / n;
-                up_sensor = (accSum / n).normalized();
+            }
+            if (!init) {
+                refRecent.push_back(in);
+                while (!refRecent.empty() &&
+                       refRecent.front().time_s <= in.time_s - s.referenceMotionMargin_s)
+                    addReference();
+                refCount += 1.0;
+                refSeen += 1.0;
+                accNormMean += (an - accNormMean) / refCount;
+                gyroMean += (in.gyro_sensor - gyroMean) / refCount;
+                up_sensor = (n > 0.0 ? accSum / n : in.acc_sensor).normalized();
                 out.initialised = false;
                 out.epoch = true;
                 pendingExtrapolation = false;
@@ -229,7 +293,12 @@ struct HeadingEstimator::Impl {
                 return out;
             }
         }
+        return process(in, dt);
+    }
 
+    /// One sample once the reference period has ended.
+    const HeadingSample& process(const HeadingInput& in, double dt) {
+        const bool hasGyro = in.gyroAxes > 0;
         // At every sample (docs/heading.md §Heading epochs): the gyro propagates the up
         // vector (§2) and the measured azimuth rate is integrated; both are cheap.
         const bool gyroLevel = in.gyroAxes >= 3 && s.gyroLevelling;

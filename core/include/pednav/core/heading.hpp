@@ -48,10 +48,23 @@ struct HeadingSettings {
     double referenceNorm = 0.0;              ///< field unit; ≤ 0: from the still seconds
     double referenceDip_deg = std::nan("");  ///< NaN: from the still seconds
     std::optional<double> gyroBias_dps;      ///< vertical bias at the start; none: still seconds
-    double referenceWindow_s = 3.0;  ///< length of the reference (still) period at the start [s]
-    double minReference_s = 0.5;     ///< the reference period lasts at least this [s]
+    /// The reference (still) period at the start lasts until motion, at most this [s].
+    double referenceWindow_s = 10.0;
+    double minReference_s = 0.5;  ///< the reference period lasts at least this [s]
     double stillAccTolerance_ms2 =
         0.8;  ///< motion ends the reference period: ||a| − g| above this [m/s²]
+    /// (addition) motion also ends it when the angular rate differs from its mean so far by
+    /// more than this (norm of the 3 axes, or the single gyro); ≤ 0: off [°/s]
+    double stillGyroTolerance_dps = 20.0;
+    /// (addition) when motion ends the reference period, its last this many seconds are left
+    /// out of it: a walker's trunk starts to turn and lean before its acceleration shows the
+    /// first step. Kept only when at least minReference_s remains; 0: off [s]
+    double referenceMotionMargin_s = 0.5;
+    /// (addition) within the first referenceSearch_s of a recording, motion that ends a still
+    /// stretch shorter than this (its margin left out) starts the reference period again:
+    /// a unit still being put on, a walker settling, are not its reference [s]
+    double referenceMinStill_s = 1.0;
+    double referenceSearch_s = 5.0;  ///< [s] 0: the first stretch is the reference
 
     // levelling (§2)
     double gravityCutoff_hz = 0.1;  ///< low-pass giving the up vector without a 3-axis gyro [Hz]

@@ -57,32 +57,42 @@ HeadingInput staticInput(double t, double psi, double tilt, double roll, const E
 }
 
 /// The reference period (docs/heading.md, "Reference period") of a unit with a vertical
-/// gyro bias: settling (turned about a horizontal axis) until settle_s, then still,
-/// turning at preTurn_dps over the 0.4 s before the walk (the trunk turns before the
-/// first step shows), walking (a vertical bounce) from walk_s. Returns the first
-/// initialised sample and the gyro azimuth at 0.2 s into the walk.
-struct ReferenceRun {
-    HeadingSample first;
-    double gyroAtWalk_deg = NAN;
+/// gyro bias: settling (turned back and forth about the vertical) until settle_s, then still
+/// until walk_s, then walking (a vertical bounce); it turns at turn_dps from turnFrom_s to
+/// turnTo_s, while still or walking.
+struct ReferenceScenario {
+    double settle_s = 0.0, walk_s = 1e9;
+    double turnFrom_s = 0.0, turnTo_s = 0.0, turn_dps = 0.0;
+    double bias_dps = 0.0, end_s = 8.0;
+    double probe_s = NAN;  ///< when to read the gyro azimuth
 };
-ReferenceRun referenceRun(const HeadingSettings& s, double settle_s, double walk_s,
-                          double preTurn_dps, double bias_dps, double end_s) {
+struct ReferenceRun {
+    HeadingSample first;  ///< the first initialised sample
+    double gyroAtProbe_deg = NAN;
+};
+/// When a moving unit's reference period ends at the latest: the search, a restart's margin,
+/// minReference_s, then the next sample that shows motion (within 0.2 s here).
+double latestStart(const HeadingSettings& s) {
+    return s.referenceSearch_s + s.referenceMotionMargin_s + s.minReference_s + 0.2;
+}
+
+ReferenceRun referenceRun(const HeadingSettings& s, const ReferenceScenario& c) {
     const Eigen::Vector3d B = earthField(47.5, 63.0, 0.0);
     HeadingEstimator est(s);
     ReferenceRun run;
     const double dt = 0.01;
     double psi = 40.0;
-    for (int i = 0; i * dt < end_s; ++i) {
+    for (int i = 0; i * dt < c.end_s; ++i) {
         const double t = i * dt;
-        const double rate = t >= walk_s - 0.4 && t < walk_s ? preTurn_dps : 0.0;
+        const double rate = t >= c.turnFrom_s && t < c.turnTo_s ? c.turn_dps : 0.0;
         psi += rate * dt;
         HeadingInput in = staticInput(t, psi, 0.0, 0.0, B, 3);
-        in.gyro_sensor = Eigen::Vector3d(0, 0, (bias_dps - rate) * kDeg);
-        if (t < settle_s) in.gyro_sensor.x() += 40.0 * kDeg * std::sin(2.0 * kPi * 1.5 * t);
-        if (t >= walk_s) in.acc_sensor.z() += 2.5 * std::sin(2.0 * kPi * 2.0 * (t - walk_s));
+        in.gyro_sensor = Eigen::Vector3d(0, 0, (c.bias_dps - rate) * kDeg);
+        if (t < c.settle_s) in.gyro_sensor.z() += 40.0 * kDeg * std::sin(2.0 * kPi * 1.5 * t);
+        if (t >= c.walk_s) in.acc_sensor.z() += 2.5 * std::sin(2.0 * kPi * 2.0 * (t - c.walk_s));
         const HeadingSample& h = est.update(in);
         if (h.initialised && !run.first.initialised) run.first = h;
-        if (std::abs(t - (walk_s + 0.2)) < 0.5 * dt) run.gyroAtWalk_deg = h.gyro_rad / kDeg;
+        if (std::abs(t - c.probe_s) < 0.5 * dt) run.gyroAtProbe_deg = h.gyro_rad / kDeg;
     }
     return run;
 }
@@ -295,53 +305,98 @@ class TestHeading : public QObject {
         // walk, below the gyro's motion tolerance: the reference is the still stretch without
         // its last referenceMotionMargin_s, and the heading starts before the margin, so the
         // 4° are turned.
-        const double bias = 0.5;
+        ReferenceScenario c;
+        c.bias_dps = 0.5;
+        c.walk_s = 6.0;
+        c.turnFrom_s = 5.6;
+        c.turnTo_s = 6.0;
+        c.turn_dps = 10.0;
+        c.probe_s = 6.2;
         const HeadingSettings s;
-        const ReferenceRun r = referenceRun(s, 0.0, 6.0, 10.0, bias, 8.0);
+        const auto bias = [](const ReferenceRun& r) { return -r.first.fusion.bias_rps / kDeg; };
+        const ReferenceRun r = referenceRun(s, c);
         QVERIFY(r.first.initialised);
         QVERIFY2(r.first.time_s >= 6.0 && r.first.time_s < 6.1,
                  qPrintable(QString::number(r.first.time_s)));
-        QVERIFY2(std::abs(-r.first.fusion.bias_rps / kDeg - bias) < 0.02,
-                 qPrintable(QString::number(-r.first.fusion.bias_rps / kDeg)));
-        QVERIFY2(std::abs(angDiffDeg(r.gyroAtWalk_deg, 44.0)) < 0.2,
-                 qPrintable(QString::number(r.gyroAtWalk_deg)));
+        QVERIFY2(std::abs(bias(r) - c.bias_dps) < 0.02, qPrintable(QString::number(bias(r))));
+        QVERIFY2(std::abs(angDiffDeg(r.gyroAtProbe_deg, 44.0)) < 0.2,
+                 qPrintable(QString::number(r.gyroAtProbe_deg)));
         // Without the margin the turn is taken for bias: (0.5 + 10 × 0.4 / 6) °/s.
         HeadingSettings noMargin;
         noMargin.referenceMotionMargin_s = 0.0;
-        const ReferenceRun m = referenceRun(noMargin, 0.0, 6.0, 10.0, bias, 8.0);
-        QVERIFY2(std::abs(-m.first.fusion.bias_rps / kDeg - bias) > 0.5,
-                 qPrintable(QString::number(-m.first.fusion.bias_rps / kDeg)));
+        const ReferenceRun m = referenceRun(noMargin, c);
+        QVERIFY2(std::abs(bias(m) - c.bias_dps) > 0.5, qPrintable(QString::number(bias(m))));
         // The old fixed window (the first 3 s) reads the same bias from half the data.
         HeadingSettings fixed3;
         fixed3.referenceWindow_s = 3.0;
-        const ReferenceRun f = referenceRun(fixed3, 0.0, 6.0, 10.0, bias, 8.0);
+        const ReferenceRun f = referenceRun(fixed3, c);
         QVERIFY(std::abs(f.first.time_s - 3.0) < 0.02);
-        QVERIFY(std::abs(-f.first.fusion.bias_rps / kDeg - bias) < 0.02);
+        QVERIFY(std::abs(bias(f) - c.bias_dps) < 0.02);
         // Still throughout: the period ends at referenceWindow_s.
-        const ReferenceRun still = referenceRun(s, 0.0, 1e9, 0.0, bias, 12.0);
-        QVERIFY2(std::abs(still.first.time_s - s.referenceWindow_s) < 0.02,
-                 qPrintable(QString::number(still.first.time_s)));
+        ReferenceScenario still;
+        still.bias_dps = c.bias_dps;
+        still.end_s = 12.0;
+        const ReferenceRun st = referenceRun(s, still);
+        QVERIFY2(std::abs(st.first.time_s - s.referenceWindow_s) < 0.02,
+                 qPrintable(QString::number(st.first.time_s)));
     }
 
     void settlingUnitRestartsTheReference() {
-        // Turned about a horizontal axis (±40 °/s) for 1.5 s, then still until the walk.
-        const double bias = -0.7;
+        // Turned back and forth about the vertical (±40 °/s, a mean of 2.8 °/s) for 1.5 s,
+        // then still until the walk at 6 s.
+        ReferenceScenario c;
+        c.bias_dps = -0.7;
+        c.settle_s = 1.5;
+        c.walk_s = 6.0;
+        const auto bias = [](const ReferenceRun& r) { return -r.first.fusion.bias_rps / kDeg; };
         const HeadingSettings s;
-        const ReferenceRun r = referenceRun(s, 1.5, 6.0, 0.0, bias, 8.0);
+        const ReferenceRun r = referenceRun(s, c);
         QVERIFY(r.first.time_s >= 6.0 && r.first.time_s < 6.1);
-        QVERIFY2(std::abs(-r.first.fusion.bias_rps / kDeg - bias) < 0.02,
-                 qPrintable(QString::number(-r.first.fusion.bias_rps / kDeg)));
+        QVERIFY2(std::abs(bias(r) - c.bias_dps) < 0.02, qPrintable(QString::number(bias(r))));
         // Without the search the settling is the reference (minReference_s of it).
         HeadingSettings noSearch;
         noSearch.referenceSearch_s = 0.0;
-        const ReferenceRun n = referenceRun(noSearch, 1.5, 6.0, 0.0, bias, 8.0);
+        const ReferenceRun n = referenceRun(noSearch, c);
         QVERIFY2(n.first.time_s < 1.0, qPrintable(QString::number(n.first.time_s)));
-        // A unit that never settles within referenceSearch_s: the motion after it ends the
-        // period, as without the search.
-        const ReferenceRun never = referenceRun(s, 1e9, 1e9, 0.0, bias, 8.0);
-        QVERIFY(never.first.initialised);
-        QVERIFY2(never.first.time_s >= s.referenceSearch_s && never.first.time_s < 5.5,
-                 qPrintable(QString::number(never.first.time_s)));
+        QVERIFY2(std::abs(bias(n) - c.bias_dps) > 0.5, qPrintable(QString::number(bias(n))));
+        // A unit that never settles within referenceSearch_s: motion after minReference_s of
+        // the stretch that starts a margin after the last restart ends the period.
+        ReferenceScenario never = c;
+        never.settle_s = never.walk_s = 1e9;
+        const ReferenceRun nv = referenceRun(s, never);
+        QVERIFY(nv.first.initialised);
+        QVERIFY2(nv.first.time_s >= s.referenceSearch_s && nv.first.time_s < latestStart(s),
+                 qPrintable(QString::number(nv.first.time_s)));
+    }
+
+    void shortStandBeforeAWalkIsTheReference() {
+        // Still for 1.2 s (0.7 s without its margin: shorter than referenceMinStill_s), then
+        // a walk that turns by 30° at 2-3 s. The search finds no longer stretch: when it
+        // ends, the stand is the reference and every sample since it is replayed, the turn
+        // included.
+        ReferenceScenario c;
+        c.bias_dps = 0.6;
+        c.walk_s = 1.2;
+        c.turnFrom_s = 2.0;
+        c.turnTo_s = 3.0;
+        c.turn_dps = 30.0;
+        c.probe_s = 6.0;
+        const auto bias = [](const ReferenceRun& r) { return -r.first.fusion.bias_rps / kDeg; };
+        const HeadingSettings s;
+        const ReferenceRun r = referenceRun(s, c);
+        QVERIFY2(r.first.time_s >= s.referenceSearch_s && r.first.time_s < latestStart(s),
+                 qPrintable(QString::number(r.first.time_s)));
+        QVERIFY2(std::abs(bias(r) - c.bias_dps) < 0.02, qPrintable(QString::number(bias(r))));
+        QVERIFY2(std::abs(angDiffDeg(r.gyroAtProbe_deg, 70.0)) < 0.3,
+                 qPrintable(QString::number(r.gyroAtProbe_deg)));
+        // Without the search: the same stand, at once.
+        HeadingSettings noSearch;
+        noSearch.referenceSearch_s = 0.0;
+        const ReferenceRun n = referenceRun(noSearch, c);
+        QVERIFY2(n.first.time_s >= 1.2 && n.first.time_s < 1.3,
+                 qPrintable(QString::number(n.first.time_s)));
+        QVERIFY(std::abs(bias(n) - c.bias_dps) < 0.02);
+        QVERIFY(std::abs(angDiffDeg(n.gyroAtProbe_deg, 70.0)) < 0.3);
     }
 
     void noMagnetometer() {
@@ -810,18 +865,19 @@ class TestHeading : public QObject {
                 sumPct, maxPct, compassSum / seeds, gyroSum / seeds, det, fa);
             // Issue 4 targets (docs/validation-heading.md): fused ≤ 1 % of the distance,
             // compass-only off by tens of metres, detection ≥ 95 %, false alarms ≤ 5 %.
-            // On the issue's seeds 1-10 with the default (leaning) walker: exponential 0.96 %,
-            // Kalman 0.96 % (1.06 % before biasAdapt*: the lean's coning, docs/validation.md
-            // "The simulated gyro"); upright 0.90 % / 0.88 %; seeds 11-40 0.58 % / 0.63 %
-            // (0.93 / 0.96, 0.82 / 0.87, 0.58 / 0.62 % with the fixed 3 s reference period
+            // On the issue's seeds 1-10 with the default (leaning) walker: exponential 0.97 %,
+            // Kalman 0.95 % (1.06 % before biasAdapt*: the lean's coning, docs/validation.md
+            // "The simulated gyro"); upright 0.91 % / 0.87 %; seeds 11-40 0.57 % / 0.63 %
+            // (0.91 / 0.96, 0.82 / 0.87, 0.58 / 0.61 % with the fixed 3 s reference period
             // before the seventeenth session: docs/validation-heading.md, "The reference
             // period"). The §15 published figure is 1.4 %.
             if (sumPct > 1.0)
                 QWARN("issue target fused <= 1 % not reached (docs/validation-heading.md)");
             QVERIFY2(sumPct <= 1.0, qPrintable(QString::number(sumPct)));
             QVERIFY(sumPct < gyroSum / seeds);  // better than the gyro alone on average
-            // The worst seed is seed 1 (its gyro alone ends 28.6 m off): exponential 3.5 %
-            // (3.2 % with the fixed 3 s reference), Kalman 3.2 % (4.6 % before biasAdapt*).
+            // The worst seed is seed 1 (its gyro alone ends 28.6 m off): exponential 3.53 %
+            // (2.55 % with the fixed 3 s reference, when this bound was 3.2 %), Kalman 3.15 %
+            // (3.07 %; 4.6 % before biasAdapt*).
             QVERIFY(maxPct <= 4.0);
             QVERIFY(compassSum / seeds >= 15.0);  // the car park row pulls the compass
             QVERIFY(det >= 95.0);

@@ -301,10 +301,10 @@ class TestHeadingReal : public QObject {
                     median(turn[1]), median(turn[2]), median(closure[0]), median(closure[1]),
                     median(closure[2]));
                 QVERIFY(std::abs(median(turn[0]) - 180.0) <= 5.0);
-                // Closure, issue 4 target 5 % with the detected steps (measured 3.6 %, 9th-11th
-                // values 3.2, 3.6, 4.1 %; 5.1 % with the fixed 3 s reference period before the
+                // Closure, issue 4 target 5 % with the detected steps (measured 3.2 %, 9th-11th
+                // values 3.1, 3.2, 3.6 %; 5.1 % with the fixed 3 s reference period before the
                 // seventeenth session, docs/validation-heading.md "The reference period").
-                // With truth steps (20 m / N each, no length model) 5.8 %, a regression bound.
+                // With truth steps (20 m / N each, no length model) 6.1 %, a regression bound.
                 QVERIFY(median(closure[0]) <= (useTruth ? 6.5 : 5.0));
                 QVERIFY(median(closure[0]) < median(closure[1]));  // fused beats compass-only
             }

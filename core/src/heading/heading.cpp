@@ -23,16 +23,29 @@ struct HeadingEstimator::Impl {
 
     bool started = false, init = false;
     double t0 = 0.0, lastT = 0.0;
-    // reference (still) period accumulators
-    double n = 0.0, normSum = 0.0, accNormMean = 0.0, refCount = 0.0;
-    double refStart_s = 0.0;  ///< start of the current still stretch
-    double refSeen = 0.0;     ///< samples since the first (for the rate), restarts included
-    Eigen::Vector3d accSum{Eigen::Vector3d::Zero()}, gyroSum{Eigen::Vector3d::Zero()},
-        magSum{Eigen::Vector3d::Zero()}, gyroMean{Eigen::Vector3d::Zero()};
-    /// The reference period's last referenceMotionMargin_s, not yet in its sums (replayed
-    /// as the first samples of the heading when motion ends the period).
+    // reference (still) period (docs/heading.md, "Reference period")
+    /// Sums of a still stretch.
+    struct RefSums {
+        double n = 0.0, magCount = 0.0, normSum = 0.0;
+        Eigen::Vector3d acc{Eigen::Vector3d::Zero()}, gyro{Eigen::Vector3d::Zero()},
+            mag{Eigen::Vector3d::Zero()};
+        double first_s = 0.0, last_s = 0.0;  ///< first and last sample in the sums
+        double span() const { return n > 0.0 ? last_s - first_s : 0.0; }
+    };
+    RefSums ref;  ///< the current stretch without its last referenceMotionMargin_s
+    /// The current stretch's last referenceMotionMargin_s, not yet in `ref` (replayed as the
+    /// first samples of the heading when motion ends the period).
     std::deque<HeadingInput> refRecent;
-    double refLastSum_s = 0.0;  ///< time of the last sample in the sums
+    double refCount = 0.0, accNormMean = 0.0;  ///< the motion test's means over the stretch
+    Eigen::Vector3d gyroMean{Eigen::Vector3d::Zero()};
+    double refStart_s = 0.0;  ///< the current stretch starts here (a restart skips a margin)
+    double refSeen = 0.0;     ///< samples since the first, restarts included (for the rate)
+    /// The longest stretch of at least minReference_s that the search gave up, and every
+    /// sample since its sums end: the period when the search ends in motion.
+    std::optional<RefSums> fallback;
+    std::deque<HeadingInput> sinceFallback;
+    /// Bound on the two buffers (time stamps that do not advance would not drain them).
+    static constexpr std::size_t kMaxReferenceBuffer = std::size_t(1) << 16;
     // levelling
     Eigen::Vector3d lp{Eigen::Vector3d::Zero()};  ///< low-pass specific force (sensor frame)
     double lpTime_s = 0.0;
@@ -65,12 +78,10 @@ struct HeadingEstimator::Impl {
         out = {};
         started = init = false;
         t0 = lastT = 0.0;
-        n = normSum = accNormMean = refCount = refStart_s = refSeen = refLastSum_s = 0.0;
-        accSum.setZero();
-        gyroSum.setZero();
-        magSum.setZero();
-        gyroMean.setZero();
-        refRecent.clear();
+        restartReference(0.0);
+        refSeen = 0.0;
+        fallback.reset();
+        sinceFallback.clear();
         lp.setZero();
         lpTime_s = 0.0;
         up_sensor = Eigen::Vector3d::UnitZ();
@@ -160,50 +171,83 @@ struct HeadingEstimator::Impl {
 
     /// A new still stretch starts at t (HeadingSettings::referenceMinStill_s).
     void restartReference(double t) {
-        n = normSum = accNormMean = refCount = 0.0;
-        accSum.setZero();
-        gyroSum.setZero();
-        magSum.setZero();
-        gyroMean.setZero();
+        ref = {};
         refRecent.clear();
+        refCount = accNormMean = 0.0;
+        gyroMean.setZero();
         refStart_s = t;
     }
 
-    /// The oldest sample of the reference period's margin joins its sums.
+    /// The oldest sample of the stretch's margin joins its sums.
     void addReference() {
         const HeadingInput& r = refRecent.front();
-        n += 1.0;
-        accSum += r.acc_sensor;
-        gyroSum += r.gyro_sensor;
+        if (ref.n == 0.0) ref.first_s = r.time_s;
+        ref.n += 1.0;
+        ref.acc += r.acc_sensor;
+        ref.gyro += r.gyro_sensor;
         if (r.hasMag) {
             const Eigen::Vector3d bcal = calibratedField(r.mag_sensor);
-            magSum += bcal;
-            normSum += bcal.norm();
+            ref.mag += bcal;
+            ref.normSum += bcal.norm();
+            ref.magCount += 1.0;
         }
-        refLastSum_s = r.time_s;
+        ref.last_s = r.time_s;
         refRecent.pop_front();
+    }
+
+    /// A sample after the fallback stretch (kept for its replay).
+    void keepSinceFallback(const HeadingInput& in) {
+        if (!fallback) return;
+        sinceFallback.push_back(in);
+        if (sinceFallback.size() > kMaxReferenceBuffer) {
+            fallback.reset();
+            sinceFallback.clear();
+        }
+    }
+
+    /// The output while the reference period runs.
+    const HeadingSample& initialising(const HeadingInput& in) {
+        const bool hasGyro = in.gyroAxes > 0;
+        up_sensor = (ref.n > 0.0 ? Eigen::Vector3d(ref.acc / ref.n) : in.acc_sensor).normalized();
+        out.initialised = false;
+        out.epoch = true;
+        pendingExtrapolation = false;
+        out.up_sensor = up_sensor;
+        out.compass_rad = in.hasMag ? compassOf(levelField(in.mag_sensor, up_sensor)) : NAN;
+        out.gyro_rad = hasGyro ? (in.hasMag ? out.compass_rad : 0.0) : NAN;
+        out.fused_rad = in.hasMag ? out.compass_rad : out.gyro_rad;
+        out.flags = {};
+        out.disturbed = false;
+        out.fusion = {};
+        out.fusion.cell = FusionCell::Initialising;
+        return out;
     }
 
     void finishReference(const HeadingInput& in) {
         const double elapsed = std::max(in.time_s - t0, 1e-3);
-        up_sensor = (accSum / n).normalized();
-        lp = accSum / n;
-        if (in.gyroAxes >= 3) gyroBias_sensor = gyroSum / n;
+        const double n = ref.n;
+        up_sensor = (ref.acc / n).normalized();
+        lp = ref.acc / n;
+        if (in.gyroAxes >= 3) gyroBias_sensor = ref.gyro / n;
         double bias = 0.0;  // azimuth-rate bias [rad/s]
         HeadingInput mean = in;
-        mean.gyro_sensor = gyroSum / n;
+        mean.gyro_sensor = ref.gyro / n;
         if (in.gyroAxes > 0) bias = azimuthRate(mean, up_sensor);
         if (s.gyroBias_dps) bias = -*s.gyroBias_dps * kDeg;  // bias about up → azimuth-rate bias
         double az = 0.0;
-        if (in.hasMag && n > 0) {
-            const Eigen::Vector3d blev = levelled(magSum / n, up_sensor);  // calibrated already
+        if (ref.magCount > 0.0) {
+            const Eigen::Vector3d blev =
+                levelled(ref.mag / ref.magCount, up_sensor);  // calibrated already
             az = compassOf(blev);
-            refNorm = s.referenceNorm > 0.0 ? s.referenceNorm : normSum / n;
+            refNorm = s.referenceNorm > 0.0 ? s.referenceNorm : ref.normSum / ref.magCount;
             refDip = std::isfinite(s.referenceDip_deg)
                          ? s.referenceDip_deg
                          : std::atan2(-blev.z(), std::hypot(blev.x(), blev.y())) / kDeg;
         }
-        const double rate_hz = refSeen > 1.0 ? (refSeen - 1.0) / elapsed : 100.0;
+        // The rate over the period, to 1 mHz: time stamps that differ in their last bits (a
+        // live grid, a file) give the same rate, and the same filters.
+        const double rate_hz =
+            refSeen > 1.0 ? std::round((refSeen - 1.0) / elapsed * 1000.0) / 1000.0 : 100.0;
         const double sampleRate_hz = std::clamp(rate_hz, 1.0, 2000.0);
         compassEvery =
             s.compassRate_hz > 0.0
@@ -233,6 +277,11 @@ struct HeadingEstimator::Impl {
         const bool hasGyro = in.gyroAxes > 0;
 
         if (!init) {
+            refSeen += 1.0;
+            if (in.time_s < refStart_s) {  // a restart's margin: the unit may still be settling
+                keepSinceFallback(in);
+                return initialising(in);
+            }
             const double an = in.acc_sensor.norm();
             const bool gyroMoving =
                 hasGyro && s.stillGyroTolerance_dps > 0.0 && refCount > 0.0 &&
@@ -245,53 +294,59 @@ struct HeadingEstimator::Impl {
             const double stillSpan = elapsed - s.referenceMotionMargin_s;
             if (moving && stillSpan < s.referenceMinStill_s &&
                 in.time_s - t0 < s.referenceSearch_s) {
-                restartReference(in.time_s);  // too short a still stretch: look on
-            } else if ((elapsed >= s.referenceWindow_s ||
-                        (moving && elapsed >= s.minReference_s)) &&
-                       refCount > 0.0) {
+                // Too short a still stretch: look on, from a margin after the motion; the
+                // longest one given up (of minReference_s) stays at hand.
+                if (ref.span() >= s.minReference_s &&
+                    (!fallback || ref.span() > fallback->span())) {
+                    fallback = ref;
+                    sinceFallback = refRecent;
+                }
+                restartReference(in.time_s + s.referenceMotionMargin_s);
+                keepSinceFallback(in);
+                return initialising(in);
+            }
+            if (refCount > 0.0 &&
+                (elapsed >= s.referenceWindow_s || (moving && elapsed >= s.minReference_s))) {
                 // Motion: the last referenceMotionMargin_s stay out when enough remains, and
                 // the heading starts before them (they are replayed); the window's end
-                // without motion: all of it was still.
-                const bool keepMargin = moving && stillSpan >= s.minReference_s && n > 0.0;
-                if (!keepMargin)
-                    while (!refRecent.empty()) addReference();
-                finishReference(in);
-                if (!refRecent.empty()) {
-                    std::deque<HeadingInput> replay;
+                // without motion: all of it was still. Motion after too short a stretch, once
+                // the search is over: the stretch the search gave up, if any.
+                std::deque<HeadingInput> replay;
+                if (moving && stillSpan < s.referenceMinStill_s && fallback) {
+                    ref = *fallback;
+                    replay.swap(sinceFallback);
+                } else {
+                    const bool keepMargin = moving && stillSpan >= s.minReference_s && ref.n > 0.0;
+                    if (!keepMargin)
+                        while (!refRecent.empty()) addReference();
                     replay.swap(refRecent);
-                    double prev = refLastSum_s;
-                    for (const HeadingInput& r : replay) {
-                        out.time_s = r.time_s;
-                        process(r, r.time_s - prev);
-                        prev = r.time_s;
-                    }
-                    out.time_s = in.time_s;
-                    dt = std::max(0.0, in.time_s - prev);
                 }
+                fallback.reset();
+                sinceFallback.clear();
+                finishReference(in);
+                // The replayed samples with their own time (and low-pass clock).
+                const double lpNow = lpTime_s;
+                double prev = ref.last_s;
+                for (const HeadingInput& r : replay) {
+                    out.time_s = r.time_s;
+                    lpTime_s = std::max(1e-9, lpNow - (in.time_s - r.time_s));
+                    process(r, std::max(0.0, r.time_s - prev));
+                    prev = std::max(prev, r.time_s);
+                }
+                lpTime_s = lpNow;
+                out.time_s = in.time_s;
+                return process(in, std::max(0.0, in.time_s - prev));
             }
-            if (!init) {
-                refRecent.push_back(in);
-                while (!refRecent.empty() &&
-                       refRecent.front().time_s <= in.time_s - s.referenceMotionMargin_s)
-                    addReference();
-                refCount += 1.0;
-                refSeen += 1.0;
-                accNormMean += (an - accNormMean) / refCount;
-                gyroMean += (in.gyro_sensor - gyroMean) / refCount;
-                up_sensor = (n > 0.0 ? accSum / n : in.acc_sensor).normalized();
-                out.initialised = false;
-                out.epoch = true;
-                pendingExtrapolation = false;
-                out.up_sensor = up_sensor;
-                out.compass_rad = in.hasMag ? compassOf(levelField(in.mag_sensor, up_sensor)) : NAN;
-                out.gyro_rad = hasGyro ? (in.hasMag ? out.compass_rad : 0.0) : NAN;
-                out.fused_rad = in.hasMag ? out.compass_rad : out.gyro_rad;
-                out.flags = {};
-                out.disturbed = false;
-                out.fusion = {};
-                out.fusion.cell = FusionCell::Initialising;
-                return out;
-            }
+            refRecent.push_back(in);
+            while (!refRecent.empty() &&
+                   (refRecent.front().time_s <= in.time_s - s.referenceMotionMargin_s ||
+                    refRecent.size() > kMaxReferenceBuffer))
+                addReference();
+            refCount += 1.0;
+            accNormMean += (an - accNormMean) / refCount;
+            gyroMean += (in.gyro_sensor - gyroMean) / refCount;
+            keepSinceFallback(in);
+            return initialising(in);
         }
         return process(in, dt);
     }

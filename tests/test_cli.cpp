@@ -204,6 +204,55 @@ class TestCli : public QObject {
         QCOMPARE(w.size(), 1);
         QVERIFY(w[0].toString().contains("turned by hand"));
     }
+    void aWalkWithoutStillSecondsIsSaid() {
+        // A simulated walk, and the same walk from its 5th second on (the unit already
+        // walking when the recording starts): only the second has no still reference period,
+        // and process says so (stderr, recording_warnings, heading.reference).
+        QTemporaryDir dir;
+        Run r = cli({"simulate", "mixed", "--seed", "3", "--out", dir.filePath("sim")});
+        QVERIFY2(r.exitCode == 0, r.err.constData());
+        QFile in(dir.filePath("sim/recording.csv"));
+        QVERIFY(in.open(QIODevice::ReadOnly));
+        QFile cut(dir.filePath("walking.csv"));
+        QVERIFY(cut.open(QIODevice::WriteOnly));
+        bool header = true;
+        int kept = 0;
+        while (!in.atEnd()) {
+            const QByteArray line = in.readLine();
+            if (line.startsWith('#') || header) {
+                header = line.startsWith('#');  // the column header follows the comments
+                cut.write(line);
+                continue;
+            }
+            if (line.left(line.indexOf(',')).toDouble() >= 5.0) {
+                cut.write(line);
+                ++kept;
+            }
+        }
+        cut.close();
+        QVERIFY(kept > 1000);
+        for (const char* name : {"sim/recording.csv", "walking.csv"}) {
+            const bool walking = QString(name) == "walking.csv";
+            const QString out = dir.filePath(QString(name) + ".out");
+            r = cli({"process", dir.filePath(name), "--out", out});
+            QVERIFY2(r.exitCode == 0, r.err.constData());
+            QCOMPARE(r.err.contains("no still second before the walk"), walking);
+            QFile f(out + "/summary.json");
+            QVERIFY(f.open(QIODevice::ReadOnly));
+            const QJsonObject j = json(f.readAll());
+            const QJsonObject ref = j["heading"].toObject()["reference"].toObject();
+            QVERIFY(ref["ended"].toBool());
+            QCOMPARE(ref["still"].toBool(), !walking);
+            QCOMPARE(j["recording_warnings"].toArray().size(), walking ? 1 : 0);
+            if (walking) {
+                QVERIFY(ref["start_s"].toDouble() >= 10.0);  // after the 5 s search
+                QCOMPARE(ref["gyro_bias_dps"].toDouble(), 0.0);
+            } else {
+                QCOMPARE(ref["start_s"].toDouble(), 0.0);  // the simulated stand
+                QVERIFY(ref["end_s"].toDouble() > 2.0);
+            }
+        }
+    }
     void simulateInfoConvert() {
         QTemporaryDir dir;
         Run r = cli({"simulate", "mixed", "--seed", "3", "--out", dir.filePath("sim")});

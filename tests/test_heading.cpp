@@ -69,6 +69,8 @@ struct ReferenceScenario {
 struct ReferenceRun {
     HeadingSample first;  ///< the first initialised sample
     double gyroAtProbe_deg = NAN;
+    HeadingReference reference;
+    std::string warning;  ///< headingReferenceWarning()
 };
 /// When a moving unit's reference period ends at the latest: the search, a restart's margin,
 /// minReference_s, then the next sample that shows motion (within 0.2 s here).
@@ -94,6 +96,11 @@ ReferenceRun referenceRun(const HeadingSettings& s, const ReferenceScenario& c) 
         if (h.initialised && !run.first.initialised) run.first = h;
         if (std::abs(t - c.probe_s) < 0.5 * dt) run.gyroAtProbe_deg = h.gyro_rad / kDeg;
     }
+    run.reference = est.reference();
+    HeadingResult r;
+    r.hasGyro = r.hasCompass = true;
+    r.reference = run.reference;
+    run.warning = headingReferenceWarning(r, s);
     return run;
 }
 
@@ -321,6 +328,12 @@ class TestHeading : public QObject {
         QVERIFY2(std::abs(bias(r) - c.bias_dps) < 0.02, qPrintable(QString::number(bias(r))));
         QVERIFY2(std::abs(angDiffDeg(r.gyroAtProbe_deg, 44.0)) < 0.2,
                  qPrintable(QString::number(r.gyroAtProbe_deg)));
+        // What the period was (summary.json heading.reference): 0-5.5 s, still, no warning.
+        QVERIFY(r.reference.ended && r.reference.still);
+        QVERIFY2(r.reference.start_s == 0.0 && std::abs(r.reference.end_s - 5.5) < 0.1,
+                 qPrintable(QString::number(r.reference.end_s)));
+        QVERIFY(std::abs(r.reference.gyroBias_dps - c.bias_dps) < 0.02);
+        QVERIFY2(r.warning.empty(), r.warning.c_str());
         // Without the margin the turn is taken for bias: (0.5 + 10 × 0.4 / 6) °/s.
         HeadingSettings noMargin;
         noMargin.referenceMotionMargin_s = 0.0;
@@ -339,6 +352,13 @@ class TestHeading : public QObject {
         const ReferenceRun st = referenceRun(s, still);
         QVERIFY2(std::abs(st.first.time_s - s.referenceWindow_s) < 0.02,
                  qPrintable(QString::number(st.first.time_s)));
+        QVERIFY(st.reference.still && st.warning.empty());
+        // Still, and over before the period could end: no gyro heading, and it is said.
+        still.end_s = 0.8 * s.referenceWindow_s;
+        const ReferenceRun shortStill = referenceRun(s, still);
+        QVERIFY(!shortStill.first.initialised && !shortStill.reference.ended);
+        QVERIFY2(shortStill.warning.find("never started") != std::string::npos,
+                 shortStill.warning.c_str());
     }
 
     void settlingUnitRestartsTheReference() {
@@ -367,6 +387,12 @@ class TestHeading : public QObject {
         QVERIFY(nv.first.initialised);
         QVERIFY2(nv.first.time_s >= s.referenceSearch_s && nv.first.time_s < latestStart(s),
                  qPrintable(QString::number(nv.first.time_s)));
+        // That period is motion: no bias from it (its mean rate is the motion's), and a
+        // warning.
+        QVERIFY(nv.reference.ended && !nv.reference.still);
+        QCOMPARE(nv.reference.gyroBias_dps, 0.0);
+        QCOMPARE(nv.first.fusion.bias_rps, 0.0);
+        QVERIFY2(nv.warning.find("no still second") != std::string::npos, nv.warning.c_str());
     }
 
     void shortStandBeforeAWalkIsTheReference() {
@@ -389,6 +415,8 @@ class TestHeading : public QObject {
         QVERIFY2(std::abs(bias(r) - c.bias_dps) < 0.02, qPrintable(QString::number(bias(r))));
         QVERIFY2(std::abs(angDiffDeg(r.gyroAtProbe_deg, 70.0)) < 0.3,
                  qPrintable(QString::number(r.gyroAtProbe_deg)));
+        QVERIFY(r.reference.still && r.warning.empty());
+        QVERIFY(r.reference.start_s == 0.0 && std::abs(r.reference.end_s - 0.7) < 0.05);
         // Without the search: the same stand, at once.
         HeadingSettings noSearch;
         noSearch.referenceSearch_s = 0.0;

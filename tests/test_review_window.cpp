@@ -129,9 +129,14 @@ class TestReviewWindow : public QObject {
         }
         QCOMPARE(flagBands, r->flags.size());
         QCOMPARE(v->biasUpdateTicks()->times().size(), r->biasUpdates_s.size());
-        // Summary states the filter and the step counts.
+        // Summary states the filter, the step counts and the heading's reference period (the
+        // simulated stand: still, from 0 s).
         QVERIFY(v->summaryText().contains("exponential"));
         QVERIFY(v->summaryText().contains(QString::number(r->steps.size())));
+        QVERIFY(r->heading.reference.ended && r->heading.reference.still);
+        QVERIFY2(v->summaryText().contains("Reference") && v->summaryText().contains("0.0–") &&
+                     v->summaryText().contains(" still"),
+                 qPrintable(v->summaryText()));
     }
 
     void sharedTimeAxisCursorAndSelection() {

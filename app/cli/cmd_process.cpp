@@ -111,7 +111,8 @@ int cmdProcess(int argc, char** argv) {
                      "the axis)\n";
 
     // A unit on a foot, a unit turned by hand: the walker's steps are not there.
-    const std::vector<std::string> warnings = recordingWarnings(rec, s);
+    std::vector<std::string> warnings = recordingWarnings(rec, s);
+    if (std::string w = headingReferenceWarning(hr, hs); !w.empty()) warnings.push_back(w);
     for (const std::string& w : warnings)
         std::cerr << "warning: " << a.positional[0] << ": " << w << "\n";
 

@@ -520,6 +520,16 @@ void ReviewView::updateSummary(const QString& filterText) {
         row(tr("Disturbed"), r.hasCompass ? tr("%1 % of the time after the reference period")
                                                 .arg(100.0 * r.heading.disturbedFraction, 0, 'f', 1)
                                           : tr("no magnetometer"));
+        const HeadingReference& ref = r.heading.reference;
+        if (ref.ended)
+            row(tr("Reference"),
+                tr("%1–%2 s, %3%4")
+                    .arg(ref.start_s, 0, 'f', 1)
+                    .arg(ref.end_s, 0, 'f', 1)
+                    .arg(ref.still ? tr("still") : tr("<b>in motion</b>"))
+                    .arg(std::isfinite(ref.gyroBias_dps)
+                             ? tr(", gyro bias %1 °/s").arg(ref.gyroBias_dps, 0, 'f', 2)
+                             : QString()));
         row(tr("Bias updates"), QString::number(r.biasUpdates_s.size()));
         row(tr("End (fused)"), tr("%1 m E, %2 m N")
                                    .arg(num(r.heading.end_east_m[0], 1))

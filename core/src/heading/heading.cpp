@@ -54,6 +54,7 @@ struct HeadingEstimator::Impl {
         Eigen::Vector3d::Zero()};  ///< 3-axis bias from the still period
     double gyroOnly = 0.0, gyroOnlyBias = 0.0;
     double refNorm = 0.0, refDip = NAN;
+    HeadingReference refInfo;
     double lastFlag_s = -1e300;
     double turnRate = 0.0;  ///< 0.5 s mean of the azimuth rate (tilt-correction gate) [rad/s]
     // heading updates at compassRate_hz (the magnetometer side)
@@ -89,6 +90,7 @@ struct HeadingEstimator::Impl {
         gyroOnly = gyroOnlyBias = 0.0;
         refNorm = 0.0;
         refDip = NAN;
+        refInfo = {};
         lastFlag_s = -1e300;
         turnRate = 0.0;
         compassEvery = 1;
@@ -223,16 +225,19 @@ struct HeadingEstimator::Impl {
         return out;
     }
 
-    void finishReference(const HeadingInput& in) {
+    void finishReference(const HeadingInput& in, bool still) {
         const double elapsed = std::max(in.time_s - t0, 1e-3);
         const double n = ref.n;
         up_sensor = (ref.acc / n).normalized();
         lp = ref.acc / n;
-        if (in.gyroAxes >= 3) gyroBias_sensor = ref.gyro / n;
+        // A period that was not still: its mean rate is the motion's (a walk's 0.5 s can turn
+        // by tens of degrees per second), so no bias rather than that.
+        if (in.gyroAxes >= 3)
+            gyroBias_sensor = still ? Eigen::Vector3d(ref.gyro / n) : Eigen::Vector3d::Zero();
         double bias = 0.0;  // azimuth-rate bias [rad/s]
         HeadingInput mean = in;
         mean.gyro_sensor = ref.gyro / n;
-        if (in.gyroAxes > 0) bias = azimuthRate(mean, up_sensor);
+        if (in.gyroAxes > 0 && still) bias = azimuthRate(mean, up_sensor);
         if (s.gyroBias_dps) bias = -*s.gyroBias_dps * kDeg;  // bias about up → azimuth-rate bias
         double az = 0.0;
         if (ref.magCount > 0.0) {
@@ -257,6 +262,11 @@ struct HeadingEstimator::Impl {
         resetEpoch();
         det.emplace(sampleRate_hz / compassEvery, s.disturbance);
         det->setReference(refNorm, refDip);
+        refInfo.ended = true;
+        refInfo.still = still;
+        refInfo.start_s = ref.first_s;
+        refInfo.end_s = ref.last_s;
+        refInfo.gyroBias_dps = in.gyroAxes > 0 ? (bias == 0.0 ? 0.0 : -bias / kDeg) : NAN;
         filter->initialise(az, bias);
         gyroOnly = az;
         gyroOnlyBias = bias;
@@ -310,11 +320,16 @@ struct HeadingEstimator::Impl {
                 // Motion: the last referenceMotionMargin_s stay out when enough remains, and
                 // the heading starts before them (they are replayed); the window's end
                 // without motion: all of it was still. Motion after too short a stretch, once
-                // the search is over: the stretch the search gave up, if any.
+                // the search is over: the longer stretch the search gave up, if any. A period
+                // with less than minReference_s before its margin is motion (`still` false):
+                // it gives no gyro bias (finishReference).
                 std::deque<HeadingInput> replay;
-                if (moving && stillSpan < s.referenceMinStill_s && fallback) {
+                bool still = !moving || stillSpan >= s.minReference_s;
+                if (moving && stillSpan < s.referenceMinStill_s && fallback &&
+                    fallback->span() > stillSpan) {
                     ref = *fallback;
                     replay.swap(sinceFallback);
+                    still = true;
                 } else {
                     const bool keepMargin = moving && stillSpan >= s.minReference_s && ref.n > 0.0;
                     if (!keepMargin)
@@ -323,7 +338,7 @@ struct HeadingEstimator::Impl {
                 }
                 fallback.reset();
                 sinceFallback.clear();
-                finishReference(in);
+                finishReference(in, still);
                 // The replayed samples with their own time (and low-pass clock).
                 const double lpNow = lpTime_s;
                 double prev = ref.last_s;
@@ -528,6 +543,9 @@ double HeadingEstimator::referenceNorm() const {
 }
 double HeadingEstimator::referenceDip_deg() const {
     return d_->refDip;
+}
+const HeadingReference& HeadingEstimator::reference() const {
+    return d_->refInfo;
 }
 
 }  // namespace pednav

@@ -247,6 +247,7 @@ HeadingResult computeHeading(const Recording& recIn, const std::vector<Step>& st
     r.warnings = warnings;
     r.referenceNorm = est.referenceNorm();
     r.referenceDip_deg = est.referenceDip_deg();
+    r.reference = est.reference();
     r.disturbedFraction = nInit > 0 ? nFlag / nInit : 0.0;
     for (int k = 0; k < kAzimuthSources; ++k) {
         const AzimuthSource src = static_cast<AzimuthSource>(k);
@@ -417,7 +418,12 @@ std::string headingSummaryJsonMembers(const HeadingResult& r, const std::string&
       << ", \"has_gyro\": " << (r.hasGyro ? "true" : "false") << ", \"updates\": " << r.updates
       << ", \"warnings\": " << r.warnings << ", \"reference_norm\": " << jnum(r.referenceNorm, 4)
       << ", \"reference_dip_deg\": " << jnum(r.referenceDip_deg, 2)
-      << ", \"distance_m\": " << jnum(r.distance_m, 2) << "}";
+      << ", \"distance_m\": " << jnum(r.distance_m, 2)
+      << ", \"reference\": {\"ended\": " << (r.reference.ended ? "true" : "false")
+      << ", \"still\": " << (r.reference.still ? "true" : "false")
+      << ", \"start_s\": " << jnum(r.reference.start_s, 3)
+      << ", \"end_s\": " << jnum(r.reference.end_s, 3)
+      << ", \"gyro_bias_dps\": " << jnum(r.reference.gyroBias_dps, 4) << "}}";
     const HeadingEvaluation& e = r.evaluation;
     if (e.hasPositions || e.hasDisturbances) {
         o << ",\n" << ind << "\"heading_errors\": {";
@@ -448,6 +454,26 @@ std::string headingSummaryJsonMembers(const HeadingResult& r, const std::string&
     }
     o << "\n";
     return o.str();
+}
+
+std::string headingReferenceWarning(const HeadingResult& r, const HeadingSettings& s) {
+    if (!r.hasGyro && !r.hasCompass) return {};
+    char buf[96];
+    if (!r.reference.ended) {
+        std::snprintf(buf, sizeof buf, "%.0f s", s.referenceWindow_s);
+        return std::string(
+                   "the unit kept still until the recording ended, within the "
+                   "heading's reference period (") +
+               buf + "): the gyro and the fusion never started";
+    }
+    if (r.reference.still) return {};
+    std::snprintf(buf, sizeof buf, "%.1f-%.1f s", r.reference.start_s, r.reference.end_s);
+    return std::string(
+               "no still second before the walk: the heading's references (vertical, "
+               "compass start, field) come from motion at ") +
+           buf +
+           " and the gyro starts without a bias estimate, so the heading is rough until the "
+           "compass corrects it; stand still for 2-3 s before walking";
 }
 
 }  // namespace pednav

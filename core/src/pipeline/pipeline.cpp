@@ -277,6 +277,8 @@ ProcessResult runPipeline(const Recording& recIn, const PipelineSettings& settin
     r.initialised_s = std::isfinite(tr.initialised_s) ? tr.initialised_s : r.time_s.front();
     r.referenceNorm = r.heading.referenceNorm;
     r.referenceDip_deg = r.heading.referenceDip_deg;
+    if (std::string w = headingReferenceWarning(r.heading, hs); !w.empty())
+        r.recordingWarnings.push_back(std::move(w));
     // As the disturbance tests use them (disturbance.cpp).
     r.referenceHnorm = std::isfinite(r.referenceDip_deg)
                            ? r.referenceNorm * std::cos(r.referenceDip_deg / kRad2Deg)

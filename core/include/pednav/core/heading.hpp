@@ -135,6 +135,16 @@ struct HeadingSample {
     Eigen::Vector3d up_sensor = Eigen::Vector3d::UnitZ();
 };
 
+/// The reference period as it ended (docs/heading.md, "Reference period").
+struct HeadingReference {
+    bool ended = false;  ///< false: the input ended first (still, shorter than referenceWindow_s)
+    /// A still stretch; false: motion ended it once the search was over, with no still
+    /// stretch of referenceMinStill_s (or a given-up one of minReference_s) before it.
+    bool still = false;
+    double start_s = NAN, end_s = NAN;  ///< first and last sample it averaged
+    double gyroBias_dps = NAN;  ///< vertical gyro bias the heading starts with (NaN: no gyro)
+};
+
 /// The streaming heading pipeline.
 class HeadingEstimator {
   public:
@@ -159,6 +169,7 @@ class HeadingEstimator {
     const AzimuthFilter* filter() const;
     double referenceNorm() const;
     double referenceDip_deg() const;
+    const HeadingReference& reference() const;
 
   private:
     struct Impl;
@@ -204,6 +215,7 @@ struct HeadingResult {
     std::size_t updates = 0, warnings = 0;
     std::size_t cellCount[8] = {0, 0, 0, 0, 0, 0, 0, 0};  ///< samples per FusionCell
     double referenceNorm = 0.0, referenceDip_deg = NAN;
+    HeadingReference reference;
     HeadingEvaluation evaluation;
 };
 
@@ -233,6 +245,12 @@ std::string formatTrackCsv(const HeadingResult& r);
 /// "heading_fusion", "end_fused", "end_compass", "end_gyro", "disturbed_fraction", ...
 /// and, with ground truth, "heading_errors".
 std::string headingSummaryJsonMembers(const HeadingResult& r, const std::string& indent = "  ");
+
+/// What to know before trusting the heading's start, or "": no still second before the walk
+/// (HeadingReference::still false), or no reference period at all (a still input shorter
+/// than referenceWindow_s). Needs a gyro or a magnetometer.
+std::string headingReferenceWarning(const HeadingResult& r,
+                                    const HeadingSettings& settings = HeadingSettings{});
 
 /// Settings from a recording's metadata where known (simulator: declination).
 /// Throws std::invalid_argument naming the header key when a hint is malformed.

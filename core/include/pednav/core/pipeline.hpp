@@ -90,7 +90,8 @@ struct ProcessResult {
     double handlingTiltChange_deg = 0.0;
     /// The configured mounting against the walk's own frontal axis (not checked for Auto)
     MountingCheck mountingCheck;
-    /// recordingWarnings() of the recording: a unit on a foot, a unit turned by hand
+    /// recordingWarnings() of the recording (a unit on a foot, a unit turned by hand), then
+    /// headingReferenceWarning() (no still second before the walk)
     std::vector<std::string> recordingWarnings;
 
     // Heading (§10-13); empty when !hasHeading.

@@ -356,8 +356,9 @@ class TestHeading : public QObject {
         // Still, and over before the period could end: no gyro heading, and it is said.
         still.end_s = 0.8 * s.referenceWindow_s;
         const ReferenceRun shortStill = referenceRun(s, still);
-        QVERIFY(!shortStill.first.initialised && !shortStill.reference.ended);
-        QVERIFY2(shortStill.warning.find("never started") != std::string::npos,
+        QVERIFY(!shortStill.first.initialised && !shortStill.reference.ended &&
+                !shortStill.reference.motionSeen);
+        QVERIFY2(shortStill.warning.find("kept still") != std::string::npos,
                  shortStill.warning.c_str());
     }
 
@@ -393,6 +394,12 @@ class TestHeading : public QObject {
         QCOMPARE(nv.reference.gyroBias_dps, 0.0);
         QCOMPARE(nv.first.fusion.bias_rps, 0.0);
         QVERIFY2(nv.warning.find("no still second") != std::string::npos, nv.warning.c_str());
+        // Moving, and over before the search is: the period never ends, and it is said so.
+        never.end_s = 4.0;
+        const ReferenceRun shortMoving = referenceRun(s, never);
+        QVERIFY(!shortMoving.reference.ended && shortMoving.reference.motionSeen);
+        QVERIFY2(shortMoving.warning.find("found no still stretch") != std::string::npos,
+                 shortMoving.warning.c_str());
     }
 
     void shortStandBeforeAWalkIsTheReference() {
@@ -425,6 +432,50 @@ class TestHeading : public QObject {
                  qPrintable(QString::number(n.first.time_s)));
         QVERIFY(std::abs(bias(n) - c.bias_dps) < 0.02);
         QVERIFY(std::abs(angDiffDeg(n.gyroAtProbe_deg, 70.0)) < 0.3);
+    }
+
+    void bridgeGapHoldsTheHeadingOverASilence() {
+        // A still unit at 40° with a 0.5 °/s bias, a silence of 5 s, then the same: nothing is
+        // integrated over the silence (the bias alone would turn the gyro by 2.5°), the
+        // filter's uncertainty grows, the reference period is not run again.
+        const Eigen::Vector3d B = earthField(47.5, 63.0, 0.0);
+        HeadingSettings s;
+        s.referenceWindow_s = 3.0;
+        const auto input = [&](double t) {
+            HeadingInput in = staticInput(t, 40.0, 0.0, 0.0, B, 3);
+            in.gyro_sensor = Eigen::Vector3d(0, 0, 0.5 * kDeg);
+            return in;
+        };
+        HeadingEstimator est(s), unbridged(s);
+        HeadingSample h;
+        for (int i = 0; i < 400; ++i) {
+            h = est.update(input(i * 0.01));
+            unbridged.update(input(i * 0.01));
+        }
+        QVERIFY(h.initialised);
+        const double gyro = h.gyro_rad, sigma = est.filter()->sigma();
+        // The first sample after the silence turns at 30 °/s: over the silence's 5 s as one
+        // interval that would be 150°.
+        HeadingInput after = input(3.99 + 5.0);
+        after.gyro_sensor.z() -= 30.0 * kDeg;
+        est.bridgeGap();
+        h = est.update(after);
+        QVERIFY(h.initialised);
+        QVERIFY2(std::abs(wrapPi(h.gyro_rad - gyro)) < 1e-9,
+                 qPrintable(QString::number((h.gyro_rad - gyro) / kDeg)));
+        QVERIFY(est.filter()->sigma() > sigma);
+        const HeadingSample& u = unbridged.update(after);
+        QVERIFY2(std::abs(wrapPi(u.gyro_rad - gyro) / kDeg - 150.0) < 1.0,
+                 qPrintable(QString::number(wrapPi(u.gyro_rad - gyro) / kDeg)));
+        // Before the reference period ends, bridgeGap() starts it again.
+        HeadingEstimator fresh(s);
+        for (int i = 0; i < 100; ++i) h = fresh.update(input(i * 0.01));
+        QVERIFY(!h.initialised);
+        fresh.bridgeGap();
+        for (int i = 0; i < 250; ++i) h = fresh.update(input(10.0 + i * 0.01));
+        QVERIFY(!h.initialised);  // 2.5 s of a new 3 s period
+        for (int i = 250; i < 320; ++i) h = fresh.update(input(10.0 + i * 0.01));
+        QVERIFY(h.initialised);
     }
 
     void noMagnetometer() {

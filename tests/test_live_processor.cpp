@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <random>
+#include <tuple>
 
 #include "pednav/core/evaluation.hpp"
 #include "pednav/core/live.hpp"
@@ -219,6 +220,57 @@ class TestLiveProcessor : public QObject {
             }
         }
         QVERIFY(found);
+    }
+
+    void shortSilenceKeepsTheHeading() {
+        // The link goes silent for 3 s in the middle of the walk (LiveSettings::headingBridge_s
+        // 10 s): the segment restarts, but the heading goes on with its azimuth and bias, where
+        // a new reference period would find no still second in a walk.
+        const SimulatedWalk w = walk("parking-loop");
+        const double cut = 40.0, silence = 3.0;
+        std::vector<LinkSample> link = toLink(w.recording);
+        for (auto& x : link)
+            if (x.deviceTime_s >= cut) x.deviceTime_s += silence;
+        const auto run = [&](double bridge) {
+            LiveSettings ls;
+            ls.pipeline = batchSettings(w.recording);
+            ls.window_s = 1e4;  // the whole walk in the traces
+            ls.headingBridge_s = bridge;
+            LiveProcessor live(ls);
+            live.push(link);
+            live.flush();
+            const auto restarts = live.stats().restarts;
+            // After the silence: seconds until the fused azimuth is back, and its median
+            // error against the walker's azimuth over the next 20 s.
+            const LiveTraces& tr = live.traces();
+            double back = NAN;
+            std::vector<double> err;
+            for (std::size_t i = 0; i < tr.size(); ++i) {
+                const double t = tr.time_s[i] - silence;  // the walk's own time
+                if (t < cut) continue;
+                if (std::isnan(back) && std::isfinite(tr.fused_deg[i])) back = t - cut;
+                if (t > cut + 20.0 || !std::isfinite(tr.fused_deg[i])) continue;
+                const auto k = static_cast<std::size_t>(std::lround(t * 100.0));
+                err.push_back(std::abs(std::remainder(
+                    tr.fused_deg[i] - w.track[std::min(k, w.track.size() - 1)].azimuth_deg,
+                    360.0)));
+            }
+            std::sort(err.begin(), err.end());
+            const double median = err.empty() ? NAN : err[err.size() / 2];
+            qInfo(
+                "headingBridge_s %.0f: fused azimuth back %.2f s after the silence, median "
+                "error %.2f deg over the next 20 s",
+                bridge, back, median);
+            return std::make_tuple(restarts, back, median);
+        };
+        const auto [restartsKept, backKept, errKept] = run(10.0);
+        const auto [restartsNew, backNew, errNew] = run(0.0);
+        QCOMPARE(restartsKept, std::uint64_t(1));
+        QCOMPARE(restartsNew, std::uint64_t(1));
+        QVERIFY(backKept < 0.05);  // the first grid sample
+        QVERIFY(errKept < 3.0);
+        QVERIFY(backNew > 4.0);  // a new reference period: the search, then motion
+        QVERIFY(errNew > errKept);
     }
 
     void deviceClockRestartContinuesTheSession() {

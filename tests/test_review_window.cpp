@@ -8,6 +8,7 @@
 #include <QJsonArray>
 #include <QJsonDocument>
 #include <QJsonObject>
+#include <QRegularExpression>
 #include <QSignalSpy>
 #include <QStandardPaths>
 #include <QTemporaryDir>
@@ -134,8 +135,8 @@ class TestReviewWindow : public QObject {
         QVERIFY(v->summaryText().contains("exponential"));
         QVERIFY(v->summaryText().contains(QString::number(r->steps.size())));
         QVERIFY(r->heading.reference.ended && r->heading.reference.still);
-        QVERIFY2(v->summaryText().contains("Reference") && v->summaryText().contains("0.0–") &&
-                     v->summaryText().contains(" still"),
+        QVERIFY2(v->summaryText().contains(QRegularExpression("Reference\\s+\n0\\.0–[0-9.]+ s, "
+                                                              "still, gyro bias ")),
                  qPrintable(v->summaryText()));
     }
 

@@ -22,6 +22,7 @@ struct HeadingEstimator::Impl {
     HeadingSample out;
 
     bool started = false, init = false;
+    bool gapPending = false;  ///< bridgeGap(): the next sample follows a silence
     double t0 = 0.0, lastT = 0.0;
     // reference (still) period (docs/heading.md, "Reference period")
     /// Sums of a still stretch.
@@ -77,7 +78,7 @@ struct HeadingEstimator::Impl {
         filter = makeAzimuthFilter(s.fusion, s.exponential, s.kalman);
         det.reset();
         out = {};
-        started = init = false;
+        started = init = gapPending = false;
         t0 = lastT = 0.0;
         restartReference(0.0);
         refSeen = 0.0;
@@ -281,6 +282,16 @@ struct HeadingEstimator::Impl {
             started = true;
         }
         lastT = in.time_s;
+        if (gapPending && init) {
+            // After a silence (bridgeGap): the filter's uncertainty grows over it at no turn
+            // (the bias-corrected rate is zero), nothing else integrates it, and the field
+            // tests' windows start again.
+            gapPending = false;
+            filter->predict(dt, filter->bias());
+            det->reset();
+            det->setReference(refNorm, refDip);
+            dt = 0.0;
+        }
         // The low-pass clock (its running-mean phase) runs from the first sample.
         lpTime_s = lpTime_s <= 0.0 ? 1e-9 : lpTime_s + dt;
         out.time_s = in.time_s;
@@ -299,6 +310,7 @@ struct HeadingEstimator::Impl {
             const bool moving =
                 refCount > 0.0 &&
                 (std::abs(an - accNormMean) > s.stillAccTolerance_ms2 || gyroMoving);
+            refInfo.motionSeen = refInfo.motionSeen || moving;
             const double elapsed = in.time_s - refStart_s;
             // The still stretch so far without its last referenceMotionMargin_s.
             const double stillSpan = elapsed - s.referenceMotionMargin_s;
@@ -306,7 +318,7 @@ struct HeadingEstimator::Impl {
                 in.time_s - t0 < s.referenceSearch_s) {
                 // Too short a still stretch: look on, from a margin after the motion; the
                 // longest one given up (of minReference_s) stays at hand.
-                if (ref.span() >= s.minReference_s &&
+                if (ref.n > 0.0 && ref.span() >= s.minReference_s &&
                     (!fallback || ref.span() > fallback->span())) {
                     fallback = ref;
                     sinceFallback = refRecent;
@@ -543,6 +555,12 @@ double HeadingEstimator::referenceNorm() const {
 }
 double HeadingEstimator::referenceDip_deg() const {
     return d_->refDip;
+}
+void HeadingEstimator::bridgeGap() {
+    if (d_->init)
+        d_->gapPending = true;
+    else
+        d_->reset();
 }
 const HeadingReference& HeadingEstimator::reference() const {
     return d_->refInfo;

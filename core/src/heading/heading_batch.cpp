@@ -460,6 +460,9 @@ std::string headingReferenceWarning(const HeadingResult& r, const HeadingSetting
     if (!r.hasGyro && !r.hasCompass) return {};
     char buf[96];
     if (!r.reference.ended) {
+        if (r.reference.motionSeen)
+            return "the recording ended before the heading's reference period did (it found no "
+                   "still stretch to end it on): the gyro and the fusion never started";
         std::snprintf(buf, sizeof buf, "%.0f s", s.referenceWindow_s);
         return std::string(
                    "the unit kept still until the recording ended, within the "
@@ -468,12 +471,14 @@ std::string headingReferenceWarning(const HeadingResult& r, const HeadingSetting
     }
     if (r.reference.still) return {};
     std::snprintf(buf, sizeof buf, "%.1f-%.1f s", r.reference.start_s, r.reference.end_s);
-    return std::string(
-               "no still second before the walk: the heading's references (vertical, "
-               "compass start, field) come from motion at ") +
-           buf +
-           " and the gyro starts without a bias estimate, so the heading is rough until the "
-           "compass corrects it; stand still for 2-3 s before walking";
+    std::string w = std::string(
+                        "no still second before the walk: the heading's references "
+                        "(vertical, compass start, field) come from motion at ") +
+                    buf;
+    if (r.hasGyro && !s.gyroBias_dps) w += " and the gyro starts without a bias estimate";
+    return w +
+           ", so the heading is rough until the compass corrects it; stand still for 2-3 s "
+           "before walking";
 }
 
 }  // namespace pednav

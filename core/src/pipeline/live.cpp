@@ -203,7 +203,7 @@ struct LiveProcessor::Impl {
         for (const Input& b : buffered) feed(b);
     }
 
-    void startSegment(const Input& in) {
+    void startSegment(const Input& in, bool bridgeHeading = false) {
         inSegment = true;
         t0 = in.t;
         k = 0;
@@ -217,6 +217,8 @@ struct LiveProcessor::Impl {
             hs.frontal_sensor = headingFrontal_sensor;
             if (!est) {
                 est.emplace(hs);
+            } else if (bridgeHeading) {
+                est->bridgeGap();  // a reset when its reference period had not ended
             } else {
                 est->reset();
             }
@@ -277,7 +279,7 @@ struct LiveProcessor::Impl {
         if (dt > cfg.restartGap_s) {
             ++stats.restarts;
             endSegment();
-            startSegment(in);
+            startSegment(in, dt <= cfg.headingBridge_s);
             return;
         }
         const double step = 1.0 / rate_hz;

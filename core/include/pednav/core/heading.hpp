@@ -137,9 +137,11 @@ struct HeadingSample {
 
 /// The reference period as it ended (docs/heading.md, "Reference period").
 struct HeadingReference {
-    bool ended = false;  ///< false: the input ended first (still, shorter than referenceWindow_s)
-    /// A still stretch; false: motion ended it once the search was over, with no still
-    /// stretch of referenceMinStill_s (or a given-up one of minReference_s) before it.
+    bool ended = false;       ///< false: the input ended first
+    bool motionSeen = false;  ///< the motion tests fired during the period (ended or not)
+    /// A still stretch; false: motion ended it, once the search was over, with less than
+    /// minReference_s before its margin and no longer stretch given up by the search.
+    /// Meaningful when `ended`.
     bool still = false;
     double start_s = NAN, end_s = NAN;  ///< first and last sample it averaged
     double gyroBias_dps = NAN;  ///< vertical gyro bias the heading starts with (NaN: no gyro)
@@ -153,6 +155,11 @@ class HeadingEstimator {
     HeadingEstimator(HeadingEstimator&&) noexcept;
     HeadingEstimator& operator=(HeadingEstimator&&) noexcept;
     void reset();
+    /// The input stopped and resumes with the next sample (a live link's silence): nothing is
+    /// integrated over the silence, the azimuths and the gyro bias are held, the filter's
+    /// uncertainty grows over it and the disturbance tests' windows start again. Before the
+    /// reference period has ended: reset().
+    void bridgeGap();
     /// One sample (any rate; dt from the time stamps): advance() then extrapolate().
     const HeadingSample& update(const HeadingInput& in);
     /// One sample without the azimuths between two epochs: at an epoch (sample().epoch)

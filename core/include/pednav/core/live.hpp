@@ -40,6 +40,12 @@ struct LiveSettings {
     /// clock going back (the unit restarted) is continued: the session clock resumes one
     /// sample after the last one, so traces, steps and flags stay in time order.
     double restartGap_s = 1.0;
+    /// A silence that restarts the segment but is no longer than this keeps the heading
+    /// across it (HeadingEstimator::bridgeGap: azimuths and gyro bias held, the filter's
+    /// uncertainty grown over the silence): a walker who went on walking has no still
+    /// seconds for a new reference period. Longer silences and a clock going back start the
+    /// heading again [s] (default 10; 0: never kept).
+    double headingBridge_s = 10.0;
     /// Frames without a field (a magnetometer slower than the accelerometer) take the
     /// last field received this recently [s] (default 0.5; 0: none).
     double magHold_s = ChannelHold::kDefaultHold_s;

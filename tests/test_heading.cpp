@@ -72,6 +72,11 @@ struct ReferenceRun {
     HeadingReference reference;
     std::string warning;  ///< headingReferenceWarning()
 };
+/// The vertical gyro bias the heading started with [°/s].
+double bias(const ReferenceRun& r) {
+    return -r.first.fusion.bias_rps / kDeg;
+}
+
 /// When a moving unit's reference period ends at the latest: the search, a restart's margin,
 /// minReference_s, then the next sample that shows motion (within 0.2 s here).
 double latestStart(const HeadingSettings& s) {
@@ -320,7 +325,6 @@ class TestHeading : public QObject {
         c.turn_dps = 10.0;
         c.probe_s = 6.2;
         const HeadingSettings s;
-        const auto bias = [](const ReferenceRun& r) { return -r.first.fusion.bias_rps / kDeg; };
         const ReferenceRun r = referenceRun(s, c);
         QVERIFY(r.first.initialised);
         QVERIFY2(r.first.time_s >= 6.0 && r.first.time_s < 6.1,
@@ -369,7 +373,6 @@ class TestHeading : public QObject {
         c.bias_dps = -0.7;
         c.settle_s = 1.5;
         c.walk_s = 6.0;
-        const auto bias = [](const ReferenceRun& r) { return -r.first.fusion.bias_rps / kDeg; };
         const HeadingSettings s;
         const ReferenceRun r = referenceRun(s, c);
         QVERIFY(r.first.time_s >= 6.0 && r.first.time_s < 6.1);
@@ -414,7 +417,6 @@ class TestHeading : public QObject {
         c.turnTo_s = 3.0;
         c.turn_dps = 30.0;
         c.probe_s = 6.0;
-        const auto bias = [](const ReferenceRun& r) { return -r.first.fusion.bias_rps / kDeg; };
         const HeadingSettings s;
         const ReferenceRun r = referenceRun(s, c);
         QVERIFY2(r.first.time_s >= s.referenceSearch_s && r.first.time_s < latestStart(s),

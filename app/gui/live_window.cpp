@@ -531,6 +531,20 @@ void LiveWindow::updateStatus() {
     link += profileStatus_.isEmpty() ? tr(" · no calibration")
                                      : tr(" · calibration %1").arg(profileStatus_);
     if (!lastError_.isEmpty()) link += " · " + lastError_;
+    // The heading's reference period (docs/heading.md): what the operator must do, or did.
+    if (const HeadingSample* h = processor_.headingSample(); link_ && h) {
+        const HeadingReference* ref = processor_.headingReference();
+        if (!h->initialised)
+            link += tr(" · heading: keep the unit still (reference period)");
+        else if (ref && ref->ended && ref->still)
+            link += tr(" · heading reference %1–%2 s still")
+                        .arg(ref->start_s, 0, 'f', 1)
+                        .arg(ref->end_s, 0, 'f', 1);
+        else if (ref && ref->ended)
+            link +=
+                tr(" · heading started in motion: no gyro bias estimate, stand still "
+                   "2-3 s before walking");
+    }
     // Bytes but never a frame: the usual wrong protocol or baud rate, said in words.
     if (link_ && connected_ && counters_.goodFrames == 0 && counters_.bytesIn >= kNoFrameBytes)
         link += tr(" · %1 bytes received but no %2 frame: check the protocol and the baud rate")

@@ -524,6 +524,9 @@ const StepDetectorState* LiveProcessor::stepState() const {
 const HeadingSample* LiveProcessor::headingSample() const {
     return d_->est ? &d_->est->sample() : nullptr;
 }
+const HeadingReference* LiveProcessor::headingReference() const {
+    return d_->est ? &d_->est->reference() : nullptr;
+}
 const LiveStats& LiveProcessor::stats() const {
     return d_->stats;
 }

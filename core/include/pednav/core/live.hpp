@@ -126,6 +126,8 @@ class LiveProcessor {
     /// The detectors' internal states (GUI), valid once processing has started.
     const StepDetectorState* stepState() const;
     const HeadingSample* headingSample() const;
+    /// The heading's reference period (docs/heading.md), null without heading.
+    const HeadingReference* headingReference() const;
     const LiveStats& stats() const;
 
   private:

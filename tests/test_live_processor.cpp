@@ -17,6 +17,7 @@ using namespace pednav;
 using namespace pednav::sim;
 
 namespace {
+constexpr double kDeg = 3.14159265358979323846 / 180.0;
 
 std::vector<LinkSample> toLink(const Recording& rec, double timeOffset_s = 0.0) {
     std::vector<LinkSample> out = linkSamplesOf(rec);
@@ -271,6 +272,70 @@ class TestLiveProcessor : public QObject {
         QVERIFY(errKept < 3.0);
         QVERIFY(backNew > 4.0);  // a new reference period: the search, then motion
         QVERIFY(errNew > errKept);
+        // The traces stay continuous across a kept heading: a silence after the loop's
+        // fourth turn, when the fused trace reads 360° (unwrapped), goes on at 360°, not 0°.
+        std::vector<LinkSample> late;
+        for (const auto& x : toLink(w.recording))
+            if (x.deviceTime_s < 224.5 || x.deviceTime_s >= 226.0) late.push_back(x);
+        LiveSettings ls;
+        ls.pipeline = batchSettings(w.recording);
+        ls.window_s = 1e4;
+        LiveProcessor live(ls);
+        live.push(late);
+        live.flush();
+        QCOMPARE(live.stats().restarts, std::uint64_t(1));
+        const LiveTraces& tr = live.traces();
+        QVERIFY(tr.time_s.back() > 226.0 && tr.fused_deg.back() > 300.0);
+        for (std::size_t i = 1; i < tr.size(); ++i)
+            if (std::isfinite(tr.fused_deg[i]) && std::isfinite(tr.fused_deg[i - 1]))
+                QVERIFY2(std::abs(tr.fused_deg[i] - tr.fused_deg[i - 1]) < 90.0,
+                         qPrintable(QString("fused steps at %1 s").arg(tr.time_s[i])));
+    }
+
+    void silenceOverATurnIsCorrectedByTheCompass() {
+        // The link loses the 3 s in which the walker turns by 90° (87-90 s of the loop, a
+        // clean field there). The kept heading holds the old azimuth; the silence's turn
+        // variance (HeadingSettings::bridgeTurnSigma_deg) lets the next clean compass
+        // correct it, without taking the difference for bias; the traces stay continuous.
+        const SimulatedWalk w = walk("parking-loop");
+        std::vector<LinkSample> before, soon, rest;
+        for (const auto& x : toLink(w.recording)) {
+            if (x.deviceTime_s < 87.0)
+                before.push_back(x);
+            else if (x.deviceTime_s >= 90.0)
+                (x.deviceTime_s < 93.0 ? soon : rest).push_back(x);
+        }
+        LiveSettings ls;
+        ls.pipeline = batchSettings(w.recording);
+        ls.window_s = 1e4;
+        LiveProcessor live(ls);
+        live.push(before);
+        const double biasBefore = live.headingSample()->fusion.bias_rps;
+        live.push(soon);
+        // The updates within 3 s of the silence moved the azimuth, not the bias.
+        const double biasAfter = live.headingSample()->fusion.bias_rps;
+        live.push(rest);
+        live.flush();
+        QCOMPARE(live.stats().restarts, std::uint64_t(1));
+        const LiveTraces& tr = live.traces();
+        double corrected = NAN, worstStep = 0.0, prev = NAN;
+        for (std::size_t i = 0; i < tr.size(); ++i) {
+            const double t = tr.time_s[i], f = tr.fused_deg[i];
+            if (std::isfinite(prev) && std::isfinite(f))
+                worstStep = std::max(worstStep, std::abs(f - prev));
+            prev = f;
+            if (t < 90.0 || !std::isnan(corrected) || !std::isfinite(f)) continue;
+            const auto k = std::min(w.track.size() - 1, std::size_t(std::lround(t * 100.0)));
+            if (std::abs(std::remainder(f - w.track[k].azimuth_deg, 360.0)) < 5.0)
+                corrected = t - 90.0;
+        }
+        qInfo(
+            "silence over a 90 deg turn: fused within 5 deg of the truth %.1f s after it, "
+            "largest step between samples %.1f deg, bias %.3f -> %.3f deg/s over it",
+            corrected, worstStep, biasBefore / kDeg, biasAfter / kDeg);
+        QVERIFY(corrected < 10.0);
+        QVERIFY(worstStep < 90.0);  // the correction (70 % of 90°), not a 360° wrap
+        QVERIFY(std::abs(biasAfter - biasBefore) / kDeg < 0.02);
     }
 
     void deviceClockRestartContinuesTheSession() {

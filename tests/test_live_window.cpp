@@ -117,8 +117,8 @@ class TestLiveWindow : public QObject {
                  qPrintable(lw->statusText()));
         // The heading's reference period was the walk's still start, and the status says so.
         QVERIFY(lw->processor().headingReference() && lw->processor().headingReference()->still);
-        QTRY_VERIFY_WITH_TIMEOUT(lw->statusText().contains(
-                                     QRegularExpression("heading reference 0\\.0–[0-9.]+ s still")),
+        QTRY_VERIFY_WITH_TIMEOUT(lw->statusText().contains(QRegularExpression(
+                                     "heading reference: [0-9]+\\.[0-9] s still")),
                                  3000);
         if (qEnvironmentVariableIsSet("PEDNAV_SCREENSHOT_DIR")) {  // docs/images
             lw->resize(1280, 800);

@@ -537,13 +537,13 @@ void LiveWindow::updateStatus() {
         if (!h->initialised)
             link += tr(" · heading: keep the unit still (reference period)");
         else if (ref && ref->ended && ref->still)
-            link += tr(" · heading reference %1–%2 s still")
-                        .arg(ref->start_s, 0, 'f', 1)
-                        .arg(ref->end_s, 0, 'f', 1);
-        else if (ref && ref->ended)
             link +=
-                tr(" · heading started in motion: no gyro bias estimate, stand still "
-                   "2-3 s before walking");
+                tr(" · heading reference: %1 s still").arg(ref->end_s - ref->start_s, 0, 'f', 1);
+        else if (ref && ref->ended)
+            link += processor_.hasGyro()
+                        ? tr(" · heading started in motion: no gyro bias estimate, stand still "
+                             "2-3 s before walking")
+                        : tr(" · heading started in motion: stand still 2-3 s before walking");
     }
     // Bytes but never a frame: the usual wrong protocol or baud rate, said in words.
     if (link_ && connected_ && counters_.goodFrames == 0 && counters_.bytesIn >= kNoFrameBytes)

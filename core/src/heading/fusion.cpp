@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace pednav {
 
@@ -117,7 +118,15 @@ ExponentialFusion::ExponentialFusion(const ExponentialFusionSettings& s) : s_(s)
 }
 
 double ExponentialFusion::propagatedSigma2(double tau) const {
-    return sigma0sq_ + gyroVariance(s_.gyro, tau);
+    return sigma0sq_ + gyroVariance(s_.gyro, tau) + bridgeVar_;
+}
+
+void ExponentialFusion::bridge(double v) {
+    bridgeVar_ += std::max(v, 0.0);
+    // The turn is unknown: the next update moves the azimuth, never the bias (§12 C's bias
+    // update needs a known gyro turn since the last update).
+    turned_ = std::numeric_limits<double>::infinity();
+    out_.sigma_rad = std::sqrt(propagatedSigma2(out_.sinceUpdate_s));
 }
 
 void ExponentialFusion::initialise(double azimuth_rad, double bias_rps) {
@@ -131,6 +140,7 @@ void ExponentialFusion::initialise(double azimuth_rad, double bias_rps) {
     smoothValid_ = false;
     clean_s_ = fieldClean_s_ = 0.0;
     turned_ = 0.0;
+    bridgeVar_ = 0.0;
 }
 
 void ExponentialFusion::predict(double dt, double rate) {
@@ -189,6 +199,7 @@ const FusionOutput& ExponentialFusion::correct(double dt, bool hasCompass, doubl
             residual_ = smooth_;
             turned_ = 0.0;
             sigma0sq_ = s_.alpha * s_.alpha * sg2 + (1.0 - s_.alpha) * (1.0 - s_.alpha) * sc2;
+            bridgeVar_ = 0.0;
             out_.sinceUpdate_s = 0.0;
             out_.sigma_rad = std::sqrt(sigma0sq_);
             out_.cell = FusionCell::Update;
@@ -210,6 +221,7 @@ const FusionOutput& ExponentialFusion::correct(double dt, bool hasCompass, doubl
         residual_ = smooth_;
         turned_ = 0.0;
         sigma0sq_ = sg2 * sc2 / (sg2 + sc2);
+        bridgeVar_ = 0.0;
         out_.sinceUpdate_s = 0.0;
         out_.sigma_rad = std::sqrt(sigma0sq_);
         out_.cell = FusionCell::Combination3;
@@ -244,6 +256,11 @@ void KalmanFusion::initialise(double azimuth_rad, double bias_rps) {
     innovation_ = 0.0;
     rejected_ = 0;
     innovationMean_ = 0.0;
+}
+
+void KalmanFusion::bridge(double v) {
+    P_[0] += std::max(v, 0.0);  // the azimuth only: the bias did not act over the silence
+    out_.sigma_rad = std::sqrt(std::max(P_[0], 0.0));
 }
 
 void KalmanFusion::predict(double dt, double rate) {

@@ -283,11 +283,11 @@ struct HeadingEstimator::Impl {
         }
         lastT = in.time_s;
         if (gapPending && init) {
-            // After a silence (bridgeGap): the filter's uncertainty grows over it at no turn
-            // (the bias-corrected rate is zero), nothing else integrates it, and the field
-            // tests' windows start again.
+            // After a silence (bridgeGap): nothing integrates it, the filter's azimuth gets
+            // the variance of a turn it may hide (bridgeTurnSigma_deg), and the field tests'
+            // windows start again.
             gapPending = false;
-            filter->predict(dt, filter->bias());
+            filter->bridge(std::pow(s.bridgeTurnSigma_deg * kDeg, 2));
             det->reset();
             det->setReference(refNorm, refDip);
             dt = 0.0;

@@ -223,9 +223,13 @@ struct LiveProcessor::Impl {
                 est->reset();
             }
         }
-        for (auto& u : unwrap) u = Unwrapper{};
-        turnShift[1] = turnShift[2] = NAN;  // set at their first sample
-        turnShift[0] = 0.0;
+        // A kept heading keeps its traces continuous (no 360° steps at the silence).
+        const bool keptHeading = bridgeHeading && est && est->sample().initialised;
+        if (!keptHeading) {
+            for (auto& u : unwrap) u = Unwrapper{};
+            turnShift[1] = turnShift[2] = NAN;  // set at their first sample
+            turnShift[0] = 0.0;
+        }
         // The trajectory continues where the previous segment left it.
         for (int s = 0; s < kAzimuthSources; ++s) {
             origin_east[s] = tracks[s].east_m.back();

@@ -184,6 +184,10 @@ class AzimuthFilter {
     virtual void initialise(double azimuth_rad, double bias_rps) = 0;
     /// Integrates one measured azimuth rate sample (bias included) over dt.
     virtual void predict(double dt_s, double rate_rps) = 0;
+    /// A silence in the input (HeadingEstimator::bridgeGap): nothing is integrated over it,
+    /// but the unit may have turned by an unknown angle of this variance [rad²]; the next
+    /// compass agreement corrects the azimuth and is not taken for bias.
+    virtual void bridge(double turnVariance_rad2) = 0;
     /// Test 4 quantity: change of (compass − gyro) since the last update [rad].
     double azimuthDiff(double compass_rad) const {
         return wrapPi(compass_rad - out_.gyro_rad - residual_);
@@ -206,6 +210,7 @@ class ExponentialFusion final : public AzimuthFilter {
     FusionMethod method() const override { return FusionMethod::Exponential; }
     void initialise(double azimuth_rad, double bias_rps) override;
     void predict(double dt_s, double rate_rps) override;
+    void bridge(double turnVariance_rad2) override;
     const FusionOutput& correct(double dt_s, bool hasCompass, double compass_rad,
                                 const DisturbanceFlags& flags) override;
     const ExponentialFusionSettings& settings() const { return s_; }
@@ -219,7 +224,8 @@ class ExponentialFusion final : public AzimuthFilter {
     bool smoothValid_ = false;
     double clean_s_ = 0.0;  ///< time all flags have been clear
     double fieldClean_s_ = 0.0;
-    double turned_ = 0.0;  ///< gyro azimuth change since the last update [rad]
+    double turned_ = 0.0;     ///< gyro azimuth change since the last update [rad]
+    double bridgeVar_ = 0.0;  ///< turn variance of silences since the last update [rad²]
 };
 
 class KalmanFusion final : public AzimuthFilter {
@@ -228,6 +234,7 @@ class KalmanFusion final : public AzimuthFilter {
     FusionMethod method() const override { return FusionMethod::Kalman; }
     void initialise(double azimuth_rad, double bias_rps) override;
     void predict(double dt_s, double rate_rps) override;
+    void bridge(double turnVariance_rad2) override;
     const FusionOutput& correct(double dt_s, bool hasCompass, double compass_rad,
                                 const DisturbanceFlags& flags) override;
     const KalmanFusionSettings& settings() const { return s_; }

@@ -65,6 +65,9 @@ struct HeadingSettings {
     /// a unit still being put on, a walker settling, are not its reference [s]
     double referenceMinStill_s = 1.0;
     double referenceSearch_s = 5.0;  ///< [s] 0: the first stretch is the reference
+    /// bridgeGap(): the standard deviation of the turn a silence may hide; the filters take
+    /// the next agreeing compass for the azimuth, not for bias [°] (default 30)
+    double bridgeTurnSigma_deg = 30.0;
 
     // levelling (§2)
     double gravityCutoff_hz = 0.1;  ///< low-pass giving the up vector without a 3-axis gyro [Hz]

@@ -76,7 +76,8 @@ struct LiveTraces {
     std::vector<double> filteredTime_s;  ///< time_s − filter delay (the step clock)
     std::vector<double> frontal_ms2, lateral_ms2, vertical_ms2;  ///< filtered, walking frame
     std::vector<double> magNorm;  ///< averaged field norm as test 1 sees it (NaN: no field)
-    /// Azimuths [°], unwrapped and continuous within a segment (display modulo 360); the
+    /// Azimuths [°], unwrapped and continuous within a segment and across a silence that
+    /// kept the heading (LiveSettings::headingBridge_s) (display modulo 360); the
     /// compass and gyro traces stay within 180° of the fused one (a 360° step when they
     /// drift further). NaN before the reference period ends or without the source.
     std::vector<double> fused_deg, compass_deg, gyro_deg;

@@ -87,8 +87,23 @@ SettingsPanel::SettingsPanel(QWidget* parent) : QWidget(parent) {
              tr("L = K·(a_max − a_min)^¼; 0: from the walker height (§9)"), 0.0, 2.0, 0.01, 3,
              [](PipelineSettings& s) -> double& { return s.steps.lengthK; });
 
-    // Disturbance tests (§10).
+    // Disturbance tests (§10), after the reference period that gives their references.
     QFormLayout* dt = group(tr("Disturbance tests (§10)"));
+    addField(dt, "referenceWindow_s", tr("Reference, at most [s]"),
+             tr("The still stretch before the walk gives the gyro bias, the vertical and the "
+                "field references; motion ends it, at the latest after this (docs/heading.md)"),
+             0.5, 60, 0.5, 1,
+             [](PipelineSettings& s) -> double& { return s.heading.referenceWindow_s; });
+    addField(dt, "referenceMotionMargin_s", tr("Reference margin [s]"),
+             tr("Left out of the reference before the motion that ends it (the trunk turns "
+                "before the first step shows)"),
+             0.0, 2.0, 0.1, 2,
+             [](PipelineSettings& s) -> double& { return s.heading.referenceMotionMargin_s; });
+    addField(dt, "stillGyroTolerance_dps", tr("Still, gyro [°/s]"),
+             tr("Motion when the angular rate differs from its mean over the stretch by more "
+                "than this; 0: off"),
+             0.0, 200, 1.0, 1,
+             [](PipelineSettings& s) -> double& { return s.heading.stillGyroTolerance_dps; });
     addField(dt, "stdWindow_s", tr("Std window [s]"), tr("Moving window of tests 2 and 3"), 0.1, 10,
              0.1, 2,
              [](PipelineSettings& s) -> double& { return s.heading.disturbance.stdWindow_s; });

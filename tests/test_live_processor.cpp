@@ -284,6 +284,8 @@ class TestLiveProcessor : public QObject {
         live.push(late);
         live.flush();
         QCOMPARE(live.stats().restarts, std::uint64_t(1));
+        QVERIFY(!live.gaps().empty());
+        QCOMPARE(live.gaps().back().label, std::string("restart_heading_kept"));  // the band's
         const LiveTraces& tr = live.traces();
         QVERIFY(tr.time_s.back() > 226.0 && tr.fused_deg.back() > 300.0);
         for (std::size_t i = 1; i < tr.size(); ++i)

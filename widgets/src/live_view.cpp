@@ -186,7 +186,9 @@ void LiveView::refresh(const LiveProcessor& lp) {
         b.end_s = g.end_s;
         b.color = QColor(120, 120, 120, 60);
         b.label = g.label == "restart" ? tr("no data: the link was silent (processing restarted)")
-                                       : tr("no data: bridged by interpolation");
+                  : g.label == "restart_heading_kept"
+                      ? tr("no data: the link was silent (steps restarted, heading kept)")
+                      : tr("no data: bridged by interpolation");
         gaps.push_back(b);
     }
     // The acceleration traces are on the step clock (filter delay removed): so is their gap.

@@ -278,7 +278,11 @@ struct LiveProcessor::Impl {
         }
         if (dt > cfg.gapThreshold_s) {
             ++stats.gaps;
-            gapIntervals.push_back({prev.t, in.t, dt > cfg.restartGap_s ? "restart" : "gap"});
+            gapIntervals.push_back({prev.t, in.t,
+                                    dt <= cfg.restartGap_s ? "gap"
+                                    : dt <= cfg.headingBridge_s && est && est->sample().initialised
+                                        ? "restart_heading_kept"
+                                        : "restart"});
         }
         if (dt > cfg.restartGap_s) {
             ++stats.restarts;

@@ -118,7 +118,8 @@ class LiveProcessor {
     std::vector<FlagInterval> flagIntervals() const;
     std::vector<FlagInterval> disturbedIntervals() const;
     /// Device-time intervals without samples that overlap the window: "gap" (bridged by
-    /// interpolation) or "restart" (a silence that ended the segment).
+    /// interpolation), "restart" (a silence that ended the segment) or "restart_heading_kept"
+    /// (one that kept the heading: LiveSettings::headingBridge_s).
     const std::vector<TimeInterval>& gaps() const;
     bool hasCompass() const;  ///< the stream carries a 3-axis field
     bool hasGyro() const;

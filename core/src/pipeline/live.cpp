@@ -203,7 +203,9 @@ struct LiveProcessor::Impl {
         for (const Input& b : buffered) feed(b);
     }
 
-    void startSegment(const Input& in, bool bridgeHeading = false) {
+    /// keepHeading: the heading goes on across the silence (LiveSettings::headingBridge_s; its
+    /// reference period had ended), its traces continuous.
+    void startSegment(const Input& in, bool keepHeading = false) {
         inSegment = true;
         t0 = in.t;
         k = 0;
@@ -217,15 +219,13 @@ struct LiveProcessor::Impl {
             hs.frontal_sensor = headingFrontal_sensor;
             if (!est) {
                 est.emplace(hs);
-            } else if (bridgeHeading) {
-                est->bridgeGap();  // a reset when its reference period had not ended
+            } else if (keepHeading) {
+                est->bridgeGap();
             } else {
                 est->reset();
             }
         }
-        // A kept heading keeps its traces continuous (no 360° steps at the silence).
-        const bool keptHeading = bridgeHeading && est && est->sample().initialised;
-        if (!keptHeading) {
+        if (!keepHeading) {  // a kept heading's traces go on (no 360° steps at the silence)
             for (auto& u : unwrap) u = Unwrapper{};
             turnShift[1] = turnShift[2] = NAN;  // set at their first sample
             turnShift[0] = 0.0;
@@ -276,18 +276,20 @@ struct LiveProcessor::Impl {
             }
             return;
         }
+        const bool restart = dt > cfg.restartGap_s;
+        const bool keepHeading =
+            restart && dt <= cfg.headingBridge_s && est && est->sample().initialised;
         if (dt > cfg.gapThreshold_s) {
             ++stats.gaps;
             gapIntervals.push_back({prev.t, in.t,
-                                    dt <= cfg.restartGap_s ? "gap"
-                                    : dt <= cfg.headingBridge_s && est && est->sample().initialised
-                                        ? "restart_heading_kept"
-                                        : "restart"});
+                                    !restart      ? "gap"
+                                    : keepHeading ? "restart_heading_kept"
+                                                  : "restart"});
         }
-        if (dt > cfg.restartGap_s) {
+        if (restart) {
             ++stats.restarts;
             endSegment();
-            startSegment(in, dt <= cfg.headingBridge_s);
+            startSegment(in, keepHeading);
             return;
         }
         const double step = 1.0 / rate_hz;

@@ -268,6 +268,10 @@ struct StepDetector::Impl {
     double netTurn_deg(std::int64_t a, std::int64_t b) const {
         std::int64_t ia = 0, ib = 0;
         if (!yawSpan(a, b, ia, ib)) return std::numeric_limits<double>::quiet_NaN();
+        return yawTurn_deg(ia, ib);
+    }
+    /// The same between two raw samples yawSpan() gave.
+    double yawTurn_deg(std::int64_t ia, std::int64_t ib) const {
         return -(yawRing[static_cast<std::size_t>(ib & accMask)] -
                  yawRing[static_cast<std::size_t>(ia & accMask)]) *
                (180.0 / M_PI);
@@ -277,7 +281,7 @@ struct StepDetector::Impl {
     double turnRate_dps(std::int64_t a, std::int64_t b) const {
         std::int64_t ia = 0, ib = 0;
         if (!yawSpan(a, b, ia, ib)) return std::numeric_limits<double>::quiet_NaN();
-        return std::abs(netTurn_deg(a, b)) / (double(ib - ia) * dt);
+        return std::abs(yawTurn_deg(ia, ib)) / (double(ib - ia) * dt);
     }
 
     /// The sample nearest to delay-corrected time t, within those accSumRing holds.

@@ -12,6 +12,7 @@
 #include "pednav/core/live.hpp"
 #include "pednav/core/sim.hpp"
 #include "pednav/core/walking_frame.hpp"
+#include "test_support.hpp"
 
 using namespace pednav;
 using namespace pednav::sim;
@@ -256,13 +257,12 @@ class TestLiveProcessor : public QObject {
                     tr.fused_deg[i] - w.track[std::min(k, w.track.size() - 1)].azimuth_deg,
                     360.0)));
             }
-            std::sort(err.begin(), err.end());
-            const double median = err.empty() ? NAN : err[err.size() / 2];
+            const double medianErr = test::median(err);  // NaN when empty
             qInfo(
                 "headingBridge_s %.0f: fused azimuth back %.2f s after the silence, median "
                 "error %.2f deg over the next 20 s",
-                bridge, back, median);
-            return std::make_tuple(restarts, back, median);
+                bridge, back, medianErr);
+            return std::make_tuple(restarts, back, medianErr);
         };
         const auto [restartsKept, backKept, errKept] = run(10.0);
         const auto [restartsNew, backNew, errNew] = run(0.0);

@@ -189,6 +189,13 @@ class TestFilters : public QObject {
                1.5);
         QVERIFY(outOfRange(R"({"closingMinVerticalFraction": -0.1})"));
         number("handlingTiltChange_deg", &StepSettings::handlingTiltChange_deg, 20.0, 0.0, 200.0);
+        number("missedCrossingDipFraction", &StepSettings::missedCrossingDipFraction, 0.25, 0.0,
+               1.5);
+        number("missedCrossingMinWindow", &StepSettings::missedCrossingMinWindow, 1.2, 1.0, -1.0);
+        number("missedCrossingMaxWindow", &StepSettings::missedCrossingMaxWindow, 2.0, 3.0, 11.0);
+        number("missedCrossingSpacingTolerance", &StepSettings::missedCrossingSpacingTolerance, 0.4,
+               0.3, 1.5);
+        QVERIFY(outOfRange(R"({"missedCrossingMinWindow": 2.5})"));  // above the maximum
         number("mountingCheckAngle_deg", &StepSettings::mountingCheckAngle_deg, 45.0, 90.0, 181.0);
         number("handTurnedMedianTilt_deg", &StepSettings::handTurnedMedianTilt_deg, 20.0, 0.0,
                181.0);

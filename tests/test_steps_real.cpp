@@ -138,7 +138,7 @@ class TestStepsReal : public QObject {
         QTest::addColumn<double>("maxCountErr");
         QTest::addColumn<double>("minF1");
         QTest::newRow("Pixel_Jamie")
-            << "oxford-step-counter/optimisation/data/Pixel_Jamie_Hard_NeckPouch_1" << 1.0 << 0.95;
+            << "oxford-step-counter/optimisation/data/Pixel_Jamie_Hard_NeckPouch_1" << 1.0 << 0.96;
         QTest::newRow("Samsung_Carmelo")
             << "oxford-step-counter/optimisation/data/Samsung_Carmelo_Hard_NeckPouch_1" << 1.0
             << 0.99;

@@ -809,6 +809,67 @@ class TestStepsSim : public QObject {
         QVERIFY(byVertical.recall >= merged.recall + lost);
         QVERIFY(byTurn.recall >= merged.recall + lost);
     }
+    void missedMeanCrossingIsSplit() {
+        // StepSettings::missedCrossingDipFraction: when the vertical's mean shifts for a
+        // moment (a unit tilting in its pouch, a walker setting off again), one of its
+        // troughs can stay above minus the hysteresis, and §5 then sees one window with two
+        // humps a step apart: two steps that it took for one. The parking loop with a
+        // raised-cosine upward offset, 1.5 steps wide, centred on the trough of every 8th
+        // step, 1.2 × that trough's depth (raw): the published segmentation loses those
+        // steps; the split gives them back. The clean walks are never split.
+        for (std::uint64_t seed = 1; seed <= 3; ++seed) {
+            const auto walk = sim::simulate(sim::scenario("parking-loop", seed));
+            Recording rec = walk.recording;
+            const StepSettings s = simSettings(rec);
+            StepSettings off = s;
+            off.missedCrossingDipFraction = 0.0;
+            Channel* acc = rec.find(ChannelKind::Acceleration);
+            const Eigen::Vector3d up = meanUp(rec);
+            double g = 0;
+            for (std::size_t i = 0; i < rec.size(); ++i)
+                g += up.dot(Eigen::Vector3d(acc->axes[0][i], acc->axes[1][i], acc->axes[2][i])) /
+                     double(rec.size());
+            auto sampleAt = [&](double t) {
+                return static_cast<std::size_t>(
+                    std::lower_bound(rec.time_s.begin(), rec.time_s.end(), t) - rec.time_s.begin());
+            };
+            const auto& truth = rec.truth.steps;
+            int shifted = 0;
+            for (std::size_t k = 5; k + 2 < truth.size(); k += 8) {
+                const double a = truth[k].time_s, d = truth[k + 1].time_s - a;
+                if (d > 1.0) continue;  // across a pause
+                double trough = 0;      // the raw vertical's lowest point mid-step
+                for (std::size_t i = sampleAt(a + 0.3 * d); i < sampleAt(a + 0.7 * d); ++i)
+                    trough = std::min(
+                        trough,
+                        up.dot(Eigen::Vector3d(acc->axes[0][i], acc->axes[1][i], acc->axes[2][i])) -
+                            g);
+                const std::size_t i0 = sampleAt(a - 0.25 * d), i1 = sampleAt(a + 1.25 * d);
+                for (std::size_t i = i0; i < i1; ++i) {
+                    const double x = double(i - i0) / double(i1 - i0);
+                    const double lift = -1.2 * trough * 0.5 * (1.0 - std::cos(2.0 * M_PI * x));
+                    for (int j = 0; j < 3; ++j) acc->axes[j][i] += lift * up[j];
+                }
+                ++shifted;
+            }
+            QVERIFY(shifted > 30);
+            const auto cleanRun = detectSteps(walk.recording, s);
+            const auto clean = evaluateSteps(cleanRun.steps, rec.truth);
+            const auto splitRun = detectSteps(rec, s);
+            const auto split = evaluateSteps(splitRun.steps, rec.truth);
+            const auto published = evaluateSteps(detectSteps(rec, off).steps, rec.truth);
+            qInfo(
+                "seed %d, %d troughs lifted: recall %.4f clean, %.4f without the split, %.4f "
+                "with it (%zu windows split)",
+                int(seed), shifted, clean.recall, published.recall, split.recall,
+                splitRun.missedCrossings);
+            QCOMPARE(cleanRun.missedCrossings, std::size_t(0));
+            QVERIFY(published.recall <= clean.recall - 0.5 * shifted / double(clean.nTrue));
+            QVERIFY(splitRun.missedCrossings >= std::size_t(shifted) * 9 / 10);
+            QVERIFY(split.recall >= clean.recall - 0.005);
+            QVERIFY(split.precision >= clean.precision - 0.005);
+        }
+    }
     void turningStepsAreForward() {
         // StepSettings::turningStepRate_dps: the same backward walk with its gyro replaced
         // by a steady turn about the vertical. Turning at 90 °/s every frontal step is

@@ -148,6 +148,7 @@ int cmdProcess(int argc, char** argv) {
                   {"right", counts[static_cast<int>(StepType::Right)]}};
     j["distance_m"] = distance;
     j["handling_dropped"] = res.handlingDropped;
+    j["missed_crossings"] = res.missedCrossings;
     j["recording_warnings"] = warnings;  // what to know before trusting the steps; often []
     if (mc.checked)
         j["mounting_check"] = {{"learnt_nearest", mountingName(mc.nearest)},

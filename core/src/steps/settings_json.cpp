@@ -43,6 +43,10 @@ StepSettings stepSettingsFromJson(const std::string& text, const StepSettings& b
         PEDNAV_NUM(autoMountingReplayAngle_deg)
         PEDNAV_NUM(verticalHysteresisFraction)
         PEDNAV_NUM(verticalHysteresisMin_ms2)
+        PEDNAV_NUM(missedCrossingDipFraction)
+        PEDNAV_NUM(missedCrossingMinWindow)
+        PEDNAV_NUM(missedCrossingMaxWindow)
+        PEDNAV_NUM(missedCrossingSpacingTolerance)
         PEDNAV_NUM(amplitudeMemory_s)
         PEDNAV_NUM(lateralWindow_s)
         PEDNAV_NUM(minStepDuration_s)
@@ -188,6 +192,11 @@ void validateStepSettings(const StepSettings& s) {
     range("autoMountingUpdate_s", s.autoMountingUpdate_s, 0.0, 60.0, true);
     range("verticalHysteresisFraction", s.verticalHysteresisFraction, 0.0, 2.0, false);
     range("verticalHysteresisMin_ms2", s.verticalHysteresisMin_ms2, 0.0, 10.0, false);
+    range("missedCrossingDipFraction", s.missedCrossingDipFraction, 0.0, 1.0, false);
+    range("missedCrossingMinWindow", s.missedCrossingMinWindow, 0.0, 10.0, false);
+    range("missedCrossingMaxWindow", s.missedCrossingMaxWindow, s.missedCrossingMinWindow, 10.0,
+          false);
+    range("missedCrossingSpacingTolerance", s.missedCrossingSpacingTolerance, 0.0, 1.0, false);
     range("amplitudeMemory_s", s.amplitudeMemory_s, 0.0, 60.0, true);
     range("lateralWindow_s", s.lateralWindow_s, 0.1, 5.0, false);
     range("minStepDuration_s", s.minStepDuration_s, 0.0, 5.0, false);

@@ -345,6 +345,7 @@ struct StepDetector::Impl {
         resetDetection();
         st.frontalCandidates = st.lateralCandidates = 0;  // counted again by the replay
         st.frontalRejected = st.lateralRejected = st.mergeDropped = st.handlingDropped = 0;
+        st.missedCrossings = 0;
         for (std::int64_t i = 0; i < k; ++i) {
             const Sample& x = at(i);
             meanAbsV += ampAlpha * (std::abs(x.v) - meanAbsV);
@@ -486,8 +487,53 @@ struct StepDetector::Impl {
         }
         if (v < -h && lastDownZero > windowStart) {
             high = false;
-            frontalWindow(windowStart, lastDownZero, k);
+            const std::int64_t dip = missedCrossing(windowStart, lastDownZero, k, h);
+            if (dip >= 0) {
+                ++st.missedCrossings;
+                frontalWindow(windowStart, dip, k);
+                frontalWindow(dip, lastDownZero, k);
+            } else {
+                frontalWindow(windowStart, lastDownZero, k);
+            }
         }
+    }
+
+    /// StepSettings::missedCrossingDipFraction: the sample of window [ws, we] (vertical
+    /// hysteresis h) at which it holds two steps, or -1. Of the pairs of humps that qualify,
+    /// the one with the deepest dip below its smaller hump.
+    std::int64_t missedCrossing(std::int64_t ws, std::int64_t we, std::int64_t now,
+                                double h) const {
+        if (cfg.missedCrossingDipFraction <= 0.0 || now - ws > mask - 2) return -1;
+        const double typical = typicalDuration();
+        const double len = (we - ws) * dt;
+        if (len < cfg.missedCrossingMinWindow * typical ||
+            len > cfg.missedCrossingMaxWindow * typical)
+            return -1;
+        const double minGap =
+            std::max(cfg.minStepDuration_s, (1.0 - cfg.missedCrossingSpacingTolerance) * typical);
+        const double maxGap = (1.0 + cfg.missedCrossingSpacingTolerance) * typical;
+        std::vector<std::int64_t> humps;
+        for (std::int64_t i = ws + 1; i < we; ++i)
+            if (at(i).v > h && at(i).v > at(i - 1).v && at(i).v >= at(i + 1).v) humps.push_back(i);
+        std::int64_t best = -1;
+        double bestDepth = 0.0;
+        for (std::size_t x = 0; x < humps.size(); ++x) {
+            std::int64_t dip = humps[x];
+            for (std::size_t y = x + 1; y < humps.size(); ++y) {
+                for (std::int64_t i = humps[y - 1]; i < humps[y]; ++i)
+                    if (at(i).v < at(dip).v) dip = i;
+                const double gap = (humps[y] - humps[x]) * dt;
+                if (gap < minGap) continue;
+                if (gap > maxGap) break;
+                const double lower = std::min(at(humps[x]).v, at(humps[y]).v);
+                const double depth = lower - at(dip).v;
+                if (at(dip).v < cfg.missedCrossingDipFraction * lower && depth > bestDepth) {
+                    bestDepth = depth;
+                    best = dip;
+                }
+            }
+        }
+        return best;
     }
 
     /// The window [ws, we] (vertical above its mean): the step start is the
@@ -1232,8 +1278,9 @@ struct StepDetector::Impl {
         // when it took more than one candidate.
         s.evidence.tiltChange_deg = tiltChange_deg(s.start_s, s.end_s);
         if (cfg.handlingTiltChange_deg > 0.0) {
-            const bool endsWalk =
-                pending.empty() || pending.front().step.start_s - s.end_s >= cfg.maxStepDuration_s;
+            const bool endsWalk = pending.empty() ||
+                                  pending.front().step.start_s - s.end_s >= cfg.maxStepDuration_s ||
+                                  endsBeforeRest(s);
             const bool tilted = s.evidence.tiltChange_deg > cfg.handlingTiltChange_deg;
             const bool followsHandling = lastHandlingEnd > lastEmittedEnd &&
                                          s.start_s - lastHandlingEnd < cfg.maxStepDuration_s;
@@ -1715,6 +1762,7 @@ StepDetectionResult detectSteps(const Recording& recIn, const StepSettings& sett
     res.samples = rec->size();
     res.frontal_sensor = det.frontal_sensor();
     res.handlingDropped = det.state().handlingDropped;
+    res.missedCrossings = det.state().missedCrossings;
     return res;
 }
 

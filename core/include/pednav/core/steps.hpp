@@ -64,6 +64,18 @@ struct StepSettings {
         0.2;  ///< mean-crossing hysteresis, fraction of the recent mean |vertical|
     double verticalHysteresisMin_ms2 =
         0.15;  ///< floor of that hysteresis [m/s²]: below it, no step (standing)
+    /// (addition) A vertical window (§5: the vertical above its mean until it falls below
+    /// minus the hysteresis) that lasts missedCrossingMinWindow..missedCrossingMaxWindow × the
+    /// typical step duration and holds two humps above the hysteresis one typical step apart
+    /// (± missedCrossingSpacingTolerance of it, and at least minStepDuration_s), with a dip
+    /// between them below this × the smaller hump, is two steps whose mean crossing the
+    /// hysteresis missed: the vertical's mean shifts for a moment when the unit tilts or the
+    /// walker sets off again. The window is split at the dip. A window is normally about half
+    /// a step long. 0: off (docs/validation.md, "A missed mean crossing")
+    double missedCrossingDipFraction = 0.25;
+    double missedCrossingMinWindow = 1.2;         ///< × the typical step duration (see above)
+    double missedCrossingMaxWindow = 2.0;         ///< × the typical step duration (see above)
+    double missedCrossingSpacingTolerance = 0.4;  ///< fraction of the typical step duration
     double amplitudeMemory_s = 1.0;  ///< time constant of the recent-amplitude trackers [s]
     double lateralWindow_s =
         0.9;  ///< centred sliding-minimum window (typical lateral step duration)
@@ -219,7 +231,8 @@ struct StepSettings {
     /// to rest, with no rise and fall of the centre of gravity; dropped, never merged. 0: off
     double closingMinVerticalFraction = 0.2;
     /// (addition) A step at a walk's edge (no other step within maxStepDuration_s before it,
-    /// or none after it) during which the unit's tilt changes by more than this is the unit
+    /// or none after it but a candidate that boutEndPastRest reads as the walker at rest)
+    /// during which the unit's tilt changes by more than this is the unit
     /// being handled (put into a pouch, a pocket or an armband, taken out, set down), not a
     /// step of the walker: dropped; so is a step that directly follows a dropped one (no
     /// pause, no kept step between) and ends the walk (the rest of that handling). The tilt
@@ -418,6 +431,7 @@ struct StepDetectorState {
     std::size_t frontalCandidates = 0, lateralCandidates = 0;
     std::size_t frontalRejected = 0, lateralRejected = 0, mergeDropped = 0;
     std::size_t handlingDropped = 0;  ///< StepSettings::handlingTiltChange_deg
+    std::size_t missedCrossings = 0;  ///< windows split (StepSettings::missedCrossingDipFraction)
 };
 
 /// The streaming step detector (§2-9).
@@ -481,6 +495,8 @@ struct StepDetectionResult {
     Eigen::Vector3d frontal_sensor = Eigen::Vector3d::UnitX();
     /// Steps dropped as the unit being handled (StepSettings::handlingTiltChange_deg)
     std::size_t handlingDropped = 0;
+    /// Vertical windows split in two (StepSettings::missedCrossingDipFraction)
+    std::size_t missedCrossings = 0;
 };
 
 /// The recording the batch detection runs on: `rec` itself when its time base is uniform,

@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <random>
 
 #include "pednav/core/evaluation.hpp"
 #include "pednav/core/import.hpp"
@@ -640,6 +641,59 @@ class TestStepsReal : public QObject {
             QVERIFY(typeOk[k] / matched[k] >= 0.965);
         }
         QVERIFY(f1[0] >= f1AsRecorded - 0.005);
+    }
+    void oxfordAnyPhone_data() {
+        QTest::addColumn<QString>("rel");
+        QTest::newRow("Pixel_Jamie")
+            << "oxford-step-counter/optimisation/data/Pixel_Jamie_Hard_NeckPouch_1";
+        QTest::newRow("Samsung_Carmelo")
+            << "oxford-step-counter/optimisation/data/Samsung_Carmelo_Hard_NeckPouch_1";
+        QTest::newRow("user1_neckpouch")
+            << "oxford-step-counter/validation/user1_neckpouch_1506422851785.csv";
+        QTest::newRow("user1_armband")
+            << "oxford-step-counter/validation/user1_armband_1506423438471.csv";
+    }
+    void oxfordAnyPhone() {
+        // The Oxford walks as other phones would record them (the scoring set holds other
+        // phones and walkers): the phone turned another way in its pouch (two fixed
+        // rotations: the same steps), a slower accelerometer (50 and 25 Hz, averaged as a MEMS
+        // part's output data rate), and a noisier, coarser one (white noise of 0.3 m/s² on
+        // each axis, then 0.02 m/s² steps). Measured (docs/validation.md, "Other phones"):
+        // F1 within 0.006 and the count within one step of the recording's own.
+        PEDNAV_REQUIRE_SHARED_DATA(dir);
+        QFETCH(QString, rel);
+        const Recording rec = importRecording((fs::path(dir) / rel.toStdString()).string());
+        const auto base = detectSteps(rec, autoSettings());
+        const auto ev0 = evaluateSteps(base.steps, rec.truth);
+        const Eigen::Matrix3d R_new_sensor[2] = {
+            Eigen::AngleAxisd(2.1, Eigen::Vector3d(1, -2, 0.5).normalized()).toRotationMatrix(),
+            Eigen::AngleAxisd(0.5, Eigen::Vector3d::UnitY()).toRotationMatrix()};
+        for (const Eigen::Matrix3d& R : R_new_sensor) {
+            const auto r = detectSteps(test::rotatedFrame(rec, R), autoSettings());
+            QVERIFY((r.frontal_sensor - R * base.frontal_sensor).norm() < 1e-5);
+            QCOMPARE(r.steps.size(), base.steps.size());
+            for (std::size_t i = 0; i < r.steps.size(); ++i) {
+                QCOMPARE(r.steps[i].type, base.steps[i].type);
+                QVERIFY(std::abs(r.steps[i].start_s - base.steps[i].start_s) < 1e-6);
+            }
+        }
+        Recording noisy = rec;
+        std::mt19937 gen(7);
+        std::normal_distribution<double> noise(0.0, 0.3);
+        for (auto& axis : noisy.find(ChannelKind::Acceleration)->axes)
+            for (double& x : axis) x = std::round((x + noise(gen)) / 0.02) * 0.02;
+        const std::pair<const char*, Recording> phones[3] = {
+            {"50 Hz", slower(rec, 50.0)}, {"25 Hz", slower(rec, 25.0)}, {"noisy", noisy}};
+        for (const auto& [name, other] : phones) {
+            const auto ev = evaluateSteps(detectSteps(other, autoSettings()).steps, other.truth);
+            qInfo(
+                "%s, %s: detected %zu (as recorded %zu), count error %.2f %% (%.2f), F1 %.4f "
+                "(%.4f)",
+                qPrintable(rel), name, ev.nPred, ev0.nPred, ev.countError_pct, ev0.countError_pct,
+                ev.f1, ev0.f1);
+            QVERIFY(ev.f1 >= ev0.f1 - 0.01);
+            QVERIFY(ev.countError_pct <= ev0.countError_pct + 200.0 / double(ev0.nTrue) + 1e-9);
+        }
     }
     void ipolWrongMountingIsFound() {
         // checkMounting on the 19 IPOL trials (the XSens on the lower back, x up, the walk

@@ -658,8 +658,9 @@ class TestStepsReal : public QObject {
         // phones and walkers): the phone turned another way in its pouch (two fixed
         // rotations: the same steps), a slower accelerometer (50 and 25 Hz, averaged as a MEMS
         // part's output data rate), and a noisier, coarser one (white noise of 0.3 m/s² on
-        // each axis, then 0.02 m/s² steps). Measured (docs/validation.md, "Other phones"):
-        // F1 within 0.006 and the count within one step of the recording's own.
+        // each axis, then 0.02 m/s² steps). Measured (docs/validation.md, "Other phones"): F1
+        // within 0.0043 and the detected count within one step of the recording's own; asserted
+        // within 0.01 and two steps.
         PEDNAV_REQUIRE_SHARED_DATA(dir);
         QFETCH(QString, rel);
         const Recording rec = importRecording((fs::path(dir) / rel.toStdString()).string());
@@ -692,7 +693,7 @@ class TestStepsReal : public QObject {
                 qPrintable(rel), name, ev.nPred, ev0.nPred, ev.countError_pct, ev0.countError_pct,
                 ev.f1, ev0.f1);
             QVERIFY(ev.f1 >= ev0.f1 - 0.01);
-            QVERIFY(ev.countError_pct <= ev0.countError_pct + 200.0 / double(ev0.nTrue) + 1e-9);
+            QVERIFY(std::abs(double(ev.nPred) - double(ev0.nPred)) <= 2.0);
         }
     }
     void ipolWrongMountingIsFound() {

@@ -194,8 +194,11 @@ void validateStepSettings(const StepSettings& s) {
     range("verticalHysteresisMin_ms2", s.verticalHysteresisMin_ms2, 0.0, 10.0, false);
     range("missedCrossingDipFraction", s.missedCrossingDipFraction, 0.0, 1.0, false);
     range("missedCrossingMinWindow", s.missedCrossingMinWindow, 0.0, 10.0, false);
-    range("missedCrossingMaxWindow", s.missedCrossingMaxWindow, s.missedCrossingMinWindow, 10.0,
-          false);
+    range("missedCrossingMaxWindow", s.missedCrossingMaxWindow, 0.0, 10.0, false);
+    if (s.missedCrossingMaxWindow < s.missedCrossingMinWindow)
+        throw std::invalid_argument(
+            "settings: missedCrossingMaxWindow must be at least missedCrossingMinWindow "
+            "(docs/settings.md)");
     range("missedCrossingSpacingTolerance", s.missedCrossingSpacingTolerance, 0.0, 1.0, false);
     range("amplitudeMemory_s", s.amplitudeMemory_s, 0.0, 60.0, true);
     range("lateralWindow_s", s.lateralWindow_s, 0.1, 5.0, false);

@@ -489,9 +489,12 @@ struct StepDetector::Impl {
             high = false;
             const std::int64_t dip = missedCrossing(windowStart, lastDownZero, k, h);
             if (dip >= 0) {
-                ++st.missedCrossings;
+                // The second window starts after the dip, so that the two cannot share their
+                // frontal minimum; a split counts when it gave a boundary of its own.
                 frontalWindow(windowStart, dip, k);
-                frontalWindow(dip, lastDownZero, k);
+                const std::int64_t first = lastFrontalStart;
+                frontalWindow(dip + 1, lastDownZero, k);
+                if (lastFrontalStart != first) ++st.missedCrossings;
             } else {
                 frontalWindow(windowStart, lastDownZero, k);
             }
@@ -1280,7 +1283,7 @@ struct StepDetector::Impl {
         if (cfg.handlingTiltChange_deg > 0.0) {
             const bool endsWalk = pending.empty() ||
                                   pending.front().step.start_s - s.end_s >= cfg.maxStepDuration_s ||
-                                  endsBeforeRest(s);
+                                  endsBeforeRest(s, true);
             const bool tilted = s.evidence.tiltChange_deg > cfg.handlingTiltChange_deg;
             const bool followsHandling = lastHandlingEnd > lastEmittedEnd &&
                                          s.start_s - lastHandlingEnd < cfg.maxStepDuration_s;
@@ -1623,8 +1626,9 @@ struct StepDetector::Impl {
     /// is asked with the neighbours the candidate has now (the step before s, s, and the
     /// pending ones after it; one more may come), and only once what follows the candidate is
     /// known, a later candidate or a pause since its end (else s is not taken as an end: the
-    /// rule declines, it never waits).
-    bool endsBeforeRest(const Step& s) const {
+    /// rule declines, it never waits). walkEnd: a lateral step after the candidate does not
+    /// count as an end (the walk goes on sideways); only nothing, or a pause, does.
+    bool endsBeforeRest(const Step& s, bool walkEnd = false) const {
         if (!cfg.boutEndPastRest || pending.empty() || pending.front().opening) return false;
         const Candidate& rest = pending.front();
         if (pending.size() < 2 && finalizeNow_s - rest.step.end_s < cfg.maxStepDuration_s)
@@ -1632,7 +1636,7 @@ struct StepDetector::Impl {
         const bool restEndsBout =
             pending.size() < 2 ||
             pending[1].step.start_s - rest.step.end_s >= cfg.maxStepDuration_s ||
-            !frontalStep(pending[1].step);
+            (!walkEnd && !frontalStep(pending[1].step));
         if (!restEndsBout) return false;
         std::vector<const Step*> nb;
         if (!emitted.empty()) nb.push_back(&emitted.back());

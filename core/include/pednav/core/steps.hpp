@@ -231,7 +231,8 @@ struct StepSettings {
     /// to rest, with no rise and fall of the centre of gravity; dropped, never merged. 0: off
     double closingMinVerticalFraction = 0.2;
     /// (addition) A step at a walk's edge (no other step within maxStepDuration_s before it,
-    /// or none after it but a candidate that boutEndPastRest reads as the walker at rest)
+    /// or none after it but one candidate that boutEndPastRest reads as the walker at rest,
+    /// followed by nothing or a pause)
     /// during which the unit's tilt changes by more than this is the unit
     /// being handled (put into a pouch, a pocket or an armband, taken out, set down), not a
     /// step of the walker: dropped; so is a step that directly follows a dropped one (no
@@ -348,8 +349,10 @@ struct StepSettings {
     /// asked when the step becomes final, would drop or merge away (the trunk swaying as the
     /// walker stands after the walk; nothing frontal after it within a pause) ends its bout:
     /// the walk's last step takes the bout-edge rules (boutEdgeLengthFactor, boutEdgeTypes).
-    /// Declines, never waits, while what follows the candidate is not known yet. false: only
-    /// a pause, a sidestep or nothing ends a bout, as before the sixteenth session
+    /// Declines, never waits, while what follows the candidate is not known yet. The same
+    /// reading (with nothing or a pause after the candidate) tells handlingTiltChange_deg that
+    /// a step ends the walk. false: only a pause, a sidestep or nothing ends a bout, as before
+    /// the sixteenth session
     bool boutEndPastRest = true;
 
     // batch

@@ -276,11 +276,11 @@ class TestReviewWindow : public QObject {
         const QList<QByteArray> rows = readAll(dir.filePath("steps.csv")).trimmed().split('\n');
         QCOMPARE(std::size_t(rows.size()), r->steps.size() + 1);
         // The evidence columns end with the frontal phase, the bout-edge flag, the turn rate,
-        // the turning flag, the tilt change, the turn and its length factor; the walk's first
-        // step starts its bout.
+        // the turning flag, the tilt change, the turn, its length factor and the split flag; the
+        // walk's first step starts its bout.
         QVERIFY(
             rows[0].endsWith(",phase_deg,bout_edge,turn_rate_dps,turning,tilt_change_deg,turn_deg,"
-                             "turn_length_factor"));
+                             "turn_length_factor,missed_crossing"));
         const QList<QByteArray> first = rows[1].trimmed().split(',');
         const QList<QByteArray> header = rows[0].trimmed().split(',');
         QCOMPARE(first.size(), header.size());

@@ -864,6 +864,15 @@ class TestStepsSim : public QObject {
                 int(seed), shifted, clean.recall, published.recall, split.recall,
                 splitRun.missedCrossings);
             QCOMPARE(cleanRun.missedCrossings, std::size_t(0));
+            // Each split boundary marks the step ending and the one starting there (either may
+            // be merged or dropped later); a clean walk has none.
+            auto marked = [](const std::vector<Step>& steps) {
+                return std::count_if(steps.begin(), steps.end(),
+                                     [](const Step& x) { return x.evidence.missedCrossing; });
+            };
+            QCOMPARE(marked(cleanRun.steps), std::ptrdiff_t(0));
+            QVERIFY(marked(splitRun.steps) >= std::ptrdiff_t(splitRun.missedCrossings));
+            QVERIFY(marked(splitRun.steps) <= 2 * std::ptrdiff_t(splitRun.missedCrossings));
             QVERIFY(published.recall <= clean.recall - 0.5 * shifted / double(clean.nTrue));
             QVERIFY(splitRun.missedCrossings >= std::size_t(shifted) * 9 / 10);
             QVERIFY(split.recall >= clean.recall - 0.005);

@@ -588,6 +588,9 @@ void ReviewView::updateStepDetails() {
                                   .arg(e.turnLengthFactor, 0, 'f', 2)
                             : tr("%1° over the step").arg(e.turn_deg, 0, 'f', 0));
     row(tr("segmented on"), stepAxisName(e.axis));
+    if (e.missedCrossing)
+        row(tr("segmentation"),
+            tr("a vertical window split in two: a mean crossing the hysteresis missed"));
     row(tr("area density"), tr("%1 m/s² (threshold %2)")
                                 .arg(e.areaDensity_ms2, 0, 'f', 3)
                                 .arg(e.areaThreshold_ms2, 0, 'f', 3));

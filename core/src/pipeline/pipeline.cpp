@@ -352,7 +352,7 @@ std::string formatStepsCsv(const std::vector<Step>& steps, const HeadingResult* 
     csv << "time_s,end_s,type,length_m,direction_offset_deg,axis,area_density_ms2,area_threshold_"
            "ms2,frontal_lead_s,rise_slope_ms3,fall_slope_ms3,max_position,correction,azimuth_deg,"
            "east_m,north_m,phase_deg,bout_edge,turn_rate_dps,turning,tilt_change_deg,turn_deg,"
-           "turn_length_factor\n";
+           "turn_length_factor,missed_crossing\n";
     char buf[512];
     for (std::size_t i = 0; i < steps.size(); ++i) {
         const Step& st = steps[i];
@@ -385,7 +385,7 @@ std::string formatStepsCsv(const std::vector<Step>& steps, const HeadingResult* 
         csv << (e.turning ? ",1" : ",0");
         optional1(e.tiltChange_deg);
         optional1(e.turn_deg);
-        std::snprintf(buf, sizeof buf, ",%.3f\n", e.turnLengthFactor);
+        std::snprintf(buf, sizeof buf, ",%.3f,%d\n", e.turnLengthFactor, e.missedCrossing ? 1 : 0);
         csv << buf;
     }
     return csv.str();

@@ -114,9 +114,13 @@ struct StepDetector::Impl {
     /// that completes late after it must not emit that step a second time.
     std::int64_t closedBoutStart = -1;
     std::int64_t lastFrontalAnchor = -1;  // reported time anchor of lastFrontalStart
-    std::int64_t prevPrevAnchor = -1;     // the anchor before that (stride classification)
-    bool frontalOpen = false;             // lastFrontalStart has no step of its own yet
-    std::deque<double> recentDurations;   // frontal step durations, for the bout-final step
+    // missedCrossingDipFraction: the first half of a split window is being segmented; the
+    // anchor of the boundary a split gave (the steps ending and starting there are marked)
+    bool splitting = false;
+    std::int64_t splitAnchor = -1;
+    std::int64_t prevPrevAnchor = -1;    // the anchor before that (stride classification)
+    bool frontalOpen = false;            // lastFrontalStart has no step of its own yet
+    std::deque<double> recentDurations;  // frontal step durations, for the bout-final step
     double recentDensity = 0.0;
     bool haveDensity = false;
 
@@ -238,7 +242,8 @@ struct StepDetector::Impl {
         vPrev = 0.0;
         high = false;
         lastUpZero = lastDownZero = windowStart = lastFrontalStart = lastFrontalAnchor =
-            prevPrevAnchor = closedBoutStart = -1;
+            prevPrevAnchor = closedBoutStart = splitAnchor = -1;
+        splitting = false;
         frontalOpen = false;
         recentDurations.clear();
         recentDensity = 0.0;
@@ -491,8 +496,12 @@ struct StepDetector::Impl {
             if (dip >= 0) {
                 // The second window starts after the dip, so that the two cannot share their
                 // frontal minimum; a split counts when it gave a boundary of its own.
+                const std::int64_t before = lastFrontalStart;
+                splitting = true;
                 frontalWindow(windowStart, dip, k);
+                splitting = false;
                 const std::int64_t first = lastFrontalStart;
+                if (first != before) splitAnchor = lastFrontalAnchor;
                 frontalWindow(dip + 1, lastDownZero, k);
                 if (lastFrontalStart != first) ++st.missedCrossings;
             } else {
@@ -603,6 +612,8 @@ struct StepDetector::Impl {
         Candidate c = makeCandidate(prev, sMin, StepAxis::Frontal);
         c.step.start_s = tCorr(prevAnchor);
         c.step.end_s = tCorr(anchor);
+        c.step.evidence.missedCrossing =
+            splitting || (splitAnchor >= 0 && prevAnchor == splitAnchor);
         // The phase over the step's own window between the two vertical peaks (or over the
         // stride that ends with it: classificationSteps = 2).
         std::int64_t from = prevAnchor;

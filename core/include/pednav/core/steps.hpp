@@ -407,6 +407,9 @@ struct StepEvidence {
     /// centred on its end, both within the samples the detector holds when the step becomes
     /// final (StepSettings::handlingTiltChange_deg) [°]
     double tiltChange_deg = 0.0;
+    /// It ends or starts at the boundary that splitting a vertical window gave
+    /// (StepSettings::missedCrossingDipFraction)
+    bool missedCrossing = false;
 };
 
 struct Step {

@@ -48,6 +48,21 @@ Recording slower(const Recording& rec, double rate_hz) {
     return resample(u, ResampleSettings{rate_hz, 0.1}).recording;
 }
 
+/// The recording as a unit mounted another way sees it (its sensor frame rotated by R) gives
+/// the same learnt axis (rotated) and the same steps and types as `base`, its own detection:
+/// the levelling, the learnt frontal axis and the gyro's vertical projection are frame-free,
+/// so only rounding differs.
+void checkSameStepsWhenRotated(const Recording& rec, const StepDetectionResult& base,
+                               const Eigen::Matrix3d& R_new_sensor) {
+    const auto r = detectSteps(test::rotatedFrame(rec, R_new_sensor), autoSettings());
+    QVERIFY((r.frontal_sensor - R_new_sensor * base.frontal_sensor).norm() < 1e-5);
+    QCOMPARE(r.steps.size(), base.steps.size());
+    for (std::size_t i = 0; i < r.steps.size(); ++i) {
+        QCOMPARE(r.steps[i].type, base.steps[i].type);
+        QVERIFY(std::abs(r.steps[i].start_s - base.steps[i].start_s) < 1e-6);
+    }
+}
+
 /// Streaming over the same uniform samples detectSteps uses, one at a time.
 void checkBatchEqualsStreaming(const Recording& rec) {
     const StepSettings s = autoSettings();
@@ -588,15 +603,8 @@ class TestStepsReal : public QObject {
             const auto base = detectSteps(rec, autoSettings());
             f1AsRecorded += evaluateSteps(base.steps, rec.truth).f1;
             for (const Eigen::Matrix3d& R : R_new_sensor) {
-                // Rotating the sensor frame changes nothing but rounding: the levelling, the
-                // learnt frontal axis and the gyro's vertical projection are frame-free.
-                const auto r = detectSteps(test::rotatedFrame(rec, R), autoSettings());
-                QVERIFY((r.frontal_sensor - R * base.frontal_sensor).norm() < 1e-5);
-                QCOMPARE(r.steps.size(), base.steps.size());
-                for (std::size_t i = 0; i < r.steps.size(); ++i) {
-                    QCOMPARE(r.steps[i].type, base.steps[i].type);
-                    QVERIFY(std::abs(r.steps[i].start_s - base.steps[i].start_s) < 1e-6);
-                }
+                checkSameStepsWhenRotated(rec, base, R);
+                if (QTest::currentTestFailed()) return;
             }
             for (int k = 0; k < kRates; ++k) {
                 const Recording slow = slower(rec, rates_hz[k]);
@@ -670,13 +678,8 @@ class TestStepsReal : public QObject {
             Eigen::AngleAxisd(2.1, Eigen::Vector3d(1, -2, 0.5).normalized()).toRotationMatrix(),
             Eigen::AngleAxisd(0.5, Eigen::Vector3d::UnitY()).toRotationMatrix()};
         for (const Eigen::Matrix3d& R : R_new_sensor) {
-            const auto r = detectSteps(test::rotatedFrame(rec, R), autoSettings());
-            QVERIFY((r.frontal_sensor - R * base.frontal_sensor).norm() < 1e-5);
-            QCOMPARE(r.steps.size(), base.steps.size());
-            for (std::size_t i = 0; i < r.steps.size(); ++i) {
-                QCOMPARE(r.steps[i].type, base.steps[i].type);
-                QVERIFY(std::abs(r.steps[i].start_s - base.steps[i].start_s) < 1e-6);
-            }
+            checkSameStepsWhenRotated(rec, base, R);
+            if (QTest::currentTestFailed()) return;
         }
         Recording noisy = rec;
         std::mt19937 gen(7);

@@ -114,9 +114,8 @@ struct StepDetector::Impl {
     /// that completes late after it must not emit that step a second time.
     std::int64_t closedBoutStart = -1;
     std::int64_t lastFrontalAnchor = -1;  // reported time anchor of lastFrontalStart
-    // missedCrossingDipFraction: the first half of a split window is being segmented; the
-    // anchor of the boundary a split gave (the steps ending and starting there are marked)
-    bool splitting = false;
+    // missedCrossingDipFraction: the anchor of the boundary a split gave (the step starting
+    // there is marked; the one ending there is marked as the split makes it)
     std::int64_t splitAnchor = -1;
     std::int64_t prevPrevAnchor = -1;    // the anchor before that (stride classification)
     bool frontalOpen = false;            // lastFrontalStart has no step of its own yet
@@ -243,7 +242,6 @@ struct StepDetector::Impl {
         high = false;
         lastUpZero = lastDownZero = windowStart = lastFrontalStart = lastFrontalAnchor =
             prevPrevAnchor = closedBoutStart = splitAnchor = -1;
-        splitting = false;
         frontalOpen = false;
         recentDurations.clear();
         recentDensity = 0.0;
@@ -497,9 +495,7 @@ struct StepDetector::Impl {
                 // The second window starts after the dip, so that the two cannot share their
                 // frontal minimum; a split counts when it gave a boundary of its own.
                 const std::int64_t before = lastFrontalStart;
-                splitting = true;
-                frontalWindow(windowStart, dip, k);
-                splitting = false;
+                frontalWindow(windowStart, dip, k, true);
                 const std::int64_t first = lastFrontalStart;
                 if (first != before) splitAnchor = lastFrontalAnchor;
                 frontalWindow(dip + 1, lastDownZero, k);
@@ -549,8 +545,10 @@ struct StepDetector::Impl {
     }
 
     /// The window [ws, we] (vertical above its mean): the step start is the
-    /// minimum of the frontal signal between its two maxima.
-    void frontalWindow(std::int64_t ws, std::int64_t we, std::int64_t now) {
+    /// minimum of the frontal signal between its two maxima. splitEnd: the window is the
+    /// first half of a split one (missedCrossing), so the step ending at its boundary is
+    /// marked.
+    void frontalWindow(std::int64_t ws, std::int64_t we, std::int64_t now, bool splitEnd = false) {
         if (now - ws > mask - 2)
             return;  // older than the history (cannot happen with sane settings)
         std::int64_t firstMax = -1, lastMax = -1;
@@ -613,7 +611,7 @@ struct StepDetector::Impl {
         c.step.start_s = tCorr(prevAnchor);
         c.step.end_s = tCorr(anchor);
         c.step.evidence.missedCrossing =
-            splitting || (splitAnchor >= 0 && prevAnchor == splitAnchor);
+            splitEnd || (splitAnchor >= 0 && prevAnchor == splitAnchor);
         // The phase over the step's own window between the two vertical peaks (or over the
         // stride that ends with it: classificationSteps = 2).
         std::int64_t from = prevAnchor;

@@ -232,10 +232,9 @@ struct StepSettings {
     double closingMinVerticalFraction = 0.2;
     /// (addition) A step at a walk's edge (no other step within maxStepDuration_s before it,
     /// or none after it but one candidate that boutEndPastRest reads as the walker at rest,
-    /// followed by nothing or a pause)
-    /// during which the unit's tilt changes by more than this is the unit
-    /// being handled (put into a pouch, a pocket or an armband, taken out, set down), not a
-    /// step of the walker: dropped; so is a step that directly follows a dropped one (no
+    /// followed by nothing or a pause) during which the unit's tilt changes by more than this
+    /// is the unit being handled (put into a pouch, a pocket or an armband, taken out, set down),
+    /// not a step of the walker: dropped; so is a step that directly follows a dropped one (no
     /// pause, no kept step between) and ends the walk (the rest of that handling). The tilt
     /// change is StepEvidence::tiltChange_deg. At a walk's edge a trunk-worn unit tilted by
     /// 11.7° at most, a phone in a neck pouch by 16.4°, in an armband by 17.0°; handling by

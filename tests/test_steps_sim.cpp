@@ -77,13 +77,28 @@ std::vector<std::pair<StepEvaluation, StepEvaluation>> onOff(const char* scenari
     return out;
 }
 
+/// Sample i of a 3-axis channel (sensor frame).
+Eigen::Vector3d sampleOf(const Channel& c, std::size_t i) {
+    return Eigen::Vector3d(c.axes[0][i], c.axes[1][i], c.axes[2][i]);
+}
+
+/// The first sample at or after time t.
+std::size_t sampleAt(const Recording& rec, double t) {
+    return static_cast<std::size_t>(std::lower_bound(rec.time_s.begin(), rec.time_s.end(), t) -
+                                    rec.time_s.begin());
+}
+
+/// The mean specific force over the recording (sensor frame); its direction is up.
+Eigen::Vector3d meanSpecificForce(const Recording& rec) {
+    const Channel* acc = rec.find(ChannelKind::Acceleration);
+    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+    for (std::size_t i = 0; i < rec.size(); ++i) sum += sampleOf(*acc, i);
+    return sum / double(rec.size());
+}
+
 /// The mean direction of the specific force over the recording: up, in the sensor frame.
 Eigen::Vector3d meanUp(const Recording& rec) {
-    const Channel* acc = rec.find(ChannelKind::Acceleration);
-    Eigen::Vector3d up = Eigen::Vector3d::Zero();
-    for (std::size_t i = 0; i < rec.size(); ++i)
-        up += Eigen::Vector3d(acc->axes[0][i], acc->axes[1][i], acc->axes[2][i]);
-    return up.normalized();
+    return meanSpecificForce(rec).normalized();
 }
 
 /// The recording with its gyro replaced by a steady turn about meanUp() [°/s].
@@ -771,18 +786,14 @@ class TestStepsSim : public QObject {
         const StepSettings s = simSettings(rec);
         Channel* acc = rec.find(ChannelKind::Acceleration);
         const auto& truth = rec.truth.steps;
-        auto sampleAt = [&](double t) {
-            return static_cast<std::size_t>(
-                std::lower_bound(rec.time_s.begin(), rec.time_s.end(), t) - rec.time_s.begin());
-        };
         const Eigen::Vector3d up = meanUp(rec);
         // The frontal direction: sensor x (mounting +x) levelled.
         const Eigen::Vector3d front = (Eigen::Vector3d::UnitX() - up.x() * up).normalized();
         int damped = 0;
         for (std::size_t k = 6; k + 1 < truth.size(); k += 6) {
             if (truth[k + 1].time_s - truth[k].time_s > 1.0) continue;  // across a pause
-            const std::size_t a = sampleAt(truth[k].time_s - 0.1),
-                              b = sampleAt(truth[k + 1].time_s + 0.1);
+            const std::size_t a = sampleAt(rec, truth[k].time_s - 0.1),
+                              b = sampleAt(rec, truth[k + 1].time_s + 0.1);
             double mean = 0;
             for (std::size_t i = a; i < b; ++i)
                 for (int j = 0; j < 3; ++j) mean += front[j] * acc->axes[j][i] / double(b - a);
@@ -825,26 +836,18 @@ class TestStepsSim : public QObject {
             off.missedCrossingDipFraction = 0.0;
             Channel* acc = rec.find(ChannelKind::Acceleration);
             const Eigen::Vector3d up = meanUp(rec);
-            double g = 0;
-            for (std::size_t i = 0; i < rec.size(); ++i)
-                g += up.dot(Eigen::Vector3d(acc->axes[0][i], acc->axes[1][i], acc->axes[2][i])) /
-                     double(rec.size());
-            auto sampleAt = [&](double t) {
-                return static_cast<std::size_t>(
-                    std::lower_bound(rec.time_s.begin(), rec.time_s.end(), t) - rec.time_s.begin());
-            };
+            const double g = meanSpecificForce(rec).norm();
             const auto& truth = rec.truth.steps;
             int shifted = 0;
             for (std::size_t k = 5; k + 2 < truth.size(); k += 8) {
                 const double a = truth[k].time_s, d = truth[k + 1].time_s - a;
                 if (d > 1.0) continue;  // across a pause
                 double trough = 0;      // the raw vertical's lowest point mid-step
-                for (std::size_t i = sampleAt(a + 0.3 * d); i < sampleAt(a + 0.7 * d); ++i)
-                    trough = std::min(
-                        trough,
-                        up.dot(Eigen::Vector3d(acc->axes[0][i], acc->axes[1][i], acc->axes[2][i])) -
-                            g);
-                const std::size_t i0 = sampleAt(a - 0.25 * d), i1 = sampleAt(a + 1.25 * d);
+                for (std::size_t i = sampleAt(rec, a + 0.3 * d); i < sampleAt(rec, a + 0.7 * d);
+                     ++i)
+                    trough = std::min(trough, up.dot(sampleOf(*acc, i)) - g);
+                const std::size_t i0 = sampleAt(rec, a - 0.25 * d),
+                                  i1 = sampleAt(rec, a + 1.25 * d);
                 for (std::size_t i = i0; i < i1; ++i) {
                     const double x = double(i - i0) / double(i1 - i0);
                     const double lift = -1.2 * trough * 0.5 * (1.0 - std::cos(2.0 * M_PI * x));

@@ -22,8 +22,8 @@ using namespace pednav::calibration;
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
-constexpr double kDeg = kPi / 180.0;
+using test::kDeg;
+using test::kPi;
 constexpr double kEarth_uT = 47.5;
 
 double wrapPi(double a) {

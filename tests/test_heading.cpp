@@ -17,8 +17,8 @@
 using namespace pednav;
 
 namespace {
-constexpr double kPi = 3.14159265358979323846;
-constexpr double kDeg = kPi / 180.0;
+using test::kDeg;
+using test::kPi;
 
 double angDiffDeg(double a, double b) {
     return wrapPi((a - b) * kDeg) / kDeg;

@@ -21,7 +21,7 @@
 using namespace pednav;
 
 namespace {
-constexpr double kDeg = 3.14159265358979323846 / 180.0;
+using test::kDeg;
 /// The trial ends at the last heel strike; a detected step may end up to this later [s]
 /// (the ±0.2 s step matching tolerance plus the median offset of the detections).
 constexpr double kClosureMargin_s = 0.3;

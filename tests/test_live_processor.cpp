@@ -18,7 +18,7 @@ using namespace pednav;
 using namespace pednav::sim;
 
 namespace {
-constexpr double kDeg = 3.14159265358979323846 / 180.0;
+using test::kDeg;
 
 std::vector<LinkSample> toLink(const Recording& rec, double timeOffset_s = 0.0) {
     std::vector<LinkSample> out = linkSamplesOf(rec);

@@ -21,7 +21,7 @@ using namespace pednav::sim;
 
 namespace {
 
-constexpr double kDeg = 3.14159265358979323846 / 180.0;
+using test::kDeg;
 
 /// Walking-frame acceleration (frontal, lateral left, up) without gravity,
 /// from the recorded accelerometer and the truth attitude and azimuth,

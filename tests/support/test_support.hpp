@@ -11,6 +11,9 @@
 
 namespace pednav::test {
 
+inline constexpr double kPi = 3.14159265358979323846;
+inline constexpr double kDeg = kPi / 180.0;  ///< radians per degree
+
 /// Kills a child process on scope exit if it is still running (bounded wait).
 struct ProcessGuard {
     QProcess& p;

@@ -39,6 +39,12 @@ SimulatedWalk walk(const std::string& name, std::uint64_t seed = 1) {
     return simulate(scenario(name, seed));
 }
 
+/// |azimuth − the walker's true azimuth| at the walk's time t (its track is at 100 Hz) [°].
+double azimuthError_deg(const SimulatedWalk& w, double t, double azimuth_deg) {
+    const auto k = std::min(w.track.size() - 1, static_cast<std::size_t>(std::lround(t * 100.0)));
+    return std::abs(std::remainder(azimuth_deg - w.track[k].azimuth_deg, 360.0));
+}
+
 }  // namespace
 
 class TestLiveProcessor : public QObject {
@@ -252,10 +258,7 @@ class TestLiveProcessor : public QObject {
                 if (t < cut) continue;
                 if (std::isnan(back) && std::isfinite(tr.fused_deg[i])) back = t - cut;
                 if (t > cut + 20.0 || !std::isfinite(tr.fused_deg[i])) continue;
-                const auto k = static_cast<std::size_t>(std::lround(t * 100.0));
-                err.push_back(std::abs(std::remainder(
-                    tr.fused_deg[i] - w.track[std::min(k, w.track.size() - 1)].azimuth_deg,
-                    360.0)));
+                err.push_back(azimuthError_deg(w, t, tr.fused_deg[i]));
             }
             const double medianErr = test::median(err);  // NaN when empty
             qInfo(
@@ -327,9 +330,7 @@ class TestLiveProcessor : public QObject {
                 worstStep = std::max(worstStep, std::abs(f - prev));
             prev = f;
             if (t < 90.0 || !std::isnan(corrected) || !std::isfinite(f)) continue;
-            const auto k = std::min(w.track.size() - 1, std::size_t(std::lround(t * 100.0)));
-            if (std::abs(std::remainder(f - w.track[k].azimuth_deg, 360.0)) < 5.0)
-                corrected = t - 90.0;
+            if (azimuthError_deg(w, t, f) < 5.0) corrected = t - 90.0;
         }
         qInfo(
             "silence over a 90 deg turn: fused within 5 deg of the truth %.1f s after it, "
